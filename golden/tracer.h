@@ -1,0 +1,89 @@
+// The golden model: a Whitted-style reference tracer over the SAH kd-tree.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "datapath/camera.h"
+#include "datapath/ray.h"
+#include "datapath/triangle_record.h"
+#include "datapath/traversal_counters.h"
+#include "datapath/triangle_test.h"
+#include "scene/effects.h"
+#include "scene/kdtree.h"
+#include "scene/scene.h"
+
+namespace rtsim {
+
+/// Rays traced, by kind.
+struct RayCounts {
+    uint64_t primary = 0;
+    uint64_t shadow = 0;
+    uint64_t reflection = 0;
+    uint64_t refraction = 0;
+    uint64_t total() const { return primary + shadow + reflection + refraction; }
+    RayCounts& operator+=(const RayCounts& o) {
+        primary += o.primary; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
+        return *this;
+    }
+};
+
+using TraceCounters = TraversalCounters;
+
+/// Closest-hit and any-hit queries over a scene's kd-tree with one intersection test. Holds
+/// the intersection records built by the same datapath functions the memory image uses.
+class GoldenTracer {
+public:
+    GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test);
+
+    /// Closest hit in [ray.tmin, ray.tmax] with the deterministic tie-break (smaller t, then
+    /// smaller triangle id). Untraceable rays (NaN/Inf, zero direction) miss.
+    Hit intersect(const Ray& ray, TraceCounters* counters = nullptr) const;
+    /// Any hit in [ray.tmin, ray.tmax] (shadow rays).
+    bool occluded(const Ray& ray, TraceCounters* counters = nullptr) const;
+    /// Closest hit by testing every triangle (the reference for tree tests).
+    Hit intersectBruteForce(const Ray& ray) const;
+
+    TriangleTestKind test() const { return test_; }
+    const Scene& scene() const { return scene_; }
+    const KdTree& tree() const { return tree_; }
+
+private:
+    const Scene& scene_;
+    const KdTree& tree_;
+    TriangleTestKind test_;
+    std::vector<TriangleRecord> vertex_records_;
+    std::vector<UnitTriangleRecord> unit_records_;
+};
+
+struct GoldenOptions {
+    int threads = 0;          ///< 0 = all hardware threads
+    int max_depth = 5;        ///< bound on the ray tree depth (primary = 1)
+    int tile_size = 16;       ///< pixels per tile side (work unit of the threads)
+    bool aov = false;         ///< also produce Z, N and primid
+    TriangleTestKind test = TriangleTestKind::Watertight;
+    std::function<void(double fraction_done)> progress;  ///< called from the main thread
+};
+
+/// A rendered frame. Pixel (x, y) is at index y * width + x, y = 0 the top row.
+struct GoldenImage {
+    int width = 0, height = 0;
+    std::vector<glm::vec3> rgb;       ///< linear radiance
+    std::vector<float> z;             ///< AOV: hit distance along the normalised primary ray, +inf on a miss
+    std::vector<glm::vec3> normal;    ///< AOV: geometric normal (unit, world space), 0 on a miss
+    std::vector<uint32_t> primid;     ///< AOV: triangle index, kNoHit on a miss
+    RayCounts rays;
+    TraceCounters counters;
+    double seconds = 0.0;             ///< wall time of the render (excluding setup)
+    int threads_used = 1;
+};
+
+/// Render the frame seen by `camera` with exactly the given effects. The image is identical
+/// for any thread count.
+GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& camera,
+                         const Effects& effects, const GoldenOptions& options);
+
+}  // namespace rtsim

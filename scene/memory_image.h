@@ -1,0 +1,46 @@
+// The MemoryImage: the byte-exact contents of the chip's DRAM. The chip's units read only
+// these bytes (through their caches); `decode*` functions give back what was encoded.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "datapath/triangle_record.h"
+#include "scene/kdtree.h"
+#include "scene/scene.h"
+
+namespace rtsim {
+
+/// Which intersection record the triangle section holds (it follows the intersection test).
+enum class TriangleRecordKind : uint32_t { Vertices = 0, UnitTriangle = 1 };
+
+/// A contiguous region of the image.
+struct MemorySection {
+    std::string name;    ///< "nodes", "lists", "triangles", "shading", "materials", "textures", "framebuffer"
+    uint64_t base = 0;   ///< byte address, aligned to kSectionAlignment
+    uint64_t size = 0;   ///< bytes used (the next section starts at the next aligned address)
+    uint32_t record_bytes = 0;  ///< size of one record (0 for variable-size sections)
+};
+
+struct MemoryImage {
+    static constexpr uint64_t kSectionAlignment = 4096;  ///< sections start on 4 KiB pages
+
+    std::vector<uint8_t> bytes;
+    std::vector<MemorySection> sections;
+    TriangleRecordKind triangle_kind = TriangleRecordKind::Vertices;
+    uint32_t framebuffer_width = 0, framebuffer_height = 0;  ///< RGBA32F pixels, 16 bytes each
+
+    const MemorySection& section(const std::string& name) const;  ///< throws if absent
+};
+
+/// Lay out the scene and its tree: nodes (8 B), lists (4 B ids), triangle records (48 B),
+/// shading records (64 B), materials (64 B), textures (16 B headers + RGBA8 texels) and a
+/// framebuffer of width x height RGBA32F pixels, each section at an aligned address.
+MemoryImage buildMemoryImage(const Scene& scene, const KdTree& tree, TriangleRecordKind kind,
+                             int framebuffer_width, int framebuffer_height);
+
+/// Decode the tree back from the image's node and list sections (the inverse of the layout).
+KdTree decodeKdTree(const MemoryImage& image);
+
+}  // namespace rtsim

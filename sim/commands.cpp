@@ -1,0 +1,52 @@
+#include "sim/commands.h"
+
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "scene/loader.h"
+#include "sim/cli_commands.h"
+
+namespace rtsim {
+
+void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
+    std::string builtins;
+    for (const std::string& n : builtinSceneNames()) builtins += (builtins.empty() ? "" : ", ") + n;
+    cmd.add_option("scene", args.scene,
+                   "scene file (.gltf .glb .obj .nff) or built-in name (" + builtins + ")")
+        ->capture_default_str();
+    cmd.add_option("--tessellation", args.load.tessellation,
+                   "tessellation level of NFF spheres/cones and built-in shapes (0-7)")
+        ->check(CLI::Range(0, 7))
+        ->capture_default_str();
+    cmd.add_option("--camera", args.load.camera_index,
+                   "glTF: index of the perspective camera to use (default: the first)");
+    if (with_resolution) {
+        cmd.add_option("--width", args.width, "image width in pixels (default: the scene's)")
+            ->check(CLI::Range(1, 16384));
+        cmd.add_option("--height", args.height, "image height in pixels (default: the scene's)")
+            ->check(CLI::Range(1, 16384));
+    }
+}
+
+int runCommandLine(int argc, char** argv) {
+    CLI::App app{"rtsim: a cycle-level simulator of a SaarCOR-style ray tracing chip, "
+                 "with its golden reference tracer"};
+    app.require_subcommand(1);
+    int exit_status = 0;
+    registerGoldenCommand(app, exit_status);
+    registerCompareCommand(app, exit_status);
+    registerSceneInfoCommand(app, exit_status);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rtsim: error: %s\n", e.what());
+        return 2;
+    }
+    return exit_status;
+}
+
+}  // namespace rtsim

@@ -1,0 +1,23 @@
+// JSON forms of the records every report contains (one schema across commands).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "datapath/camera.h"
+#include "golden/tracer.h"
+#include "scene/effects.h"
+#include "scene/kdtree.h"
+#include "scene/scene.h"
+
+namespace rtsim {
+
+nlohmann::json toJson(const Camera& c);
+nlohmann::json toJson(const Effects& e);
+nlohmann::json toJson(const KdBuildStats& s);
+nlohmann::json toJson(const LoadStats& s);
+nlohmann::json toJson(const RayCounts& r);
+nlohmann::json toJson(const TraceCounters& t);
+/// Counts, bounds, materials, lights and warnings of a scene (`rtsim scene-info --json`).
+nlohmann::json sceneSummaryJson(const Scene& scene);
+
+}  // namespace rtsim

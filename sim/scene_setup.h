@@ -1,0 +1,31 @@
+// Turning command-line scene arguments into a loaded scene and the camera of the run. Shared
+// by every command that renders or simulates a frame.
+#pragma once
+
+#include <string>
+
+#include "datapath/camera.h"
+#include "scene/loader.h"
+#include "scene/scene.h"
+
+namespace rtsim {
+
+struct SceneArgs {
+    std::string scene = kDefaultScene;  ///< file path or built-in name (with optional ":N")
+    int width = 0;                      ///< 0 = the scene camera's (or the default 512)
+    int height = 0;                     ///< 0 = the scene camera's, or from width and aspect
+    LoadOptions load;                   ///< tessellation, camera index, built-in size
+};
+
+struct PreparedScene {
+    Scene scene;
+    Camera camera;               ///< the camera of this run, resolution applied
+    std::string camera_origin;   ///< "scene" (the file's camera) or "framed" (bounding box)
+    double load_seconds = 0.0;
+};
+
+/// Load the scene and decide the camera: the scene's own, else one framing its bounds;
+/// --width/--height override the resolution (one of them alone keeps the aspect ratio).
+PreparedScene prepareScene(const SceneArgs& args);
+
+}  // namespace rtsim

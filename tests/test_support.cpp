@@ -1,0 +1,36 @@
+#include "test_support.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <random>
+
+namespace fs = std::filesystem;
+
+namespace rtsim::test {
+
+std::string sharedScene(const std::string& relative) {
+    return (fs::path(RTSIM_SHARED_SCENES) / relative).string();
+}
+
+std::vector<std::string> allSharedScenes() {
+    std::vector<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(RTSIM_SHARED_SCENES)) {
+        std::string ext = e.path().extension().string();
+        if (ext == ".nff" || ext == ".obj" || ext == ".gltf" || ext == ".glb")
+            out.push_back(e.path().string());
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+std::string makeTempDir(const std::string& tag) {
+    std::random_device rd;
+    fs::path p = fs::temp_directory_path() / ("rtsim_test_" + tag + "_" + std::to_string(rd()));
+    fs::remove_all(p);
+    fs::create_directories(p);
+    return p.string();
+}
+
+std::string rtsimBinary() { return RTSIM_BINARY; }
+
+}  // namespace rtsim::test
