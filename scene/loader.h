@@ -32,6 +32,14 @@ Scene loadNff(const std::string& path, const LoadOptions& options);
 
 /// Built-in scenes: "cornell" (the default) and the scalable procedural ones.
 Scene loadBuiltin(const std::string& name, const LoadOptions& options);
+/// The built-in scene names. Procedural ones take a size as "NAME:N" (or
+/// LoadOptions::builtin_size; the name's suffix wins), with t = LoadOptions::tessellation:
+/// - "cornell": no size; 12 + 2 * 20 * 4^(t+3) triangles (10,252 at t = 1).
+/// - "sphereflake:N": recursion level N in [0, 5], default 3; (9^(N+1) - 1) / 8 spheres of
+///   20 * 4^t triangles plus a 2-triangle floor: N=3, t=1: 65,602; N=4: 590,482;
+///   N=5, t=1: 5,314,402 (t=2: 21.3M).
+/// - "terrain:N": N x N quads in [1, 4096], default 256; 2 N^2 triangles: 131,072 by
+///   default, terrain:708 = 1,002,528, terrain:2048 = 8.4M, terrain:4096 = 33.6M.
 std::vector<std::string> builtinSceneNames();
 bool isBuiltinScene(const std::string& name);
 
