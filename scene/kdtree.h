@@ -17,7 +17,7 @@ namespace rtsim {
 struct KdBuildParams {
     float traversal_cost = 1.0f;   ///< K_T: cost of one traversal step
     float intersect_cost = 1.5f;   ///< K_I: cost of one ray-triangle test
-    float empty_bonus = 0.8f;      ///< lambda: cost factor (1 - bonus) for a split with an empty side
+    float empty_bonus = 0.8f;      ///< lambda: the SAH cost of a split with an empty side is scaled by this
     int max_depth = 0;             ///< 0 = automatic: 8 + 1.3 * log2(N), at most 60
     bool perfect_splits = true;    ///< clip triangles to the cell when choosing candidate planes
 };

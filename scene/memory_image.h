@@ -30,6 +30,9 @@ struct MemoryImage {
     std::vector<MemorySection> sections;
     TriangleRecordKind triangle_kind = TriangleRecordKind::Vertices;
     uint32_t framebuffer_width = 0, framebuffer_height = 0;  ///< RGBA32F pixels, 16 bytes each
+    /// Root cell of the kd-tree. Not stored in DRAM: the traversal unit holds it in a
+    /// register (like the camera), and decodeKdTree gives it back with the nodes.
+    Aabb kd_bounds;
 
     const MemorySection& section(const std::string& name) const;  ///< throws if absent
 };

@@ -1,0 +1,173 @@
+// Single-ray kd-tree traversal over the chip's 8-byte nodes (datapath/kd_node.h). The golden
+// model calls traverseKdTree; the chip's traversal unit calls the same kdTraversalStep and
+// clipRayToBox (datapath/ray_box.h) per lane, and models the stack and the memory accesses
+// around them.
+//
+// Robustness rules (see ray_box.h for the margins):
+//  - untraceable rays (NaN/Inf, zero direction, tmin > tmax) miss without entering the tree;
+//  - cells are closed intervals and every visiting decision is widened by the ray's margins,
+//    so a hit on a cell boundary (a triangle in a split plane belongs to one side only) is
+//    found from either side;
+//  - a ray parallel to a split plane (direction component +0/-0) is decided by its origin:
+//    it visits the side its origin is on, and both sides when the origin is on the plane;
+//  - a ray crossing a plane visits the side it is on for t < t_split first (by the sign of its
+//    direction), which also covers an origin exactly on the plane;
+//  - closest hit drops every deferred cell that starts beyond the best hit (a hit ends the
+//    traversal only once it lies before the far end of every cell still to visit); any-hit
+//    ends at the first hit.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "datapath/aabb.h"
+#include "datapath/kd_node.h"
+#include "datapath/ray.h"
+#include "datapath/ray_box.h"
+#include "datapath/traversal_counters.h"
+
+namespace rtsim {
+
+/// Entries of the traversal stack. The builder bounds tree depth by 60 (KdBuildParams), and a
+/// single ray pushes at most one entry per level.
+inline constexpr int kKdStackSize = 64;
+
+/// A deferred far child: the node and the part of the ray inside its cell.
+struct KdStackEntry {
+    uint32_t node = 0;
+    float tnear = 0.0f;
+    float tfar = 0.0f;
+};
+
+/// The outcome of one traversal step at an inner node: which children the ray visits, in
+/// which order, and the (conservative) t interval of the ray inside each.
+struct KdStep {
+    uint32_t first = 0;          ///< child to descend into now
+    uint32_t second = 0;         ///< child to visit after `first` (pushed on the stack)
+    bool visit_first = false;
+    bool visit_second = false;
+    float first_tnear = 0.0f, first_tfar = 0.0f;
+    float second_tnear = 0.0f, second_tfar = 0.0f;
+};
+
+/// One traversal step: the ray inside [tnear, tfar] meets the inner node `node`.
+inline KdStep kdTraversalStep(const TraversalRay& r, const KdNode& node, float tnear, float tfar) {
+    const int a = node.axis();
+    const float split = node.split();
+    const uint32_t left = node.leftChild();
+    const uint32_t right = left + 1u;
+    const float o = r.org[a];
+    KdStep s;
+    // Order for the cases where the ray does not cross the plane: by the direction's sign.
+    const bool left_first = !std::signbit(r.dir[a]);
+    s.first = left_first ? left : right;
+    s.second = left_first ? right : left;
+    s.first_tnear = s.second_tnear = tnear;
+    s.first_tfar = s.second_tfar = tfar;
+    if (r.parallel(a)) {
+        bool visit_left = o <= split + r.space_margin;
+        bool visit_right = o >= split - r.space_margin;
+        s.visit_first = left_first ? visit_left : visit_right;
+        s.visit_second = left_first ? visit_right : visit_left;
+        return s;
+    }
+    const float t_split = (split - o) * r.inv_dir[a];
+    const float lo = t_split - r.t_margin[a];
+    const float hi = t_split + r.t_margin[a];
+    if (!std::isfinite(lo) || !std::isfinite(hi)) {
+        // Plane distance beyond float range: visit both with the whole interval.
+        s.visit_first = s.visit_second = true;
+        return s;
+    }
+    // For t < t_split the ray is on the left side iff it moves towards +axis.
+    s.visit_first = tnear <= hi;
+    s.first_tfar = std::min(tfar, hi);
+    s.visit_second = lo <= tfar;
+    s.second_tnear = std::max(tnear, lo);
+    return s;
+}
+
+namespace detail {
+
+template <bool kAnyHit, class IntersectTri>
+void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
+                        const Ray& ray, Hit& hit, IntersectTri& intersect_tri,
+                        TraversalCounters& c) {
+    if (!isTraceable(ray)) return;
+    const TraversalRay r = makeTraversalRay(ray, bounds);
+    float tnear, tfar;
+    if (!clipRayToBox(r, bounds, tnear, tfar)) return;
+    KdStackEntry stack[kKdStackSize];
+    int sp = 0;
+    uint32_t index = 0;
+    for (;;) {
+        KdNode node = nodes[index];
+        bool descended = true;
+        while (!node.isLeaf()) {
+            ++c.traversal_steps;
+            KdStep s = kdTraversalStep(r, node, tnear, tfar);
+            if (s.visit_first && s.visit_second) {
+                if (sp == kKdStackSize)
+                    throw std::length_error("kd-tree traversal: tree deeper than the " +
+                                            std::to_string(kKdStackSize) + "-entry stack");
+                stack[sp++] = {s.second, s.second_tnear, s.second_tfar};
+                index = s.first;
+                tnear = s.first_tnear;
+                tfar = s.first_tfar;
+            } else if (s.visit_first) {
+                index = s.first;
+                tnear = s.first_tnear;
+                tfar = s.first_tfar;
+            } else if (s.visit_second) {
+                index = s.second;
+                tnear = s.second_tnear;
+                tfar = s.second_tfar;
+            } else {
+                descended = false;  // the margins make this unreachable; stay safe anyway
+                break;
+            }
+            node = nodes[index];
+        }
+        if (descended) {
+            ++c.leaves_visited;
+            const uint32_t count = node.triangleCount();
+            const uint32_t first = node.firstTriangle();
+            for (uint32_t i = 0; i < count; ++i) {
+                ++c.intersection_tests;
+                if (intersect_tri(tri_ids[first + i], ray, hit) && kAnyHit) return;
+            }
+        }
+        // Next deferred cell that can still hold a closer hit. A cell starting (with slack)
+        // beyond the best hit is dropped. The stack is not sorted by distance in general:
+        // a ray parallel to a split plane and on it defers the far side with the whole
+        // interval, so entries pushed later may start farther; hence skip, do not stop.
+        for (;;) {
+            if (sp == 0) return;
+            const KdStackEntry e = stack[--sp];
+            if (hit.t + r.hit_margin < e.tnear) continue;
+            index = e.node;
+            tnear = e.tnear;
+            tfar = e.tfar;
+            break;
+        }
+    }
+}
+
+}  // namespace detail
+
+/// Trace one ray through the tree. `intersect_tri(triangle_index, ray, hit) -> bool` tests one
+/// triangle and returns true if it updated `hit`; it applies [ray.tmin, ray.tmax] and the
+/// closerHit tie-break itself. kAnyHit: stop at the first hit (shadow rays). `counters` may
+/// be null. `hit` comes in as the best hit so far (normally a default Hit).
+template <bool kAnyHit, class IntersectTri>
+void traverseKdTree(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
+                    const Ray& ray, Hit& hit, IntersectTri&& intersect_tri,
+                    TraversalCounters* counters) {
+    TraversalCounters c;
+    detail::traverseKdTreeImpl<kAnyHit>(nodes, tri_ids, bounds, ray, hit, intersect_tri, c);
+    if (counters) *counters += c;
+}
+
+}  // namespace rtsim
