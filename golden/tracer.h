@@ -31,6 +31,19 @@ struct RayCounts {
     }
 };
 
+/// Time spent tracing rays (traversal + intersection, not shading), by kind, summed over the
+/// worker threads: rays / seconds of a kind is that kind's rate on one thread.
+struct RayTimes {
+    double primary = 0.0;
+    double shadow = 0.0;
+    double reflection = 0.0;
+    double refraction = 0.0;
+    RayTimes& operator+=(const RayTimes& o) {
+        primary += o.primary; shadow += o.shadow; reflection += o.reflection; refraction += o.refraction;
+        return *this;
+    }
+};
+
 using TraceCounters = TraversalCounters;
 
 /// Closest-hit and any-hit queries over a scene's kd-tree with one intersection test. Holds
@@ -77,6 +90,7 @@ struct GoldenImage {
     std::vector<uint32_t> primid;     ///< AOV: triangle index, kNoHit on a miss
     RayCounts rays;
     TraceCounters counters;
+    RayTimes trace_seconds;           ///< per kind, summed over threads
     double seconds = 0.0;             ///< wall time of the render (excluding setup)
     int threads_used = 1;
 };

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "datapath/ray.h"
+
 namespace rtsim::test {
 
 /// Absolute path of a file under ../shared/scenes (e.g. "nff/teapot.nff").
@@ -14,5 +16,15 @@ std::vector<std::string> allSharedScenes();
 std::string makeTempDir(const std::string& tag);
 /// Path of the rtsim executable built alongside the tests.
 std::string rtsimBinary();
+
+/// A ray segment org + t dir, t in [tmin, tmax].
+inline Ray makeRay(glm::vec3 org, glm::vec3 dir, float tmin = 0.0f, float tmax = kInfinity) {
+    Ray r;
+    r.org = org;
+    r.dir = dir;
+    r.tmin = tmin;
+    r.tmax = tmax;
+    return r;
+}
 
 }  // namespace rtsim::test

@@ -1,0 +1,69 @@
+#include "golden/tracer.h"
+
+#include "datapath/intersect_triangle.h"
+#include "datapath/kd_traversal.h"
+#include "datapath/triangle_record_build.h"
+
+namespace rtsim {
+
+GoldenTracer::GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test)
+    : scene_(scene), tree_(tree), test_(test) {
+    const size_t n = scene.triangles.size();
+    if (test == TriangleTestKind::UnitTriangle) {
+        unit_records_.reserve(n);
+        for (const Triangle& t : scene.triangles)
+            unit_records_.push_back(makeUnitTriangleRecord(t.p[0], t.p[1], t.p[2]));
+    } else {
+        vertex_records_.reserve(n);
+        for (size_t i = 0; i < n; ++i) {
+            const Triangle& t = scene.triangles[i];
+            vertex_records_.push_back(makeTriangleRecord(t.p[0], t.p[1], t.p[2], uint32_t(i)));
+        }
+    }
+}
+
+Hit GoldenTracer::intersectBruteForce(const Ray& ray) const {
+    Hit hit;
+    if (!isTraceable(ray)) return hit;
+    const PreparedRay pr = prepareRay(ray);
+    const size_t n = scene_.triangles.size();
+    for (size_t i = 0; i < n; ++i) {
+        const TriangleRecord* vr = vertex_records_.empty() ? nullptr : &vertex_records_[i];
+        const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : &unit_records_[i];
+        intersectTriangle(test_, pr, vr, ur, uint32_t(i), hit);
+    }
+    return hit;
+}
+
+namespace {
+
+/// Trace through the tree with the tracer's records; kAnyHit stops at the first hit.
+template <bool kAnyHit>
+Hit traceTree(const KdTree& tree, TriangleTestKind test,
+              const std::vector<TriangleRecord>& vertex_records,
+              const std::vector<UnitTriangleRecord>& unit_records, const Ray& ray,
+              TraceCounters* counters) {
+    Hit hit;
+    if (tree.nodes.empty() || !isTraceable(ray)) return hit;
+    const PreparedRay pr = prepareRay(ray);
+    auto intersect_tri = [&](uint32_t id, const Ray&, Hit& h) {
+        const TriangleRecord* vr = vertex_records.empty() ? nullptr : &vertex_records[id];
+        const UnitTriangleRecord* ur = unit_records.empty() ? nullptr : &unit_records[id];
+        return intersectTriangle(test, pr, vr, ur, id, h);
+    };
+    traverseKdTree<kAnyHit>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds, ray, hit,
+                            intersect_tri, counters);
+    return hit;
+}
+
+}  // namespace
+
+Hit GoldenTracer::intersect(const Ray& ray, TraceCounters* counters) const {
+    return traceTree<false>(tree_, test_, vertex_records_, unit_records_, ray, counters);
+}
+
+bool GoldenTracer::occluded(const Ray& ray, TraceCounters* counters) const {
+    return traceTree<true>(tree_, test_, vertex_records_, unit_records_, ray, counters).valid();
+}
+
+}  // namespace rtsim
