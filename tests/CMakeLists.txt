@@ -9,9 +9,10 @@ target_compile_definitions(rtsim_tests PRIVATE
   RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
   RTSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
   RTSIM_BINARY="$<TARGET_FILE:rtsim>")
-add_dependencies(rtsim_tests rtsim)
 include(GoogleTest)
-# Tests whose name contains "Long" (e.g. LongKdTree.*) are excluded from the default run by the
-# "long" label; run them with: ctest --preset default -L long
-gtest_discover_tests(rtsim_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
-                     ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
+# Test suites whose name starts with "Long" (LongKdTree.*, or AllScenes/LongEmbreeCompare.*) get the label "long" and are
+# left out of the default run; run them with: ctest --preset long
+gtest_discover_tests(rtsim_tests TEST_FILTER "-Long*:*/Long*" DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 300 ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
+gtest_discover_tests(rtsim_tests TEST_FILTER "Long*:*/Long*" DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 3600 LABELS long ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")

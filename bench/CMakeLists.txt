@@ -1,0 +1,14 @@
+# Benchmarks: built by default, never run by ctest.
+
+# The Embree 3 reference tracer (bench/embree_tracer.h): used by the golden-vs-Embree benchmark
+# and by tests/embree_compare_test.cpp.
+add_library(rtsim_embree STATIC embree_tracer.cpp)
+target_include_directories(rtsim_embree PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(rtsim_embree PRIVATE ${EMBREE_INCLUDE_DIRS})
+target_link_libraries(rtsim_embree PUBLIC rtsim_scene ${EMBREE_LIBRARIES} TBB::tbb)
+
+add_executable(golden_vs_embree golden_vs_embree.cpp)
+target_link_libraries(golden_vs_embree PRIVATE rtsim_embree rtsim_sim CLI11::CLI11
+                      nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(golden_vs_embree PRIVATE
+  RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")
