@@ -58,13 +58,15 @@ std::string summaryText(const nlohmann::json& j) {
                   (unsigned long long)r["primary"].get<uint64_t>(), (unsigned long long)r["shadow"].get<uint64_t>(),
                   (unsigned long long)r["reflection"].get<uint64_t>(), (unsigned long long)r["refraction"].get<uint64_t>());
     s << line;
-    const auto& rps = j["rays_per_second"];
+    const auto& rpt = j["rays_per_second_per_thread"];
     std::snprintf(line, sizeof line,
-                  "  render           %.3f s on %d threads: %.2f Mrays/s (primary %.2f, shadow %.2f, "
-                  "reflection %.2f, refraction %.2f)\n",
-                  t["render_seconds"].get<double>(), j["threads"].get<int>(), rps["total"].get<double>() * 1e-6,
-                  rps["primary"].get<double>() * 1e-6, rps["shadow"].get<double>() * 1e-6,
-                  rps["reflection"].get<double>() * 1e-6, rps["refraction"].get<double>() * 1e-6);
+                  "  render           %.3f s on %d threads: %.2f Mrays/s in all\n"
+                  "  per thread       Mrays/s primary %.2f, shadow %.2f, reflection %.2f, refraction %.2f"
+                  " (trace time only)\n",
+                  t["render_seconds"].get<double>(), j["threads"].get<int>(),
+                  j["rays_per_second"]["total"].get<double>() * 1e-6,
+                  rpt["primary"].get<double>() * 1e-6, rpt["shadow"].get<double>() * 1e-6,
+                  rpt["reflection"].get<double>() * 1e-6, rpt["refraction"].get<double>() * 1e-6);
     s << line;
     std::snprintf(line, sizeof line, "  timing           load %.3f s, build %.3f s, render %.3f s\n",
                   t["load_seconds"].get<double>(), t["build_seconds"].get<double>(),
@@ -104,7 +106,7 @@ int runGolden(const GoldenArgs& a) {
     files.push_back("golden.json");
     files.push_back("summary.txt");
 
-    auto per_second = [&](uint64_t n) { return img.seconds > 0.0 ? double(n) / img.seconds : 0.0; };
+    auto per_second = [](uint64_t n, double s) { return s > 0.0 ? double(n) / s : 0.0; };
     nlohmann::json j;
     j["command"] = "golden";
     j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
@@ -120,11 +122,17 @@ int runGolden(const GoldenArgs& a) {
     j["threads"] = img.threads_used;
     j["timing"] = {{"load_seconds", p.load_seconds}, {"build_seconds", tree.stats.build_seconds},
                    {"render_seconds", img.seconds}};
-    j["rays_per_second"] = {{"primary", per_second(img.rays.primary)},
-                            {"shadow", per_second(img.rays.shadow)},
-                            {"reflection", per_second(img.rays.reflection)},
-                            {"refraction", per_second(img.rays.refraction)},
-                            {"total", per_second(img.rays.total())}};
+    // Total: all rays over the render's wall time (all threads). By kind: rays over the time
+    // spent tracing that kind (traversal + intersection, summed over threads), i.e. the rate
+    // of one thread on that kind.
+    const RayTimes& ts = img.trace_seconds;
+    j["rays_per_second"] = {{"total", per_second(img.rays.total(), img.seconds)}};
+    j["rays_per_second_per_thread"] = {{"primary", per_second(img.rays.primary, ts.primary)},
+                                       {"shadow", per_second(img.rays.shadow, ts.shadow)},
+                                       {"reflection", per_second(img.rays.reflection, ts.reflection)},
+                                       {"refraction", per_second(img.rays.refraction, ts.refraction)}};
+    j["trace_seconds"] = {{"primary", ts.primary}, {"shadow", ts.shadow},
+                          {"reflection", ts.reflection}, {"refraction", ts.refraction}};
     j["files"] = files;
     std::string text = summaryText(j);
     writeFileAtomic(a.out + "/golden.json", j.dump(2) + "\n");
