@@ -286,8 +286,10 @@ Scene terrain(int n) {
     sun.inverse_square = true;
     s.lights.push_back(sun);
     Camera cam;
-    cam.from = {-1.7f, -1.7f, 1.3f};
-    cam.at = {0.0f, 0.0f, 0.2f};
+    // A low flyover from one corner: the terrain fills the lower ~80 % of the frame, the sky
+    // the rest (as in SaarCOR's "Terrain" benchmark, most primary rays hit geometry).
+    cam.from = {-1.05f, -1.05f, 0.75f};
+    cam.at = {0.25f, 0.25f, -0.05f};
     cam.up = {0.0f, 0.0f, 1.0f};
     cam.fov_y_deg = 45.0f;
     cam.width = 512;
