@@ -32,6 +32,9 @@ Scene loadScene(const std::string& path_or_name, const LoadOptions& options) {
     if (!loader) {
         std::string names;
         for (const std::string& n : builtinSceneNames()) names += (names.empty() ? "" : ", ") + n;
+        if (ext.empty())
+            throw SceneError(path_or_name + ": not a built-in scene (built-ins: " + names +
+                             ") and not a scene file (.gltf, .glb, .obj, .nff)");
         throw SceneError(path_or_name + ": unknown scene type '" + ext +
                          "' (supported: .gltf, .glb, .obj, .nff, or a built-in scene: " + names +
                          ")");

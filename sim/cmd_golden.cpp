@@ -10,6 +10,7 @@
 #include "golden/tracer.h"
 #include "scene/effects.h"
 #include "scene/kdtree.h"
+#include "scene/memory_image.h"
 #include "sim/cli_commands.h"
 #include "sim/image_io.h"
 #include "sim/output_files.h"
@@ -51,6 +52,16 @@ std::string summaryText(const nlohmann::json& j) {
                   kd["avg_triangles_per_leaf"].get<double>(), kd["references_per_triangle"].get<double>(),
                   kd["sah_cost"].get<double>(), kd["build_seconds"].get<double>());
     s << line;
+    std::string sections;
+    for (const auto& sec : j["memory_image"]["sections"]) {
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "%s%s %.1f KiB", sections.empty() ? "" : ", ",
+                      sec["name"].get<std::string>().c_str(), sec["bytes"].get<double>() / 1024.0);
+        sections += buf;
+    }
+    std::snprintf(line, sizeof line, "  memory image     %.2f MiB: ",
+                  j["memory_image"]["total_bytes"].get<double>() / (1024.0 * 1024.0));
+    s << line << sections << "\n";
     const auto& r = j["rays"];
     const auto& t = j["timing"];
     std::snprintf(line, sizeof line,
@@ -84,6 +95,18 @@ int runGolden(const GoldenArgs& a) {
     PreparedScene p = prepareScene(a.scene);
     Effects fx = analyzeEffects(p.scene, a.max_depth);
     KdTree tree = buildKdTree(p.scene.triangles);
+    // The chip's DRAM contents for this scene: reported here so that a user sees what the
+    // chip will read (bytes per section) before simulating it.
+    auto image_start = std::chrono::steady_clock::now();
+    MemoryImage image = buildMemoryImage(p.scene, tree,
+                                         *test == TriangleTestKind::UnitTriangle
+                                             ? TriangleRecordKind::UnitTriangle
+                                             : TriangleRecordKind::Vertices,
+                                         p.camera.width, p.camera.height);
+    double image_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - image_start).count();
+    nlohmann::json image_json = toJson(image);
+    image = MemoryImage{};  // the golden model renders from the scene and tree
 
     GoldenOptions opt;
     opt.threads = a.threads;
@@ -117,11 +140,12 @@ int runGolden(const GoldenArgs& a) {
     j["effects"] = toJson(fx);
     j["triangle_test"] = triangleTestName(*test);
     j["kdtree"] = toJson(tree.stats);
+    j["memory_image"] = image_json;
     j["rays"] = toJson(img.rays);
     j["traversal"] = toJson(img.counters);
     j["threads"] = img.threads_used;
     j["timing"] = {{"load_seconds", p.load_seconds}, {"build_seconds", tree.stats.build_seconds},
-                   {"render_seconds", img.seconds}};
+                   {"image_seconds", image_seconds}, {"render_seconds", img.seconds}};
     // Total: all rays over the render's wall time (all threads). By kind: rays over the time
     // spent tracing that kind (traversal + intersection, summed over threads), i.e. the rate
     // of one thread on that kind.

@@ -57,6 +57,16 @@ nlohmann::json toJson(const TraceCounters& t) {
             {"intersection_tests", t.intersection_tests}};
 }
 
+nlohmann::json toJson(const MemoryImage& image) {
+    nlohmann::json sections = nlohmann::json::array();
+    for (const MemorySection& sec : image.sections)
+        sections.push_back({{"name", sec.name}, {"base", sec.base}, {"bytes", sec.size},
+                            {"record_bytes", sec.record_bytes}});
+    return {{"sections", sections}, {"total_bytes", image.bytes.size()},
+            {"triangle_records", image.triangle_kind == TriangleRecordKind::UnitTriangle
+                                     ? "unit-triangle" : "vertices"}};
+}
+
 nlohmann::json sceneSummaryJson(const Scene& scene) {
     nlohmann::json j;
     j["name"] = scene.name;

@@ -7,6 +7,7 @@
 #include "golden/tracer.h"
 #include "scene/effects.h"
 #include "scene/kdtree.h"
+#include "scene/memory_image.h"
 #include "scene/scene.h"
 
 namespace rtsim {
@@ -17,6 +18,8 @@ nlohmann::json toJson(const KdBuildStats& s);
 nlohmann::json toJson(const LoadStats& s);
 nlohmann::json toJson(const RayCounts& r);
 nlohmann::json toJson(const TraceCounters& t);
+/// Sections of the memory image: name, base address, bytes, record size; plus the total.
+nlohmann::json toJson(const MemoryImage& image);
 /// Counts, bounds, materials, lights and warnings of a scene (`rtsim scene-info --json`).
 nlohmann::json sceneSummaryJson(const Scene& scene);
 

@@ -70,6 +70,14 @@ TEST(Cli, GoldenDefaultSceneWritesAllResults) {
     EXPECT_EQ(j["rays"]["primary"], 64 * 64);
     EXPECT_GT(j["rays"]["shadow"].get<uint64_t>(), 0u);
     EXPECT_GT(j["kdtree"]["nodes"].get<uint64_t>(), 1u);
+    // Bytes per section of the memory image: 8-byte nodes, 48-byte triangle records.
+    uint64_t node_bytes = 0, tri_bytes = 0;
+    for (const auto& sec : j["memory_image"]["sections"]) {
+        if (sec["name"] == "nodes") node_bytes = sec["bytes"];
+        if (sec["name"] == "triangles") tri_bytes = sec["bytes"];
+    }
+    EXPECT_EQ(node_bytes, 8u * j["kdtree"]["nodes"].get<uint64_t>());
+    EXPECT_EQ(tri_bytes, 48u * j["scene"]["triangles"].get<uint64_t>());
     EXPECT_NE(r.output.find("Mrays/s"), std::string::npos) << r.output;
 
     rtsim::LoadedImage aov = rtsim::readImage(out + "/aov.exr");
