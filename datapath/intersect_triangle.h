@@ -29,26 +29,22 @@ inline PreparedRay prepareRay(const Ray& ray) {
     return p;
 }
 
-/// Intersect one triangle with the test `kind`. The watertight and Möller–Trumbore tests read
-/// `vertices`, the unit-triangle test reads `unit`; the other may be null. If the crossing
-/// lies in [ray.tmin, ray.tmax] and beats `hit` under closerHit (smaller t, then smaller id),
-/// `hit` is replaced and the function returns true.
-inline bool intersectTriangle(TriangleTestKind kind, const PreparedRay& ray,
-                              const TriangleRecord* vertices, const UnitTriangleRecord* unit,
-                              uint32_t tri_id, Hit& hit) {
+/// Intersect one triangle with the test `kKind`, chosen at compile time (callers that test
+/// many triangles with one test dispatch once, outside their loop). The watertight and
+/// Möller–Trumbore tests read `vertices`, the unit-triangle test reads `unit`; the other may
+/// be null. If the crossing lies in [ray.tmin, ray.tmax] and beats `hit` under closerHit
+/// (smaller t, then smaller id), `hit` is replaced and the function returns true.
+template <TriangleTestKind kKind>
+inline bool intersectTriangleWith(const PreparedRay& ray, const TriangleRecord* vertices,
+                                  const UnitTriangleRecord* unit, uint32_t tri_id, Hit& hit) {
     TriangleCandidate c;
     bool crossed = false;
-    switch (kind) {
-        case TriangleTestKind::Watertight:
-            crossed = intersectWatertight(ray.wt, *vertices, c);
-            break;
-        case TriangleTestKind::MollerTrumbore:
-            crossed = intersectMollerTrumbore(ray.ray, *vertices, c);
-            break;
-        case TriangleTestKind::UnitTriangle:
-            crossed = intersectUnitTriangle(ray.ray, *unit, c);
-            break;
-    }
+    if constexpr (kKind == TriangleTestKind::Watertight)
+        crossed = intersectWatertight(ray.wt, *vertices, c);
+    else if constexpr (kKind == TriangleTestKind::MollerTrumbore)
+        crossed = intersectMollerTrumbore(ray.ray, *vertices, c);
+    else
+        crossed = intersectUnitTriangle(ray.ray, *unit, c);
     if (!crossed || !(c.t >= ray.ray.tmin && c.t <= ray.ray.tmax)) return false;
     if (!closerHit(c.t, tri_id, hit)) return false;
     hit.t = c.t;
@@ -56,6 +52,24 @@ inline bool intersectTriangle(TriangleTestKind kind, const PreparedRay& ray,
     hit.v = c.v;
     hit.prim = tri_id;
     return true;
+}
+
+/// intersectTriangleWith with the test `kind` chosen at run time.
+inline bool intersectTriangle(TriangleTestKind kind, const PreparedRay& ray,
+                              const TriangleRecord* vertices, const UnitTriangleRecord* unit,
+                              uint32_t tri_id, Hit& hit) {
+    switch (kind) {
+        case TriangleTestKind::Watertight:
+            return intersectTriangleWith<TriangleTestKind::Watertight>(ray, vertices, unit,
+                                                                       tri_id, hit);
+        case TriangleTestKind::MollerTrumbore:
+            return intersectTriangleWith<TriangleTestKind::MollerTrumbore>(ray, vertices, unit,
+                                                                           tri_id, hit);
+        case TriangleTestKind::UnitTriangle:
+            return intersectTriangleWith<TriangleTestKind::UnitTriangle>(ray, vertices, unit,
+                                                                         tri_id, hit);
+    }
+    return false;
 }
 
 }  // namespace rtsim

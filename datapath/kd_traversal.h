@@ -34,11 +34,12 @@ namespace rtsim {
 /// single ray pushes at most one entry per level.
 inline constexpr int kKdStackSize = 64;
 
-/// A deferred far child: the node and the part of the ray inside its cell.
+/// A deferred far child: the node and the part of the ray inside its cell. No default member
+/// initialisers: the traversal stack is scratch space, not cleared for every ray.
 struct KdStackEntry {
-    uint32_t node = 0;
-    float tnear = 0.0f;
-    float tfar = 0.0f;
+    uint32_t node;
+    float tnear;
+    float tfar;
 };
 
 /// The outcome of one traversal step at an inner node: which children the ray visits, in
@@ -53,29 +54,33 @@ struct KdStep {
 };
 
 /// One traversal step: the ray inside [tnear, tfar] meets the inner node `node`.
+/// Reads only per-ray constants prepared by makeTraversalRay (no divisions, no NaN checks of
+/// the ray), so it is a handful of operations per node.
 inline KdStep kdTraversalStep(const TraversalRay& r, const KdNode& node, float tnear, float tfar) {
     const int a = node.axis();
     const float split = node.split();
     const uint32_t left = node.leftChild();
-    const uint32_t right = left + 1u;
-    const float o = r.org[a];
+    const float o = axisComponent(r.org, a);
     KdStep s;
     // Order for the cases where the ray does not cross the plane: by the direction's sign.
-    const bool left_first = !std::signbit(r.dir[a]);
-    s.first = left_first ? left : right;
-    s.second = left_first ? right : left;
+    // As integer arithmetic: the order depends on the axis, which a branch cannot predict.
+    const bool left_first = !r.dir_negative[a];
+    const uint32_t right_first = uint32_t(r.dir_negative[a]);
+    s.first = left + right_first;
+    s.second = left + (1u - right_first);
     s.first_tnear = s.second_tnear = tnear;
     s.first_tfar = s.second_tfar = tfar;
-    if (r.parallel(a)) {
+    if (r.parallel_axis[a]) {
         bool visit_left = o <= split + r.space_margin;
         bool visit_right = o >= split - r.space_margin;
         s.visit_first = left_first ? visit_left : visit_right;
         s.visit_second = left_first ? visit_right : visit_left;
         return s;
     }
-    const float t_split = (split - o) * r.inv_dir[a];
-    const float lo = t_split - r.t_margin[a];
-    const float hi = t_split + r.t_margin[a];
+    const float t_split = (split - o) * axisComponent(r.inv_dir, a);
+    const float margin = axisComponent(r.t_margin, a);
+    const float lo = t_split - margin;
+    const float hi = t_split + margin;
     if (!std::isfinite(lo) || !std::isfinite(hi)) {
         // Plane distance beyond float range: visit both with the whole interval.
         s.visit_first = s.visit_second = true;
@@ -91,6 +96,12 @@ inline KdStep kdTraversalStep(const TraversalRay& r, const KdNode& node, float t
 
 namespace detail {
 
+/// Out of the hot loop: a tree deeper than the stack (the builder never makes one).
+[[noreturn]] inline void throwKdStackOverflow() {
+    throw std::length_error("kd-tree traversal: tree deeper than the " +
+                            std::to_string(kKdStackSize) + "-entry stack");
+}
+
 template <bool kAnyHit, class IntersectTri>
 void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
                         const Ray& ray, Hit& hit, IntersectTri& intersect_tri,
@@ -99,7 +110,9 @@ void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb
     const TraversalRay r = makeTraversalRay(ray, bounds);
     float tnear, tfar;
     if (!clipRayToBox(r, bounds, tnear, tfar)) return;
-    KdStackEntry stack[kKdStackSize];
+    // One spare entry: the descent below writes the deferred child before it knows whether
+    // to keep it, and checks the depth after.
+    KdStackEntry stack[kKdStackSize + 1];
     int sp = 0;
     uint32_t index = 0;
     for (;;) {
@@ -107,27 +120,21 @@ void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb
         bool descended = true;
         while (!node.isLeaf()) {
             ++c.traversal_steps;
-            KdStep s = kdTraversalStep(r, node, tnear, tfar);
-            if (s.visit_first && s.visit_second) {
-                if (sp == kKdStackSize)
-                    throw std::length_error("kd-tree traversal: tree deeper than the " +
-                                            std::to_string(kKdStackSize) + "-entry stack");
-                stack[sp++] = {s.second, s.second_tnear, s.second_tfar};
-                index = s.first;
-                tnear = s.first_tnear;
-                tfar = s.first_tfar;
-            } else if (s.visit_first) {
-                index = s.first;
-                tnear = s.first_tnear;
-                tfar = s.first_tfar;
-            } else if (s.visit_second) {
-                index = s.second;
-                tnear = s.second_tnear;
-                tfar = s.second_tfar;
-            } else {
+            const KdStep s = kdTraversalStep(r, node, tnear, tfar);
+            // Bitwise, not short-circuit, tests of the visit flags: they are data-dependent,
+            // and one predictable branch is cheaper than two unpredictable ones.
+            if (!(s.visit_first | s.visit_second)) {
                 descended = false;  // the margins make this unreachable; stay safe anyway
                 break;
             }
+            // Both children: defer the second. Written unconditionally and kept by bumping
+            // sp, so the common one-child case costs no branch.
+            stack[sp] = {s.second, s.second_tnear, s.second_tfar};
+            sp += int(s.visit_first & s.visit_second);
+            if (sp > kKdStackSize) throwKdStackOverflow();
+            index = s.visit_first ? s.first : s.second;
+            tnear = s.visit_first ? s.first_tnear : s.second_tnear;
+            tfar = s.visit_first ? s.first_tfar : s.second_tfar;
             node = nodes[index];
         }
         if (descended) {

@@ -10,6 +10,11 @@
 
 namespace rtsim {
 
+/// Component `axis` (0 = x, 1 = y, 2 = z) of a vector. glm's operator[] is a switch; the
+/// datapath indexes by axis in its inner loops, so it reads the component by offset instead.
+inline float axisComponent(const glm::vec3& v, int axis) { return (&v.x)[axis]; }
+static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "glm::vec3 is three packed floats");
+
 /// Triangle id meaning "no hit" (also the `primid` AOV value of a miss).
 inline constexpr uint32_t kNoHit = 0xFFFFFFFFu;
 inline constexpr float kInfinity = std::numeric_limits<float>::infinity();

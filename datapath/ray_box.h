@@ -37,9 +37,11 @@ struct TraversalRay {
     float hit_margin = 0.0f;   ///< slack in t between a hit and a cell entry (early termination)
     float tmin = 0.0f;         ///< the ray's own interval, copied from Ray
     float tmax = kInfinity;
+    bool parallel_axis[3] = {false, false, false};  ///< !isfinite(inv_dir[axis]), per axis
+    bool dir_negative[3] = {false, false, false};   ///< signbit(dir[axis]), per axis
 
     /// The ray never crosses planes of this axis (direction 0 or reciprocal overflow).
-    bool parallel(int axis) const { return !std::isfinite(inv_dir[axis]); }
+    bool parallel(int axis) const { return parallel_axis[axis]; }
 };
 
 /// Prepare a traceable ray (see isTraceable) for traversal of a tree whose root cell is
@@ -55,6 +57,8 @@ inline TraversalRay makeTraversalRay(const Ray& ray, const Aabb& bounds) {
     float max_dir = 0.0f;
     for (int a = 0; a < 3; ++a) {
         r.inv_dir[a] = 1.0f / ray.dir[a];
+        r.parallel_axis[a] = !std::isfinite(r.inv_dir[a]);
+        r.dir_negative[a] = std::signbit(ray.dir[a]);
         if (!bounds.empty()) {
             dist = std::max(dist, std::fabs(bounds.lo[a] - ray.org[a]));
             dist = std::max(dist, std::fabs(bounds.hi[a] - ray.org[a]));

@@ -26,6 +26,7 @@ struct WatertightRay {
     float sx = 0.0f;  ///< dir[kx] / dir[kz]
     float sy = 0.0f;  ///< dir[ky] / dir[kz]
     float sz = 1.0f;  ///< 1 / dir[kz]
+    float ox = 0.0f, oy = 0.0f, oz = 0.0f;  ///< org[kx], org[ky], org[kz]
 };
 
 /// Precompute the shear of a traceable ray (non-zero direction).
@@ -41,6 +42,9 @@ inline WatertightRay makeWatertightRay(const Ray& ray) {
     w.sx = ray.dir[w.kx] / ray.dir[w.kz];
     w.sy = ray.dir[w.ky] / ray.dir[w.kz];
     w.sz = 1.0f / ray.dir[w.kz];
+    w.ox = ray.org[w.kx];
+    w.oy = ray.org[w.ky];
+    w.oz = ray.org[w.kz];
     return w;
 }
 
@@ -50,15 +54,17 @@ inline WatertightRay makeWatertightRay(const Ray& ray) {
 /// double, as in the paper, so that the sign on an edge is decided exactly.
 inline bool intersectWatertight(const WatertightRay& r, const TriangleRecord& tri,
                                 TriangleCandidate& out) {
-    const glm::vec3 a = tri.v0 - r.org;
-    const glm::vec3 b = tri.v1 - r.org;
-    const glm::vec3 c = tri.v2 - r.org;
-    const float ax = a[r.kx] - r.sx * a[r.kz];
-    const float ay = a[r.ky] - r.sy * a[r.kz];
-    const float bx = b[r.kx] - r.sx * b[r.kz];
-    const float by = b[r.ky] - r.sy * b[r.kz];
-    const float cx = c[r.kx] - r.sx * c[r.kz];
-    const float cy = c[r.ky] - r.sy * c[r.kz];
+    // The vertices relative to the origin, in the sheared frame; only the three permuted
+    // components are formed (each is the same difference v[k] - org[k] a vector would hold).
+    const float a_kz = axisComponent(tri.v0, r.kz) - r.oz;
+    const float b_kz = axisComponent(tri.v1, r.kz) - r.oz;
+    const float c_kz = axisComponent(tri.v2, r.kz) - r.oz;
+    const float ax = (axisComponent(tri.v0, r.kx) - r.ox) - r.sx * a_kz;
+    const float ay = (axisComponent(tri.v0, r.ky) - r.oy) - r.sy * a_kz;
+    const float bx = (axisComponent(tri.v1, r.kx) - r.ox) - r.sx * b_kz;
+    const float by = (axisComponent(tri.v1, r.ky) - r.oy) - r.sy * b_kz;
+    const float cx = (axisComponent(tri.v2, r.kx) - r.ox) - r.sx * c_kz;
+    const float cy = (axisComponent(tri.v2, r.ky) - r.oy) - r.sy * c_kz;
     float u = cx * by - cy * bx;  // edge v1-v2: weight of v0
     float v = ax * cy - ay * cx;  // edge v2-v0: weight of v1
     float w = bx * ay - by * ax;  // edge v0-v1: weight of v2
@@ -71,9 +77,9 @@ inline bool intersectWatertight(const WatertightRay& r, const TriangleRecord& tr
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
     const float det = u + v + w;
     if (!(det != 0.0f) || std::isnan(det)) return false;
-    const float az = r.sz * a[r.kz];
-    const float bz = r.sz * b[r.kz];
-    const float cz = r.sz * c[r.kz];
+    const float az = r.sz * a_kz;
+    const float bz = r.sz * b_kz;
+    const float cz = r.sz * c_kz;
     const float t_scaled = u * az + v * bz + w * cz;
     // t = t_scaled / det must not be negative: the signs must agree (or t_scaled be 0).
     if ((det > 0.0f && t_scaled < 0.0f) || (det < 0.0f && t_scaled > 0.0f)) return false;

@@ -37,23 +37,44 @@ Hit GoldenTracer::intersectBruteForce(const Ray& ray) const {
 
 namespace {
 
-/// Trace through the tree with the tracer's records; kAnyHit stops at the first hit.
+/// Trace through the tree with the tracer's records and the test kKind; kAnyHit stops at the
+/// first hit.
+template <bool kAnyHit, TriangleTestKind kKind>
+Hit traceTreeWith(const KdTree& tree, const std::vector<TriangleRecord>& vertex_records,
+                  const std::vector<UnitTriangleRecord>& unit_records, const Ray& ray,
+                  TraceCounters* counters) {
+    Hit hit;
+    if (tree.nodes.empty() || !isTraceable(ray)) return hit;
+    const PreparedRay pr = prepareRay(ray);
+    const TriangleRecord* vr = vertex_records.empty() ? nullptr : vertex_records.data();
+    const UnitTriangleRecord* ur = unit_records.empty() ? nullptr : unit_records.data();
+    auto intersect_tri = [&](uint32_t id, const Ray&, Hit& h) {
+        return intersectTriangleWith<kKind>(pr, vr ? vr + id : nullptr, ur ? ur + id : nullptr,
+                                            id, h);
+    };
+    traverseKdTree<kAnyHit>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds, ray, hit,
+                            intersect_tri, counters);
+    return hit;
+}
+
+/// traceTreeWith with the test chosen once per ray, outside the traversal loop.
 template <bool kAnyHit>
 Hit traceTree(const KdTree& tree, TriangleTestKind test,
               const std::vector<TriangleRecord>& vertex_records,
               const std::vector<UnitTriangleRecord>& unit_records, const Ray& ray,
               TraceCounters* counters) {
-    Hit hit;
-    if (tree.nodes.empty() || !isTraceable(ray)) return hit;
-    const PreparedRay pr = prepareRay(ray);
-    auto intersect_tri = [&](uint32_t id, const Ray&, Hit& h) {
-        const TriangleRecord* vr = vertex_records.empty() ? nullptr : &vertex_records[id];
-        const UnitTriangleRecord* ur = unit_records.empty() ? nullptr : &unit_records[id];
-        return intersectTriangle(test, pr, vr, ur, id, h);
-    };
-    traverseKdTree<kAnyHit>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds, ray, hit,
-                            intersect_tri, counters);
-    return hit;
+    switch (test) {
+        case TriangleTestKind::Watertight:
+            return traceTreeWith<kAnyHit, TriangleTestKind::Watertight>(
+                tree, vertex_records, unit_records, ray, counters);
+        case TriangleTestKind::MollerTrumbore:
+            return traceTreeWith<kAnyHit, TriangleTestKind::MollerTrumbore>(
+                tree, vertex_records, unit_records, ray, counters);
+        case TriangleTestKind::UnitTriangle:
+            return traceTreeWith<kAnyHit, TriangleTestKind::UnitTriangle>(
+                tree, vertex_records, unit_records, ray, counters);
+    }
+    return Hit{};
 }
 
 }  // namespace
