@@ -62,8 +62,12 @@ endfunction()
 rtsim_unit(rtsim_datapath datapath glm::glm)
 rtsim_unit(rtsim_scene scene rtsim_datapath tinygltf OpenImageIO::OpenImageIO TBB::tbb)
 rtsim_unit(rtsim_golden golden rtsim_datapath rtsim_scene TBB::tbb Threads::Threads)
-rtsim_unit(rtsim_sim sim rtsim_datapath rtsim_scene rtsim_golden OpenImageIO::OpenImageIO
-           nlohmann_json::nlohmann_json CLI11::CLI11 tomlplusplus::tomlplusplus)
+rtsim_unit(rtsim_rtl rtl_model rtsim_datapath PkgConfig::SYSTEMC nlohmann_json::nlohmann_json
+           tomlplusplus::tomlplusplus)
+rtsim_unit(rtsim_memory memory rtsim_rtl)
+rtsim_unit(rtsim_sim sim rtsim_datapath rtsim_scene rtsim_golden rtsim_rtl rtsim_memory
+           OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json CLI11::CLI11
+           tomlplusplus::tomlplusplus)
 
 add_executable(rtsim sim/main/rtsim_main.cpp)
 target_link_libraries(rtsim PRIVATE rtsim_sim)
