@@ -1,0 +1,247 @@
+#include "memory/dram_ddr.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace rtsim::mem {
+
+DramDdr::DramDdr(const sc_core::sc_module_name& name, const DramConfig& cfg, MemoryBackdoor& memory,
+                 DramPorts& ports)
+    : Dram(name), cfg_(cfg), map_(cfg), memory_(memory), ports_(ports) {
+    cfg_.validate();
+    if (ports.channels() != cfg_.channels)
+        throw std::invalid_argument(std::string(this->name()) + ": " +
+                                    std::to_string(ports.channels()) + " port pairs for " +
+                                    std::to_string(cfg_.channels) + " DRAM channels");
+    channels_.resize(cfg_.channels);
+    for (ChannelState& ch : channels_) {
+        ch.banks.resize(size_t(cfg_.ranks) * cfg_.banks);
+        ch.next_act_rank.assign(cfg_.ranks, 0);
+    }
+    SC_METHOD(tick);
+    sensitive << dram_clk.pos();
+    dont_initialize();
+}
+
+void DramDdr::tick() {
+    for (uint32_t c = 0; c < cfg_.channels; ++c) {
+        accept(c);
+        respond(c);
+        schedule(c);
+        channels_[c].stats.queue_occupancy_sum += channels_[c].queue.size();
+    }
+    ++cycle_;
+}
+
+void DramDdr::accept(uint32_t c) {
+    ChannelState& ch = channels_[c];
+    rtl::Channel<rtl::MemRequest>& in = *ports_.requests[c];
+    if (!in.canPop() || ch.queue.size() >= cfg_.queue_depth) return;
+    rtl::MemRequest req = in.pop();
+    if (req.size == 0 || req.size > rtl::kMaxLineBytes || !map_.withinBlock(req.addr, req.size) ||
+        map_.channelOf(req.addr) != c)
+        throw std::logic_error(std::string(name()) + ": request of " + std::to_string(req.size) +
+                               " bytes at " + std::to_string(req.addr) + " on channel " +
+                               std::to_string(c) + " does not fit one interleave block of it");
+    DramLocation loc = map_.decode(req.addr);
+    Request r;
+    r.req = req;
+    r.seq = next_seq_++;
+    r.rank = loc.rank;
+    r.bank = loc.rank * cfg_.banks + loc.bank;
+    r.row = loc.row;
+    uint64_t bb = cfg_.burstBytes();
+    uint64_t first = req.addr & ~(bb - 1);
+    uint64_t last = (req.addr + req.size - 1) & ~(bb - 1);
+    r.bursts_left = uint32_t((last - first) / bb + 1);
+    r.next_burst_addr = first;
+    r.resp.addr = req.addr;
+    r.resp.size = req.size;
+    r.resp.tag = req.tag;
+    r.resp.source = req.source;
+    r.resp.write = req.write;
+    ch.queue.push_back(r);
+}
+
+void DramDdr::respond(uint32_t c) {
+    ChannelState& ch = channels_[c];
+    rtl::Channel<rtl::MemResponse>& out = *ports_.responses[c];
+    if (!out.canPush()) return;
+    size_t best = ch.queue.size();
+    for (size_t i = 0; i < ch.queue.size(); ++i) {
+        const Request& r = ch.queue[i];
+        if (r.bursts_left != 0 || r.done > cycle_) continue;
+        if (best == ch.queue.size() || r.done < ch.queue[best].done) best = i;
+    }
+    if (best == ch.queue.size()) return;
+    const Request& r = ch.queue[best];
+    out.push(r.resp);
+    if (r.req.write) {
+        ++ch.stats.writes;
+        ch.stats.bytes_written += r.req.size;
+    } else {
+        ++ch.stats.reads;
+        ch.stats.bytes_read += r.req.size;
+    }
+    ch.queue.erase(ch.queue.begin() + std::ptrdiff_t(best));
+}
+
+static bool overlaps(const rtl::MemRequest& a, const rtl::MemRequest& b) {
+    return a.addr < b.addr + b.size && b.addr < a.addr + a.size;
+}
+
+bool DramDdr::blockedByOlder(const ChannelState& ch, size_t i) const {
+    for (size_t j = 0; j < i; ++j)
+        if (!ch.queue[j].performed && overlaps(ch.queue[j].req, ch.queue[i].req)) return true;
+    return false;
+}
+
+bool DramDdr::oldestOfBank(const ChannelState& ch, size_t i) const {
+    for (size_t j = 0; j < i; ++j)
+        if (ch.queue[j].bursts_left != 0 && ch.queue[j].bank == ch.queue[i].bank) return false;
+    return true;
+}
+
+bool DramDdr::rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const {
+    for (const Request& r : ch.queue)
+        if (r.bursts_left != 0 && r.bank == bank && r.row == row) return true;
+    return false;
+}
+
+bool DramDdr::colReady(const ChannelState& ch, const Request& r) const {
+    const Bank& b = ch.banks[r.bank];
+    if (!b.open || b.row != r.row) return false;
+    uint64_t lat = r.req.write ? cfg_.tCWL : cfg_.tCL;
+    return cycle_ >= b.next_col && cycle_ >= ch.next_col_cmd && cycle_ + lat >= ch.data_bus_free;
+}
+
+void DramDdr::issueCol(ChannelState& ch, Request& r) {
+    Bank& b = ch.banks[r.bank];
+    bool write = r.req.write;
+    uint64_t start = cycle_ + (write ? cfg_.tCWL : cfg_.tCL);
+    uint64_t end = start + cfg_.burstCycles();
+    ch.data_bus_free = end;
+    ch.next_col_cmd = cycle_ + cfg_.tCCD;
+    b.next_pre = std::max(b.next_pre, write ? end + cfg_.tWR : cycle_ + cfg_.tRTP);
+    ch.stats.data_bus_busy_cycles += cfg_.burstCycles();
+    if (write)
+        ++ch.stats.write_bursts;
+    else
+        ++ch.stats.read_bursts;
+    if (!r.served) {
+        r.served = true;
+        ++ch.stats.row_hits;
+    }
+    if (!r.performed) {
+        r.performed = true;
+        if (write)
+            memory_.write(r.req.addr, r.req.size, r.req.data.data());
+        else
+            memory_.read(r.req.addr, r.req.size, r.resp.data.data());
+    }
+    r.next_burst_addr += cfg_.burstBytes();
+    if (--r.bursts_left == 0) r.done = end;
+}
+
+void DramDdr::issueAct(ChannelState& ch, Request& r) {
+    Bank& b = ch.banks[r.bank];
+    b.open = true;
+    b.row = r.row;
+    b.next_col = cycle_ + cfg_.tRCD;
+    b.next_pre = std::max(b.next_pre, cycle_ + cfg_.tRAS);
+    ch.next_act_rank[r.rank] = cycle_ + cfg_.tRRD;
+    ++ch.stats.activates;
+    if (!r.served) {
+        r.served = true;
+        ++ch.stats.row_misses;
+    }
+}
+
+void DramDdr::issuePre(ChannelState& ch, uint32_t bank) {
+    Bank& b = ch.banks[bank];
+    b.open = false;
+    b.next_act = cycle_ + cfg_.tRP;
+    ++ch.stats.precharges;
+}
+
+void DramDdr::schedule(uint32_t c) {
+    ChannelState& ch = channels_[c];
+    bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
+    // 1. A column command that can issue now, oldest first.
+    for (size_t i = 0; i < ch.queue.size(); ++i) {
+        Request& r = ch.queue[i];
+        if (r.bursts_left == 0 || blockedByOlder(ch, i)) continue;
+        if (fcfs && !oldestOfBank(ch, i)) continue;
+        if (colReady(ch, r)) {
+            issueCol(ch, r);
+            return;
+        }
+    }
+    // 2. The ACT or PRE the oldest eligible request needs, if it can issue now.
+    for (size_t i = 0; i < ch.queue.size(); ++i) {
+        Request& r = ch.queue[i];
+        if (r.bursts_left == 0 || blockedByOlder(ch, i)) continue;
+        if (fcfs && !oldestOfBank(ch, i)) continue;
+        Bank& b = ch.banks[r.bank];
+        if (!b.open) {
+            if (cycle_ >= b.next_act && cycle_ >= ch.next_act_rank[r.rank]) {
+                issueAct(ch, r);
+                return;
+            }
+        } else if (b.row != r.row && cycle_ >= b.next_pre) {
+            if (!fcfs && rowWanted(ch, r.bank, b.row)) continue;
+            issuePre(ch, r.bank);
+            if (!r.served) {
+                r.served = true;
+                ++ch.stats.row_conflicts;
+            }
+            return;
+        }
+    }
+    // 3. Closed-row policy: precharge a bank whose open row nobody queued wants.
+    if (cfg_.row_policy == DramRowPolicy::Closed) {
+        for (uint32_t k = 0; k < ch.banks.size(); ++k) {
+            const Bank& b = ch.banks[k];
+            if (b.open && cycle_ >= b.next_pre && !rowWanted(ch, k, b.row)) {
+                issuePre(ch, k);
+                return;
+            }
+        }
+    }
+}
+
+void DramDdr::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
+    stats.addCounter(prefix + ".cycles", &cycle_, "cycles", "DRAM clock cycles simulated");
+    double period_ns = 1000.0 / cfg_.clock_mhz;
+    for (uint32_t c = 0; c < cfg_.channels; ++c) {
+        const DdrChannelStats& s = channels_[c].stats;
+        std::string p = prefix + ".channel" + std::to_string(c) + ".";
+        const uint64_t* cyc = &cycle_;
+        registerTrafficStats(stats, p, s, cyc, period_ns);
+        stats.addCounter(p + "row_hits", &s.row_hits, "requests",
+                         "requests served from an open row");
+        stats.addCounter(p + "row_misses", &s.row_misses, "requests",
+                         "requests that found their bank precharged (ACT needed)");
+        stats.addCounter(p + "row_conflicts", &s.row_conflicts, "requests",
+                         "requests that found another row open (PRE and ACT needed)");
+        stats.addCounter(p + "activates", &s.activates, "commands", "ACT commands issued");
+        stats.addCounter(p + "precharges", &s.precharges, "commands", "PRE commands issued");
+        stats.addCounter(p + "read_bursts", &s.read_bursts, "commands", "RD commands issued");
+        stats.addCounter(p + "write_bursts", &s.write_bursts, "commands", "WR commands issued");
+        stats.addCounter(p + "data_bus_busy_cycles", &s.data_bus_busy_cycles, "cycles",
+                         "DRAM cycles the data bus carried a burst");
+        stats.addFormula(
+            p + "row_hit_rate",
+            [&s]() {
+                uint64_t n = s.row_hits + s.row_misses + s.row_conflicts;
+                return n ? double(s.row_hits) / double(n) : 0.0;
+            },
+            "ratio", "row_hits / (row_hits + row_misses + row_conflicts)");
+        stats.addFormula(
+            p + "data_bus_utilisation",
+            [&s, cyc]() { return *cyc ? double(s.data_bus_busy_cycles) / double(*cyc) : 0.0; },
+            "ratio", "data_bus_busy_cycles / cycles");
+    }
+}
+
+}  // namespace rtsim::mem

@@ -1,0 +1,150 @@
+#include "memory/memory_interface.h"
+
+#include <stdexcept>
+
+namespace rtsim::mem {
+
+void MemoryInterfaceConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
+                                          MemoryInterfaceConfig& c) {
+    const std::string p = prefix + ".";
+    reg.addEnum<rtl::ArbiterPolicy>(
+        p + "arbitration", c.arbitration, rtl::ArbiterPolicy::RoundRobin,
+        {{"round_robin", rtl::ArbiterPolicy::RoundRobin},
+         {"fixed_priority", rtl::ArbiterPolicy::FixedPriority}},
+        "grant order among caches competing for a DRAM channel (fixed: lowest index first)");
+    reg.addUInt(p + "cdc_depth", c.cdc_depth, 4, 1, 256, "items",
+                "depth of each clock-crossing FIFO between the interface and a DRAM channel");
+}
+
+MemoryInterface::MemoryInterface(const sc_core::sc_module_name& name,
+                                 const MemoryInterfaceConfig& cfg, const DramConfig& dram_cfg,
+                                 std::vector<rtl::Channel<rtl::MemRequest>*> requests,
+                                 std::vector<rtl::Channel<rtl::MemResponse>*> responses,
+                                 DramPorts& dram)
+    : sc_core::sc_module(name),
+      clk("clk"),
+      cfg_(cfg),
+      map_(dram_cfg),
+      requests_(std::move(requests)),
+      responses_(std::move(responses)),
+      dram_(dram) {
+    const std::string me = this->name();
+    if (requests_.empty() || requests_.size() != responses_.size())
+        throw std::invalid_argument(me + ": need as many response as request channels (>= 1)");
+    if (requests_.size() > 64 || dram_.channels() > 64)
+        throw std::invalid_argument(me + ": at most 64 requesters and 64 DRAM channels");
+    if (dram_.channels() != dram_cfg.channels)
+        throw std::invalid_argument(me + ": DRAM ports do not match dram.channels");
+    for (size_t r = 0; r < requests_.size(); ++r)
+        if (!requests_[r] || !responses_[r])
+            throw std::invalid_argument(me + ": null channel for requester " + std::to_string(r));
+    for (uint32_t c = 0; c < dram_.channels(); ++c)
+        request_arbiters_.emplace_back(unsigned(requests_.size()), cfg_.arbitration);
+    for (size_t r = 0; r < requests_.size(); ++r)
+        response_arbiters_.emplace_back(dram_.channels(), rtl::ArbiterPolicy::RoundRobin);
+    channel_stats_.resize(dram_.channels());
+    requester_stats_.resize(requests_.size());
+    SC_METHOD(tick);
+    sensitive << clk.pos();
+    dont_initialize();
+}
+
+void MemoryInterface::tick() {
+    forwardRequests();
+    returnResponses();
+    ++cycle_;
+}
+
+void MemoryInterface::forwardRequests() {
+    const uint32_t n = uint32_t(requests_.size());
+    std::vector<uint64_t> want(dram_.channels(), 0);  // per DRAM channel: requesters' bits
+    uint64_t waiting = 0;
+    for (uint32_t r = 0; r < n; ++r) {
+        if (!requests_[r]->canPop()) continue;
+        const rtl::MemRequest& q = requests_[r]->front();
+        if (q.size == 0 || q.size > rtl::kMaxLineBytes || !map_.withinBlock(q.addr, q.size))
+            throw std::logic_error(std::string(name()) + ": requester " + std::to_string(r) +
+                                   " sent " + std::to_string(q.size) + " bytes at " +
+                                   std::to_string(q.addr) +
+                                   ", which is empty or crosses a DRAM interleave block");
+        want[map_.channelOf(q.addr)] |= uint64_t(1) << r;
+        waiting |= uint64_t(1) << r;
+    }
+    for (uint32_t c = 0; c < dram_.channels(); ++c) {
+        if (want[c] == 0) continue;
+        rtl::Channel<rtl::MemRequest>& out = *dram_.requests[c];
+        if (!out.canPush()) {
+            ++channel_stats_[c].full_cycles;
+            continue;
+        }
+        int g = request_arbiters_[c].grant(want[c]);
+        rtl::MemRequest q = requests_[g]->pop();
+        q.source = uint16_t(g);
+        out.push(q);
+        waiting &= ~(uint64_t(1) << g);
+        ++requester_stats_[g].requests;
+        MemIfChannelStats& s = channel_stats_[c];
+        if (q.write) {
+            ++s.write_requests;
+            s.bytes_to_dram += q.size;
+        } else {
+            ++s.read_requests;
+        }
+    }
+    for (uint32_t r = 0; r < n; ++r)
+        if (waiting >> r & 1) ++requester_stats_[r].stall_cycles;
+}
+
+void MemoryInterface::returnResponses() {
+    const uint32_t n = uint32_t(responses_.size());
+    std::vector<uint64_t> offers(n, 0);  // per requester: DRAM channels with a response for it
+    for (uint32_t c = 0; c < dram_.channels(); ++c) {
+        if (!dram_.responses[c]->canPop()) continue;
+        uint32_t s = dram_.responses[c]->front().source;
+        if (s >= n)
+            throw std::logic_error(std::string(name()) + ": response from DRAM channel " +
+                                   std::to_string(c) + " for source " + std::to_string(s) +
+                                   " but only " + std::to_string(n) + " requesters");
+        offers[s] |= uint64_t(1) << c;
+    }
+    for (uint32_t r = 0; r < n; ++r) {
+        if (offers[r] == 0 || !responses_[r]->canPush()) continue;
+        int c = response_arbiters_[r].grant(offers[r]);
+        rtl::MemResponse resp = dram_.responses[c]->pop();
+        responses_[r]->push(resp);
+        ++requester_stats_[r].responses;
+        MemIfChannelStats& s = channel_stats_[c];
+        ++s.responses;
+        if (!resp.write) s.bytes_from_dram += resp.size;
+    }
+}
+
+void MemoryInterface::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
+    stats.addCounter(prefix + ".cycles", &cycle_, "cycles", "chip cycles simulated");
+    for (uint32_t c = 0; c < channel_stats_.size(); ++c) {
+        const MemIfChannelStats& s = channel_stats_[c];
+        std::string p = prefix + ".channel" + std::to_string(c) + ".";
+        stats.addCounter(p + "read_requests", &s.read_requests, "requests",
+                         "read requests sent to this DRAM channel");
+        stats.addCounter(p + "write_requests", &s.write_requests, "requests",
+                         "write requests sent to this DRAM channel");
+        stats.addCounter(p + "bytes_to_dram", &s.bytes_to_dram, "bytes",
+                         "write data bytes sent towards this DRAM channel");
+        stats.addCounter(p + "bytes_from_dram", &s.bytes_from_dram, "bytes",
+                         "read data bytes returned by this DRAM channel");
+        stats.addCounter(p + "responses", &s.responses, "responses",
+                         "responses taken from this DRAM channel");
+        stats.addCounter(p + "full_cycles", &s.full_cycles, "cycles",
+                         "chip cycles a request waited for this channel's full crossing FIFO");
+    }
+    for (uint32_t r = 0; r < requester_stats_.size(); ++r) {
+        const MemIfRequesterStats& s = requester_stats_[r];
+        std::string p = prefix + ".requester" + std::to_string(r) + ".";
+        stats.addCounter(p + "requests", &s.requests, "requests", "requests granted");
+        stats.addCounter(p + "responses", &s.responses, "responses", "responses delivered");
+        stats.addCounter(p + "stall_cycles", &s.stall_cycles, "cycles",
+                         "chip cycles with a request waiting and not granted");
+    }
+}
+
+}  // namespace rtsim::mem
