@@ -22,7 +22,7 @@ struct PreparedRay {
 };
 
 /// Precompute the per-ray constants; `ray` must be traceable (isTraceable).
-inline PreparedRay prepareRay(const Ray& ray) {
+RTSIM_FORCE_INLINE PreparedRay prepareRay(const Ray& ray) {
     PreparedRay p;
     p.ray = ray;
     p.wt = makeWatertightRay(ray);
@@ -35,8 +35,10 @@ inline PreparedRay prepareRay(const Ray& ray) {
 /// be null. If the crossing lies in [ray.tmin, ray.tmax] and beats `hit` under closerHit
 /// (smaller t, then smaller id), `hit` is replaced and the function returns true.
 template <TriangleTestKind kKind>
-inline bool intersectTriangleWith(const PreparedRay& ray, const TriangleRecord* vertices,
-                                  const UnitTriangleRecord* unit, uint32_t tri_id, Hit& hit) {
+RTSIM_FORCE_INLINE bool intersectTriangleWith(const PreparedRay& ray,
+                                              const TriangleRecord* vertices,
+                                              const UnitTriangleRecord* unit, uint32_t tri_id,
+                                              Hit& hit) {
     TriangleCandidate c;
     bool crossed = false;
     if constexpr (kKind == TriangleTestKind::Watertight)

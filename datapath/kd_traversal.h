@@ -56,7 +56,8 @@ struct KdStep {
 /// One traversal step: the ray inside [tnear, tfar] meets the inner node `node`.
 /// Reads only per-ray constants prepared by makeTraversalRay (no divisions, no NaN checks of
 /// the ray), so it is a handful of operations per node.
-inline KdStep kdTraversalStep(const TraversalRay& r, const KdNode& node, float tnear, float tfar) {
+RTSIM_FORCE_INLINE KdStep kdTraversalStep(const TraversalRay& r, const KdNode& node, float tnear,
+                                           float tfar) {
     const int a = node.axis();
     const float split = node.split();
     const uint32_t left = node.leftChild();
@@ -102,11 +103,11 @@ namespace detail {
                             std::to_string(kKdStackSize) + "-entry stack");
 }
 
+/// The traversal proper; `ray` must be traceable (the callers check).
 template <bool kAnyHit, class IntersectTri>
 void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
                         const Ray& ray, Hit& hit, IntersectTri& intersect_tri,
                         TraversalCounters& c) {
-    if (!isTraceable(ray)) return;
     const TraversalRay r = makeTraversalRay(ray, bounds);
     float tnear, tfar;
     if (!clipRayToBox(r, bounds, tnear, tfar)) return;
@@ -172,6 +173,18 @@ template <bool kAnyHit, class IntersectTri>
 void traverseKdTree(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
                     const Ray& ray, Hit& hit, IntersectTri&& intersect_tri,
                     TraversalCounters* counters) {
+    if (!isTraceable(ray)) return;
+    TraversalCounters c;
+    detail::traverseKdTreeImpl<kAnyHit>(nodes, tri_ids, bounds, ray, hit, intersect_tri, c);
+    if (counters) *counters += c;
+}
+
+/// traverseKdTree for a caller that has already checked isTraceable(ray) (the golden tracer
+/// checks it once per ray before preparing the ray's constants); identical otherwise.
+template <bool kAnyHit, class IntersectTri>
+void traverseKdTreeTraceable(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
+                             const Ray& ray, Hit& hit, IntersectTri&& intersect_tri,
+                             TraversalCounters* counters) {
     TraversalCounters c;
     detail::traverseKdTreeImpl<kAnyHit>(nodes, tri_ids, bounds, ray, hit, intersect_tri, c);
     if (counters) *counters += c;

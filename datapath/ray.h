@@ -8,6 +8,16 @@
 
 #include <glm/glm.hpp>
 
+/// For the few small per-ray and per-node functions of the datapath's hot loops that the
+/// compiler's size heuristics would otherwise keep out of line (a call, and a struct returned
+/// through memory, per ray or per triangle). Inlining changes no float result: the operations
+/// and their order stay as written.
+#if defined(__GNUC__) || defined(__clang__)
+#define RTSIM_FORCE_INLINE inline __attribute__((always_inline))
+#else
+#define RTSIM_FORCE_INLINE inline
+#endif
+
 namespace rtsim {
 
 /// Component `axis` (0 = x, 1 = y, 2 = z) of a vector. glm's operator[] is a switch; the

@@ -47,7 +47,7 @@ struct TraversalRay {
 /// Prepare a traceable ray (see isTraceable) for traversal of a tree whose root cell is
 /// `bounds`. The margins scale with the distance from the origin to the box, which bounds
 /// the magnitude of every coordinate difference the triangle tests form.
-inline TraversalRay makeTraversalRay(const Ray& ray, const Aabb& bounds) {
+RTSIM_FORCE_INLINE TraversalRay makeTraversalRay(const Ray& ray, const Aabb& bounds) {
     TraversalRay r;
     r.org = ray.org;
     r.dir = ray.dir;
@@ -77,7 +77,8 @@ inline TraversalRay makeTraversalRay(const Ray& ray, const Aabb& bounds) {
 /// false if the ray misses the box (then tnear/tfar are unspecified). Never produces NaN:
 /// parallel axes test the origin against the slab, and a slab whose distances overflow is
 /// treated as no constraint.
-inline bool clipRayToBox(const TraversalRay& r, const Aabb& box, float& tnear, float& tfar) {
+RTSIM_FORCE_INLINE bool clipRayToBox(const TraversalRay& r, const Aabb& box, float& tnear,
+                                     float& tfar) {
     if (box.empty()) return false;
     tnear = r.tmin;
     tfar = r.tmax;

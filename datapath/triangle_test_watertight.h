@@ -30,7 +30,7 @@ struct WatertightRay {
 };
 
 /// Precompute the shear of a traceable ray (non-zero direction).
-inline WatertightRay makeWatertightRay(const Ray& ray) {
+RTSIM_FORCE_INLINE WatertightRay makeWatertightRay(const Ray& ray) {
     WatertightRay w;
     w.org = ray.org;
     glm::vec3 a = glm::abs(ray.dir);
@@ -52,8 +52,8 @@ inline WatertightRay makeWatertightRay(const Ray& ray) {
 /// and 2, if the ray's line crosses the triangle with t >= 0 (either winding); the caller
 /// applies [tmin, tmax]. Edge functions that are exactly 0 in float are recomputed in
 /// double, as in the paper, so that the sign on an edge is decided exactly.
-inline bool intersectWatertight(const WatertightRay& r, const TriangleRecord& tri,
-                                TriangleCandidate& out) {
+RTSIM_FORCE_INLINE bool intersectWatertight(const WatertightRay& r, const TriangleRecord& tri,
+                                            TriangleCandidate& out) {
     // The vertices relative to the origin, in the sheared frame; only the three permuted
     // components are formed (each is the same difference v[k] - org[k] a vector would hold).
     const float a_kz = axisComponent(tri.v0, r.kz) - r.oz;

@@ -35,19 +35,51 @@ struct FrameContext {
     std::vector<ShadingLight> lights;
 };
 
+/// Trace time of one ray kind on one thread, measured by sampling: of the kind's traced rays,
+/// the 1st, (kTimingStride+1)-th, (2*kTimingStride+1)-th, ... are timed with steady_clock,
+/// and the total is estimated as the sampled time times traced / sampled. Two clock reads for
+/// every ray (tens of nanoseconds) are a visible share of a primary ray's trace time; timing
+/// one ray in kTimingStride cuts that cost by the stride. The result is an estimate.
+/// The sample is deterministic (every kTimingStride-th ray in each thread's tracing order, so
+/// it spans the whole frame), and a kind with any traced ray has at least one timed ray.
+inline constexpr uint64_t kTimingStride = 16;
+
+struct KindTimer {
+    uint64_t traced = 0;           ///< rays of the kind traced by this thread
+    uint64_t sampled = 0;          ///< of which timed
+    double sampled_seconds = 0.0;  ///< time of the timed ones
+
+    /// The estimated time of all `traced` rays.
+    double estimate() const {
+        return sampled == 0 ? 0.0 : sampled_seconds * (double(traced) / double(sampled));
+    }
+};
+
 /// Per-thread tallies, summed after the join (integers: the sum is order-independent).
 struct ThreadTally {
     RayCounts rays;
     TraceCounters counters;
-    RayTimes seconds;
+    KindTimer primary, shadow, reflection, refraction;
+
+    RayTimes seconds() const {
+        RayTimes t;
+        t.primary = primary.estimate();
+        t.shadow = shadow.estimate();
+        t.reflection = reflection.estimate();
+        t.refraction = refraction.estimate();
+        return t;
+    }
 };
 
-/// Runs `trace` and adds its duration to `seconds` (the per-kind trace time).
+/// Runs `trace`, timing it if it is a sampled ray of `timer`'s kind (see KindTimer).
 template <class Fn>
-auto timed(double& seconds, Fn&& trace) {
+auto timed(KindTimer& timer, Fn&& trace) {
+    if (timer.traced++ % kTimingStride != 0) return trace();
     const auto t0 = std::chrono::steady_clock::now();
     auto result = trace();
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    timer.sampled_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++timer.sampled;
     return result;
 }
 
@@ -98,10 +130,10 @@ glm::vec3 diffuseAlbedo(const FrameContext& ctx, const Material& m, const Triang
 /// (primary = 1). `first_hit` receives the ray's own hit (for the primary AOVs).
 glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayKind kind,
                         ThreadTally& tally, Hit* first_hit) {
-    double& kind_seconds = kind == RayKind::Primary      ? tally.seconds.primary
-                           : kind == RayKind::Reflection ? tally.seconds.reflection
-                                                         : tally.seconds.refraction;
-    Hit hit = timed(kind_seconds, [&] { return ctx.tracer.intersect(ray, &tally.counters); });
+    KindTimer& kind_timer = kind == RayKind::Primary      ? tally.primary
+                            : kind == RayKind::Reflection ? tally.reflection
+                                                          : tally.refraction;
+    Hit hit = timed(kind_timer, [&] { return ctx.tracer.intersect(ray, &tally.counters); });
     if (first_hit) *first_hit = hit;
     if (!hit.valid()) return missRadiance(ctx.scene.background);
 
@@ -139,7 +171,7 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
                 shadow.tmin = 0.0f;
                 shadow.tmax = s.distance;
                 ++tally.rays.shadow;
-                if (timed(tally.seconds.shadow,
+                if (timed(tally.shadow,
                           [&] { return ctx.tracer.occluded(shadow, &tally.counters); }))
                     continue;
             }
@@ -258,7 +290,7 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
     for (const ThreadTally& t : tallies) {
         img.rays += t.rays;
         img.counters += t.counters;
-        img.trace_seconds += t.seconds;
+        img.trace_seconds += t.seconds();
     }
     return img;
 }

@@ -52,8 +52,9 @@ Hit traceTreeWith(const KdTree& tree, const std::vector<TriangleRecord>& vertex_
         return intersectTriangleWith<kKind>(pr, vr ? vr + id : nullptr, ur ? ur + id : nullptr,
                                             id, h);
     };
-    traverseKdTree<kAnyHit>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds, ray, hit,
-                            intersect_tri, counters);
+    // isTraceable was checked above: the traversal does not check it again.
+    traverseKdTreeTraceable<kAnyHit>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds, ray, hit,
+                                     intersect_tri, counters);
     return hit;
 }
 
