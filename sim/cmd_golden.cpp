@@ -92,8 +92,11 @@ std::string summaryText(const nlohmann::json& j) {
 int runGolden(const GoldenArgs& a) {
     auto test = parseTriangleTest(a.test);
     if (!test) throw std::runtime_error("--test: expected watertight, moller-trumbore or unit-triangle, got '" + a.test + "'");
+    stageNote("loading " + a.scene.scene + " ...");
     PreparedScene p = prepareScene(a.scene);
     Effects fx = analyzeEffects(p.scene, a.max_depth);
+    stageNote("building the kd-tree over " + std::to_string(p.scene.triangles.size()) +
+              " triangles ...");
     KdTree tree = buildKdTree(p.scene.triangles);
     // The chip's DRAM contents for this scene: reported here so that a user sees what the
     // chip will read (bytes per section) before simulating it.

@@ -7,6 +7,10 @@
 
 namespace rtsim {
 
+void stageNote(const std::string& text) {
+    if (isatty(STDOUT_FILENO)) std::fprintf(stderr, "%s\n", text.c_str());
+}
+
 ProgressBar::ProgressBar(std::string label, int enabled)
     : label_(std::move(label)),
       enabled_(enabled < 0 ? isatty(STDOUT_FILENO) != 0 : enabled != 0),

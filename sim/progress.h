@@ -7,6 +7,10 @@
 
 namespace rtsim {
 
+/// A one-line note of the stage long work is in ("building kd-tree over 8388608 triangles"),
+/// on stderr, only when stdout is a terminal (like the bar).
+void stageNote(const std::string& text);
+
 class ProgressBar {
 public:
     /// `label` is printed before the bar; `enabled` forces the bar on or off (default: only
