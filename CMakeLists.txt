@@ -65,7 +65,10 @@ rtsim_unit(rtsim_golden golden rtsim_datapath rtsim_scene TBB::tbb Threads::Thre
 rtsim_unit(rtsim_rtl rtl_model rtsim_datapath PkgConfig::SYSTEMC nlohmann_json::nlohmann_json
            tomlplusplus::tomlplusplus)
 rtsim_unit(rtsim_memory memory rtsim_rtl)
+rtsim_unit(rtsim_intersection_unit intersection_unit rtsim_rtl)
+rtsim_unit(rtsim_traversal_unit traversal_unit rtsim_rtl)
 rtsim_unit(rtsim_sim sim rtsim_datapath rtsim_scene rtsim_golden rtsim_rtl rtsim_memory
+           rtsim_intersection_unit rtsim_traversal_unit
            OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json CLI11::CLI11
            tomlplusplus::tomlplusplus)
 

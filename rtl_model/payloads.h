@@ -6,6 +6,8 @@
 #include <array>
 #include <cstdint>
 
+#include "datapath/ray.h"
+
 namespace rtsim::rtl {
 
 /// Largest cache line / memory burst the model supports, in bytes.
@@ -57,5 +59,42 @@ inline int splitIntoLineAccesses(uint64_t addr, uint32_t size, uint32_t line_byt
     }
     return n;
 }
+
+/// Most rays in a packet (lanes); lane masks are 64-bit.
+inline constexpr int kMaxPacketLanes = 64;
+
+/// Traversal → list unit: the leaf a packet reached. The list unit reads the `count` triangle
+/// ids at list entries first .. first + count - 1 (4 bytes each, at lists base + 4 * index) and
+/// sends one IntersectionJob per id, in list order, with this request's thread, lanes and tag.
+struct LeafRequest {
+    uint16_t thread = 0;     ///< traversal thread (packet slot)
+    uint32_t first = 0;      ///< index of the leaf's first entry in the triangle-id list
+    uint32_t count = 0;      ///< triangles in the leaf (>= 1; empty leaves never reach the list unit)
+    uint64_t lane_mask = 0;  ///< lanes whose ray interval overlaps the leaf
+    uint32_t tag = 0;        ///< requester-defined, copied into every job
+};
+
+/// Traversal → list unit → intersection unit: test triangle `tri_id` against the lanes in
+/// `lane_mask` of the packet held by traversal thread `thread` (the rays themselves are read
+/// from the pipeline's RayBuffer, rtl_model/ray_buffer.h).
+struct IntersectionJob {
+    uint16_t thread = 0;     ///< traversal thread (packet slot) the rays belong to
+    uint32_t tri_id = 0;     ///< triangle index (record address = triangles base + 48 * tri_id)
+    uint64_t lane_mask = 0;  ///< lanes to test (bit i = lane i)
+    uint32_t tag = 0;        ///< requester-defined, returned in the result (e.g. leaf sequence)
+};
+
+/// Intersection unit → traversal: the raw crossings of one job. For every lane in `hit_mask`,
+/// `candidates[lane]` is the crossing of that lane's ray with the triangle inside the ray's
+/// [tmin, tmax] (t, u, v, prim = tri_id), as datapath intersectTriangle computes it from an
+/// empty Hit; the traversal unit applies closerHit against its per-lane best hit.
+struct IntersectionResult {
+    uint16_t thread = 0;
+    uint32_t tri_id = 0;
+    uint64_t lane_mask = 0;  ///< the job's lanes (all were tested)
+    uint64_t hit_mask = 0;   ///< lanes whose ray crosses the triangle within its interval
+    uint32_t tag = 0;
+    std::array<Hit, kMaxPacketLanes> candidates{};
+};
 
 }  // namespace rtsim::rtl

@@ -1,0 +1,233 @@
+// The intersection unit's clocked behaviour (see the contract in intersection_unit.h).
+#include "intersection_unit/intersection_unit.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include "datapath/intersect_triangle.h"
+#include "rtl_model/stats.h"
+
+namespace rtsim::iu {
+
+IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name,
+                                   const IntersectionUnitConfig& cfg, const rtl::RayBuffer& rays)
+    : sc_core::sc_module(name), clk("clk"), cfg_(cfg), rays_(rays) {
+    cfg_.validate(std::string(basename()));
+    slots_.resize(cfg_.jobs_in_flight);
+    SC_METHOD(tick);
+    sensitive << clk.pos();
+    dont_initialize();
+}
+
+void IntersectionUnit::bind(rtl::Channel<rtl::IntersectionJob>& jobs,
+                            rtl::Channel<rtl::IntersectionResult>& results,
+                            rtl::Channel<rtl::MemRequest>& mem_req,
+                            rtl::Channel<rtl::MemResponse>& mem_resp) {
+    job_in = &jobs;
+    result_out = &results;
+    mem_req_out = &mem_req;
+    mem_resp_in = &mem_resp;
+}
+
+bool IntersectionUnit::idle() const {
+    if (!pipe_.empty()) return false;
+    for (const Slot& s : slots_)
+        if (s.used) return false;
+    return true;
+}
+
+void IntersectionUnit::tick() {
+    if (!job_in || !result_out || !mem_req_out || !mem_resp_in)
+        throw std::logic_error(std::string(name()) + ": channels not bound");
+    ++stats_.cycles;
+    takeResponses();
+    // The result due this cycle (pushed now, visible next cycle) leaves, or the pipe freezes.
+    bool stalled = false;
+    if (!pipe_.empty() && pipe_.front().remaining == 1) {
+        if (result_out->canPush()) {
+            result_out->push(pipe_.front().result);
+            ++stats_.results;
+            pipe_.pop_front();
+        } else {
+            stalled = true;
+        }
+    }
+    if (stalled) {
+        ++stats_.stall_output_cycles;
+    } else {
+        for (InFlight& f : pipe_) --f.remaining;
+        if (!issue()) ++stats_.stall_output_cycles;
+    }
+    accept();
+}
+
+void IntersectionUnit::takeResponses() {
+    while (mem_resp_in->canPop()) {
+        rtl::MemResponse r = mem_resp_in->pop();
+        uint32_t slot = r.tag / 2, piece = r.tag % 2;
+        if (slot >= slots_.size() || !slots_[slot].used || int(piece) >= slots_[slot].pieces)
+            throw std::logic_error(std::string(name()) + ": response with unknown tag " +
+                                   std::to_string(r.tag));
+        Slot& s = slots_[slot];
+        const rtl::LineAccess& a = s.piece[piece];
+        if (r.addr != a.addr || r.size != a.size)
+            throw std::logic_error(std::string(name()) + ": response does not match its request");
+        std::memcpy(s.bytes + a.offset, r.data.data(), a.size);
+        if (++s.arrived == s.pieces) {
+            s.complete = true;
+            complete_order_.push_back(int(slot));
+        }
+    }
+}
+
+bool IntersectionUnit::issue() {
+    if (complete_order_.empty()) {
+        bool any = std::any_of(slots_.begin(), slots_.end(), [](const Slot& s) { return s.used; });
+        if (any)
+            ++stats_.stall_memory_cycles;
+        else
+            ++stats_.idle_cycles;
+        return true;
+    }
+    Slot& s = slots_[complete_order_.front()];
+    int left = __builtin_popcountll(s.remaining);
+    int count = std::min<int>(left, int(cfg_.lanes));
+    bool last = left <= int(cfg_.lanes);
+    // With latency 1 the result is pushed in its last issue cycle: hold the beat if it cannot.
+    if (last && cfg_.latency == 1 && !result_out->canPush()) return false;
+    runTests(s, count);
+    ++stats_.busy_cycles;
+    if (last) {
+        pipe_.push_back({cfg_.latency - 1, s.result});
+        s.used = false;
+        s.complete = false;
+        complete_order_.pop_front();
+        if (cfg_.latency == 1) {
+            result_out->push(pipe_.back().result);
+            ++stats_.results;
+            pipe_.pop_back();
+        }
+    }
+    return true;
+}
+
+namespace {
+
+template <TriangleTestKind kKind>
+bool testLane(const PreparedRay& ray, const uint8_t* bytes, uint32_t tri_id, Hit& hit) {
+    if constexpr (kKind == TriangleTestKind::UnitTriangle) {
+        UnitTriangleRecord u = decodeRecord<UnitTriangleRecord>(bytes);
+        return intersectTriangleWith<kKind>(ray, nullptr, &u, tri_id, hit);
+    } else {
+        TriangleRecord v = decodeRecord<TriangleRecord>(bytes);
+        return intersectTriangleWith<kKind>(ray, &v, nullptr, tri_id, hit);
+    }
+}
+
+}  // namespace
+
+void IntersectionUnit::runTests(Slot& s, int count) {
+    for (int i = 0; i < count; ++i) {
+        int lane = __builtin_ctzll(s.remaining);
+        s.remaining &= s.remaining - 1;
+        const PreparedRay& ray = rays_.ray(s.job.thread, lane);
+        Hit hit;  // empty: the result is the raw crossing inside the ray's interval
+        bool crossed = false;
+        switch (cfg_.test) {
+            case TriangleTestKind::Watertight:
+                crossed = testLane<TriangleTestKind::Watertight>(ray, s.bytes, s.job.tri_id, hit);
+                break;
+            case TriangleTestKind::MollerTrumbore:
+                crossed =
+                    testLane<TriangleTestKind::MollerTrumbore>(ray, s.bytes, s.job.tri_id, hit);
+                break;
+            case TriangleTestKind::UnitTriangle:
+                crossed =
+                    testLane<TriangleTestKind::UnitTriangle>(ray, s.bytes, s.job.tri_id, hit);
+                break;
+        }
+        ++stats_.lane_tests;
+        if (crossed) {
+            ++stats_.hits;
+            s.result.hit_mask |= uint64_t(1) << lane;
+            s.result.candidates[lane] = hit;
+        }
+    }
+}
+
+void IntersectionUnit::accept() {
+    if (!job_in->canPop()) return;
+    auto free_slot =
+        std::find_if(slots_.begin(), slots_.end(), [](const Slot& s) { return !s.used; });
+    if (free_slot == slots_.end()) {
+        ++stats_.slots_full_cycles;
+        return;
+    }
+    const rtl::IntersectionJob& job = job_in->front();
+    if (rays_.lanes() < rtl::kMaxPacketLanes && (job.lane_mask >> rays_.lanes()) != 0)
+        throw std::logic_error(std::string(name()) + ": job lane mask exceeds the ray buffer");
+    rtl::LineAccess pieces[2];
+    uint64_t addr = cfg_.triangles_base + uint64_t(kTriangleRecordBytes) * job.tri_id;
+    int n = rtl::splitIntoLineAccesses(addr, kTriangleRecordBytes, cfg_.line_bytes, pieces, 2);
+    if (mem_req_out->depth() - mem_req_out->size() < size_t(n)) {
+        ++stats_.request_full_cycles;
+        return;
+    }
+    Slot& s = *free_slot;
+    s = Slot{};
+    s.used = true;
+    s.job = job_in->pop();
+    s.pieces = n;
+    s.remaining = s.job.lane_mask;
+    s.result.thread = s.job.thread;
+    s.result.tri_id = s.job.tri_id;
+    s.result.lane_mask = s.job.lane_mask;
+    s.result.tag = s.job.tag;
+    uint32_t slot = uint32_t(free_slot - slots_.begin());
+    for (int i = 0; i < n; ++i) {
+        s.piece[i] = pieces[i];
+        rtl::MemRequest q;
+        q.addr = pieces[i].addr;
+        q.size = pieces[i].size;
+        q.tag = slot * 2 + uint32_t(i);
+        mem_req_out->push(q);
+        ++stats_.record_requests;
+        stats_.record_bytes_requested += pieces[i].size;
+    }
+    ++stats_.jobs;
+}
+
+void IntersectionUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
+    const std::string p = prefix + ".";
+    const IntersectionUnitStats& s = stats_;
+    reg.addCounter(p + "cycles", &s.cycles, "cycles", "clock cycles observed");
+    reg.addCounter(p + "jobs", &s.jobs, "jobs", "jobs accepted");
+    reg.addCounter(p + "results", &s.results, "jobs", "results pushed to the traversal unit");
+    reg.addCounter(p + "lane_tests", &s.lane_tests, "tests", "ray-triangle tests performed");
+    reg.addCounter(p + "hits", &s.hits, "tests",
+                   "tests whose ray crossed the triangle inside its interval");
+    reg.addCounter(p + "record_requests", &s.record_requests, "requests",
+                   "triangle record pieces requested from the triangle cache");
+    reg.addCounter(p + "record_bytes_requested", &s.record_bytes_requested, "bytes",
+                   "bytes requested from the triangle cache");
+    reg.addCounter(p + "busy_cycles", &s.busy_cycles, "cycles", "cycles in which tests issued");
+    reg.addCounter(p + "stall_memory_cycles", &s.stall_memory_cycles, "cycles",
+                   "no issue: jobs held, none has its record yet");
+    reg.addCounter(p + "stall_output_cycles", &s.stall_output_cycles, "cycles",
+                   "no issue: the result channel was full");
+    reg.addCounter(p + "idle_cycles", &s.idle_cycles, "cycles", "no issue: no job held");
+    reg.addCounter(p + "slots_full_cycles", &s.slots_full_cycles, "cycles",
+                   "a job waited but every job slot was taken");
+    reg.addCounter(p + "request_full_cycles", &s.request_full_cycles, "cycles",
+                   "a job waited but the request channel had no room");
+    const uint32_t lanes = cfg_.lanes;
+    reg.addFormula(
+        p + "lane_utilisation",
+        [&s, lanes]() {
+            return s.busy_cycles == 0 ? 0.0 : double(s.lane_tests) / double(s.busy_cycles * lanes);
+        },
+        "ratio", "lane_tests / (busy_cycles * lanes)");
+}
+
+}  // namespace rtsim::iu

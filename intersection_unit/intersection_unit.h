@@ -1,0 +1,132 @@
+// The intersection unit (IU): takes jobs "test triangle T against lanes M of packet P", fetches
+// the triangle's 48-byte record through the triangle cache, and runs the ray-triangle tests of
+// the job's lanes in a pipelined datapath, `lanes` tests started per cycle.
+//
+// Contract (cycles are rising clock edges counted alike by every module; channels are
+// registered, rtl_model/channel.h: an item pushed at cycle c is visible from c + 1):
+//  - Accept: a job visible on job_in is taken (at most one per cycle) when a job slot is free
+//    (jobs_in_flight slots; a slot freed by issue in a cycle may be taken in that same cycle)
+//    and mem_req_out has room for all the record's pieces. In that cycle the record
+//    [triangles_base + 48 * tri_id, + 48) is split at line_bytes boundaries and its 1 or 2
+//    pieces are pushed to mem_req_out (tag = slot * 2 + piece index).
+//  - Record: every response visible on mem_resp_in is taken in the cycle it becomes visible;
+//    the record is complete in the cycle D its last piece is taken.
+//  - Issue: each cycle the oldest complete job (in completion order) issues up to `lanes` of
+//    its remaining lanes (lowest lane first), so a job of k lanes issues in
+//    n = max(1, ceil(k / lanes)) consecutive cycles, D .. D + n - 1 at the earliest. Each test
+//    is intersectTriangleWith<test> on the lane's PreparedRay of the RayBuffer with an empty Hit.
+//    Its slot is free once its last beat has issued.
+//  - Result: the job's IntersectionResult is visible on result_out exactly `latency` cycles
+//    after its last issue cycle, when result_out does not back-pressure. With a job pushed at
+//    P and a memory that makes piece responses visible at D (the later one for two pieces):
+//    result visible at D + max(1, ceil(k / lanes)) - 1 + latency. With no contention the job is
+//    taken at P + 1 and its requests pushed at P + 1.
+//  - Order: results leave in the order jobs complete their records, so they leave in job order
+//    whenever the memory answers in request order; they may leave out of job order only when
+//    records return out of order.
+//  - Back-pressure: the pipeline is a stall-all pipe: if the result due in a cycle cannot be
+//    pushed (result_out full), nothing issues and nothing moves in that cycle (counted as
+//    stall_output_cycles); jobs are still accepted and responses still taken meanwhile.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "datapath/triangle_record.h"
+#include "intersection_unit/iu_config.h"
+#include "rtl_model/channel.h"
+#include "rtl_model/payloads.h"
+#include "rtl_model/ray_buffer.h"
+
+namespace rtsim::rtl {
+class StatsRegistry;
+}
+
+namespace rtsim::iu {
+
+/// The unit's counters; every one is registered by IntersectionUnit::registerStats.
+struct IntersectionUnitStats {
+    uint64_t cycles = 0;                  ///< clock cycles observed
+    uint64_t jobs = 0;                    ///< jobs accepted
+    uint64_t results = 0;                 ///< results pushed to result_out
+    uint64_t lane_tests = 0;              ///< ray-triangle tests performed
+    uint64_t hits = 0;                    ///< tests whose ray crossed the triangle in its interval
+    uint64_t record_requests = 0;         ///< memory requests sent (record pieces)
+    uint64_t record_bytes_requested = 0;  ///< bytes requested from the triangle cache
+    uint64_t busy_cycles = 0;             ///< cycles a job beat issued (a lane-less job: one)
+    uint64_t stall_memory_cycles = 0;     ///< no issue: jobs held but none has its record yet
+    uint64_t stall_output_cycles = 0;     ///< no issue: the due result could not be pushed
+    uint64_t idle_cycles = 0;             ///< no issue: no job held (input empty)
+    uint64_t slots_full_cycles = 0;       ///< a job waited on job_in but no slot was free
+    uint64_t request_full_cycles = 0;     ///< a job waited on job_in, mem_req_out had no room
+};
+
+class IntersectionUnit : public sc_core::sc_module {
+public:
+    /// Clock; the unit acts on its rising edge.
+    sc_core::sc_in<bool> clk;
+
+    /// Jobs from the list unit / traversal (one taken per cycle at most).
+    rtl::Channel<rtl::IntersectionJob>* job_in = nullptr;
+    /// Results to the traversal unit, one per job.
+    rtl::Channel<rtl::IntersectionResult>* result_out = nullptr;
+    /// Record reads to the triangle cache (within one line each; tag = slot * 2 + piece).
+    rtl::Channel<rtl::MemRequest>* mem_req_out = nullptr;
+    /// Record data from the triangle cache (write acknowledgements are not expected).
+    rtl::Channel<rtl::MemResponse>* mem_resp_in = nullptr;
+
+    SC_HAS_PROCESS(IntersectionUnit);
+    /// `rays` is read for every test (the traversal unit writes it); cfg is validated here.
+    IntersectionUnit(sc_core::sc_module_name name, const IntersectionUnitConfig& cfg,
+                     const rtl::RayBuffer& rays);
+
+    /// Bind the four channels.
+    void bind(rtl::Channel<rtl::IntersectionJob>& jobs,
+              rtl::Channel<rtl::IntersectionResult>& results,
+              rtl::Channel<rtl::MemRequest>& mem_req, rtl::Channel<rtl::MemResponse>& mem_resp);
+
+    const IntersectionUnitConfig& config() const { return cfg_; }
+    const IntersectionUnitStats& stats() const { return stats_; }
+    /// True when no job is held and the pipeline is empty.
+    bool idle() const;
+
+    /// Register every counter and lane_utilisation = lane_tests / (busy_cycles * lanes)
+    /// under `prefix` (e.g. "pipeline0.iu").
+    void registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const;
+
+private:
+    struct Slot {
+        bool used = false;
+        bool complete = false;
+        rtl::IntersectionJob job;
+        int pieces = 0;
+        int arrived = 0;
+        rtl::LineAccess piece[2];
+        uint8_t bytes[kTriangleRecordBytes] = {};
+        uint64_t remaining = 0;  ///< lanes still to issue
+        rtl::IntersectionResult result;
+    };
+    struct InFlight {
+        uint32_t remaining;  ///< cycles until its push cycle
+        rtl::IntersectionResult result;
+    };
+
+    void tick();
+    void takeResponses();
+    bool issue();  ///< false if the issue was held by back-pressure (latency 1)
+    void accept();
+    void runTests(Slot& s, int count);
+
+    IntersectionUnitConfig cfg_;
+    const rtl::RayBuffer& rays_;
+    std::vector<Slot> slots_;
+    std::deque<int> complete_order_;  ///< slots with complete records, oldest first
+    std::deque<InFlight> pipe_;       ///< results in the test pipeline, oldest first
+    IntersectionUnitStats stats_;
+};
+
+}  // namespace rtsim::iu
