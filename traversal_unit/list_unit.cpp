@@ -1,0 +1,175 @@
+// The list unit's clocked behaviour (see the contract in list_unit.h).
+#include "traversal_unit/list_unit.h"
+
+#include <cstring>
+#include <stdexcept>
+
+#include "rtl_model/stats.h"
+
+namespace rtsim::tu {
+
+ListUnit::ListUnit(sc_core::sc_module_name name, const ListUnitConfig& cfg)
+    : sc_core::sc_module(name), clk("clk"), cfg_(cfg) {
+    cfg_.validate(std::string(basename()));
+    slots_.resize(cfg_.requests_in_flight);
+    SC_METHOD(tick);
+    sensitive << clk.pos();
+    dont_initialize();
+}
+
+void ListUnit::bind(rtl::Channel<rtl::LeafRequest>& leaves,
+                    rtl::Channel<rtl::IntersectionJob>& jobs,
+                    rtl::Channel<rtl::MemRequest>& mem_req,
+                    rtl::Channel<rtl::MemResponse>& mem_resp) {
+    leaf_in = &leaves;
+    job_out = &jobs;
+    mem_req_out = &mem_req;
+    mem_resp_in = &mem_resp;
+}
+
+void ListUnit::tick() {
+    if (!leaf_in || !job_out || !mem_req_out || !mem_resp_in)
+        throw std::logic_error(std::string(name()) + ": channels not bound");
+    ++stats_.cycles;
+    takeResponses();
+    emit();
+    accept();
+    sendRequests();
+}
+
+void ListUnit::takeResponses() {
+    while (mem_resp_in->canPop()) {
+        rtl::MemResponse r = mem_resp_in->pop();
+        uint32_t slot = r.tag % 64, piece = r.tag / 64;
+        if (slot >= slots_.size() || !slots_[slot].used || piece >= slots_[slot].sent ||
+            slots_[slot].arrived[piece])
+            throw std::logic_error(std::string(name()) + ": response with unknown tag " +
+                                   std::to_string(r.tag));
+        Slot& s = slots_[slot];
+        const rtl::LineAccess& a = s.pieces[piece];
+        if (r.write || r.addr != a.addr || r.size != a.size)
+            throw std::logic_error(std::string(name()) + ": response does not match its request");
+        std::memcpy(s.bytes.data() + a.offset, r.data.data(), a.size);
+        s.arrived[piece] = 1;
+    }
+}
+
+void ListUnit::emit() {
+    if (order_.empty()) {
+        ++stats_.idle_cycles;
+        return;
+    }
+    uint32_t pushed = 0;
+    bool blocked_by_output = false;
+    while (pushed < cfg_.ids_per_cycle && !order_.empty()) {
+        Slot& s = slots_[order_.front()];
+        uint32_t piece = (s.first_offset + 4 * s.emitted) / cfg_.line_bytes;
+        if (!s.arrived[piece]) break;
+        if (!job_out->canPush()) {
+            blocked_by_output = true;
+            break;
+        }
+        rtl::IntersectionJob j;
+        j.thread = s.leaf.thread;
+        j.lane_mask = s.leaf.lane_mask;
+        j.tag = s.leaf.tag;
+        std::memcpy(&j.tri_id, s.bytes.data() + 4 * size_t(s.emitted), 4);
+        job_out->push(j);
+        ++pushed;
+        ++stats_.ids;
+        if (++s.emitted == s.leaf.count) {
+            s = Slot{};
+            order_.pop_front();
+        }
+    }
+    if (pushed > 0)
+        ++stats_.busy_cycles;
+    else if (blocked_by_output)
+        ++stats_.stall_output_cycles;
+    else
+        ++stats_.stall_memory_cycles;
+}
+
+void ListUnit::accept() {
+    if (!leaf_in->canPop()) return;
+    int free_slot = -1;
+    for (size_t i = 0; i < slots_.size(); ++i)
+        if (!slots_[i].used) {
+            free_slot = int(i);
+            break;
+        }
+    if (free_slot < 0) {
+        ++stats_.slots_full_cycles;
+        return;
+    }
+    const rtl::LeafRequest& leaf = leaf_in->front();
+    if (leaf.count == 0)
+        throw std::logic_error(std::string(name()) + ": leaf request with no triangles");
+    uint64_t addr = cfg_.lists_base + 4 * uint64_t(leaf.first);
+    uint64_t bytes = 4 * uint64_t(leaf.count);
+    uint64_t max_pieces = bytes / cfg_.line_bytes + 2;
+    if (bytes > UINT32_MAX || max_pieces > kMaxPieces)
+        throw std::logic_error(std::string(name()) + ": leaf list too long");
+    Slot& s = slots_[size_t(free_slot)];
+    s = Slot{};
+    s.used = true;
+    s.leaf = leaf_in->pop();
+    s.pieces.resize(size_t(max_pieces));
+    int n = rtl::splitIntoLineAccesses(addr, uint32_t(bytes), cfg_.line_bytes, s.pieces.data(),
+                                       int(max_pieces));
+    s.pieces.resize(size_t(n));
+    s.arrived.assign(size_t(n), 0);
+    s.bytes.assign(size_t(bytes), 0);
+    s.first_offset = uint32_t(addr & (cfg_.line_bytes - 1));
+    order_.push_back(free_slot);
+    ++stats_.leaf_requests;
+}
+
+void ListUnit::sendRequests() {
+    for (int slot : order_) {
+        Slot& s = slots_[size_t(slot)];
+        while (s.sent < s.pieces.size()) {
+            if (!mem_req_out->canPush()) {
+                ++stats_.request_full_cycles;
+                return;
+            }
+            const rtl::LineAccess& a = s.pieces[s.sent];
+            rtl::MemRequest q;
+            q.addr = a.addr;
+            q.size = a.size;
+            q.tag = uint32_t(slot) + 64 * s.sent;
+            mem_req_out->push(q);
+            ++s.sent;
+            ++stats_.line_requests;
+            stats_.list_bytes_requested += a.size;
+        }
+    }
+}
+
+void ListUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
+    const std::string p = prefix + ".";
+    const ListUnitStats& s = stats_;
+    reg.addCounter(p + "cycles", &s.cycles, "cycles", "clock cycles observed");
+    reg.addCounter(p + "leaf_requests", &s.leaf_requests, "leaves", "leaf requests accepted");
+    reg.addCounter(p + "ids", &s.ids, "jobs", "intersection jobs pushed (list entries)");
+    reg.addCounter(p + "line_requests", &s.line_requests, "requests",
+                   "list pieces requested from the list cache (one per line touched)");
+    reg.addCounter(p + "list_bytes_requested", &s.list_bytes_requested, "bytes",
+                   "bytes requested from the list cache");
+    reg.addCounter(p + "busy_cycles", &s.busy_cycles, "cycles", "cycles in which jobs were pushed");
+    reg.addCounter(p + "stall_memory_cycles", &s.stall_memory_cycles, "cycles",
+                   "no job: leaves held, the next id not yet fetched");
+    reg.addCounter(p + "stall_output_cycles", &s.stall_output_cycles, "cycles",
+                   "no job: the job channel was full");
+    reg.addCounter(p + "idle_cycles", &s.idle_cycles, "cycles", "no job: no leaf held");
+    reg.addCounter(p + "slots_full_cycles", &s.slots_full_cycles, "cycles",
+                   "a leaf request waited but every leaf slot was taken");
+    reg.addCounter(p + "request_full_cycles", &s.request_full_cycles, "cycles",
+                   "a list piece waited but the request channel had no room");
+    reg.addFormula(
+        p + "ids_per_busy_cycle",
+        [&s]() { return s.busy_cycles == 0 ? 0.0 : double(s.ids) / double(s.busy_cycles); },
+        "jobs/cycle", "ids / busy_cycles");
+}
+
+}  // namespace rtsim::tu
