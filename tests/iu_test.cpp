@@ -5,6 +5,8 @@
 // test memory (tests/mem_cache_testbench.h).
 #include <gtest/gtest.h>
 
+#include "unit_test_scene.h"
+
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -33,23 +35,15 @@ using rtl::IntersectionResult;
 constexpr int kThreads = 4;
 constexpr int kLanes = 32;
 
-struct SceneImage {
-    Scene scene;
-    MemoryImage image;
+struct SceneImage : test::UnitTestScene {
     uint64_t triangles_base = 0;
 };
 
 SceneImage loadCornell(TriangleTestKind test) {
     SceneImage s;
-    LoadOptions opt;
-    opt.tessellation = 0;
-    s.scene = loadScene("cornell", opt);
-    KdTree tree = buildKdTree(s.scene.triangles);
-    s.image = buildMemoryImage(s.scene, tree,
-                               test == TriangleTestKind::UnitTriangle
-                                   ? TriangleRecordKind::UnitTriangle
-                                   : TriangleRecordKind::Vertices,
-                               4, 4);
+    static_cast<test::UnitTestScene&>(s) = test::loadUnitTestScene(
+        test == TriangleTestKind::UnitTriangle ? TriangleRecordKind::UnitTriangle
+                                               : TriangleRecordKind::Vertices);
     s.triangles_base = s.image.section("triangles").base;
     return s;
 }

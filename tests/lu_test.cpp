@@ -5,6 +5,8 @@
 // (tests/mem_cache_testbench.h).
 #include <gtest/gtest.h>
 
+#include "unit_test_scene.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <map>
@@ -28,21 +30,14 @@ namespace {
 using rtl::IntersectionJob;
 using rtl::LeafRequest;
 
-struct SceneImage {
-    Scene scene;
-    KdTree tree;
-    MemoryImage image;
+struct SceneImage : test::UnitTestScene {
     uint64_t lists_base = 0;
     std::vector<LeafRequest> leaves;  ///< every non-empty leaf of the tree (thread/mask/tag 0)
 };
 
 SceneImage loadCornell() {
     SceneImage s;
-    LoadOptions opt;
-    opt.tessellation = 0;
-    s.scene = loadScene("cornell", opt);
-    s.tree = buildKdTree(s.scene.triangles);
-    s.image = buildMemoryImage(s.scene, s.tree, TriangleRecordKind::Vertices, 4, 4);
+    static_cast<test::UnitTestScene&>(s) = test::loadUnitTestScene();
     s.lists_base = s.image.section("lists").base;
     for (const KdNode& n : s.tree.nodes)
         if (n.isLeaf() && n.triangleCount() > 0) {
