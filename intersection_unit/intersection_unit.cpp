@@ -200,8 +200,8 @@ void IntersectionUnit::accept() {
 
 void IntersectionUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
     const std::string p = prefix + ".";
+    rtl::registerActivity(reg, p, stats_, "cycles in which tests issued (a lane-less job: one)");
     const IntersectionUnitStats& s = stats_;
-    reg.addCounter(p + "cycles", &s.cycles, "cycles", "clock cycles observed");
     reg.addCounter(p + "jobs", &s.jobs, "jobs", "jobs accepted");
     reg.addCounter(p + "results", &s.results, "jobs", "results pushed to the traversal unit");
     reg.addCounter(p + "lane_tests", &s.lane_tests, "tests", "ray-triangle tests performed");
@@ -211,16 +211,6 @@ void IntersectionUnit::registerStats(rtl::StatsRegistry& reg, const std::string&
                    "triangle record pieces requested from the triangle cache");
     reg.addCounter(p + "record_bytes_requested", &s.record_bytes_requested, "bytes",
                    "bytes requested from the triangle cache");
-    reg.addCounter(p + "busy_cycles", &s.busy_cycles, "cycles", "cycles in which tests issued");
-    reg.addCounter(p + "stall_memory_cycles", &s.stall_memory_cycles, "cycles",
-                   "no issue: jobs held, none has its record yet");
-    reg.addCounter(p + "stall_output_cycles", &s.stall_output_cycles, "cycles",
-                   "no issue: the result channel was full");
-    reg.addCounter(p + "idle_cycles", &s.idle_cycles, "cycles", "no issue: no job held");
-    reg.addCounter(p + "slots_full_cycles", &s.slots_full_cycles, "cycles",
-                   "a job waited but every job slot was taken");
-    reg.addCounter(p + "request_full_cycles", &s.request_full_cycles, "cycles",
-                   "a job waited but the request channel had no room");
     const uint32_t lanes = cfg_.lanes;
     reg.addFormula(
         p + "lane_utilisation",

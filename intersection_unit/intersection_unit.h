@@ -39,6 +39,7 @@
 #include "datapath/triangle_record.h"
 #include "intersection_unit/iu_config.h"
 #include "rtl_model/channel.h"
+#include "rtl_model/unit_activity.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
 
@@ -49,20 +50,13 @@ class StatsRegistry;
 namespace rtsim::iu {
 
 /// The unit's counters; every one is registered by IntersectionUnit::registerStats.
-struct IntersectionUnitStats {
-    uint64_t cycles = 0;                  ///< clock cycles observed
+struct IntersectionUnitStats : rtl::UnitActivity {
     uint64_t jobs = 0;                    ///< jobs accepted
     uint64_t results = 0;                 ///< results pushed to result_out
     uint64_t lane_tests = 0;              ///< ray-triangle tests performed
     uint64_t hits = 0;                    ///< tests whose ray crossed the triangle in its interval
     uint64_t record_requests = 0;         ///< memory requests sent (record pieces)
     uint64_t record_bytes_requested = 0;  ///< bytes requested from the triangle cache
-    uint64_t busy_cycles = 0;             ///< cycles a job beat issued (a lane-less job: one)
-    uint64_t stall_memory_cycles = 0;     ///< no issue: jobs held but none has its record yet
-    uint64_t stall_output_cycles = 0;     ///< no issue: the due result could not be pushed
-    uint64_t idle_cycles = 0;             ///< no issue: no job held (input empty)
-    uint64_t slots_full_cycles = 0;       ///< a job waited on job_in but no slot was free
-    uint64_t request_full_cycles = 0;     ///< a job waited on job_in, mem_req_out had no room
 };
 
 class IntersectionUnit : public sc_core::sc_module {

@@ -148,24 +148,14 @@ void ListUnit::sendRequests() {
 
 void ListUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
     const std::string p = prefix + ".";
+    rtl::registerActivity(reg, p, stats_, "cycles in which at least one job was pushed");
     const ListUnitStats& s = stats_;
-    reg.addCounter(p + "cycles", &s.cycles, "cycles", "clock cycles observed");
     reg.addCounter(p + "leaf_requests", &s.leaf_requests, "leaves", "leaf requests accepted");
     reg.addCounter(p + "ids", &s.ids, "jobs", "intersection jobs pushed (list entries)");
     reg.addCounter(p + "line_requests", &s.line_requests, "requests",
                    "list pieces requested from the list cache (one per line touched)");
     reg.addCounter(p + "list_bytes_requested", &s.list_bytes_requested, "bytes",
                    "bytes requested from the list cache");
-    reg.addCounter(p + "busy_cycles", &s.busy_cycles, "cycles", "cycles in which jobs were pushed");
-    reg.addCounter(p + "stall_memory_cycles", &s.stall_memory_cycles, "cycles",
-                   "no job: leaves held, the next id not yet fetched");
-    reg.addCounter(p + "stall_output_cycles", &s.stall_output_cycles, "cycles",
-                   "no job: the job channel was full");
-    reg.addCounter(p + "idle_cycles", &s.idle_cycles, "cycles", "no job: no leaf held");
-    reg.addCounter(p + "slots_full_cycles", &s.slots_full_cycles, "cycles",
-                   "a leaf request waited but every leaf slot was taken");
-    reg.addCounter(p + "request_full_cycles", &s.request_full_cycles, "cycles",
-                   "a list piece waited but the request channel had no room");
     reg.addFormula(
         p + "ids_per_busy_cycle",
         [&s]() { return s.busy_cycles == 0 ? 0.0 : double(s.ids) / double(s.busy_cycles); },

@@ -40,6 +40,7 @@
 #include <systemc>
 
 #include "rtl_model/channel.h"
+#include "rtl_model/unit_activity.h"
 #include "rtl_model/payloads.h"
 #include "traversal_unit/list_unit_config.h"
 
@@ -51,18 +52,11 @@ namespace rtsim::tu {
 
 /// The unit's counters; every one is registered by ListUnit::registerStats. Every cycle is
 /// exactly one of busy, stall_memory, stall_output or idle.
-struct ListUnitStats {
-    uint64_t cycles = 0;                ///< clock cycles observed
+struct ListUnitStats : rtl::UnitActivity {
     uint64_t leaf_requests = 0;         ///< leaf requests accepted
     uint64_t ids = 0;                   ///< intersection jobs pushed (one per list entry)
     uint64_t line_requests = 0;         ///< memory requests sent (one per list line touched)
     uint64_t list_bytes_requested = 0;  ///< bytes requested from the list cache (4 per id)
-    uint64_t busy_cycles = 0;           ///< cycles in which at least one job was pushed
-    uint64_t stall_memory_cycles = 0;   ///< no job: leaves held, the next id not yet fetched
-    uint64_t stall_output_cycles = 0;   ///< no job: the next id was ready but job_out was full
-    uint64_t idle_cycles = 0;           ///< no job: no leaf held
-    uint64_t slots_full_cycles = 0;     ///< a leaf request waited on leaf_in, no slot free
-    uint64_t request_full_cycles = 0;   ///< a piece waited to be sent, mem_req_out had no room
 };
 
 class ListUnit : public sc_core::sc_module {

@@ -1,0 +1,45 @@
+// Where a unit's cycles go: the breakdown every chip unit keeps (busy, stalled by reason,
+// idle), so that reports show utilisation and stall reasons the same way for every unit.
+// Contract: each observed cycle counts in exactly one of busy / stall_memory / stall_output /
+// idle; slots_full and request_full are extra conditions that may overlap them.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "rtl_model/stats.h"
+
+namespace rtsim::rtl {
+
+struct UnitActivity {
+    uint64_t cycles = 0;               ///< clock cycles observed
+    uint64_t busy_cycles = 0;          ///< cycles the unit did its work (see the unit's header)
+    uint64_t stall_memory_cycles = 0;  ///< not busy: work held, waiting on memory
+    uint64_t stall_output_cycles = 0;  ///< not busy: work ready, the output channel was full
+    uint64_t idle_cycles = 0;          ///< not busy: nothing held (input empty)
+    uint64_t slots_full_cycles = 0;    ///< input waiting, but every work slot was taken
+    uint64_t request_full_cycles = 0;  ///< a memory request waited, the request channel was full
+};
+
+/// Register the activity counters under `p` (ending in '.') with the formula utilisation =
+/// busy_cycles / cycles; `busy_means` says what a busy cycle is for this unit.
+inline void registerActivity(StatsRegistry& reg, const std::string& p, const UnitActivity& a,
+                             const std::string& busy_means) {
+    reg.addCounter(p + "cycles", &a.cycles, "cycles", "clock cycles observed");
+    reg.addCounter(p + "busy_cycles", &a.busy_cycles, "cycles", busy_means);
+    reg.addCounter(p + "stall_memory_cycles", &a.stall_memory_cycles, "cycles",
+                   "not busy: work held, waiting on memory");
+    reg.addCounter(p + "stall_output_cycles", &a.stall_output_cycles, "cycles",
+                   "not busy: work ready, the output channel was full");
+    reg.addCounter(p + "idle_cycles", &a.idle_cycles, "cycles", "not busy: nothing held");
+    reg.addCounter(p + "slots_full_cycles", &a.slots_full_cycles, "cycles",
+                   "input waiting, but every work slot was taken");
+    reg.addCounter(p + "request_full_cycles", &a.request_full_cycles, "cycles",
+                   "a memory request waited, the request channel was full");
+    reg.addFormula(
+        p + "utilisation",
+        [&a]() { return a.cycles ? double(a.busy_cycles) / double(a.cycles) : 0.0; }, "ratio",
+        "busy_cycles / cycles");
+}
+
+}  // namespace rtsim::rtl
