@@ -129,13 +129,8 @@ std::string compare(const IntersectionResult& got, const IntersectionResult& wan
     return "";
 }
 
-struct BenchParams {
+struct BenchParams : test::StallProfile {
     IntersectionUnitConfig cfg;
-    uint32_t mem_latency_min = 4, mem_latency_max = 4, mem_accept_permille = 1000;
-    uint32_t sink_accept_permille = 1000;  ///< chance the sink takes a visible result
-    uint32_t source_push_permille = 1000;  ///< chance the source pushes when it may
-    uint64_t max_cycles = 100000;
-    uint32_t seed = 1;
 };
 
 struct Received {

@@ -55,14 +55,9 @@ uint32_t linesTouched(const LeafRequest& leaf, uint64_t base, uint32_t line_byte
     return uint32_t(b / line_bytes - a / line_bytes + 1);
 }
 
-struct BenchParams {
+struct BenchParams : test::StallProfile {
     ListUnitConfig cfg;
     size_t job_depth = 2;  ///< depth of the job channel
-    uint32_t mem_latency_min = 4, mem_latency_max = 4, mem_accept_permille = 1000;
-    uint32_t sink_accept_permille = 1000;  ///< chance the sink takes each visible job
-    uint32_t source_push_permille = 1000;  ///< chance the source pushes when it may
-    uint64_t max_cycles = 100000;
-    uint32_t seed = 1;
 };
 
 struct Received {

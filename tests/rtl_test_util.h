@@ -37,4 +37,14 @@ inline void runCycles(uint64_t cycles, double period_ns = 10.0) {
     sc_core::sc_start(sc_core::sc_time(double(cycles) * period_ns - period_ns / 2, sc_core::SC_NS));
 }
 
+/// How a unit testbench stresses a unit: the test memory's latency range and acceptance rate,
+/// how often the source pushes and the sink pops (per mille), a cycle budget and the seed.
+struct StallProfile {
+    uint32_t mem_latency_min = 4, mem_latency_max = 4, mem_accept_permille = 1000;
+    uint32_t sink_accept_permille = 1000;  ///< chance the sink takes a visible output
+    uint32_t source_push_permille = 1000;  ///< chance the source pushes when it may
+    uint64_t max_cycles = 100000;
+    uint32_t seed = 1;
+};
+
 }  // namespace rtsim::test
