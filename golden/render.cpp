@@ -19,9 +19,11 @@
 #include <thread>
 
 #include "datapath/ray_offset.h"
+#include "datapath/secondary_rays.h"
 #include "datapath/shading.h"
 #include "datapath/texture_sample.h"
 #include "golden/tracer.h"
+#include "scene/shading_lights.h"
 
 namespace rtsim {
 namespace {
@@ -85,29 +87,6 @@ auto timed(KindTimer& timer, Fn&& trace) {
 
 /// The trace-time accumulator of a ray at `depth` of kind `kind` (primary rays: depth 1).
 enum class RayKind { Primary, Reflection, Refraction };
-
-ShadingLight toShadingLight(const Light& l) {
-    ShadingLight s;
-    switch (l.type) {
-        case LightType::Point:
-            s.type = ShadingLightType::Point;
-            break;
-        case LightType::Spot:
-            s.type = ShadingLightType::Spot;
-            break;
-        case LightType::Directional:
-            s.type = ShadingLightType::Directional;
-            break;
-    }
-    s.position = l.position;
-    float len = glm::length(l.direction);
-    s.direction = len > 0.0f ? l.direction / len : glm::vec3(0.0f, 0.0f, -1.0f);
-    s.intensity = l.intensity;
-    s.inner_cone_cos = l.inner_cone_cos;
-    s.outer_cone_cos = l.outer_cone_cos;
-    s.inverse_square = l.inverse_square;
-    return s;
-}
 
 glm::vec3 diffuseAlbedo(const FrameContext& ctx, const Material& m, const Triangle& tri, float u,
                         float v) {
@@ -182,22 +161,12 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
     glm::vec3 reflected(0.0f), refracted(0.0f);
     const bool can_spawn = depth < ctx.max_depth;
     if (can_spawn && ctx.effects.reflection && mat.reflectivity > 0.0f) {
-        Ray r;
-        r.org = offsetRayOrigin(p, ng_f);
-        r.dir = glm::normalize(reflectDirection(d, ns));
+        const Ray r = reflectionRay(p, d, ns, ng_f);
         ++tally.rays.reflection;
         reflected = traceRadiance(ctx, r, depth + 1, RayKind::Reflection, tally, nullptr);
     }
     if (can_spawn && ctx.effects.refraction && mat.transmission > 0.0f) {
-        Ray r;
-        glm::vec3 t_dir;
-        if (refractDirection(d, ns, refractionEta(entering, mat.ior), t_dir)) {
-            r.org = offsetRayOrigin(p, -ng_f);
-            r.dir = t_dir;
-        } else {  // total internal reflection: the transmitted share is reflected
-            r.org = offsetRayOrigin(p, ng_f);
-            r.dir = glm::normalize(reflectDirection(d, ns));
-        }
+        const Ray r = refractionRay(p, d, ns, ng_f, entering, mat.ior);
         ++tally.rays.refraction;
         refracted = traceRadiance(ctx, r, depth + 1, RayKind::Refraction, tally, nullptr);
     }

@@ -94,16 +94,23 @@ MemoryImage buildMemoryImage(const Scene& scene, const KdTree& tree, TriangleRec
         uint64_t size;
         uint32_t record_bytes;
     };
-    const Plan plan[] = {
+    // Unit-triangle records do not hold the vertices the shading unit needs (hit point,
+    // geometric normal): they get a "vertices" section of 48-byte TriangleRecords after them.
+    const bool vertex_section = kind == TriangleRecordKind::UnitTriangle;
+    std::vector<Plan> plan = {
         {"nodes", tree.nodes.size() * sizeof(KdNode), uint32_t(sizeof(KdNode))},
         {"lists", tree.tri_ids.size() * 4ull, 4u},
         {"triangles", n_tri * uint64_t(kTriangleRecordBytes), kTriangleRecordBytes},
-        {"shading", n_tri * sizeof(ShadingRecord), uint32_t(sizeof(ShadingRecord))},
-        {"materials", scene.materials.size() * sizeof(MaterialRecord),
-         uint32_t(sizeof(MaterialRecord))},
-        {"textures", tex_size, 0u},
-        {"framebuffer", uint64_t(framebuffer_width) * uint64_t(framebuffer_height) * 16ull, 16u},
     };
+    if (vertex_section)
+        plan.push_back({"vertices", n_tri * uint64_t(sizeof(TriangleRecord)),
+                        uint32_t(sizeof(TriangleRecord))});
+    plan.push_back({"shading", n_tri * sizeof(ShadingRecord), uint32_t(sizeof(ShadingRecord))});
+    plan.push_back({"materials", scene.materials.size() * sizeof(MaterialRecord),
+                    uint32_t(sizeof(MaterialRecord))});
+    plan.push_back({"textures", tex_size, 0u});
+    plan.push_back(
+        {"framebuffer", uint64_t(framebuffer_width) * uint64_t(framebuffer_height) * 16ull, 16u});
     uint64_t addr = 0;
     for (const Plan& p : plan) {
         MemorySection s;
@@ -130,10 +137,13 @@ MemoryImage buildMemoryImage(const Scene& scene, const KdTree& tree, TriangleRec
     for (size_t i = 0; i < n_tri; ++i) {
         const Triangle& t = scene.triangles[i];
         uint8_t* rec = mem + tris.base + uint64_t(kTriangleRecordBytes) * i;
-        if (kind == TriangleRecordKind::Vertices)
+        if (kind == TriangleRecordKind::Vertices) {
             encodeRecord(makeTriangleRecord(t.p[0], t.p[1], t.p[2], uint32_t(i)), rec);
-        else
+        } else {
             encodeRecord(makeUnitTriangleRecord(t.p[0], t.p[1], t.p[2]), rec);
+            encodeRecord(makeTriangleRecord(t.p[0], t.p[1], t.p[2], uint32_t(i)),
+                         mem + img.section("vertices").base + sizeof(TriangleRecord) * i);
+        }
         encodeRecord(makeShadingRecord(t), mem + shading.base + sizeof(ShadingRecord) * i);
     }
 

@@ -17,7 +17,9 @@ enum class TriangleRecordKind : uint32_t { Vertices = 0, UnitTriangle = 1 };
 
 /// A contiguous region of the image.
 struct MemorySection {
-    std::string name;    ///< "nodes", "lists", "triangles", "shading", "materials", "textures", "framebuffer"
+    /// "nodes", "lists", "triangles", ["vertices"], "shading", "materials", "textures",
+    /// "framebuffer" ("vertices" only for unit-triangle records)
+    std::string name;
     uint64_t base = 0;   ///< byte address, aligned to kSectionAlignment
     uint64_t size = 0;   ///< bytes used (the next section starts at the next aligned address)
     uint32_t record_bytes = 0;  ///< size of one record (0 for variable-size sections)
@@ -38,8 +40,10 @@ struct MemoryImage {
 };
 
 /// Lay out the scene and its tree: nodes (8 B), lists (4 B ids), triangle records (48 B),
-/// shading records (64 B), materials (64 B), textures (16 B headers + RGBA8 texels) and a
-/// framebuffer of width x height RGBA32F pixels, each section at an aligned address.
+/// for TriangleRecordKind::UnitTriangle a "vertices" section (one 48-byte TriangleRecord per
+/// triangle: v0, v1, v2, id, which the shading unit reads for the hit point and geometric
+/// normal), shading records (64 B), materials (64 B), textures (16 B headers + RGBA8 texels)
+/// and a framebuffer of width x height RGBA32F pixels, each section at an aligned address.
 MemoryImage buildMemoryImage(const Scene& scene, const KdTree& tree, TriangleRecordKind kind,
                              int framebuffer_width, int framebuffer_height);
 

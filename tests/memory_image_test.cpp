@@ -178,6 +178,37 @@ TEST(MemoryImage, UnitTriangleRecords) {
     }
 }
 
+TEST(MemoryImage, UnitTriangleImageHasVertexSection) {
+    Scene s = makeScene(40, 7);
+    KdTree tree = buildKdTree(s.triangles);
+    MemoryImage img = buildMemoryImage(s, tree, TriangleRecordKind::UnitTriangle, 2, 2);
+    const char* const names[] = {"nodes",   "lists",     "triangles", "vertices",
+                                 "shading", "materials", "textures",  "framebuffer"};
+    ASSERT_EQ(img.sections.size(), 8u);
+    for (size_t i = 0; i < 8; ++i) {
+        EXPECT_EQ(img.sections[i].name, names[i]);
+        EXPECT_EQ(img.sections[i].base % MemoryImage::kSectionAlignment, 0u);
+        if (i > 0) {
+            EXPECT_LE(img.sections[i - 1].base + img.sections[i - 1].size, img.sections[i].base);
+        }
+    }
+    const MemorySection& verts = img.section("vertices");
+    EXPECT_EQ(verts.size, 40u * 48u);
+    EXPECT_EQ(verts.record_bytes, 48u);
+    for (size_t i = 0; i < s.triangles.size(); ++i) {
+        const Triangle& t = s.triangles[i];
+        TriangleRecord r = decodeRecord<TriangleRecord>(img.bytes.data() + verts.base + 48 * i);
+        EXPECT_EQ(r.v0, t.p[0]);
+        EXPECT_EQ(r.v1, t.p[1]);
+        EXPECT_EQ(r.v2, t.p[2]);
+        EXPECT_EQ(r.id, uint32_t(i));
+    }
+    // Vertex records keep the seven sections (their triangle records hold the vertices).
+    MemoryImage vimg = buildMemoryImage(s, tree, TriangleRecordKind::Vertices, 2, 2);
+    EXPECT_EQ(vimg.sections.size(), 7u);
+    EXPECT_THROW(vimg.section("vertices"), std::runtime_error);
+}
+
 TEST(MemoryImage, DecodeGivesBackTheTree) {
     std::vector<Scene> scenes;
     scenes.push_back(makeScene(500, 4));
