@@ -1,6 +1,7 @@
 // The records carried by the chip's channels, declared in one place (as pbrt-v4's
 // workitems.soa): memory requests and responses between units, caches, the memory
-// interface and DRAM. Ray packet and hit records are added here by the unit work.
+// interface and DRAM; ray packets between the shading unit (RGS) and the traversal unit (TU);
+// leaf requests, intersection jobs and their results between TU, list unit and IU.
 #pragma once
 
 #include <array>
@@ -95,6 +96,48 @@ struct IntersectionResult {
     uint64_t hit_mask = 0;   ///< lanes whose ray crosses the triangle within its interval
     uint32_t tag = 0;
     std::array<Hit, kMaxPacketLanes> candidates{};
+};
+
+/// What a packet's rays are for; decides the query (closest hit or any hit) and how the RGS
+/// uses the result.
+enum class RayKind : uint8_t {
+    Primary = 0,     ///< camera rays (closest hit)
+    Shadow = 1,      ///< towards one light (any hit in [tmin, tmax])
+    Reflection = 2,  ///< mirror rays (closest hit)
+    Refraction = 3,  ///< transmitted rays (closest hit; total internal reflection included)
+};
+inline constexpr int kRayKinds = 4;
+inline const char* rayKindName(RayKind k) {
+    switch (k) {
+        case RayKind::Primary: return "primary";
+        case RayKind::Shadow: return "shadow";
+        case RayKind::Reflection: return "reflection";
+        case RayKind::Refraction: return "refraction";
+    }
+    return "?";
+}
+
+/// RGS -> TU: up to kMaxPacketLanes rays traced in lock-step. Lane i holds rays[i] if bit i
+/// of lane_mask is set; the other lanes are empty. Lanes whose ray is not traceable
+/// (datapath isTraceable) miss without entering the tree.
+struct RayPacket {
+    uint32_t id = 0;                  ///< RGS-defined, returned in the PacketResult
+    RayKind kind = RayKind::Primary;  ///< Shadow = any-hit query, others closest hit
+    uint64_t lane_mask = 0;           ///< lanes holding a ray
+    std::array<Ray, kMaxPacketLanes> rays{};
+
+    bool anyHit() const { return kind == RayKind::Shadow; }
+};
+
+/// TU -> RGS: the answer to one RayPacket. For a closest-hit packet, hits[i] is lane i's
+/// closest hit (the golden model's tie-break) for every lane in hit_mask; for an any-hit
+/// packet, hit_mask holds the occluded lanes (hits[i] is the hit that ended the lane).
+struct PacketResult {
+    uint32_t id = 0;                  ///< the packet's id
+    RayKind kind = RayKind::Primary;  ///< the packet's kind
+    uint64_t lane_mask = 0;           ///< the packet's lanes
+    uint64_t hit_mask = 0;            ///< lanes with a hit (closest hit) / occluded (any hit)
+    std::array<Hit, kMaxPacketLanes> hits{};
 };
 
 }  // namespace rtsim::rtl

@@ -1,0 +1,484 @@
+// The traversal unit's clocked behaviour (see the contract in traversal_unit.h).
+#include "traversal_unit/traversal_unit.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "rtl_model/stats.h"
+
+namespace rtsim::tu {
+
+namespace {
+
+int popcount(uint64_t m) {
+    return __builtin_popcountll(m);
+}
+int lowestLane(uint64_t m) {
+    return __builtin_ctzll(m);
+}
+uint64_t laneBit(int lane) {
+    return uint64_t(1) << lane;
+}
+
+/// The configuration after its range checks (so that members built from it see valid values).
+const TraversalUnitConfig& checked(const TraversalUnitConfig& cfg, const std::string& prefix) {
+    cfg.validate(prefix);
+    return cfg;
+}
+
+}  // namespace
+
+TraversalUnit::TraversalUnit(sc_core::sc_module_name name, const TraversalUnitConfig& cfg,
+                             rtl::RayBuffer& rays)
+    : sc_core::sc_module(name),
+      clk("clk"),
+      cfg_(checked(cfg, std::string(basename()))),
+      rays_(rays),
+      threads_(cfg_.threads),
+      stack_(std::string(basename()), cfg_.threads, cfg_.stack_depth) {
+    if (rays_.threads() < int(cfg_.threads) || rays_.lanes() < int(cfg_.lanes))
+        throw std::invalid_argument(std::string(this->name()) +
+                                    ": the ray buffer is smaller than threads x lanes");
+    SC_METHOD(tick);
+    sensitive << clk.pos();
+    dont_initialize();
+}
+
+void TraversalUnit::bind(rtl::Channel<rtl::RayPacket>& packets,
+                         rtl::Channel<rtl::PacketResult>& results,
+                         rtl::Channel<rtl::LeafRequest>& leaves,
+                         rtl::Channel<rtl::IntersectionResult>& hits,
+                         rtl::Channel<rtl::MemRequest>& node_req,
+                         rtl::Channel<rtl::MemResponse>& node_resp) {
+    packet_in = &packets;
+    result_out = &results;
+    leaf_out = &leaves;
+    hit_in = &hits;
+    node_req_out = &node_req;
+    node_resp_in = &node_resp;
+}
+
+bool TraversalUnit::idle() const {
+    for (const Thread& th : threads_)
+        if (th.state != State::Free) return false;
+    return true;
+}
+
+void TraversalUnit::tick() {
+    if (!packet_in || !result_out || !leaf_out || !hit_in || !node_req_out || !node_resp_in)
+        throw std::logic_error(std::string(name()) + ": channels not bound");
+    ++stats_.cycles;
+    busy_ = false;
+    output_blocked_ = false;
+    takeNodeResponses();
+    takeResults();
+    startStep();
+    doActions();
+    output();
+    accept();
+    sendRequests();
+    account();
+    ++cycle_;
+}
+
+void TraversalUnit::takeNodeResponses() {
+    while (node_resp_in->canPop()) {
+        rtl::MemResponse r = node_resp_in->pop();
+        if (r.tag >= threads_.size() || threads_[r.tag].state != State::WaitNode)
+            throw std::logic_error(std::string(name()) + ": node response with unknown tag " +
+                                   std::to_string(r.tag));
+        Thread& th = threads_[r.tag];
+        if (r.write || r.size != 8 || r.addr != cfg_.nodes_base + 8 * uint64_t(th.node))
+            throw std::logic_error(std::string(name()) + ": node response does not match");
+        th.node_data = decodeKdNode(r.data.data());
+        th.state = State::WaitStep;
+        step_queue_.push_back(int(r.tag));
+        ++progress_;
+    }
+}
+
+void TraversalUnit::takeResults() {
+    while (hit_in->canPop()) {
+        rtl::IntersectionResult r = hit_in->pop();
+        if (r.thread >= threads_.size() || threads_[r.thread].state != State::WaitLeaf ||
+            threads_[r.thread].pending == 0 || (r.lane_mask & ~threads_[r.thread].leaf_mask) ||
+            (r.hit_mask & ~r.lane_mask))
+            throw std::logic_error(std::string(name()) + ": unexpected result for thread " +
+                                   std::to_string(r.thread));
+        Thread& th = threads_[r.thread];
+        ++stats_.intersection_results;
+        ++progress_;
+        const bool any_hit = th.kind == rtl::RayKind::Shadow;
+        for (uint64_t m = r.hit_mask; m; m &= m - 1) {
+            const int l = lowestLane(m);
+            const Hit& c = r.candidates[size_t(l)];
+            if (any_hit) {
+                if (th.active & laneBit(l)) {  // the first hit ends the lane
+                    th.best[size_t(l)] = c;
+                    th.active &= ~laneBit(l);
+                }
+            } else if (closerHit(c.t, c.prim, th.best[size_t(l)])) {
+                th.best[size_t(l)] = c;
+            }
+        }
+        if (--th.pending == 0) {
+            th.state = State::PopDue;
+            th.action_cycle = cycle_ + 1;
+        }
+    }
+}
+
+void TraversalUnit::startStep() {
+    if (step_queue_.empty()) return;
+    const int t = step_queue_.front();
+    step_queue_.pop_front();
+    step(t);
+    busy_ = true;
+    ++progress_;
+    step_busy_until_ = std::max(step_busy_until_, cycle_ + cfg_.step_latency);
+}
+
+void TraversalUnit::step(int t) {
+    Thread& th = threads_[size_t(t)];
+    const KdNode& n = th.node_data;
+    th.state = State::Stepping;
+    th.action_cycle = cycle_ + cfg_.step_latency - 1;
+    if (n.isLeaf()) {
+        if (n.triangleCount() == 0) {
+            ++stats_.empty_leaves_visited;
+            th.action = Action::Pop;
+        } else {
+            ++stats_.leaves_visited;
+            stats_.lane_leaf_visits += uint64_t(popcount(th.mask));
+            th.action = Action::LeafRequest;
+        }
+        return;
+    }
+    ++stats_.traversal_steps;
+    stats_.lane_steps += uint64_t(popcount(th.mask));
+    const uint32_t left = n.leftChild();
+    StackEntry side[2]{};  // [0] the left child, [1] the right child
+    side[0].node = left;
+    side[1].node = left + 1;
+    int votes = 0, votes_left = 0;
+    for (uint64_t m = th.mask; m; m &= m - 1) {
+        const int l = lowestLane(m);
+        const size_t li = size_t(l);
+        const KdStep s = kdTraversalStep(th.ray[li], n, th.tnear[li], th.tfar[li]);
+        const int first_side = s.first == left ? 0 : 1;
+        if (s.visit_first) {
+            StackEntry& e = side[first_side];
+            e.mask |= laneBit(l);
+            e.tnear[li] = s.first_tnear;
+            e.tfar[li] = s.first_tfar;
+        }
+        if (s.visit_second) {
+            StackEntry& e = side[1 - first_side];
+            e.mask |= laneBit(l);
+            e.tnear[li] = s.second_tnear;
+            e.tfar[li] = s.second_tfar;
+        }
+        if (s.visit_first || s.visit_second) {
+            ++votes;
+            votes_left += (s.visit_first ? first_side : 1 - first_side) == 0;
+        }
+    }
+    int near = -1;
+    if (side[0].mask && side[1].mask) {
+        near = 2 * votes_left >= votes ? 0 : 1;
+        stack_.push(unsigned(t), side[1 - near]);
+        syncStackStats();
+    } else if (side[0].mask) {
+        near = 0;
+    } else if (side[1].mask) {
+        near = 1;
+    }
+    if (near < 0) {  // no lane visits a child (the margins make this unreachable)
+        th.action = Action::Pop;
+        return;
+    }
+    th.node = side[near].node;
+    th.mask = side[near].mask;
+    th.tnear = side[near].tnear;
+    th.tfar = side[near].tfar;
+    th.action = Action::NodeRequest;
+}
+
+void TraversalUnit::doActions() {
+    for (size_t i = 0; i < threads_.size(); ++i) {
+        Thread& th = threads_[i];
+        const int t = int(i);
+        if (th.state == State::PopDue && th.action_cycle <= cycle_) {
+            pop(t);
+        } else if (th.state == State::Stepping && th.action_cycle <= cycle_) {
+            switch (th.action) {
+                case Action::NodeRequest:
+                    requestNode(t);
+                    break;
+                case Action::Pop:
+                    pop(t);
+                    break;
+                case Action::LeafRequest: {
+                    rtl::LeafRequest q;
+                    q.thread = uint16_t(t);
+                    q.first = th.node_data.firstTriangle();
+                    q.count = th.node_data.triangleCount();
+                    q.lane_mask = th.mask;
+                    q.tag = uint32_t(t);
+                    leaf_queue_.push_back(q);
+                    th.state = State::WaitLeaf;
+                    th.pending = q.count;
+                    th.leaf_mask = q.lane_mask;
+                    break;
+                }
+            }
+        }
+    }
+}
+
+void TraversalUnit::pop(int t) {
+    Thread& th = threads_[size_t(t)];
+    if (th.kind == rtl::RayKind::Shadow && th.active == 0) {  // every lane occluded
+        finish(t);
+        return;
+    }
+    while (!stack_.empty(unsigned(t))) {
+        const StackEntry e = stack_.pop(unsigned(t));
+        syncStackStats();
+        uint64_t keep = e.mask & th.active;
+        for (uint64_t m = keep; m; m &= m - 1) {
+            const size_t l = size_t(lowestLane(m));
+            if (th.best[l].t + th.ray[l].hit_margin < e.tnear[l]) {  // early termination
+                keep &= ~laneBit(int(l));
+                ++stats_.early_terminated_lanes;
+            }
+        }
+        if (keep == 0) continue;
+        th.node = e.node;
+        th.mask = keep;
+        th.tnear = e.tnear;
+        th.tfar = e.tfar;
+        requestNode(t);
+        return;
+    }
+    finish(t);
+}
+
+void TraversalUnit::finish(int t) {
+    Thread& th = threads_[size_t(t)];
+    th.state = State::Done;
+    th.action_cycle = cycle_;
+    th.done_seq = done_seq_++;
+}
+
+void TraversalUnit::output() {
+    int best = -1;
+    for (size_t i = 0; i < threads_.size(); ++i) {
+        const Thread& th = threads_[i];
+        if (th.state == State::Done && th.action_cycle < cycle_ &&
+            (best < 0 || th.done_seq < threads_[size_t(best)].done_seq))
+            best = int(i);
+    }
+    if (best < 0) return;
+    if (!result_out->canPush()) {
+        output_blocked_ = true;
+        return;
+    }
+    Thread& th = threads_[size_t(best)];
+    rtl::PacketResult r;
+    r.id = th.packet_id;
+    r.kind = th.kind;
+    r.lane_mask = th.lane_mask;
+    for (uint64_t m = th.lane_mask; m; m &= m - 1) {
+        const int l = lowestLane(m);
+        if (th.best[size_t(l)].valid()) {
+            r.hit_mask |= laneBit(l);
+            r.hits[size_t(l)] = th.best[size_t(l)];
+        }
+    }
+    result_out->push(r);
+    ++stats_.results;
+    busy_ = true;
+    ++progress_;
+    rays_.release(best);
+    stack_.clear(unsigned(best));
+    th.state = State::Free;
+}
+
+void TraversalUnit::accept() {
+    if (!packet_in->canPop()) return;
+    int t = -1;
+    for (size_t i = 0; i < threads_.size(); ++i)
+        if (threads_[i].state == State::Free) {
+            t = int(i);
+            break;
+        }
+    if (t < 0) {
+        ++stats_.slots_full_cycles;
+        return;
+    }
+    const rtl::RayPacket& p = packet_in->front();
+    if (cfg_.lanes < 64 && (p.lane_mask >> cfg_.lanes) != 0)
+        throw std::logic_error(std::string(name()) + ": packet " + std::to_string(p.id) +
+                               " uses lanes beyond " + std::to_string(cfg_.lanes));
+    Thread& th = threads_[size_t(t)];
+    th = Thread{};
+    th.packet_id = p.id;
+    th.kind = p.kind;
+    th.lane_mask = p.lane_mask;
+    for (uint64_t m = p.lane_mask; m; m &= m - 1) {
+        const int l = lowestLane(m);
+        const size_t li = size_t(l);
+        const Ray& ray = p.rays[li];
+        if (!isTraceable(ray)) continue;  // misses without entering the tree
+        rays_.write(t, l, ray);
+        th.ray[li] = makeTraversalRay(ray, cfg_.root_bounds);
+        if (clipRayToBox(th.ray[li], cfg_.root_bounds, th.tnear[li], th.tfar[li]))
+            th.active |= laneBit(l);
+    }
+    packet_in->pop();
+    ++stats_.packets;
+    stats_.rays += uint64_t(popcount(th.lane_mask));
+    ++progress_;
+    th.mask = th.active;
+    th.node = 0;
+    if (th.active)
+        requestNode(t);
+    else
+        finish(t);  // no lane enters the tree: the result leaves next cycle
+}
+
+void TraversalUnit::requestNode(int t) {
+    threads_[size_t(t)].state = State::WaitNode;
+    node_queue_.push_back(t);
+}
+
+void TraversalUnit::sendRequests() {
+    bool waited = false;
+    while (!node_queue_.empty()) {
+        if (!node_req_out->canPush()) {
+            waited = true;
+            break;
+        }
+        const int t = node_queue_.front();
+        node_queue_.pop_front();
+        rtl::MemRequest q;
+        q.addr = cfg_.nodes_base + 8 * uint64_t(threads_[size_t(t)].node);
+        q.size = 8;
+        q.tag = uint32_t(t);
+        node_req_out->push(q);
+        ++stats_.node_requests;
+        stats_.node_bytes_requested += 8;
+    }
+    while (!leaf_queue_.empty()) {
+        if (!leaf_out->canPush()) {
+            waited = true;
+            break;
+        }
+        leaf_out->push(leaf_queue_.front());
+        leaf_queue_.pop_front();
+    }
+    if (waited) ++stats_.request_full_cycles;
+}
+
+void TraversalUnit::account() {
+    if (busy_ || cycle_ < step_busy_until_)
+        ++stats_.busy_cycles;
+    else if (output_blocked_)
+        ++stats_.stall_output_cycles;
+    else if (!idle())
+        ++stats_.stall_memory_cycles;
+    else
+        ++stats_.idle_cycles;
+}
+
+void TraversalUnit::syncStackStats() {
+    const rtl::StackCounters& c = stack_.counters();
+    stats_.stack_pushes = c.pushes;
+    stats_.stack_pops = c.pops;
+    stats_.max_stack_depth = c.max_depth_used;
+}
+
+std::string TraversalUnit::describe() const {
+    std::string out;
+    for (size_t i = 0; i < threads_.size(); ++i) {
+        const Thread& th = threads_[i];
+        if (th.state == State::Free) continue;
+        std::string line = "thread " + std::to_string(i) + " packet " +
+                           std::to_string(th.packet_id) + " (" + rtl::rayKindName(th.kind) + ", " +
+                           std::to_string(popcount(th.mask)) + " lanes at node " +
+                           std::to_string(th.node) + ", stack " +
+                           std::to_string(stack_.size(unsigned(i))) + "): ";
+        const bool queued =
+            std::find(node_queue_.begin(), node_queue_.end(), int(i)) != node_queue_.end();
+        switch (th.state) {
+            case State::WaitNode:
+                line += "waiting node " + std::to_string(th.node) +
+                        (queued ? " (request not sent: node_req_out full)" : "");
+                break;
+            case State::WaitStep:
+                line += "node taken, waiting for the step datapath";
+                break;
+            case State::Stepping:
+                line += "stepping (action at cycle " + std::to_string(th.action_cycle) + ")";
+                break;
+            case State::WaitLeaf:
+                line += "waiting " + std::to_string(th.pending) + " leaf results";
+                break;
+            case State::PopDue:
+                line += "leaf done, stack pop due";
+                break;
+            case State::Done:
+                line += "result waiting for output";
+                break;
+            case State::Free:
+                break;
+        }
+        out += line + "\n";
+    }
+    return out;
+}
+
+void TraversalUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
+    const std::string p = prefix + ".";
+    rtl::registerActivity(reg, p, stats_,
+                          "cycles in which the step datapath held a step or a result was pushed");
+    const TraversalUnitStats& s = stats_;
+    reg.addCounter(p + "packets", &s.packets, "packets", "packets accepted");
+    reg.addCounter(p + "results", &s.results, "packets", "packet results pushed");
+    reg.addCounter(p + "rays", &s.rays, "rays", "lanes holding a ray, over accepted packets");
+    reg.addCounter(p + "traversal_steps", &s.traversal_steps, "steps",
+                   "packet steps at inner nodes");
+    reg.addCounter(p + "lane_steps", &s.lane_steps, "steps",
+                   "active lanes summed over packet steps");
+    reg.addCounter(p + "leaves_visited", &s.leaves_visited, "leaves",
+                   "packet visits of non-empty leaves (one leaf request each)");
+    reg.addCounter(p + "empty_leaves_visited", &s.empty_leaves_visited, "leaves",
+                   "packet visits of empty leaves (no leaf request)");
+    reg.addCounter(p + "lane_leaf_visits", &s.lane_leaf_visits, "visits",
+                   "active lanes summed over non-empty leaf visits");
+    reg.addCounter(p + "intersection_results", &s.intersection_results, "results",
+                   "intersection results taken");
+    reg.addCounter(p + "node_requests", &s.node_requests, "requests",
+                   "node reads sent to the node cache");
+    reg.addCounter(p + "node_bytes_requested", &s.node_bytes_requested, "bytes",
+                   "bytes requested from the node cache (8 per node)");
+    reg.addCounter(p + "stack_pushes", &s.stack_pushes, "entries", "stack entries pushed");
+    reg.addCounter(p + "stack_pops", &s.stack_pops, "entries",
+                   "stack entries popped (skipped ones included)");
+    reg.addCounter(p + "max_stack_depth", &s.max_stack_depth, "entries",
+                   "deepest stack of any thread");
+    reg.addCounter(p + "early_terminated_lanes", &s.early_terminated_lanes, "lanes",
+                   "lane entries dropped at a pop because a hit lies before the cell");
+    const uint32_t lanes = cfg_.lanes;
+    reg.addFormula(
+        p + "packet_occupancy",
+        [&s, lanes]() {
+            return s.traversal_steps == 0
+                       ? 0.0
+                       : double(s.lane_steps) / (double(s.traversal_steps) * double(lanes));
+        },
+        "ratio", "lane_steps / (traversal_steps * lanes)");
+}
+
+}  // namespace rtsim::tu

@@ -1,0 +1,52 @@
+// The configuration of the traversal unit: packets in flight (threads), stack depth, the
+// timing of a traversal step, and where the kd-tree lies. Fields with a parameter key are
+// declared to the registry by TraversalUnitConfig::declareParams.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "datapath/aabb.h"
+
+namespace rtsim::rtl {
+class ParamRegistry;
+}
+
+namespace rtsim::tu {
+
+struct TraversalUnitConfig {
+    /// Packets traversed at once (threads, interleaved so that one thread's node miss does not
+    /// stall the others); 1 .. 64.
+    uint32_t threads = 8;
+    /// Entries of each thread's traversal stack (one entry = a deferred node with its lane
+    /// mask and the lanes' intervals); 1 .. 256. A push onto a full stack ends the run with a
+    /// reported rtl::StackOverflow, never silently.
+    uint32_t stack_depth = 32;
+    /// Cycles of one traversal step: from the cycle a thread's node is available to the cycle
+    /// its next node request (or leaf request, or stack pop) is issued; 1 .. 64. The step
+    /// datapath is pipelined: it starts one thread's step per cycle.
+    uint32_t step_latency = 2;
+    /// Rays per packet (lanes); 1 .. 64. Not a parameter of its own: the builder copies
+    /// packet.rays.
+    uint32_t lanes = 64;
+    /// Line size of the node cache in bytes; a power of two, 16 .. 256. Not a parameter: the
+    /// builder copies the node cache's line_bytes.
+    uint32_t line_bytes = 64;
+    /// Byte address of the "nodes" section (node i, 8 bytes, at nodes_base + 8 * i); a
+    /// multiple of 8, so that a node never crosses a line. Not a parameter: the builder copies
+    /// it from the memory image.
+    uint64_t nodes_base = 0;
+    /// The kd-tree's root cell, held in a register like the camera. Not a parameter: the
+    /// builder copies MemoryImage::kd_bounds.
+    Aabb root_bounds;
+
+    /// Throws rtl::ConfigError naming `prefix` and the offending field if out of range.
+    void validate(const std::string& prefix) const;
+
+    /// Declare threads, stack_depth and step_latency under `prefix` (e.g. "traversal"),
+    /// bound to the fields of `cfg`, which receive their defaults now.
+    static void declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
+                              TraversalUnitConfig& cfg);
+};
+
+}  // namespace rtsim::tu
