@@ -67,10 +67,13 @@ rtsim_unit(rtsim_rtl rtl_model rtsim_datapath PkgConfig::SYSTEMC nlohmann_json::
 rtsim_unit(rtsim_memory memory rtsim_rtl)
 rtsim_unit(rtsim_intersection_unit intersection_unit rtsim_rtl)
 rtsim_unit(rtsim_traversal_unit traversal_unit rtsim_rtl)
+rtsim_unit(rtsim_shading_unit shading_unit rtsim_rtl)
 rtsim_unit(rtsim_sim sim rtsim_datapath rtsim_scene rtsim_golden rtsim_rtl rtsim_memory
-           rtsim_intersection_unit rtsim_traversal_unit
+           rtsim_intersection_unit rtsim_traversal_unit rtsim_shading_unit
            OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json CLI11::CLI11
            tomlplusplus::tomlplusplus)
+
+target_compile_definitions(rtsim_sim PRIVATE RTSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
 
 add_executable(rtsim sim/main/rtsim_main.cpp)
 target_link_libraries(rtsim PRIVATE rtsim_sim)
