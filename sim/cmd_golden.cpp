@@ -92,24 +92,15 @@ std::string summaryText(const nlohmann::json& j) {
 int runGolden(const GoldenArgs& a) {
     auto test = parseTriangleTest(a.test);
     if (!test) throw std::runtime_error("--test: expected watertight, moller-trumbore or unit-triangle, got '" + a.test + "'");
-    stageNote("loading " + a.scene.scene + " ...");
-    PreparedScene p = prepareScene(a.scene);
-    Effects fx = analyzeEffects(p.scene, a.max_depth);
-    stageNote("building the kd-tree over " + std::to_string(p.scene.triangles.size()) +
-              " triangles ...");
-    KdTree tree = buildKdTree(p.scene.triangles);
+    FrameSetup setup = setupFrame(a.scene, a.max_depth, *test);
+    const PreparedScene& p = setup.prepared;
+    const Effects& fx = setup.effects;
+    const KdTree& tree = setup.tree;
     // The chip's DRAM contents for this scene: reported here so that a user sees what the
     // chip will read (bytes per section) before simulating it.
-    auto image_start = std::chrono::steady_clock::now();
-    MemoryImage image = buildMemoryImage(p.scene, tree,
-                                         *test == TriangleTestKind::UnitTriangle
-                                             ? TriangleRecordKind::UnitTriangle
-                                             : TriangleRecordKind::Vertices,
-                                         p.camera.width, p.camera.height);
-    double image_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - image_start).count();
-    nlohmann::json image_json = toJson(image);
-    image = MemoryImage{};  // the golden model renders from the scene and tree
+    nlohmann::json image_json = toJson(setup.image);
+    const double image_seconds = setup.image_seconds;
+    setup.image = MemoryImage{};  // the golden model renders from the scene and tree
 
     GoldenOptions opt;
     opt.threads = a.threads;

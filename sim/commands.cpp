@@ -38,6 +38,8 @@ int runCommandLine(int argc, char** argv) {
     registerGoldenCommand(app, exit_status);
     registerCompareCommand(app, exit_status);
     registerSceneInfoCommand(app, exit_status);
+    registerRunCommand(app, exit_status);
+    registerConfigCommand(app, exit_status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

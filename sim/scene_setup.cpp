@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/progress.h"
+
 namespace rtsim {
 
 PreparedScene prepareScene(const SceneArgs& args) {
@@ -40,6 +42,25 @@ PreparedScene prepareScene(const SceneArgs& args) {
         p.camera_origin = "framed";
     }
     return p;
+}
+
+FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test) {
+    FrameSetup f;
+    stageNote("loading " + args.scene + " ...");
+    f.prepared = prepareScene(args);
+    f.effects = analyzeEffects(f.prepared.scene, max_depth);
+    stageNote("building the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +
+              " triangles ...");
+    f.tree = buildKdTree(f.prepared.scene.triangles);
+    const auto start = std::chrono::steady_clock::now();
+    f.image = buildMemoryImage(f.prepared.scene, f.tree,
+                               test == TriangleTestKind::UnitTriangle
+                                   ? TriangleRecordKind::UnitTriangle
+                                   : TriangleRecordKind::Vertices,
+                               f.prepared.camera.width, f.prepared.camera.height);
+    f.image_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return f;
 }
 
 }  // namespace rtsim

@@ -5,7 +5,11 @@
 #include <string>
 
 #include "datapath/camera.h"
+#include "datapath/triangle_test.h"
+#include "scene/effects.h"
+#include "scene/kdtree.h"
 #include "scene/loader.h"
+#include "scene/memory_image.h"
 #include "scene/scene.h"
 
 namespace rtsim {
@@ -27,5 +31,19 @@ struct PreparedScene {
 /// Load the scene and decide the camera: the scene's own, else one framing its bounds;
 /// --width/--height override the resolution (one of them alone keeps the aspect ratio).
 PreparedScene prepareScene(const SceneArgs& args);
+
+/// Everything a frame is rendered or simulated from: the scene and camera, its effects, its
+/// kd-tree and the chip's memory image (records of the kind `test` reads).
+struct FrameSetup {
+    PreparedScene prepared;
+    Effects effects;
+    KdTree tree;
+    MemoryImage image;
+    double image_seconds = 0.0;  ///< time to lay out the memory image
+};
+
+/// Load the scene (prepareScene), analyse its effects with the ray tree bounded by max_depth,
+/// build the kd-tree and lay out the memory image, with stage notes on a terminal.
+FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test);
 
 }  // namespace rtsim

@@ -21,28 +21,10 @@ using rtsim::test::sharedScene;
 
 namespace {
 
-struct RunResult {
-    int status = -1;
-    std::string output;  // stdout and stderr
-};
+using rtsim::test::RunResult;
+using rtsim::test::runRtsim;
 
-RunResult runRtsim(const std::string& args) {
-    std::string cmd = rtsimBinary() + " " + args + " 2>&1";
-    RunResult r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-    int st = pclose(p);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    return r;
-}
-
-nlohmann::json readJson(const std::string& path) {
-    std::ifstream in(path);
-    return nlohmann::json::parse(in);
-}
+nlohmann::json readJson(const std::string& path) { return rtsim::test::readJsonFile(path); }
 
 bool hasTemporaries(const std::string& dir) {
     for (const auto& e : fs::directory_iterator(dir))

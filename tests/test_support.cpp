@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cstdio>
+#include <fstream>
 #include <random>
+#include <stdexcept>
+
+#include <sys/wait.h>
 
 namespace fs = std::filesystem;
 
@@ -32,5 +37,24 @@ std::string makeTempDir(const std::string& tag) {
 }
 
 std::string rtsimBinary() { return RTSIM_BINARY; }
+
+RunResult runRtsim(const std::string& args) {
+    std::string cmd = rtsimBinary() + " " + args + " 2>&1";
+    RunResult r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+    int st = pclose(p);
+    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return r;
+}
+
+nlohmann::json readJsonFile(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot read " + path);
+    return nlohmann::json::parse(in);
+}
 
 }  // namespace rtsim::test

@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "datapath/ray.h"
 
 namespace rtsim::test {
@@ -16,6 +18,16 @@ std::vector<std::string> allSharedScenes();
 std::string makeTempDir(const std::string& tag);
 /// Path of the rtsim executable built alongside the tests.
 std::string rtsimBinary();
+
+/// What a child process of the rtsim binary did.
+struct RunResult {
+    int status = -1;     ///< exit status (-1 if it did not exit normally)
+    std::string output;  ///< stdout and stderr together
+};
+/// Run `rtsim ARGS` in a child process (a SystemC design per process) and wait for it.
+RunResult runRtsim(const std::string& args);
+/// Parse a JSON file (throws if unreadable or malformed).
+nlohmann::json readJsonFile(const std::string& path);
 
 /// A ray segment org + t dir, t in [tmin, tmax].
 inline Ray makeRay(glm::vec3 org, glm::vec3 dir, float tmin = 0.0f, float tmax = kInfinity) {

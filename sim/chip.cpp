@@ -1,0 +1,535 @@
+// The chip's netlist (see chip.h): building the modules and channels from the configuration,
+// the frame controller, running the frame and registering the statistics.
+#include "sim/chip.h"
+
+#include <chrono>
+#include <exception>
+#include <sstream>
+
+#include <systemc>
+
+#include "intersection_unit/intersection_unit.h"
+#include "memory/cache.h"
+#include "memory/dram.h"
+#include "memory/memory_backdoor.h"
+#include "memory/memory_interface.h"
+#include "rtl_model/arbiter.h"
+#include "rtl_model/channel.h"
+#include "rtl_model/clock.h"
+#include "rtl_model/ray_buffer.h"
+#include "rtl_model/stats.h"
+#include "shading_unit/shading_unit.h"
+#include "traversal_unit/list_unit.h"
+#include "traversal_unit/traversal_unit.h"
+
+namespace rtsim {
+
+namespace {
+
+using ReqChannel = rtl::Channel<rtl::MemRequest>;
+using RespChannel = rtl::Channel<rtl::MemResponse>;
+
+/// Ends the frame: at every falling edge (after all rising-edge work and channel updates, so
+/// the answer does not depend on process order) it checks whether every RGS is done, and
+/// counts the chip cycles elapsed.
+class FrameController : public sc_core::sc_module {
+public:
+    /// Chip clock.
+    sc_core::sc_in<bool> clk;
+
+    SC_HAS_PROCESS(FrameController);
+    FrameController(sc_core::sc_module_name name, std::function<bool()> done)
+        : sc_core::sc_module(name), clk("clk"), done_(std::move(done)) {
+        SC_METHOD(onFallingEdge);
+        sensitive << clk.neg();
+        dont_initialize();
+    }
+    bool finished() const { return finished_; }
+    uint64_t cycles() const { return cycles_; }        ///< rising edges before the falling edge seen last
+    uint64_t frameCycles() const { return frame_cycles_; }
+
+private:
+    void onFallingEdge() {
+        ++cycles_;
+        if (finished_ || !done_()) return;
+        finished_ = true;
+        frame_cycles_ = cycles_;
+        sc_core::sc_stop();
+    }
+    std::function<bool()> done_;
+    bool finished_ = false;
+    uint64_t cycles_ = 0;
+    uint64_t frame_cycles_ = 0;
+};
+
+/// The unit-to-cache ports of one pipeline for one cache kind.
+struct CachePort {
+    std::unique_ptr<ReqChannel> req;
+    std::unique_ptr<RespChannel> resp;
+};
+
+/// A cache with its downstream (memory interface side) channels.
+struct CacheInstance {
+    CacheKind kind = CacheKind::Node;
+    int pipeline = -1;  ///< -1: shared by all pipelines
+    std::unique_ptr<ReqChannel> req;    ///< upstream request (shared: the arbiter's output)
+    std::unique_ptr<RespChannel> resp;  ///< upstream response (shared: the router's input)
+    std::unique_ptr<ReqChannel> miss;
+    std::unique_ptr<RespChannel> fill;
+    std::unique_ptr<mem::Cache> cache;
+    std::unique_ptr<rtl::ChannelArbiter<rtl::MemRequest>> arbiter;  ///< shared only
+    std::unique_ptr<rtl::ChannelRouter<rtl::MemResponse>> router;   ///< shared only
+};
+
+struct Pipeline {
+    std::unique_ptr<rtl::RayBuffer> rays;
+    std::unique_ptr<rtl::Channel<rtl::RayPacket>> packets;
+    std::unique_ptr<rtl::Channel<rtl::PacketResult>> results;
+    std::unique_ptr<rtl::Channel<rtl::LeafRequest>> leaves;
+    std::unique_ptr<rtl::Channel<rtl::IntersectionJob>> jobs;
+    std::unique_ptr<rtl::Channel<rtl::IntersectionResult>> hits;
+    CachePort port[kCacheKinds];
+    std::unique_ptr<ReqChannel> fb_req;
+    std::unique_ptr<RespChannel> fb_resp;
+    std::unique_ptr<rgs::ShadingUnit> rgs;
+    std::unique_ptr<tu::TraversalUnit> tu;
+    std::unique_ptr<tu::ListUnit> lu;
+    std::unique_ptr<iu::IntersectionUnit> iu;
+};
+
+/// Chip-wide sums of per-pipeline counters (filled after the run).
+struct UnitTotals {
+    rtl::UnitActivity rgs, tu, lu, iu;
+};
+
+void addActivity(rtl::UnitActivity& sum, const rtl::UnitActivity& a) {
+    sum.cycles += a.cycles;
+    sum.busy_cycles += a.busy_cycles;
+    sum.stall_memory_cycles += a.stall_memory_cycles;
+    sum.stall_output_cycles += a.stall_output_cycles;
+    sum.idle_cycles += a.idle_cycles;
+    sum.slots_full_cycles += a.slots_full_cycles;
+    sum.request_full_cycles += a.request_full_cycles;
+}
+
+void addCacheStats(mem::CacheStats& sum, const mem::CacheStats& s) {
+    sum.accesses += s.accesses;
+    sum.hits += s.hits;
+    sum.misses += s.misses;
+    sum.merged += s.merged;
+    sum.writes += s.writes;
+    sum.write_hits += s.write_hits;
+    sum.bytes_read_below += s.bytes_read_below;
+    sum.bytes_written_below += s.bytes_written_below;
+    sum.bytes_returned += s.bytes_returned;
+    sum.fills += s.fills;
+    sum.evictions += s.evictions;
+    sum.stall_mshr_full += s.stall_mshr_full;
+    sum.stall_targets_full += s.stall_targets_full;
+    sum.stall_output_full += s.stall_output_full;
+    sum.stall_downstream_full += s.stall_downstream_full;
+}
+
+}  // namespace
+
+struct Chip::Impl {
+    ChipConfig cfg;
+    MemoryImage& image;
+    rgs::ShadingFrame frame;
+    std::vector<CacheKind> kinds;
+    mem::MemoryBackdoor backdoor;
+    rtl::ClockDomain chip_clock;
+    rtl::ClockDomain dram_clock;
+    std::vector<Pipeline> pipes;
+    std::vector<CacheInstance> caches;
+    std::unique_ptr<mem::DramPorts> dram_ports;
+    std::unique_ptr<mem::MemoryInterface> memif;
+    std::unique_ptr<mem::Dram> dram;
+    std::unique_ptr<FrameController> controller;
+    std::unique_ptr<rtl::Watchdog> watchdog;
+    // Chip-wide sums, registered as statistics and filled by finishStats().
+    UnitTotals units;
+    mem::CacheStats cache_totals[kCacheKinds];
+    std::array<uint64_t, rtl::kRayKinds> rays_by_kind{};
+    std::array<uint64_t, rtl::kRayKinds> packets_by_kind{};
+    uint64_t frame_cycles = 0, dram_cycles = 0, pixels = 0;
+    uint64_t dram_bytes_read = 0, dram_bytes_written = 0;
+    uint64_t traversal_steps = 0, lane_steps = 0, lane_tests = 0;
+
+    Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f)
+        : cfg(c),
+          image(img),
+          frame(f),
+          backdoor(img.bytes),
+          chip_clock("chip_clk", c.clock_mhz),
+          dram_clock("dram_clk", c.dram.clock_mhz) {
+        cfg.validate();
+        // sc_stop() ends every frame; its "simulation stopped by user" note is not news.
+        sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
+                                                sc_core::SC_DO_NOTHING);
+        kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle, CacheKind::Shading};
+        if (frame.textures) kinds.push_back(CacheKind::Texture);
+        build();
+    }
+
+    bool built(CacheKind k) const {
+        for (CacheKind b : kinds)
+            if (b == k) return true;
+        return false;
+    }
+
+    void build();
+    void buildPipeline(int p);
+    void buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills);
+    bool allDone() const {
+        for (const Pipeline& p : pipes)
+            if (!p.rgs->done()) return false;
+        return true;
+    }
+    double tileFraction() const {
+        uint64_t done = 0, total = 0;
+        for (const Pipeline& p : pipes) {
+            done += p.rgs->tilesDone();
+            total += p.rgs->tilesTotal();
+        }
+        return total ? double(done) / double(total) : 1.0;
+    }
+    void finishStats();
+};
+
+void Chip::Impl::buildPipeline(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const size_t depth = cfg.channel_depth;
+    const std::string n = "p" + std::to_string(p) + "_";
+    auto nm = [&](const char* what) { return n + what; };
+    const uint32_t lanes = cfg.shading.packet_rays;
+
+    pl.rays = std::make_unique<rtl::RayBuffer>(int(cfg.traversal.threads), int(lanes));
+    pl.packets = std::make_unique<rtl::Channel<rtl::RayPacket>>(nm("packets").c_str(), depth);
+    pl.results = std::make_unique<rtl::Channel<rtl::PacketResult>>(nm("results").c_str(), depth);
+    pl.leaves = std::make_unique<rtl::Channel<rtl::LeafRequest>>(nm("leaves").c_str(), depth);
+    // The job channel must sustain ids_per_cycle jobs per cycle (rtl_model/channel.h).
+    pl.jobs = std::make_unique<rtl::Channel<rtl::IntersectionJob>>(
+        nm("jobs").c_str(), std::max<size_t>(depth, 2 * cfg.list.ids_per_cycle));
+    pl.hits = std::make_unique<rtl::Channel<rtl::IntersectionResult>>(nm("hits").c_str(), depth);
+    for (CacheKind k : kinds) {
+        CachePort& port = pl.port[int(k)];
+        const std::string kn = n + cacheKindName(k);
+        port.req = std::make_unique<ReqChannel>((kn + "_req").c_str(), depth);
+        port.resp = std::make_unique<RespChannel>((kn + "_resp").c_str(), depth);
+    }
+    pl.fb_req = std::make_unique<ReqChannel>(nm("fb_req").c_str(), depth);
+    pl.fb_resp = std::make_unique<RespChannel>(nm("fb_resp").c_str(), depth);
+
+    rgs::ShadingUnitConfig sc = cfg.shading;
+    sc.shading_line_bytes = cfg.cache(CacheKind::Shading).line_bytes;
+    sc.texture_line_bytes = cfg.cache(CacheKind::Texture).line_bytes;
+    sc.framebuffer_write_bytes = std::min<uint32_t>(64, cfg.dram.interleave_bytes);
+    rgs::ShadingFrame f = frame;
+    f.pipeline = uint32_t(p);
+    f.pipelines = cfg.pipelines;
+    pl.rgs = std::make_unique<rgs::ShadingUnit>(nm("rgs").c_str(), sc, f);
+    CachePort* tex = built(CacheKind::Texture) ? &pl.port[int(CacheKind::Texture)] : nullptr;
+    pl.rgs->bind(*pl.packets, *pl.results, *pl.port[int(CacheKind::Shading)].req,
+                 *pl.port[int(CacheKind::Shading)].resp, tex ? tex->req.get() : nullptr,
+                 tex ? tex->resp.get() : nullptr, *pl.fb_req, *pl.fb_resp);
+    pl.rgs->clk(chip_clock.clock());
+
+    tu::TraversalUnitConfig tc = cfg.traversal;
+    tc.lanes = lanes;
+    tc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
+    tc.nodes_base = image.section("nodes").base;
+    tc.root_bounds = image.kd_bounds;
+    pl.tu = std::make_unique<tu::TraversalUnit>(nm("tu").c_str(), tc, *pl.rays);
+    pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
+                *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);
+    pl.tu->clk(chip_clock.clock());
+
+    tu::ListUnitConfig lc = cfg.list;
+    lc.line_bytes = cfg.cache(CacheKind::List).line_bytes;
+    lc.lists_base = image.section("lists").base;
+    pl.lu = std::make_unique<tu::ListUnit>(nm("lu").c_str(), lc);
+    pl.lu->bind(*pl.leaves, *pl.jobs, *pl.port[int(CacheKind::List)].req,
+                *pl.port[int(CacheKind::List)].resp);
+    pl.lu->clk(chip_clock.clock());
+
+    iu::IntersectionUnitConfig ic = cfg.intersection;
+    ic.line_bytes = cfg.cache(CacheKind::Triangle).line_bytes;
+    ic.triangles_base = image.section("triangles").base;
+    pl.iu = std::make_unique<iu::IntersectionUnit>(nm("iu").c_str(), ic, *pl.rays);
+    pl.iu->bind(*pl.jobs, *pl.hits, *pl.port[int(CacheKind::Triangle)].req,
+                *pl.port[int(CacheKind::Triangle)].resp);
+    pl.iu->clk(chip_clock.clock());
+}
+
+void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills) {
+    const size_t depth = cfg.channel_depth;
+    auto make = [&](CacheKind k, int pipeline) -> CacheInstance& {
+        caches.emplace_back();
+        CacheInstance& c = caches.back();
+        c.kind = k;
+        c.pipeline = pipeline;
+        const std::string n = (pipeline < 0 ? std::string("shared_")
+                                            : "p" + std::to_string(pipeline) + "_") +
+                              cacheKindName(k) + "_cache";
+        c.miss = std::make_unique<ReqChannel>((n + "_miss").c_str(), depth);
+        c.fill = std::make_unique<RespChannel>((n + "_fill").c_str(), depth);
+        c.cache = std::make_unique<mem::Cache>(n.c_str(), cfg.cache(k));
+        c.cache->bindFunctional(backdoor);
+        c.cache->clk(chip_clock.clock());
+        misses.push_back(c.miss.get());
+        fills.push_back(c.fill.get());
+        return c;
+    };
+    caches.reserve(kinds.size() * pipes.size());
+    for (CacheKind k : kinds) {
+        if (cfg.cache_sharing == CacheSharing::PerPipeline) {
+            for (size_t p = 0; p < pipes.size(); ++p) {
+                CacheInstance& c = make(k, int(p));
+                CachePort& port = pipes[p].port[int(k)];
+                c.cache->bind(*port.req, *port.resp, *c.miss, *c.fill);
+            }
+            continue;
+        }
+        CacheInstance& c = make(k, -1);
+        const std::string n = std::string("shared_") + cacheKindName(k);
+        c.req = std::make_unique<ReqChannel>((n + "_req").c_str(), depth);
+        c.resp = std::make_unique<RespChannel>((n + "_resp").c_str(), depth);
+        std::vector<ReqChannel*> ins;
+        std::vector<RespChannel*> outs;
+        for (Pipeline& pl : pipes) {
+            ins.push_back(pl.port[int(k)].req.get());
+            outs.push_back(pl.port[int(k)].resp.get());
+        }
+        c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
+            (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
+        c.arbiter->clk(chip_clock.clock());
+        c.router = std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(),
+                                                                          *c.resp, outs);
+        c.router->clk(chip_clock.clock());
+        c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
+    }
+}
+
+void Chip::Impl::build() {
+    pipes.resize(cfg.pipelines);
+    for (int p = 0; p < int(cfg.pipelines); ++p) buildPipeline(p);
+    std::vector<ReqChannel*> misses;
+    std::vector<RespChannel*> fills;
+    buildCaches(misses, fills);
+    // Framebuffer writes bypass the caches (the chip never reads the framebuffer back).
+    for (Pipeline& pl : pipes) {
+        misses.push_back(pl.fb_req.get());
+        fills.push_back(pl.fb_resp.get());
+    }
+    dram_ports = std::make_unique<mem::DramPorts>("dram", cfg.dram.channels,
+                                                  cfg.memory_interface.cdc_depth,
+                                                  cfg.memory_interface.cdc_depth);
+    memif = std::make_unique<mem::MemoryInterface>("memif", cfg.memory_interface, cfg.dram,
+                                                   misses, fills, *dram_ports);
+    memif->clk(chip_clock.clock());
+    dram = mem::makeDram("dram", cfg.dram, backdoor, *dram_ports);
+    dram->dram_clk(dram_clock.clock());
+
+    controller = std::make_unique<FrameController>("frame", [this] { return allDone(); });
+    controller->clk(chip_clock.clock());
+    watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
+    watchdog->clk(chip_clock.clock());
+    for (size_t p = 0; p < pipes.size(); ++p) {
+        Pipeline& pl = pipes[p];
+        const std::string n = "pipeline" + std::to_string(p) + ".";
+        watchdog->addUnit(
+            n + "rgs", [&pl] { return pl.rgs->progress(); }, [&pl] { return pl.rgs->describe(); });
+        watchdog->addUnit(
+            n + "tu", [&pl] { return pl.tu->progress(); }, [&pl] { return pl.tu->describe(); });
+        watchdog->addUnit(
+            n + "lu",
+            [&pl] { return pl.lu->stats().leaf_requests + pl.lu->stats().ids; },
+            [&pl] {
+                return "leaf requests " + std::to_string(pl.lu->stats().leaf_requests) +
+                       ", jobs " + std::to_string(pl.lu->stats().ids) +
+                       (pl.lu->idle() ? ", idle" : ", holding leaves");
+            });
+        watchdog->addUnit(
+            n + "iu", [&pl] { return pl.iu->stats().jobs + pl.iu->stats().results; },
+            [&pl] {
+                return "jobs " + std::to_string(pl.iu->stats().jobs) + ", results " +
+                       std::to_string(pl.iu->stats().results) +
+                       (pl.iu->idle() ? ", idle" : ", holding jobs");
+            });
+    }
+    for (CacheInstance& c : caches) {
+        const mem::Cache* cache = c.cache.get();
+        watchdog->addUnit(
+            cache->name(), [cache] { return cache->stats().accesses + cache->stats().fills; },
+            [cache] {
+                return "outstanding misses " + std::to_string(cache->outstandingMisses()) +
+                       (cache->idle() ? ", idle" : "");
+            });
+    }
+}
+
+void Chip::Impl::finishStats() {
+    frame_cycles = controller->finished() ? controller->frameCycles() : controller->cycles();
+    dram_cycles = dram->cycles();
+    units = {};
+    rays_by_kind = {};
+    packets_by_kind = {};
+    pixels = traversal_steps = lane_steps = lane_tests = 0;
+    for (const Pipeline& pl : pipes) {
+        addActivity(units.rgs, pl.rgs->stats());
+        addActivity(units.tu, pl.tu->stats());
+        addActivity(units.lu, pl.lu->stats());
+        addActivity(units.iu, pl.iu->stats());
+        for (int k = 0; k < rtl::kRayKinds; ++k) {
+            rays_by_kind[size_t(k)] += pl.rgs->stats().rays[size_t(k)];
+            packets_by_kind[size_t(k)] += pl.rgs->stats().packets[size_t(k)];
+        }
+        pixels += pl.rgs->stats().pixels;
+        traversal_steps += pl.tu->stats().traversal_steps;
+        lane_steps += pl.tu->stats().lane_steps;
+        lane_tests += pl.iu->stats().lane_tests;
+    }
+    for (mem::CacheStats& s : cache_totals) s = {};
+    for (const CacheInstance& c : caches) addCacheStats(cache_totals[int(c.kind)], c.cache->stats());
+    dram_bytes_read = dram_bytes_written = 0;
+    for (uint32_t c = 0; c < cfg.dram.channels; ++c) {
+        dram_bytes_read += memif->channelStats(c).bytes_from_dram;
+        dram_bytes_written += memif->channelStats(c).bytes_to_dram;
+    }
+}
+
+Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame)
+    : impl_(std::make_unique<Impl>(cfg, image, frame)) {}
+
+Chip::~Chip() = default;
+
+std::vector<CacheKind> Chip::cacheKinds() const { return impl_->kinds; }
+
+std::vector<std::string> Chip::hardware() const {
+    const Impl& m = *impl_;
+    std::vector<std::string> h;
+    h.push_back(std::to_string(m.cfg.pipelines) + " pipeline" + (m.cfg.pipelines > 1 ? "s" : "") +
+                " of RGS, TU (" + std::to_string(m.cfg.traversal.threads) + " threads of " +
+                std::to_string(m.cfg.shading.packet_rays) + " rays), LU, IU (" +
+                std::to_string(m.cfg.intersection.lanes) + " lanes, " +
+                triangleTestName(m.cfg.intersection.test) + ")");
+    std::string caches;
+    for (CacheKind k : m.kinds) caches += (caches.empty() ? "" : ", ") + std::string(cacheKindName(k));
+    h.push_back("caches (" +
+                std::string(m.cfg.cache_sharing == CacheSharing::Shared ? "shared" : "per pipeline") +
+                "): " + caches);
+    if (!m.built(CacheKind::Texture))
+        h.push_back("texture cache: not built (no textured materials)");
+    h.push_back(std::string("shadow packets: ") +
+                (m.frame.shadows ? "one per light (" + std::to_string(m.frame.lights.size()) + ")"
+                                 : m.frame.head_light ? "none (no lights: head light)" : "none"));
+    h.push_back(std::string("reflection packets: ") +
+                (m.frame.reflection ? "yes" : "none (no reflective material)"));
+    h.push_back(std::string("refraction packets: ") +
+                (m.frame.refraction ? "yes" : "none (no transmissive material)"));
+    h.push_back("memory interface -> DRAM (" +
+                std::string(m.cfg.dram.model == mem::DramModel::Ddr ? "DDR" : "simple") + ", " +
+                std::to_string(m.cfg.dram.channels) + " channels)");
+    return h;
+}
+
+ChipOutcome Chip::run(const std::function<void(double)>& progress) {
+    Impl& m = *impl_;
+    ChipOutcome out;
+    const auto start = std::chrono::steady_clock::now();
+    // Slices of simulated time between progress reports.
+    const sc_core::sc_time slice = m.chip_clock.period() * 20000.0;
+    try {
+        while (!m.controller->finished() && !m.watchdog->report().fired) {
+            sc_core::sc_start(slice);
+            if (progress) progress(m.tileFraction());
+            if (sc_core::sc_get_status() == sc_core::SC_STOPPED) break;
+        }
+    } catch (const std::exception& e) {
+        out.error = e.what();
+    }
+    out.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    m.finishStats();
+    out.completed = out.error.empty() && m.controller->finished();
+    out.deadlock = m.watchdog->report().fired;
+    if (out.deadlock) out.error = m.watchdog->report().text;
+    out.cycles = m.frame_cycles;
+    out.dram_cycles = m.dram_cycles;
+    return out;
+}
+
+void Chip::registerStats(rtl::StatsRegistry& reg) {
+    Impl& m = *impl_;
+    const double mhz = m.cfg.clock_mhz;
+    reg.addCounter("chip.cycles", &m.frame_cycles, "cycles", "chip cycles of the frame");
+    reg.addCounter("chip.dram_cycles", &m.dram_cycles, "cycles", "DRAM clock cycles simulated");
+    reg.addCounter("chip.pixels", &m.pixels, "pixels", "pixels written to the framebuffer");
+    reg.addFormula(
+        "chip.frame_seconds", [&m, mhz] { return double(m.frame_cycles) / (mhz * 1e6); }, "s",
+        "cycles / chip clock");
+    reg.addFormula(
+        "chip.fps", [&m, mhz] { return m.frame_cycles ? mhz * 1e6 / double(m.frame_cycles) : 0.0; },
+        "frames/s", "chip clock / cycles per frame");
+    reg.addCounter("dram.bytes_read", &m.dram_bytes_read, "bytes",
+                   "bytes read from DRAM in the frame (all channels)");
+    reg.addCounter("dram.bytes_written", &m.dram_bytes_written, "bytes",
+                   "bytes written to DRAM in the frame (all channels)");
+    auto gbps = [&m, mhz](const uint64_t* bytes) {
+        return [&m, mhz, bytes] {
+            return m.frame_cycles ? double(*bytes) * mhz * 1e6 / double(m.frame_cycles) / 1e9 : 0.0;
+        };
+    };
+    reg.addFormula("dram.read_gbps", gbps(&m.dram_bytes_read), "GB/s",
+                   "bytes read per frame x frames per second");
+    reg.addFormula("dram.write_gbps", gbps(&m.dram_bytes_written), "GB/s",
+                   "bytes written per frame x frames per second");
+    for (int k = 0; k < rtl::kRayKinds; ++k) {
+        const std::string kind = rtl::rayKindName(rtl::RayKind(k));
+        reg.addCounter("rays." + kind, &m.rays_by_kind[size_t(k)], "rays", kind + " rays traced");
+        reg.addCounter("packets." + kind, &m.packets_by_kind[size_t(k)], "packets",
+                       kind + " packets traced");
+    }
+    const double lanes = m.cfg.shading.packet_rays;
+    reg.addFormula(
+        "traversal.packet_occupancy",
+        [&m, lanes] {
+            return m.traversal_steps ? double(m.lane_steps) / (double(m.traversal_steps) * lanes)
+                                     : 0.0;
+        },
+        "ratio", "active lanes per packet traversal step / lanes, all pipelines");
+    auto per_ray = [&m](const uint64_t* count) {
+        return [&m, count] {
+            uint64_t rays = 0;
+            for (uint64_t r : m.rays_by_kind) rays += r;
+            return rays ? double(*count) / double(rays) : 0.0;
+        };
+    };
+    reg.addFormula("traversal.steps_per_ray", per_ray(&m.lane_steps), "steps/ray",
+                   "lane traversal steps per ray traced");
+    reg.addFormula("intersection.tests_per_ray", per_ray(&m.lane_tests), "tests/ray",
+                   "ray-triangle tests per ray traced");
+    registerActivity(reg, "units.rgs.", m.units.rgs, "summed over pipelines: shading unit busy");
+    registerActivity(reg, "units.tu.", m.units.tu, "summed over pipelines: traversal unit busy");
+    registerActivity(reg, "units.lu.", m.units.lu, "summed over pipelines: list unit busy");
+    registerActivity(reg, "units.iu.", m.units.iu, "summed over pipelines: intersection unit busy");
+    for (CacheKind k : m.kinds)
+        m.cache_totals[int(k)].registerStats(reg, std::string("caches.") + cacheKindName(k));
+    for (size_t p = 0; p < m.pipes.size(); ++p) {
+        const Pipeline& pl = m.pipes[p];
+        const std::string n = "pipeline" + std::to_string(p) + ".";
+        pl.rgs->registerStats(reg, n + "rgs");
+        pl.tu->registerStats(reg, n + "tu");
+        pl.lu->registerStats(reg, n + "lu");
+        pl.iu->registerStats(reg, n + "iu");
+    }
+    if (m.cfg.cache_sharing == CacheSharing::PerPipeline && m.pipes.size() > 1)
+        for (const CacheInstance& c : m.caches)
+            c.cache->registerStats(reg, "pipeline" + std::to_string(c.pipeline) + ".caches." +
+                                            cacheKindName(c.kind));
+    m.memif->registerStats(reg, "memory_interface");
+    m.dram->registerStats(reg, "dram");
+}
+
+}  // namespace rtsim

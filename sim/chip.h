@@ -1,0 +1,76 @@
+// The chip's netlist: N pipelines of units (RGS -> TU -> LU -> IU -> TU -> RGS), their caches
+// (per pipeline or shared), the memory interface and the DRAM, wired from a ChipConfig over a
+// MemoryImage, with the two clocks, a frame controller that ends the frame, and a watchdog.
+//
+//   pipeline p:  RGS ──packets──► TU ──leaves──► LU ──jobs──► IU ──results──► TU ──► RGS
+//                 │ shading/texture   │ node         │ list      │ triangle
+//                 ▼ caches            ▼ cache        ▼ cache     ▼ cache
+//                 └── framebuffer writes (uncached) ─┴───────────┴──► memory interface ─► DRAM
+//
+// Only the hardware the frame's effects need is built: the texture cache exists only when the
+// frame samples textures (ShadingFrame::textures); shadow, reflection and refraction packets
+// exist only when the effects call for them (the RGS spawns none otherwise).
+//
+// Contract: one Chip per process (SystemC elaborates one design). run() simulates until every
+// RGS has written and had acknowledged all of its pixels (the frame's cycle count is the chip
+// cycles elapsed then), or the watchdog sees no progress for watchdog_idle_cycles cycles (a
+// deadlock, reported with every unit's state), or a unit reports an error (e.g. a traversal
+// stack overflow). The framebuffer lands in image.bytes (the DRAM's contents).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scene/memory_image.h"
+#include "shading_unit/shading_unit_config.h"
+#include "sim/chip_config.h"
+
+namespace rtsim::rtl {
+class StatsRegistry;
+}
+
+namespace rtsim {
+
+/// How a run ended.
+struct ChipOutcome {
+    bool completed = false;      ///< every pixel written and acknowledged
+    bool deadlock = false;       ///< the watchdog stopped it
+    std::string error;           ///< a unit's error (stack overflow, ...), or the deadlock dump
+    uint64_t cycles = 0;         ///< chip cycles of the frame (when completed), else simulated
+    uint64_t dram_cycles = 0;    ///< DRAM clock cycles simulated
+    double wall_seconds = 0.0;   ///< host time of the simulation proper
+};
+
+class Chip {
+public:
+    /// Builds the netlist. `image` must outlive the chip; its framebuffer section receives the
+    /// frame. `frame` holds the registers every RGS gets (pipeline / pipelines are set here).
+    Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame);
+    ~Chip();
+    Chip(const Chip&) = delete;
+    Chip& operator=(const Chip&) = delete;
+
+    /// Simulate the frame. `progress(fraction of tiles done)` is called every few thousand
+    /// cycles from this thread.
+    ChipOutcome run(const std::function<void(double)>& progress);
+
+    /// Every statistic: per pipeline ("pipeline<p>.rgs|tu|lu|iu.*", per-pipeline caches
+    /// "pipeline<p>.caches.<kind>.*"), chip-wide sums ("caches.<kind>.*", "units.<unit>.*",
+    /// "rays.<kind>"), "memory_interface.*", "dram.*" and "chip.*". Valid after run().
+    void registerStats(rtl::StatsRegistry& reg);
+
+    /// The hardware built, one line each ("4 pipelines: RGS, TU, LU, IU", "texture cache: not
+    /// built (no textured materials)", ...).
+    std::vector<std::string> hardware() const;
+    /// Names of the cache kinds built (node, list, triangle, shading[, texture]).
+    std::vector<CacheKind> cacheKinds() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rtsim

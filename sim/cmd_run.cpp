@@ -1,0 +1,202 @@
+// `rtsim run [SCENE] [--config FILE|PRESET] [--set key=value]... --out DIR`: simulate one frame
+// on the chip, render it with the golden model, compare the images and write the results.
+// Exit status: 0 the chip's image equals the golden image bit for bit; 1 it differs; 2 bad
+// input (configuration, scene, arguments); 3 the simulation failed (deadlock, unit error).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "golden/tracer.h"
+#include "rtl_model/stats.h"
+#include "scene/effects.h"
+#include "scene/kdtree.h"
+#include "scene/memory_image.h"
+#include "sim/chip.h"
+#include "sim/chip_frame.h"
+#include "sim/cli_commands.h"
+#include "sim/image_compare.h"
+#include "sim/image_io.h"
+#include "sim/output_files.h"
+#include "sim/progress.h"
+#include "sim/report_json.h"
+#include "sim/run_report.h"
+
+namespace rtsim {
+
+namespace {
+
+struct RunArgs {
+    SceneArgs scene;
+    std::string config;
+    std::vector<std::string> sets;
+    std::string out = "out/run";
+    int max_depth = 5;
+    int golden_threads = 1;
+};
+
+/// The framebuffer section decoded as linear RGB (alpha dropped).
+std::vector<glm::vec3> readFramebuffer(const MemoryImage& image, int width, int height) {
+    const MemorySection& fb = image.section("framebuffer");
+    std::vector<glm::vec3> rgb(size_t(width) * size_t(height));
+    for (size_t i = 0; i < rgb.size(); ++i) {
+        float px[4];
+        std::memcpy(px, &image.bytes[fb.base + 16 * i], sizeof px);
+        rgb[i] = glm::vec3(px[0], px[1], px[2]);
+    }
+    return rgb;
+}
+
+LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
+    LoadedImage img;
+    img.width = width;
+    img.height = height;
+    img.channels = 3;
+    img.channel_names = {"R", "G", "B"};
+    img.format = "float";
+    img.pixels.reserve(rgb.size() * 3);
+    for (const glm::vec3& c : rgb) {
+        img.pixels.push_back(c.x);
+        img.pixels.push_back(c.y);
+        img.pixels.push_back(c.z);
+    }
+    return img;
+}
+
+int runRun(const RunArgs& a) {
+    ConfiguredChip cc;
+    configureChip(cc, a.config, a.sets);
+    const ChipConfig& cfg = cc.chip;
+
+    const TriangleTestKind test = cfg.intersection.test;
+    FrameSetup setup = setupFrame(a.scene, a.max_depth, test);
+    const PreparedScene& p = setup.prepared;
+    const Effects& fx = setup.effects;
+    const KdTree& tree = setup.tree;
+    MemoryImage& image = setup.image;
+    nlohmann::json image_json = toJson(image);
+
+    // The golden model first: its image is the reference and its time the host's figure.
+    GoldenOptions opt;
+    opt.threads = a.golden_threads;
+    opt.max_depth = a.max_depth;
+    opt.test = test;
+    GoldenImage golden;
+    {
+        ProgressBar bar("golden " + p.scene.name);
+        opt.progress = [&](double f) { bar.update(f); };
+        golden = renderGolden(p.scene, tree, p.camera, fx, opt);
+        bar.finish();
+    }
+
+    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, image);
+    ensureDirectory(a.out);
+    writeFileAtomic(a.out + "/config.toml", cc.registry.resolvedToml());
+    Chip chip(cfg, image, frame);
+    rtl::StatsRegistry stats;
+    ChipOutcome outcome;
+    {
+        ProgressBar bar("chip " + p.scene.name);
+        outcome = chip.run([&](double f) { bar.update(f); });
+        bar.finish();
+    }
+    chip.registerStats(stats);
+
+    nlohmann::json j;
+    j["command"] = "run";
+    j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
+                  {"triangles", p.scene.triangles.size()}};
+    j["camera"] = toJson(p.camera);
+    j["camera_origin"] = p.camera_origin;
+    j["effects"] = toJson(fx);
+    j["kdtree"] = toJson(tree.stats);
+    j["memory_image"] = image_json;
+    j["config"] = cc.registry.resolvedJson();
+    j["config_sources"] = cc.sources;
+    j["hardware"] = chip.hardware();
+    j["outcome"] = {{"completed", outcome.completed},
+                    {"deadlock", outcome.deadlock},
+                    {"error", outcome.error}};
+    std::vector<std::string> files = {"config.toml"};
+    const double golden_seconds = golden.seconds;
+    const uint64_t golden_rays = golden.rays.total();
+    j["golden"] = {{"wall_seconds", golden_seconds},
+                   {"threads", golden.threads_used},
+                   {"rays", toJson(golden.rays)},
+                   {"rays_per_second", golden_seconds > 0 ? double(golden_rays) / golden_seconds : 0.0},
+                   {"fps", golden_seconds > 0 ? 1.0 / golden_seconds : 0.0}};
+    int status = 3;
+    if (outcome.completed) {
+        j.update(headlineJson(stats, cfg, chip.cacheKinds()));
+        const uint64_t chip_rays = j["rays"]["total"].get<uint64_t>();
+        j["simulator"] = {
+            {"wall_seconds", outcome.wall_seconds},
+            {"cycles_per_second", outcome.wall_seconds > 0 ? double(outcome.cycles) / outcome.wall_seconds : 0.0},
+            {"rays_per_second", outcome.wall_seconds > 0 ? double(chip_rays) / outcome.wall_seconds : 0.0},
+            {"wall_over_golden", golden_seconds > 0 ? outcome.wall_seconds / golden_seconds : 0.0}};
+        j["rays_match_golden"] = j["rays"]["primary"] == golden.rays.primary &&
+                                 j["rays"]["shadow"] == golden.rays.shadow &&
+                                 j["rays"]["reflection"] == golden.rays.reflection &&
+                                 j["rays"]["refraction"] == golden.rays.refraction;
+        std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
+        ImageComparison cmp = compareImages(asLoaded(golden.width, golden.height, golden.rgb),
+                                            asLoaded(p.camera.width, p.camera.height, chip_rgb),
+                                            0.0);
+        j["comparison"] = {{"bit_exact", cmp.bit_exact},
+                           {"differing_pixels", cmp.differing_pixels},
+                           {"rmse", cmp.rmse},
+                           {"psnr_db", std::isfinite(cmp.psnr_db) ? nlohmann::json(cmp.psnr_db)
+                                                                   : nlohmann::json()},
+                           {"max_abs_diff", cmp.max_abs_diff}};
+        writePng(a.out + "/chip.png", p.camera.width, p.camera.height, chip_rgb);
+        writeExr(a.out + "/chip.exr", p.camera.width, p.camera.height, chip_rgb);
+        writePng(a.out + "/golden.png", golden.width, golden.height, golden.rgb);
+        writeExr(a.out + "/golden.exr", golden.width, golden.height, golden.rgb);
+        writePng8(a.out + "/diff.png", cmp.width, cmp.height, cmp.diff_map);
+        for (const char* f : {"chip.png", "chip.exr", "golden.png", "golden.exr", "diff.png"})
+            files.push_back(f);
+        status = cmp.bit_exact ? 0 : 1;
+    }
+    j["stats"] = stats.toJson();
+    files.push_back("stats.json");
+    files.push_back("summary.txt");
+    j["files"] = files;
+    j["exit_status"] = status;
+    std::string text = runSummaryText(j);
+    writeFileAtomic(a.out + "/stats.json", j.dump(2) + "\n");
+    writeFileAtomic(a.out + "/summary.txt", text);
+    std::fputs(text.c_str(), stdout);
+    if (!outcome.completed)
+        std::fprintf(stderr, "rtsim run: the simulation failed:\n%s\n", outcome.error.c_str());
+    else if (status == 1)
+        std::fprintf(stderr, "rtsim run: the chip's image differs from the golden image\n");
+    return status;
+}
+
+}  // namespace
+
+void registerRunCommand(CLI::App& app, int& exit_status) {
+    auto a = std::make_shared<RunArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "run", "simulate a frame on the chip, beside the golden model; exit 0 if the images are "
+               "bit-exact, 1 if they differ, 2 on bad input, 3 if the simulation failed");
+    addSceneOptions(*cmd, a->scene, true);
+    cmd->add_option("--config", a->config,
+                    "chip configuration: a TOML file or a preset (saarcor, saarcor-fpga, rpu); "
+                    "default: the built-in defaults");
+    cmd->add_option("--set", a->sets, "override one key, e.g. --set caches.node.size_kib=8 "
+                                      "(repeatable; see rtsim config --explain)");
+    cmd->add_option("--out", a->out, "output directory")->capture_default_str();
+    cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth (1 = primary only)")
+        ->check(CLI::Range(1, 64))
+        ->capture_default_str();
+    cmd->add_option("--golden-threads", a->golden_threads,
+                    "threads of the golden render (0 = all cores; 1 = the single-thread figure)")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
+}
+
+}  // namespace rtsim
