@@ -43,7 +43,7 @@ void registerConfigCommand(CLI::App& app, int& exit_status) {
         "config", "print the resolved chip configuration (TOML), or with --explain every key "
                   "with its type, default, unit and description");
     cmd->add_option("--config", a->config, "a TOML file or a preset (saarcor, saarcor-fpga, rpu)");
-    cmd->add_option("--set", a->sets, "override one key (repeatable)");
+    cmd->add_option("--set", a->sets, "override one key (repeatable)")->allow_extra_args(false);
     cmd->add_flag("--explain", a->explain, "list every key: type, default, unit, range, description");
     cmd->add_flag("--stats", a->stats, "list every statistic a run reports: name, unit, description");
     cmd->callback([a, &exit_status] {

@@ -187,7 +187,8 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "chip configuration: a TOML file or a preset (saarcor, saarcor-fpga, rpu); "
                     "default: the built-in defaults");
     cmd->add_option("--set", a->sets, "override one key, e.g. --set caches.node.size_kib=8 "
-                                      "(repeatable; see rtsim config --explain)");
+                                      "(repeatable; see rtsim config --explain)")
+        ->allow_extra_args(false);
     cmd->add_option("--out", a->out, "output directory")->capture_default_str();
     cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth (1 = primary only)")
         ->check(CLI::Range(1, 64))

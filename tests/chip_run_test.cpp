@@ -257,3 +257,18 @@ TEST(ChipConfigCommand, StatsListsEveryStatistic) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ChipRunCli, EachSetTakesOneValueSoTheSceneMayFollow) {
+    const std::string out = makeTempDir("cli_set");
+    auto r = runRtsim("run --set pipelines=2 --set packet.rays=4 cornell --width 8 --height 8 --out " +
+                      out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    nlohmann::json j = readJsonFile(out + "/stats.json");
+    EXPECT_EQ(j["scene"]["name"], "cornell");
+    EXPECT_EQ(j["config"]["pipelines"], 2);
+    EXPECT_EQ(j["config"]["packet"]["rays"], 4);
+}
+
+}  // namespace
