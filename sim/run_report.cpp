@@ -143,7 +143,7 @@ std::string runSummaryText(const nlohmann::json& j) {
         const double c = std::max(1.0, x["cycles"].get<double>());
         std::snprintf(line, sizeof line,
                       "  unit %-4s        busy %5.1f%%, stalled on memory %5.1f%%, on output %5.1f%%, "
-                      "idle %5.1f%%\n",
+                      "idle (input empty) %5.1f%%\n",
                       it.key().c_str(), 100.0 * x["busy"].get<double>() / c,
                       100.0 * x["stall_memory"].get<double>() / c,
                       100.0 * x["stall_output"].get<double>() / c, 100.0 * x["idle"].get<double>() / c);
