@@ -9,6 +9,7 @@ packages=(
   libglm-dev              # vector math
   libtinygltf-dev         # glTF 2.0 loader
   libopenimageio-dev      # image files (PNG, EXR) and textures
+  openimageio-tools python3-imath  # files OpenImageIO's and Imath's CMake configs check for
   nlohmann-json3-dev      # JSON reports
   libcli11-dev            # command line
   libtomlplusplus-dev     # TOML configuration
@@ -16,6 +17,7 @@ packages=(
   libembree-dev           # independent reference tracer for tests and benchmarks
   libtbb-dev              # threads (Embree, builders)
   libbenchmark-dev        # micro-benchmarks
+  python3-matplotlib      # rtsim plot (scripts/rtsim_plot.py)
 )
 
 missing=()
