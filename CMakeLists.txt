@@ -68,8 +68,9 @@ rtsim_unit(rtsim_memory memory rtsim_rtl)
 rtsim_unit(rtsim_intersection_unit intersection_unit rtsim_rtl)
 rtsim_unit(rtsim_traversal_unit traversal_unit rtsim_rtl)
 rtsim_unit(rtsim_shading_unit shading_unit rtsim_rtl)
+rtsim_unit(rtsim_traces traces rtsim_rtl)
 rtsim_unit(rtsim_sim sim rtsim_datapath rtsim_scene rtsim_golden rtsim_rtl rtsim_memory
-           rtsim_intersection_unit rtsim_traversal_unit rtsim_shading_unit
+           rtsim_traces rtsim_intersection_unit rtsim_traversal_unit rtsim_shading_unit
            OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json CLI11::CLI11
            tomlplusplus::tomlplusplus)
 

@@ -177,6 +177,9 @@ Cache::Stall Cache::tryAccept(const rtl::MemRequest& q) {
             m->targets.push_back(q);
             ++stats_.write_hits;
         }
+        if (observer_)
+            observer_(cycle_, q,
+                      index >= 0 || m ? CacheAccessKind::WriteHit : CacheAccessKind::WriteMiss);
         respond(q, nullptr);
         ++stats_.writes;
         stats_.bytes_written_below += q.size;
@@ -189,6 +192,7 @@ Cache::Stall Cache::tryAccept(const rtl::MemRequest& q) {
         respond(q, lineData(size_t(index)));
         ++stats_.accesses;
         ++stats_.hits;
+        if (observer_) observer_(cycle_, q, CacheAccessKind::ReadHit);
         return Stall::None;
     }
     if (m) {  // secondary miss
@@ -196,6 +200,7 @@ Cache::Stall Cache::tryAccept(const rtl::MemRequest& q) {
         m->targets.push_back(q);
         ++stats_.accesses;
         ++stats_.merged;
+        if (observer_) observer_(cycle_, q, CacheAccessKind::ReadMerged);
         return Stall::None;
     }
     // primary miss
@@ -219,6 +224,7 @@ Cache::Stall Cache::tryAccept(const rtl::MemRequest& q) {
     ++stats_.accesses;
     ++stats_.misses;
     stats_.bytes_read_below += cfg_.line_bytes;
+    if (observer_) observer_(cycle_, q, CacheAccessKind::ReadMiss);
     return Stall::None;
 }
 

@@ -65,8 +65,22 @@ class StatsRegistry;
 
 namespace rtsim::mem {
 
+/// How the cache took one request (for Cache::AccessObserver).
+enum class CacheAccessKind {
+    ReadHit,     ///< a read whose line was present
+    ReadMiss,    ///< a read that took an MSHR and sent a line fill
+    ReadMerged,  ///< a read that joined an outstanding fill
+    WriteHit,    ///< a write whose line was present or being filled
+    WriteMiss,   ///< a write whose line was absent (written through only)
+};
+
 class Cache : public sc_core::sc_module {
 public:
+    /// Called for every request the cache accepts: (cycle from 0, the request, how it was
+    /// taken). Unset (the default) costs one test per accepted request.
+    using AccessObserver = std::function<void(uint64_t cycle, const rtl::MemRequest& request,
+                                              CacheAccessKind kind)>;
+
     /// Functional (untimed) read of the next level: `size` bytes at `addr` into `out`.
     using FunctionalRead = std::function<void(uint64_t addr, uint32_t size, uint8_t* out)>;
 
@@ -118,6 +132,9 @@ public:
     bool idle() const { return mshrs_active_ == 0 && responses_.empty(); }
     /// Misses (MSHRs) outstanding now.
     size_t outstandingMisses() const { return mshrs_active_; }
+
+    /// Install (or, with an empty function, remove) the access observer.
+    void setAccessObserver(AccessObserver observer) { observer_ = std::move(observer); }
 
     const CacheConfig& config() const { return cfg_; }
     const CacheStats& stats() const { return stats_; }
@@ -182,6 +199,7 @@ private:
     uint64_t cycle_ = 0;
     FunctionalRead read_below_;
     CacheStats stats_;
+    AccessObserver observer_;
 };
 
 }  // namespace rtsim::mem

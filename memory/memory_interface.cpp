@@ -81,6 +81,7 @@ void MemoryInterface::forwardRequests() {
         rtl::MemRequest q = requests_[g]->pop();
         q.source = uint16_t(g);
         out.push(q);
+        if (observer_) observer_(cycle_, uint32_t(g), q);
         waiting &= ~(uint64_t(1) << g);
         ++requester_stats_[g].requests;
         MemIfChannelStats& s = channel_stats_[c];

@@ -27,6 +27,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -98,6 +99,13 @@ class MemoryInterface : public sc_core::sc_module {
     const MemIfRequesterStats& requesterStats(uint32_t r) const { return requester_stats_.at(r); }
     uint64_t cycles() const { return cycle_; }
 
+    /// Called for every request forwarded to DRAM: (chip cycle from 0, requester, the request
+    /// with source set). Unset (the default) costs one test per forwarded request.
+    using RequestObserver =
+        std::function<void(uint64_t cycle, uint32_t requester, const rtl::MemRequest& request)>;
+    /// Install (or, with an empty function, remove) the request observer.
+    void setRequestObserver(RequestObserver observer) { observer_ = std::move(observer); }
+
   private:
     void tick();
     void forwardRequests();
@@ -113,6 +121,7 @@ class MemoryInterface : public sc_core::sc_module {
     std::vector<MemIfChannelStats> channel_stats_;
     std::vector<MemIfRequesterStats> requester_stats_;
     uint64_t cycle_ = 0;
+    RequestObserver observer_;
 };
 
 }  // namespace rtsim::mem

@@ -21,6 +21,9 @@
 #include "shading_unit/shading_unit.h"
 #include "traversal_unit/list_unit.h"
 #include "traversal_unit/traversal_unit.h"
+#include "traces/mem_trace.h"
+#include "traces/time_series.h"
+#include "traces/vcd_trace.h"
 
 namespace rtsim {
 
@@ -130,6 +133,54 @@ void addCacheStats(mem::CacheStats& sum, const mem::CacheStats& s) {
     sum.stall_downstream_full += s.stall_downstream_full;
 }
 
+/// The unit whose requests a cache of kind `k` serves ("tu", "lu", "iu", "rgs").
+const char* unitOfCache(CacheKind k) {
+    switch (k) {
+    case CacheKind::Node: return "tu";
+    case CacheKind::List: return "lu";
+    case CacheKind::Triangle: return "iu";
+    default: return "rgs";
+    }
+}
+
+/// The memory-trace record type of a cache access.
+traces::MemTraceType memTraceType(mem::CacheAccessKind k) {
+    switch (k) {
+    case mem::CacheAccessKind::ReadHit: return traces::MemTraceType::CacheHit;
+    case mem::CacheAccessKind::ReadMiss: return traces::MemTraceType::CacheMiss;
+    case mem::CacheAccessKind::ReadMerged: return traces::MemTraceType::CacheMerged;
+    case mem::CacheAccessKind::WriteHit: return traces::MemTraceType::CacheWriteHit;
+    case mem::CacheAccessKind::WriteMiss: return traces::MemTraceType::CacheWriteMiss;
+    }
+    return traces::MemTraceType::CacheHit;
+}
+
+/// occupancy, valid (an item committed) and ready (room committed) of `ch`.
+template <class T>
+void addChannelProbes(std::vector<traces::VcdProbe>& probes, const rtl::Channel<T>& ch,
+                      std::vector<std::string> tags) {
+    const std::string n = ch.name();
+    const rtl::Channel<T>* c = &ch;
+    probes.push_back({n + ".occupancy", tags, false, [c] { return int64_t(c->size()); }});
+    probes.push_back({n + ".valid", tags, true, [c] { return int64_t(!c->empty()); }});
+    probes.push_back({n + ".ready", tags, true, [c] { return int64_t(c->size() < c->depth()); }});
+}
+
+/// A unit's activity in the cycle just ended: 0 idle, 1 busy, 2 stalled on memory, 3 stalled
+/// on its output (from the change of its UnitActivity counters since the last sample).
+traces::VcdProbe unitStateProbe(const std::string& name, const std::string& tag,
+                                const rtl::UnitActivity* a) {
+    auto prev = std::make_shared<rtl::UnitActivity>(*a);
+    return {name + ".state", {tag}, false, [a, prev] {
+                int64_t state = 0;
+                if (a->busy_cycles != prev->busy_cycles) state = 1;
+                else if (a->stall_memory_cycles != prev->stall_memory_cycles) state = 2;
+                else if (a->stall_output_cycles != prev->stall_output_cycles) state = 3;
+                *prev = *a;
+                return state;
+            }};
+}
+
 }  // namespace
 
 struct Chip::Impl {
@@ -147,6 +198,12 @@ struct Chip::Impl {
     std::unique_ptr<mem::Dram> dram;
     std::unique_ptr<FrameController> controller;
     std::unique_ptr<rtl::Watchdog> watchdog;
+    // Trace recorders (traces/), built only when requested.
+    ChipTraceOptions trace_opts;
+    std::unique_ptr<traces::TimeSeries> series;
+    std::unique_ptr<traces::TimeSeriesSampler> sampler;
+    std::unique_ptr<traces::MemTraceWriter> mem_trace;
+    std::unique_ptr<traces::VcdTracer> vcd;
     // Chip-wide sums, registered as statistics and filled by finishStats().
     UnitTotals units;
     mem::CacheStats cache_totals[kCacheKinds];
@@ -156,13 +213,15 @@ struct Chip::Impl {
     uint64_t dram_bytes_read = 0, dram_bytes_written = 0;
     uint64_t traversal_steps = 0, lane_steps = 0, lane_tests = 0;
 
-    Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f)
+    Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f,
+         const ChipTraceOptions& t)
         : cfg(c),
           image(img),
           frame(f),
           backdoor(img.bytes),
           chip_clock("chip_clk", c.clock_mhz),
-          dram_clock("dram_clk", c.dram.clock_mhz) {
+          dram_clock("dram_clk", c.dram.clock_mhz),
+          trace_opts(t) {
         cfg.validate();
         // sc_stop() ends every frame; its "simulation stopped by user" note is not news.
         sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
@@ -170,6 +229,7 @@ struct Chip::Impl {
         kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle, CacheKind::Shading};
         if (frame.textures) kinds.push_back(CacheKind::Texture);
         build();
+        buildTraces();
     }
 
     bool built(CacheKind k) const {
@@ -195,7 +255,126 @@ struct Chip::Impl {
         return total ? double(done) / double(total) : 1.0;
     }
     void finishStats();
+    void buildTraces();
+    traces::SeriesSnapshot snapshot(uint64_t cycle) const;
+    std::vector<traces::VcdProbe> vcdProbes();
+    void finishTraces();
 };
+
+traces::SeriesSnapshot Chip::Impl::snapshot(uint64_t cycle) const {
+    traces::SeriesSnapshot s;
+    s.cycle = cycle;
+    s.unit_busy.assign(4, 0);
+    for (const Pipeline& pl : pipes) {
+        s.unit_busy[0] += pl.rgs->stats().busy_cycles;
+        s.unit_busy[1] += pl.tu->stats().busy_cycles;
+        s.unit_busy[2] += pl.lu->stats().busy_cycles;
+        s.unit_busy[3] += pl.iu->stats().busy_cycles;
+        for (int k = 0; k < rtl::kRayKinds; ++k) {
+            s.rays_issued += pl.rgs->stats().rays[size_t(k)];
+            s.packets_issued += pl.rgs->stats().packets[size_t(k)];
+        }
+        s.packets_finished += pl.rgs->stats().results;
+        s.pixels += pl.rgs->stats().pixels;
+    }
+    s.cache_reads.assign(kinds.size(), 0);
+    s.cache_hits.assign(kinds.size(), 0);
+    for (const CacheInstance& c : caches)
+        for (size_t k = 0; k < kinds.size(); ++k)
+            if (kinds[k] == c.kind) {
+                s.cache_reads[k] += c.cache->stats().accesses;
+                s.cache_hits[k] += c.cache->stats().hits;
+            }
+    for (uint32_t c = 0; c < cfg.dram.channels; ++c) {
+        s.dram_bytes_read += memif->channelStats(c).bytes_from_dram;
+        s.dram_bytes_written += memif->channelStats(c).bytes_to_dram;
+    }
+    return s;
+}
+
+std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
+    std::vector<traces::VcdProbe> probes;
+    for (Pipeline& pl : pipes) {
+        addChannelProbes(probes, *pl.packets, {"rgs", "tu"});
+        addChannelProbes(probes, *pl.results, {"tu", "rgs"});
+        addChannelProbes(probes, *pl.leaves, {"tu", "lu"});
+        addChannelProbes(probes, *pl.jobs, {"lu", "iu"});
+        addChannelProbes(probes, *pl.hits, {"iu", "tu"});
+        for (CacheKind k : kinds) {
+            addChannelProbes(probes, *pl.port[int(k)].req, {unitOfCache(k), "cache"});
+            addChannelProbes(probes, *pl.port[int(k)].resp, {unitOfCache(k), "cache"});
+        }
+        addChannelProbes(probes, *pl.fb_req, {"rgs", "memif"});
+        addChannelProbes(probes, *pl.fb_resp, {"rgs", "memif"});
+        probes.push_back(unitStateProbe(pl.rgs->name(), "rgs", &pl.rgs->stats()));
+        probes.push_back(unitStateProbe(pl.tu->name(), "tu", &pl.tu->stats()));
+        probes.push_back(unitStateProbe(pl.lu->name(), "lu", &pl.lu->stats()));
+        probes.push_back(unitStateProbe(pl.iu->name(), "iu", &pl.iu->stats()));
+    }
+    for (CacheInstance& c : caches) {
+        if (c.req) addChannelProbes(probes, *c.req, {"cache"});
+        if (c.resp) addChannelProbes(probes, *c.resp, {"cache"});
+        addChannelProbes(probes, *c.miss, {"cache", "memif"});
+        addChannelProbes(probes, *c.fill, {"cache", "memif"});
+        const mem::Cache* cache = c.cache.get();
+        probes.push_back({std::string(cache->name()) + ".outstanding_misses", {"cache"}, false,
+                          [cache] { return int64_t(cache->outstandingMisses()); }});
+    }
+    return probes;
+}
+
+void Chip::Impl::buildTraces() {
+    const ChipTraceOptions& t = trace_opts;
+    if (t.sample_every > 0) {
+        traces::TimeSeriesLayout layout;
+        layout.units = {"rgs", "tu", "lu", "iu"};
+        for (CacheKind k : kinds) layout.caches.push_back(cacheKindName(k));
+        layout.pipelines = cfg.pipelines;
+        layout.clock_mhz = cfg.clock_mhz;
+        series = std::make_unique<traces::TimeSeries>(layout, t.sample_every);
+        sampler = std::make_unique<traces::TimeSeriesSampler>(
+            "timeseries", chip_clock.period(), [this](uint64_t c) { return snapshot(c); },
+            *series);
+    }
+    if (!t.mem_trace.empty()) {
+        // Requester r of the memory interface: the caches in build order, then each
+        // pipeline's framebuffer port (build()).
+        std::vector<traces::MemTraceRequester> req;
+        for (const CacheInstance& c : caches)
+            req.push_back({c.cache->basename(), cacheKindName(c.kind), unitOfCache(c.kind),
+                           c.pipeline});
+        for (size_t p = 0; p < pipes.size(); ++p)
+            req.push_back({"p" + std::to_string(p) + "_framebuffer", "framebuffer", "rgs",
+                           int32_t(p)});
+        std::vector<traces::MemTraceSection> sections;
+        for (const MemorySection& s : image.sections) sections.push_back({s.name, s.base, s.size});
+        mem_trace = std::make_unique<traces::MemTraceWriter>(
+            t.mem_trace, t.mem_trace_caches, cfg.clock_mhz, cfg.dram.clock_mhz, req, sections);
+        traces::MemTraceWriter* w = mem_trace.get();
+        memif->setRequestObserver([w](uint64_t cycle, uint32_t r, const rtl::MemRequest& q) {
+            w->write({cycle, q.addr, uint16_t(r), uint16_t(q.size),
+                      q.write ? traces::MemTraceType::DramWrite : traces::MemTraceType::DramRead});
+        });
+        if (t.mem_trace_caches) {
+            for (size_t i = 0; i < caches.size(); ++i) {
+                const uint16_t r = uint16_t(i);
+                caches[i].cache->setAccessObserver(
+                    [w, r](uint64_t cycle, const rtl::MemRequest& q, mem::CacheAccessKind k) {
+                        w->write({cycle, q.addr, r, uint16_t(q.size), memTraceType(k)});
+                    });
+            }
+        }
+    }
+    if (!t.vcd.empty())
+        vcd = std::make_unique<traces::VcdTracer>("vcd", t.vcd, chip_clock.period(), t.vcd_start,
+                                                  t.vcd_end, t.vcd_units, vcdProbes());
+}
+
+void Chip::Impl::finishTraces() {
+    if (series) series->record(snapshot(frame_cycles));
+    if (mem_trace) mem_trace->close();
+    if (vcd) vcd->close();
+}
 
 void Chip::Impl::buildPipeline(int p) {
     Pipeline& pl = pipes[size_t(p)];
@@ -399,12 +578,15 @@ void Chip::Impl::finishStats() {
     }
 }
 
-Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame)
-    : impl_(std::make_unique<Impl>(cfg, image, frame)) {}
+Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame,
+           const ChipTraceOptions& traces)
+    : impl_(std::make_unique<Impl>(cfg, image, frame, traces)) {}
 
 Chip::~Chip() = default;
 
 std::vector<CacheKind> Chip::cacheKinds() const { return impl_->kinds; }
+
+const traces::TimeSeries* Chip::timeSeries() const { return impl_->series.get(); }
 
 std::vector<std::string> Chip::hardware() const {
     const Impl& m = *impl_;
@@ -452,6 +634,7 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
     out.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     m.finishStats();
+    m.finishTraces();
     out.completed = out.error.empty() && m.controller->finished();
     out.deadlock = m.watchdog->report().fired;
     if (out.deadlock) out.error = m.watchdog->report().text;

@@ -31,6 +31,9 @@
 namespace rtsim::rtl {
 class StatsRegistry;
 }
+namespace rtsim::traces {
+class TimeSeries;
+}
 
 namespace rtsim {
 
@@ -44,11 +47,25 @@ struct ChipOutcome {
     double wall_seconds = 0.0;   ///< host time of the simulation proper
 };
 
+/// The traces a run records (traces/); every one is off by default and costs nothing then.
+struct ChipTraceOptions {
+    uint64_t sample_every = 0;        ///< time series every K chip cycles (0: off)
+    std::string mem_trace;            ///< memory-access trace file ("": off)
+    bool mem_trace_caches = false;    ///< also record every cache access in mem_trace
+    std::string vcd;                  ///< VCD file ("": off)
+    uint64_t vcd_start = 0;           ///< first chip cycle traced
+    uint64_t vcd_end = UINT64_MAX;    ///< first chip cycle no longer traced
+    std::vector<std::string> vcd_units;  ///< units traced (traces::vcdUnitNames; empty: all)
+};
+
 class Chip {
 public:
     /// Builds the netlist. `image` must outlive the chip; its framebuffer section receives the
     /// frame. `frame` holds the registers every RGS gets (pipeline / pipelines are set here).
-    Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame);
+    /// `traces` adds the requested trace recorders (trace files are opened here: an unwritable
+    /// path throws std::runtime_error before anything is simulated).
+    Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame,
+         const ChipTraceOptions& traces = {});
     ~Chip();
     Chip(const Chip&) = delete;
     Chip& operator=(const Chip&) = delete;
@@ -67,6 +84,8 @@ public:
     std::vector<std::string> hardware() const;
     /// Names of the cache kinds built (node, list, triangle, shading[, texture]).
     std::vector<CacheKind> cacheKinds() const;
+    /// The time series (null unless ChipTraceOptions::sample_every > 0); complete after run().
+    const traces::TimeSeries* timeSeries() const;
 
 private:
     struct Impl;

@@ -13,6 +13,7 @@ void registerCompareCommand(CLI::App& app, int& exit_status);
 void registerSceneInfoCommand(CLI::App& app, int& exit_status);
 void registerRunCommand(CLI::App& app, int& exit_status);
 void registerConfigCommand(CLI::App& app, int& exit_status);
+void registerTraceCommand(CLI::App& app, int& exit_status);
 
 /// The scene options shared by every command that loads a scene: positional SCENE,
 /// --tessellation, --camera and (if `with_resolution`) --width/--height.

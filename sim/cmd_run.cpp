@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,8 @@
 #include "sim/progress.h"
 #include "sim/report_json.h"
 #include "sim/run_report.h"
+#include "traces/time_series.h"
+#include "traces/vcd_trace.h"
 
 namespace rtsim {
 
@@ -35,7 +38,29 @@ struct RunArgs {
     std::string out = "out/run";
     int max_depth = 5;
     int golden_threads = 1;
+    uint64_t sample_every = 10000;
+    std::string mem_trace;
+    bool mem_trace_caches = false;
+    std::string vcd;
+    std::string vcd_window;
+    std::string vcd_units;
 };
+
+/// The trace options, checked before anything is simulated.
+ChipTraceOptions traceOptions(const RunArgs& a) {
+    ChipTraceOptions t;
+    t.sample_every = a.sample_every;
+    t.mem_trace = a.mem_trace;
+    t.mem_trace_caches = a.mem_trace_caches;
+    if (a.mem_trace_caches && a.mem_trace.empty())
+        throw std::invalid_argument("--mem-trace-caches needs --mem-trace FILE");
+    t.vcd = a.vcd;
+    if (a.vcd.empty() && (!a.vcd_window.empty() || !a.vcd_units.empty()))
+        throw std::invalid_argument("--vcd-window and --vcd-units need --vcd FILE");
+    if (!a.vcd_window.empty()) traces::parseVcdWindow(a.vcd_window, t.vcd_start, t.vcd_end);
+    t.vcd_units = traces::parseVcdUnits(a.vcd_units);
+    return t;
+}
 
 /// The framebuffer section decoded as linear RGB (alpha dropped).
 std::vector<glm::vec3> readFramebuffer(const MemoryImage& image, int width, int height) {
@@ -66,6 +91,7 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
 }
 
 int runRun(const RunArgs& a) {
+    const ChipTraceOptions trace_opts = traceOptions(a);
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
@@ -94,7 +120,7 @@ int runRun(const RunArgs& a) {
     rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, image);
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/config.toml", cc.registry.resolvedToml());
-    Chip chip(cfg, image, frame);
+    Chip chip(cfg, image, frame, trace_opts);
     rtl::StatsRegistry stats;
     ChipOutcome outcome;
     {
@@ -159,6 +185,11 @@ int runRun(const RunArgs& a) {
             files.push_back(f);
         status = cmp.bit_exact ? 0 : 1;
     }
+    if (const traces::TimeSeries* ts = chip.timeSeries()) {
+        j["timeseries"] = ts->toJson();
+        writeFileAtomic(a.out + "/timeseries.csv", ts->toCsv());
+        files.push_back("timeseries.csv");
+    }
     j["stats"] = stats.toJson();
     files.push_back("stats.json");
     files.push_back("summary.txt");
@@ -197,6 +228,19 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "threads of the golden render (0 = all cores; 1 = the single-thread figure)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
+    cmd->add_option("--sample-every", a->sample_every,
+                    "time series: sample the counters every K chip cycles into timeseries.csv "
+                    "and stats.json \"timeseries\" (0 = off; it costs one wake-up per K cycles)")
+        ->capture_default_str();
+    cmd->add_option("--mem-trace", a->mem_trace,
+                    "write every DRAM access to FILE (binary; see rtsim trace dump|stats)");
+    cmd->add_flag("--mem-trace-caches", a->mem_trace_caches,
+                  "with --mem-trace: record every cache access too (hit, miss, merged)");
+    cmd->add_option("--vcd", a->vcd, "write a VCD waveform of channels, caches and units to FILE");
+    cmd->add_option("--vcd-window", a->vcd_window,
+                    "START:END: trace chip cycles START <= c < END only (either may be empty)");
+    cmd->add_option("--vcd-units", a->vcd_units,
+                    "comma-separated units to trace: rgs, tu, lu, iu, cache, memif (default all)");
     cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
 }
 

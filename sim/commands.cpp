@@ -40,6 +40,7 @@ int runCommandLine(int argc, char** argv) {
     registerSceneInfoCommand(app, exit_status);
     registerRunCommand(app, exit_status);
     registerConfigCommand(app, exit_status);
+    registerTraceCommand(app, exit_status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
