@@ -13,6 +13,8 @@ void registerCompareCommand(CLI::App& app, int& exit_status);
 void registerSceneInfoCommand(CLI::App& app, int& exit_status);
 void registerRunCommand(CLI::App& app, int& exit_status);
 void registerConfigCommand(CLI::App& app, int& exit_status);
+void registerSweepCommand(CLI::App& app, int& exit_status);
+void registerPlotCommand(CLI::App& app, int& exit_status);
 void registerTraceCommand(CLI::App& app, int& exit_status);
 
 /// The scene options shared by every command that loads a scene: positional SCENE,

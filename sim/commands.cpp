@@ -40,6 +40,8 @@ int runCommandLine(int argc, char** argv) {
     registerSceneInfoCommand(app, exit_status);
     registerRunCommand(app, exit_status);
     registerConfigCommand(app, exit_status);
+    registerSweepCommand(app, exit_status);
+    registerPlotCommand(app, exit_status);
     registerTraceCommand(app, exit_status);
     try {
         app.parse(argc, argv);
