@@ -18,6 +18,8 @@ packages=(
   libtbb-dev              # threads (Embree, builders)
   libbenchmark-dev        # micro-benchmarks
   python3-matplotlib      # rtsim plot (scripts/rtsim_plot.py)
+  slurm-wlm munge         # rtsim sweep --slurm and its test (scripts/slurm-local.sh)
+  chromium                # rtsim report's test renders the page headless
 )
 
 missing=()

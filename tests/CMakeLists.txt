@@ -8,6 +8,7 @@ target_include_directories(rtsim_tests PRIVATE ${EMBREE_INCLUDE_DIRS} ${CMAKE_CU
 target_compile_definitions(rtsim_tests PRIVATE
   RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
   RTSIM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  RTSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   RTSIM_BINARY="$<TARGET_FILE:rtsim>")
 include(GoogleTest)
 # Test suites whose name starts with "Long" (LongKdTree.*, or AllScenes/LongEmbreeCompare.*) get the label "long" and are

@@ -20,7 +20,10 @@
 #include "test_support.h"
 
 namespace fs = std::filesystem;
+using rtsim::test::Csv;
 using rtsim::test::makeTempDir;
+using rtsim::test::readCsv;
+using rtsim::test::readText;
 using rtsim::test::readJsonFile;
 using rtsim::test::rtsimBinary;
 using rtsim::test::runRtsim;
@@ -31,46 +34,6 @@ std::string writeSweep(const std::string& dir, const std::string& text) {
     const std::string path = dir + "/sweep.toml";
     std::ofstream(path) << text;
     return path;
-}
-
-std::string readText(const std::string& path) {
-    std::ifstream in(path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
-
-/// results.csv as a header and rows of cells (no quoted cells in these sweeps).
-struct Csv {
-    std::vector<std::string> header;
-    std::vector<std::vector<std::string>> rows;
-    /// The cell of `column` in row `r` ("" if there is no such column).
-    std::string at(size_t r, const std::string& column) const {
-        for (size_t c = 0; c < header.size(); ++c)
-            if (header[c] == column) return c < rows[r].size() ? rows[r][c] : "";
-        return "";
-    }
-    bool has(const std::string& column) const {
-        return std::find(header.begin(), header.end(), column) != header.end();
-    }
-};
-
-std::vector<std::string> splitCommas(const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) out.push_back(cell);
-    if (!line.empty() && line.back() == ',') out.push_back("");
-    return out;
-}
-
-Csv readCsv(const std::string& path) {
-    Csv csv;
-    std::ifstream in(path);
-    std::string line;
-    if (std::getline(in, line)) csv.header = splitCommas(line);
-    while (std::getline(in, line)) csv.rows.push_back(splitCommas(line));
-    return csv;
 }
 
 const char* kTwoByTwo = R"(

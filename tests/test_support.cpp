@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 
 #include <sys/wait.h>
@@ -38,8 +39,10 @@ std::string makeTempDir(const std::string& tag) {
 
 std::string rtsimBinary() { return RTSIM_BINARY; }
 
-RunResult runRtsim(const std::string& args) {
-    std::string cmd = rtsimBinary() + " " + args + " 2>&1";
+RunResult runRtsim(const std::string& args) { return runShell(rtsimBinary() + " " + args); }
+
+RunResult runShell(const std::string& command) {
+    const std::string cmd = command + " 2>&1";
     RunResult r;
     FILE* p = popen(cmd.c_str(), "r");
     if (!p) return r;
@@ -49,6 +52,43 @@ RunResult runRtsim(const std::string& args) {
     int st = pclose(p);
     r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
+}
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::string Csv::at(size_t r, const std::string& column) const {
+    for (size_t c = 0; c < header.size(); ++c)
+        if (header[c] == column) return c < rows[r].size() ? rows[r][c] : "";
+    return "";
+}
+
+bool Csv::has(const std::string& column) const {
+    return std::find(header.begin(), header.end(), column) != header.end();
+}
+
+namespace {
+std::vector<std::string> splitCommas(const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    if (!line.empty() && line.back() == ',') out.push_back("");
+    return out;
+}
+}  // namespace
+
+Csv readCsv(const std::string& path) {
+    Csv csv;
+    std::ifstream in(path);
+    std::string line;
+    if (std::getline(in, line)) csv.header = splitCommas(line);
+    while (std::getline(in, line)) csv.rows.push_back(splitCommas(line));
+    return csv;
 }
 
 nlohmann::json readJsonFile(const std::string& path) {

@@ -26,6 +26,27 @@ struct RunResult {
 };
 /// Run `rtsim ARGS` in a child process (a SystemC design per process) and wait for it.
 RunResult runRtsim(const std::string& args);
+/// Run a shell command line (stdout and stderr captured together) and wait for it.
+RunResult runShell(const std::string& command);
+/// Absolute path of a file of the source tree (e.g. "scripts/slurm-local.sh").
+inline std::string sourcePath(const std::string& relative) {
+    return std::string(RTSIM_SOURCE_DIR) + "/" + relative;
+}
+/// The whole text of a file ("" if unreadable).
+std::string readText(const std::string& path);
+
+/// A CSV file as a header and rows of cells (plain cells only: no quoting).
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::vector<std::string>> rows;
+    /// The cell of `column` in row `r` ("" if there is no such column).
+    std::string at(size_t r, const std::string& column) const;
+    /// True if the header names `column`.
+    bool has(const std::string& column) const;
+};
+/// Read a CSV file (an empty Csv if unreadable).
+Csv readCsv(const std::string& path);
+
 /// Parse a JSON file (throws if unreadable or malformed).
 nlohmann::json readJsonFile(const std::string& path);
 
