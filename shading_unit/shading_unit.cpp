@@ -76,6 +76,7 @@ struct ShadingUnit::Impl {
     struct Tree {
         uint32_t walk = 0;  ///< position in this unit's walk
         int x0 = 0, y0 = 0;
+        uint64_t issue_cycle = 0;  ///< the cycle its primary packet was pushed
         uint32_t rows_left = 0;  ///< rows whose writes are not all acknowledged
         std::array<glm::vec3, rtl::kMaxPacketLanes> color{};
         std::array<uint32_t, 8> row_pixels_left{};
@@ -177,6 +178,10 @@ struct ShadingUnit::Impl {
         const uint32_t h = uint32_t(std::max(0, frame.camera.height));
         tiles_x = (w + side - 1) / side;
         tiles_y = (h + side - 1) / side;
+        u.tiles_.tile_size = side;
+        u.tiles_.columns = tiles_x;
+        u.tiles_.rows = tiles_y;
+        u.tiles_.cycles.assign(size_t(tiles_x) * tiles_y, 0);
         std::vector<uint32_t> order;
         if (cfg.tile_order == TileOrder::Scanline) {
             for (uint32_t t = 0; t < tiles_x * tiles_y; ++t) order.push_back(t);
@@ -489,6 +494,7 @@ struct ShadingUnit::Impl {
         if (--t.row_acks_left[wt.row] > 0) return;
         st.pixels += t.row_width[wt.row];
         if (--t.rows_left > 0) return;
+        u.tiles_.cycles[walk[t.walk]] = cycle - t.issue_cycle;
         trees.erase(wt.tree);
         ++tiles_done;
     }
@@ -653,6 +659,7 @@ struct ShadingUnit::Impl {
         const auto kind = size_t(pk.packet.kind);
         ++st.packets[kind];
         st.rays[kind] += popcount64(pk.packet.lane_mask);
+        if (pk.packet.kind == rtl::RayKind::Primary) trees.at(pk.tree).issue_cycle = cycle;
         u.packet_out->push(pk.packet);
         in_flight.emplace(pk.packet.id, std::move(pk));
         ++u.progress_;

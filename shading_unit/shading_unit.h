@@ -71,6 +71,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <systemc>
 
@@ -98,6 +99,16 @@ struct ShadingUnitStats : rtl::UnitActivity {
     uint64_t texture_requests = 0;       ///< reads sent to the texture cache
     uint64_t texture_bytes_requested = 0;  ///< bytes requested from the texture cache
     uint64_t max_trees_in_flight = 0;    ///< most primary packets (ray trees) held at once
+};
+
+/// The cycles each tile of the frame took: from the cycle its primary packet was pushed to the
+/// cycle the last write acknowledgement of its pixels was taken (the difference of the two).
+struct TileCycles {
+    uint32_t tile_size = 1;        ///< tile side in pixels (the primary packet's square)
+    uint32_t columns = 0, rows = 0;  ///< the tile grid over the image
+    /// Per tile, scanline order over the grid (tile t covers column t % columns, row t /
+    /// columns); 0 for tiles this unit does not render or has not finished.
+    std::vector<uint64_t> cycles;
 };
 
 class ShadingUnit : public sc_core::sc_module {
@@ -143,6 +154,8 @@ public:
     uint64_t tilesTotal() const;
     /// Tiles whose every pixel is written and acknowledged.
     uint64_t tilesDone() const;
+    /// Cycles per tile of this unit's finished tiles (0 for the others).
+    const TileCycles& tileCycles() const { return tiles_; }
     /// A counter that changes whenever the unit makes progress (for the watchdog).
     uint64_t progress() const { return progress_; }
     /// What the unit holds and waits for (watchdog dump).
@@ -158,6 +171,7 @@ private:
     ShadingUnitConfig cfg_;
     ShadingFrame frame_;
     ShadingUnitStats stats_;
+    TileCycles tiles_;
     uint64_t progress_ = 0;
     Impl* impl_ = nullptr;
 };

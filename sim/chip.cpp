@@ -92,13 +92,27 @@ struct Pipeline {
     std::unique_ptr<rtl::Channel<rtl::IntersectionJob>> jobs;
     std::unique_ptr<rtl::Channel<rtl::IntersectionResult>> hits;
     CachePort port[kCacheKinds];
-    std::unique_ptr<ReqChannel> fb_req;
-    std::unique_ptr<RespChannel> fb_resp;
-    std::unique_ptr<rgs::ShadingUnit> rgs;
+    std::unique_ptr<ReqChannel> fb_req;    ///< null in a replay
+    std::unique_ptr<RespChannel> fb_resp;  ///< null in a replay
+    std::unique_ptr<rgs::ShadingUnit> rgs;         ///< null in a replay
+    std::unique_ptr<traces::RaySource> source;     ///< a replay's ray source, else null
     std::unique_ptr<tu::TraversalUnit> tu;
     std::unique_ptr<tu::ListUnit> lu;
     std::unique_ptr<iu::IntersectionUnit> iu;
 };
+
+/// Calls f on the unit that feeds pipeline `pl`'s traversal unit: its shading unit, or in a
+/// replay its ray source (both have stats() with packets, rays and results, done(),
+/// progress(), describe(), name() and registerStats()).
+template <class F>
+decltype(auto) withFront(const Pipeline& pl, F&& f) {
+    return pl.rgs ? f(*pl.rgs) : f(*pl.source);
+}
+
+/// The activity counters of the unit that feeds pipeline `pl`.
+const rtl::UnitActivity& frontActivity(const Pipeline& pl) {
+    return withFront(pl, [](const auto& u) -> const rtl::UnitActivity& { return u.stats(); });
+}
 
 /// Chip-wide sums of per-pipeline counters (filled after the run).
 struct UnitTotals {
@@ -187,6 +201,7 @@ struct Chip::Impl {
     ChipConfig cfg;
     MemoryImage& image;
     rgs::ShadingFrame frame;
+    ChipReplay replay;  ///< replay.trace non-null: ray sources instead of shading units
     std::vector<CacheKind> kinds;
     mem::MemoryBackdoor backdoor;
     rtl::ClockDomain chip_clock;
@@ -204,6 +219,7 @@ struct Chip::Impl {
     std::unique_ptr<traces::TimeSeriesSampler> sampler;
     std::unique_ptr<traces::MemTraceWriter> mem_trace;
     std::unique_ptr<traces::VcdTracer> vcd;
+    std::unique_ptr<traces::RayTraceWriter> ray_trace;
     // Chip-wide sums, registered as statistics and filled by finishStats().
     UnitTotals units;
     mem::CacheStats cache_totals[kCacheKinds];
@@ -213,11 +229,12 @@ struct Chip::Impl {
     uint64_t dram_bytes_read = 0, dram_bytes_written = 0;
     uint64_t traversal_steps = 0, lane_steps = 0, lane_tests = 0;
 
-    Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f,
+    Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f, const ChipReplay& r,
          const ChipTraceOptions& t)
         : cfg(c),
           image(img),
           frame(f),
+          replay(r),
           backdoor(img.bytes),
           chip_clock("chip_clk", c.clock_mhz),
           dram_clock("dram_clk", c.dram.clock_mhz),
@@ -226,12 +243,14 @@ struct Chip::Impl {
         // sc_stop() ends every frame; its "simulation stopped by user" note is not news.
         sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
                                                 sc_core::SC_DO_NOTHING);
-        kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle, CacheKind::Shading};
-        if (frame.textures) kinds.push_back(CacheKind::Texture);
+        kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle};
+        if (!replaying()) kinds.push_back(CacheKind::Shading);
+        if (!replaying() && frame.textures) kinds.push_back(CacheKind::Texture);
         build();
         buildTraces();
     }
 
+    bool replaying() const { return replay.trace != nullptr; }
     bool built(CacheKind k) const {
         for (CacheKind b : kinds)
             if (b == k) return true;
@@ -240,17 +259,21 @@ struct Chip::Impl {
 
     void build();
     void buildPipeline(int p);
+    void buildShadingUnit(int p);
+    void buildTraversal(int p);
+    /// The name of the unit in the shading unit's place: "rgs", or "source" in a replay.
+    const char* frontUnit() const { return replaying() ? "source" : "rgs"; }
     void buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills);
     bool allDone() const {
         for (const Pipeline& p : pipes)
-            if (!p.rgs->done()) return false;
+            if (!withFront(p, [](const auto& u) { return u.done(); })) return false;
         return true;
     }
     double tileFraction() const {
         uint64_t done = 0, total = 0;
         for (const Pipeline& p : pipes) {
-            done += p.rgs->tilesDone();
-            total += p.rgs->tilesTotal();
+            done += p.rgs ? p.rgs->tilesDone() : p.source->stats().results;
+            total += p.rgs ? p.rgs->tilesTotal() : p.source->packetsTotal();
         }
         return total ? double(done) / double(total) : 1.0;
     }
@@ -266,16 +289,18 @@ traces::SeriesSnapshot Chip::Impl::snapshot(uint64_t cycle) const {
     s.cycle = cycle;
     s.unit_busy.assign(4, 0);
     for (const Pipeline& pl : pipes) {
-        s.unit_busy[0] += pl.rgs->stats().busy_cycles;
+        s.unit_busy[0] += frontActivity(pl).busy_cycles;
         s.unit_busy[1] += pl.tu->stats().busy_cycles;
         s.unit_busy[2] += pl.lu->stats().busy_cycles;
         s.unit_busy[3] += pl.iu->stats().busy_cycles;
-        for (int k = 0; k < rtl::kRayKinds; ++k) {
-            s.rays_issued += pl.rgs->stats().rays[size_t(k)];
-            s.packets_issued += pl.rgs->stats().packets[size_t(k)];
-        }
-        s.packets_finished += pl.rgs->stats().results;
-        s.pixels += pl.rgs->stats().pixels;
+        withFront(pl, [&s](const auto& u) {
+            for (int k = 0; k < rtl::kRayKinds; ++k) {
+                s.rays_issued += u.stats().rays[size_t(k)];
+                s.packets_issued += u.stats().packets[size_t(k)];
+            }
+            s.packets_finished += u.stats().results;
+        });
+        if (pl.rgs) s.pixels += pl.rgs->stats().pixels;
     }
     s.cache_reads.assign(kinds.size(), 0);
     s.cache_hits.assign(kinds.size(), 0);
@@ -304,9 +329,13 @@ std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
             addChannelProbes(probes, *pl.port[int(k)].req, {unitOfCache(k), "cache"});
             addChannelProbes(probes, *pl.port[int(k)].resp, {unitOfCache(k), "cache"});
         }
-        addChannelProbes(probes, *pl.fb_req, {"rgs", "memif"});
-        addChannelProbes(probes, *pl.fb_resp, {"rgs", "memif"});
-        probes.push_back(unitStateProbe(pl.rgs->name(), "rgs", &pl.rgs->stats()));
+        if (pl.fb_req) {
+            addChannelProbes(probes, *pl.fb_req, {"rgs", "memif"});
+            addChannelProbes(probes, *pl.fb_resp, {"rgs", "memif"});
+        }
+        // A replay's ray source stands in the shading unit's place, under its tag.
+        probes.push_back(unitStateProbe(withFront(pl, [](const auto& u) { return std::string(u.name()); }),
+                                        "rgs", &frontActivity(pl)));
         probes.push_back(unitStateProbe(pl.tu->name(), "tu", &pl.tu->stats()));
         probes.push_back(unitStateProbe(pl.lu->name(), "lu", &pl.lu->stats()));
         probes.push_back(unitStateProbe(pl.iu->name(), "iu", &pl.iu->stats()));
@@ -327,7 +356,7 @@ void Chip::Impl::buildTraces() {
     const ChipTraceOptions& t = trace_opts;
     if (t.sample_every > 0) {
         traces::TimeSeriesLayout layout;
-        layout.units = {"rgs", "tu", "lu", "iu"};
+        layout.units = {frontUnit(), "tu", "lu", "iu"};
         for (CacheKind k : kinds) layout.caches.push_back(cacheKindName(k));
         layout.pipelines = cfg.pipelines;
         layout.clock_mhz = cfg.clock_mhz;
@@ -344,8 +373,9 @@ void Chip::Impl::buildTraces() {
             req.push_back({c.cache->basename(), cacheKindName(c.kind), unitOfCache(c.kind),
                            c.pipeline});
         for (size_t p = 0; p < pipes.size(); ++p)
-            req.push_back({"p" + std::to_string(p) + "_framebuffer", "framebuffer", "rgs",
-                           int32_t(p)});
+            if (pipes[p].fb_req)
+                req.push_back({"p" + std::to_string(p) + "_framebuffer", "framebuffer", "rgs",
+                               int32_t(p)});
         std::vector<traces::MemTraceSection> sections;
         for (const MemorySection& s : image.sections) sections.push_back({s.name, s.base, s.size});
         mem_trace = std::make_unique<traces::MemTraceWriter>(
@@ -365,6 +395,13 @@ void Chip::Impl::buildTraces() {
             }
         }
     }
+    if (!t.record_rays.empty()) {
+        ray_trace = std::make_unique<traces::RayTraceWriter>(t.record_rays, t.rays_identity);
+        traces::RayTraceWriter* w = ray_trace.get();
+        for (size_t p = 0; p < pipes.size(); ++p)
+            pipes[p].tu->setAcceptObserver(
+                [w, p](uint64_t cycle, const rtl::RayPacket& pk) { w->write(cycle, uint16_t(p), pk); });
+    }
     if (!t.vcd.empty())
         vcd = std::make_unique<traces::VcdTracer>("vcd", t.vcd, chip_clock.period(), t.vcd_start,
                                                   t.vcd_end, t.vcd_units, vcdProbes());
@@ -373,6 +410,7 @@ void Chip::Impl::buildTraces() {
 void Chip::Impl::finishTraces() {
     if (series) series->record(snapshot(frame_cycles));
     if (mem_trace) mem_trace->close();
+    if (ray_trace) ray_trace->close();
     if (vcd) vcd->close();
 }
 
@@ -397,6 +435,25 @@ void Chip::Impl::buildPipeline(int p) {
         port.req = std::make_unique<ReqChannel>((kn + "_req").c_str(), depth);
         port.resp = std::make_unique<RespChannel>((kn + "_resp").c_str(), depth);
     }
+    if (replaying()) {
+        std::vector<size_t> mine;
+        for (size_t i = 0; i < replay.trace->packets.size(); ++i)
+            if (replay.trace->packets[i].pipeline % cfg.pipelines == uint32_t(p)) mine.push_back(i);
+        pl.source = std::make_unique<traces::RaySource>(nm("source").c_str(), *replay.trace,
+                                                        std::move(mine), replay.pace);
+        pl.source->bind(*pl.packets, *pl.results);
+        pl.source->clk(chip_clock.clock());
+    } else {
+        buildShadingUnit(p);
+    }
+    buildTraversal(p);
+}
+
+void Chip::Impl::buildShadingUnit(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const size_t depth = cfg.channel_depth;
+    const std::string n = "p" + std::to_string(p) + "_";
+    auto nm = [&](const char* what) { return n + what; };
     pl.fb_req = std::make_unique<ReqChannel>(nm("fb_req").c_str(), depth);
     pl.fb_resp = std::make_unique<RespChannel>(nm("fb_resp").c_str(), depth);
 
@@ -413,7 +470,13 @@ void Chip::Impl::buildPipeline(int p) {
                  *pl.port[int(CacheKind::Shading)].resp, tex ? tex->req.get() : nullptr,
                  tex ? tex->resp.get() : nullptr, *pl.fb_req, *pl.fb_resp);
     pl.rgs->clk(chip_clock.clock());
+}
 
+void Chip::Impl::buildTraversal(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const std::string n = "p" + std::to_string(p) + "_";
+    auto nm = [&](const char* what) { return n + what; };
+    const uint32_t lanes = cfg.shading.packet_rays;
     tu::TraversalUnitConfig tc = cfg.traversal;
     tc.lanes = lanes;
     tc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
@@ -498,6 +561,7 @@ void Chip::Impl::build() {
     buildCaches(misses, fills);
     // Framebuffer writes bypass the caches (the chip never reads the framebuffer back).
     for (Pipeline& pl : pipes) {
+        if (!pl.fb_req) continue;
         misses.push_back(pl.fb_req.get());
         fills.push_back(pl.fb_resp.get());
     }
@@ -518,7 +582,8 @@ void Chip::Impl::build() {
         Pipeline& pl = pipes[p];
         const std::string n = "pipeline" + std::to_string(p) + ".";
         watchdog->addUnit(
-            n + "rgs", [&pl] { return pl.rgs->progress(); }, [&pl] { return pl.rgs->describe(); });
+            n + frontUnit(), [&pl] { return withFront(pl, [](const auto& u) { return u.progress(); }); },
+            [&pl] { return withFront(pl, [](const auto& u) { return u.describe(); }); });
         watchdog->addUnit(
             n + "tu", [&pl] { return pl.tu->progress(); }, [&pl] { return pl.tu->describe(); });
         watchdog->addUnit(
@@ -556,15 +621,17 @@ void Chip::Impl::finishStats() {
     packets_by_kind = {};
     pixels = traversal_steps = lane_steps = lane_tests = 0;
     for (const Pipeline& pl : pipes) {
-        addActivity(units.rgs, pl.rgs->stats());
+        addActivity(units.rgs, frontActivity(pl));
         addActivity(units.tu, pl.tu->stats());
         addActivity(units.lu, pl.lu->stats());
         addActivity(units.iu, pl.iu->stats());
-        for (int k = 0; k < rtl::kRayKinds; ++k) {
-            rays_by_kind[size_t(k)] += pl.rgs->stats().rays[size_t(k)];
-            packets_by_kind[size_t(k)] += pl.rgs->stats().packets[size_t(k)];
-        }
-        pixels += pl.rgs->stats().pixels;
+        withFront(pl, [this](const auto& u) {
+            for (int k = 0; k < rtl::kRayKinds; ++k) {
+                rays_by_kind[size_t(k)] += u.stats().rays[size_t(k)];
+                packets_by_kind[size_t(k)] += u.stats().packets[size_t(k)];
+            }
+        });
+        if (pl.rgs) pixels += pl.rgs->stats().pixels;
         traversal_steps += pl.tu->stats().traversal_steps;
         lane_steps += pl.tu->stats().lane_steps;
         lane_tests += pl.iu->stats().lane_tests;
@@ -580,7 +647,47 @@ void Chip::Impl::finishStats() {
 
 Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame,
            const ChipTraceOptions& traces)
-    : impl_(std::make_unique<Impl>(cfg, image, frame, traces)) {}
+    : impl_(std::make_unique<Impl>(cfg, image, frame, ChipReplay{}, traces)) {}
+
+Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const ChipReplay& replay,
+           const ChipTraceOptions& traces)
+    : impl_(std::make_unique<Impl>(cfg, image, rgs::ShadingFrame{}, replay, traces)) {
+    if (!replay.trace) throw std::invalid_argument("Chip: a replay needs a ray trace");
+}
+
+rgs::TileCycles Chip::tileCycles() const {
+    rgs::TileCycles t;
+    for (const Pipeline& pl : impl_->pipes) {
+        if (!pl.rgs) continue;
+        const rgs::TileCycles& mine = pl.rgs->tileCycles();
+        if (t.cycles.empty()) {
+            t = mine;
+            continue;
+        }
+        // Every tile belongs to one pipeline: the others hold 0 for it.
+        for (size_t i = 0; i < t.cycles.size(); ++i) t.cycles[i] += mine.cycles[i];
+    }
+    return t;
+}
+
+traces::RayTraceIdentity rayTraceIdentity(const ChipConfig& cfg, const MemoryImage& image,
+                                          uint32_t width, uint32_t height,
+                                          const std::string& scene) {
+    std::vector<traces::HashedSection> sections;
+    for (const char* name : {"nodes", "lists", "triangles"}) {
+        const MemorySection& s = image.section(name);
+        sections.push_back({s.base, image.bytes.data() + s.base, s.size});
+    }
+    traces::RayTraceIdentity id;
+    id.image_hash = traces::traversalImageHash(sections);
+    id.width = width;
+    id.height = height;
+    id.pipelines = cfg.pipelines;
+    id.lanes = cfg.shading.packet_rays;
+    id.triangle_test = uint32_t(cfg.intersection.test);
+    id.scene = scene;
+    return id;
+}
 
 Chip::~Chip() = default;
 
@@ -592,7 +699,8 @@ std::vector<std::string> Chip::hardware() const {
     const Impl& m = *impl_;
     std::vector<std::string> h;
     h.push_back(std::to_string(m.cfg.pipelines) + " pipeline" + (m.cfg.pipelines > 1 ? "s" : "") +
-                " of RGS, TU (" + std::to_string(m.cfg.traversal.threads) + " threads of " +
+                (m.replaying() ? " of ray source (replay), TU (" : " of RGS, TU (") +
+                std::to_string(m.cfg.traversal.threads) + " threads of " +
                 std::to_string(m.cfg.shading.packet_rays) + " rays), LU, IU (" +
                 std::to_string(m.cfg.intersection.lanes) + " lanes, " +
                 triangleTestName(m.cfg.intersection.test) + ")");
@@ -601,6 +709,17 @@ std::vector<std::string> Chip::hardware() const {
     h.push_back("caches (" +
                 std::string(m.cfg.cache_sharing == CacheSharing::Shared ? "shared" : "per pipeline") +
                 "): " + caches);
+    const std::string memory =
+        "memory interface -> DRAM (" +
+        std::string(m.cfg.dram.model == mem::DramModel::Ddr ? "DDR" : "simple") + ", " +
+        std::to_string(m.cfg.dram.channels) + " channels)";
+    if (m.replaying()) {
+        h.push_back("shading unit, shading and texture caches, framebuffer: not built (replay of " +
+                    std::to_string(m.replay.trace->packets.size()) + " recorded packets, pace " +
+                    traces::raySourcePaceName(m.replay.pace) + ")");
+        h.push_back(memory);
+        return h;
+    }
     if (!m.built(CacheKind::Texture))
         h.push_back("texture cache: not built (no textured materials)");
     h.push_back(std::string("shadow packets: ") +
@@ -610,9 +729,7 @@ std::vector<std::string> Chip::hardware() const {
                 (m.frame.reflection ? "yes" : "none (no reflective material)"));
     h.push_back(std::string("refraction packets: ") +
                 (m.frame.refraction ? "yes" : "none (no transmissive material)"));
-    h.push_back("memory interface -> DRAM (" +
-                std::string(m.cfg.dram.model == mem::DramModel::Ddr ? "DDR" : "simple") + ", " +
-                std::to_string(m.cfg.dram.channels) + " channels)");
+    h.push_back(memory);
     return h;
 }
 
@@ -693,7 +810,11 @@ void Chip::registerStats(rtl::StatsRegistry& reg) {
                    "lane traversal steps per ray traced");
     reg.addFormula("intersection.tests_per_ray", per_ray(&m.lane_tests), "tests/ray",
                    "ray-triangle tests per ray traced");
-    registerActivity(reg, "units.rgs.", m.units.rgs, "summed over pipelines: shading unit busy");
+    if (m.replaying())
+        registerActivity(reg, "units.source.", m.units.rgs,
+                         "summed over pipelines: ray source (replay) sent a packet");
+    else
+        registerActivity(reg, "units.rgs.", m.units.rgs, "summed over pipelines: shading unit busy");
     registerActivity(reg, "units.tu.", m.units.tu, "summed over pipelines: traversal unit busy");
     registerActivity(reg, "units.lu.", m.units.lu, "summed over pipelines: list unit busy");
     registerActivity(reg, "units.iu.", m.units.iu, "summed over pipelines: intersection unit busy");
@@ -702,7 +823,7 @@ void Chip::registerStats(rtl::StatsRegistry& reg) {
     for (size_t p = 0; p < m.pipes.size(); ++p) {
         const Pipeline& pl = m.pipes[p];
         const std::string n = "pipeline" + std::to_string(p) + ".";
-        pl.rgs->registerStats(reg, n + "rgs");
+        withFront(pl, [&](const auto& u) { u.registerStats(reg, n + m.frontUnit()); });
         pl.tu->registerStats(reg, n + "tu");
         pl.lu->registerStats(reg, n + "lu");
         pl.iu->registerStats(reg, n + "iu");

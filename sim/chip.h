@@ -25,8 +25,11 @@
 #include <vector>
 
 #include "scene/memory_image.h"
+#include "shading_unit/shading_unit.h"
 #include "shading_unit/shading_unit_config.h"
 #include "sim/chip_config.h"
+#include "traces/ray_source.h"
+#include "traces/ray_trace.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
@@ -56,7 +59,24 @@ struct ChipTraceOptions {
     uint64_t vcd_start = 0;           ///< first chip cycle traced
     uint64_t vcd_end = UINT64_MAX;    ///< first chip cycle no longer traced
     std::vector<std::string> vcd_units;  ///< units traced (traces::vcdUnitNames; empty: all)
+    std::string record_rays;          ///< ray trace file: every packet entering traversal ("": off)
+    traces::RayTraceIdentity rays_identity;  ///< the ray trace's header (rayTraceIdentity)
 };
+
+/// A replay (rtsim replay): every pipeline's shading unit is replaced by a traces::RaySource
+/// feeding recorded packets; no shading or texture cache and no framebuffer port is built.
+/// Recorded pipeline r feeds pipeline r % pipelines, keeping the recorded order. The trace's
+/// packets must fit the configuration's packet.rays lanes (checked by the caller).
+struct ChipReplay {
+    const traces::RayTrace* trace = nullptr;  ///< must outlive the chip
+    traces::RaySourcePace pace = traces::RaySourcePace::Asap;
+};
+
+/// The ray trace header of a frame: the hash of the nodes, lists and triangles sections of
+/// `image`, the resolution, cfg's pipelines, lanes and triangle test, and the scene's name.
+traces::RayTraceIdentity rayTraceIdentity(const ChipConfig& cfg, const MemoryImage& image,
+                                          uint32_t width, uint32_t height,
+                                          const std::string& scene);
 
 class Chip {
 public:
@@ -65,6 +85,10 @@ public:
     /// `traces` adds the requested trace recorders (trace files are opened here: an unwritable
     /// path throws std::runtime_error before anything is simulated).
     Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame,
+         const ChipTraceOptions& traces = {});
+    /// Builds the netlist of a replay: ray sources in place of the shading units (ChipReplay).
+    /// The frame ends when every source has had all its packets answered.
+    Chip(const ChipConfig& cfg, MemoryImage& image, const ChipReplay& replay,
          const ChipTraceOptions& traces = {});
     ~Chip();
     Chip(const Chip&) = delete;
@@ -84,6 +108,9 @@ public:
     std::vector<std::string> hardware() const;
     /// Names of the cache kinds built (node, list, triangle, shading[, texture]).
     std::vector<CacheKind> cacheKinds() const;
+    /// Cycles per tile of the frame, all pipelines merged (empty grid in a replay); valid
+    /// after run().
+    rgs::TileCycles tileCycles() const;
     /// The time series (null unless ChipTraceOptions::sample_every > 0); complete after run().
     const traces::TimeSeries* timeSeries() const;
 

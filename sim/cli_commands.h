@@ -2,6 +2,9 @@
 // sub-command to the app; its callback stores the process exit status in `exit_status`.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 #include "sim/scene_setup.h"
@@ -16,9 +19,15 @@ void registerConfigCommand(CLI::App& app, int& exit_status);
 void registerSweepCommand(CLI::App& app, int& exit_status);
 void registerPlotCommand(CLI::App& app, int& exit_status);
 void registerTraceCommand(CLI::App& app, int& exit_status);
+void registerReplayCommand(CLI::App& app, int& exit_status);
+void registerReportCommand(CLI::App& app, int& exit_status);
 
 /// The scene options shared by every command that loads a scene: positional SCENE,
 /// --tessellation, --camera and (if `with_resolution`) --width/--height.
 void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution);
+
+/// The chip configuration options of the commands that simulate: --config FILE|PRESET and
+/// --set KEY=VALUE (repeatable).
+void addChipConfigOptions(CLI::App& cmd, std::string& config, std::vector<std::string>& sets);
 
 }  // namespace rtsim

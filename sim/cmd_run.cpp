@@ -44,6 +44,7 @@ struct RunArgs {
     std::string vcd;
     std::string vcd_window;
     std::string vcd_units;
+    std::string record_rays;
 };
 
 /// The trace options, checked before anything is simulated.
@@ -59,6 +60,7 @@ ChipTraceOptions traceOptions(const RunArgs& a) {
         throw std::invalid_argument("--vcd-window and --vcd-units need --vcd FILE");
     if (!a.vcd_window.empty()) traces::parseVcdWindow(a.vcd_window, t.vcd_start, t.vcd_end);
     t.vcd_units = traces::parseVcdUnits(a.vcd_units);
+    t.record_rays = a.record_rays;
     return t;
 }
 
@@ -91,7 +93,7 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
 }
 
 int runRun(const RunArgs& a) {
-    const ChipTraceOptions trace_opts = traceOptions(a);
+    ChipTraceOptions trace_opts = traceOptions(a);
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
@@ -103,6 +105,8 @@ int runRun(const RunArgs& a) {
     const KdTree& tree = setup.tree;
     MemoryImage& image = setup.image;
     nlohmann::json image_json = toJson(image);
+    trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
+                                                uint32_t(p.camera.height), p.scene.name);
 
     // The golden model first: its image is the reference and its time the host's figure.
     GoldenOptions opt;
@@ -184,21 +188,14 @@ int runRun(const RunArgs& a) {
         for (const char* f : {"chip.png", "chip.exr", "golden.png", "golden.exr", "diff.png"})
             files.push_back(f);
         status = cmp.bit_exact ? 0 : 1;
+        const rgs::TileCycles tiles = chip.tileCycles();
+        j["tiles"] = {{"tile_size", tiles.tile_size},
+                      {"columns", tiles.columns},
+                      {"rows", tiles.rows},
+                      {"cycles", tiles.cycles}};
     }
-    if (const traces::TimeSeries* ts = chip.timeSeries()) {
-        j["timeseries"] = ts->toJson();
-        writeFileAtomic(a.out + "/timeseries.csv", ts->toCsv());
-        files.push_back("timeseries.csv");
-    }
-    j["stats"] = stats.toJson();
-    files.push_back("stats.json");
-    files.push_back("summary.txt");
-    j["files"] = files;
-    j["exit_status"] = status;
-    std::string text = runSummaryText(j);
-    writeFileAtomic(a.out + "/stats.json", j.dump(2) + "\n");
-    writeFileAtomic(a.out + "/summary.txt", text);
-    std::fputs(text.c_str(), stdout);
+    addRunResults(j, a.out, chip, stats, files, status);
+    writeRunResults(a.out, j, runSummaryText(j));
     if (!outcome.completed)
         std::fprintf(stderr, "rtsim run: the simulation failed:\n%s\n", outcome.error.c_str());
     else if (status == 1)
@@ -214,12 +211,7 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
         "run", "simulate a frame on the chip, beside the golden model; exit 0 if the images are "
                "bit-exact, 1 if they differ, 2 on bad input, 3 if the simulation failed");
     addSceneOptions(*cmd, a->scene, true);
-    cmd->add_option("--config", a->config,
-                    "chip configuration: a TOML file or a preset (saarcor, saarcor-fpga, rpu); "
-                    "default: the built-in defaults");
-    cmd->add_option("--set", a->sets, "override one key, e.g. --set caches.node.size_kib=8 "
-                                      "(repeatable; see rtsim config --explain)")
-        ->allow_extra_args(false);
+    addChipConfigOptions(*cmd, a->config, a->sets);
     cmd->add_option("--out", a->out, "output directory")->capture_default_str();
     cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth (1 = primary only)")
         ->check(CLI::Range(1, 64))
@@ -241,6 +233,8 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "START:END: trace chip cycles START <= c < END only (either may be empty)");
     cmd->add_option("--vcd-units", a->vcd_units,
                     "comma-separated units to trace: rgs, tu, lu, iu, cache, memif (default all)");
+    cmd->add_option("--record-rays", a->record_rays,
+                    "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
     cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
 }
 

@@ -30,6 +30,15 @@ void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
     }
 }
 
+void addChipConfigOptions(CLI::App& cmd, std::string& config, std::vector<std::string>& sets) {
+    cmd.add_option("--config", config,
+                   "chip configuration: a TOML file or a preset (saarcor, saarcor-fpga, rpu); "
+                   "default: the built-in defaults");
+    cmd.add_option("--set", sets, "override one key, e.g. --set caches.node.size_kib=8 "
+                                  "(repeatable; see rtsim config --explain)")
+        ->allow_extra_args(false);
+}
+
 int runCommandLine(int argc, char** argv) {
     CLI::App app{"rtsim: a cycle-level simulator of a SaarCOR-style ray tracing chip, "
                  "with its golden reference tracer"};
@@ -43,6 +52,8 @@ int runCommandLine(int argc, char** argv) {
     registerSweepCommand(app, exit_status);
     registerPlotCommand(app, exit_status);
     registerTraceCommand(app, exit_status);
+    registerReplayCommand(app, exit_status);
+    registerReportCommand(app, exit_status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -6,8 +6,31 @@
 
 #include "rtl_model/payloads.h"
 #include "rtl_model/stats.h"
+#include "sim/chip.h"
+#include "sim/output_files.h"
+#include "traces/time_series.h"
 
 namespace rtsim {
+
+void addRunResults(nlohmann::json& j, const std::string& dir, const Chip& chip,
+                   const rtl::StatsRegistry& stats, std::vector<std::string> files, int status) {
+    if (const traces::TimeSeries* ts = chip.timeSeries()) {
+        j["timeseries"] = ts->toJson();
+        writeFileAtomic(dir + "/timeseries.csv", ts->toCsv());
+        files.push_back("timeseries.csv");
+    }
+    j["stats"] = stats.toJson();
+    files.push_back("stats.json");
+    files.push_back("summary.txt");
+    j["files"] = files;
+    j["exit_status"] = status;
+}
+
+void writeRunResults(const std::string& dir, const nlohmann::json& j, const std::string& text) {
+    writeFileAtomic(dir + "/stats.json", j.dump(2) + "\n");
+    writeFileAtomic(dir + "/summary.txt", text);
+    std::fputs(text.c_str(), stdout);
+}
 
 double dramPeakBytesPerSecond(const mem::DramConfig& d) {
     if (d.model == mem::DramModel::Simple) return double(d.channels) * d.bandwidth_gbps * 1e9;
@@ -46,8 +69,15 @@ nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
                                                            ? 1u
                                                            : cfg.pipelines}};
     }
-    for (const char* unit : {"rgs", "tu", "lu", "iu"}) {
+    auto registered = [&](const std::string& name) {
+        for (const rtl::StatInfo& i : s.stats())
+            if (i.name == name) return true;
+        return false;
+    };
+    // The unit in the shading unit's place is "rgs", or "source" in a replay.
+    for (const char* unit : {"rgs", "source", "tu", "lu", "iu"}) {
         const std::string p = std::string("units.") + unit + ".";
+        if (!registered(p + "cycles")) continue;
         j["units"][unit] = {{"cycles", u(p + "cycles")},
                             {"busy", u(p + "busy_cycles")},
                             {"stall_memory", u(p + "stall_memory_cycles")},
@@ -95,24 +125,9 @@ nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
     return j;
 }
 
-std::string runSummaryText(const nlohmann::json& j) {
+std::string chipFiguresText(const nlohmann::json& j) {
     std::ostringstream s;
     char line[512];
-    s << "rtsim run: " << j["scene"]["name"].get<std::string>() << " (" << j["scene"]["triangles"]
-      << " triangles), " << j["camera"]["width"] << "x" << j["camera"]["height"] << "\n";
-    s << "  configuration    ";
-    for (const auto& src : j["config_sources"]) s << src.get<std::string>() << " ";
-    if (j["config_sources"].empty()) s << "built-in defaults";
-    s << "\n";
-    std::string fx;
-    for (const auto& n : j["effects"]["list"]) fx += (fx.empty() ? "" : ", ") + n.get<std::string>();
-    s << "  effects          " << fx << "; max depth " << j["effects"]["max_depth"] << "\n";
-    for (const auto& h : j["hardware"]) s << "  hardware         " << h.get<std::string>() << "\n";
-    const auto& o = j["outcome"];
-    if (!o["completed"].get<bool>()) {
-        s << "  OUTCOME          FAILED: " << o["error"].get<std::string>() << "\n";
-        return s.str();
-    }
     const auto& f = j["frame"];
     std::snprintf(line, sizeof line, "  frame            %llu cycles at %.0f MHz = %.3f ms: %.2f fps\n",
                   (unsigned long long)f["cycles"].get<uint64_t>(), f["clock_mhz"].get<double>(),
@@ -142,7 +157,7 @@ std::string runSummaryText(const nlohmann::json& j) {
         const auto& x = it.value();
         const double c = std::max(1.0, x["cycles"].get<double>());
         std::snprintf(line, sizeof line,
-                      "  unit %-4s        busy %5.1f%%, stalled on memory %5.1f%%, on output %5.1f%%, "
+                      "  unit %-6s      busy %5.1f%%, stalled on memory %5.1f%%, on output %5.1f%%, "
                       "idle (input empty) %5.1f%%\n",
                       it.key().c_str(), 100.0 * x["busy"].get<double>() / c,
                       100.0 * x["stall_memory"].get<double>() / c,
@@ -170,6 +185,29 @@ std::string runSummaryText(const nlohmann::json& j) {
                   b["tightest"].get<std::string>().c_str(), b["tightest_cycles"].get<double>(),
                   b["frame_over_bound"].get<double>());
     s << line;
+    return s.str();
+}
+
+std::string runSummaryText(const nlohmann::json& j) {
+    std::ostringstream s;
+    char line[512];
+    s << "rtsim run: " << j["scene"]["name"].get<std::string>() << " (" << j["scene"]["triangles"]
+      << " triangles), " << j["camera"]["width"] << "x" << j["camera"]["height"] << "\n";
+    s << "  configuration    ";
+    for (const auto& src : j["config_sources"]) s << src.get<std::string>() << " ";
+    if (j["config_sources"].empty()) s << "built-in defaults";
+    s << "\n";
+    std::string fx;
+    for (const auto& n : j["effects"]["list"]) fx += (fx.empty() ? "" : ", ") + n.get<std::string>();
+    s << "  effects          " << fx << "; max depth " << j["effects"]["max_depth"] << "\n";
+    for (const auto& h : j["hardware"]) s << "  hardware         " << h.get<std::string>() << "\n";
+    const auto& o = j["outcome"];
+    if (!o["completed"].get<bool>()) {
+        s << "  OUTCOME          FAILED: " << o["error"].get<std::string>() << "\n";
+        return s.str();
+    }
+    s << chipFiguresText(j);
+    const auto& f = j["frame"];
     const auto& sim = j["simulator"];
     const auto& g = j["golden"];
     std::snprintf(line, sizeof line,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -14,6 +15,17 @@ class StatsRegistry;
 
 namespace rtsim {
 
+class Chip;
+
+/// The last parts of a run's stats.json, shared by rtsim run and replay: "timeseries" (and
+/// DIR/timeseries.csv) when the chip sampled one, "stats", "files" (`files`, then
+/// timeseries.csv, stats.json, summary.txt) and "exit_status".
+void addRunResults(nlohmann::json& j, const std::string& dir, const Chip& chip,
+                   const rtl::StatsRegistry& stats, std::vector<std::string> files, int status);
+
+/// Write DIR/stats.json (j) and DIR/summary.txt (text), each atomically, and print text.
+void writeRunResults(const std::string& dir, const nlohmann::json& j, const std::string& text);
+
 /// The headline section of stats.json, derived from the registry's counters only: frame
 /// (cycles, fps), dram (bytes, GB/s, peak), caches (per kind), units (activity per unit),
 /// rays and packets by kind, traversal ratios, and the lower bounds on the frame's cycles
@@ -23,6 +35,10 @@ nlohmann::json headlineJson(const rtl::StatsRegistry& stats, const ChipConfig& c
 
 /// Peak DRAM bandwidth of the configuration (bytes/s, all channels).
 double dramPeakBytesPerSecond(const mem::DramConfig& dram);
+
+/// The chip's figures of a stats.json document, one line each: frame, DRAM, caches, units,
+/// rays, per-ray work and the tightest bound (part of runSummaryText).
+std::string chipFiguresText(const nlohmann::json& j);
 
 /// The text summary of a run (from the stats.json document).
 std::string runSummaryText(const nlohmann::json& j);

@@ -71,8 +71,9 @@ TEST(TraceTimeSeries, RowsAreIntervalDifferences) {
     std::string line;
     int lines = 0;
     while (std::getline(csv, line)) {
-        if (lines == 0)
+        if (lines == 0) {
             EXPECT_EQ(line.substr(0, 40), "cycle,interval_cycles,tu_utilisation,iu_");
+        }
         ++lines;
     }
     EXPECT_EQ(lines, 4);

@@ -34,9 +34,10 @@
 #pragma once
 
 #include <cstdint>
-#include <fstream>
 #include <string>
 #include <vector>
+
+#include "traces/binary_file.h"
 
 namespace rtsim::traces {
 
@@ -108,7 +109,7 @@ public:
                    const std::vector<MemTraceRequester>& requesters,
                    const std::vector<MemTraceSection>& sections);
     /// Removes FILE.tmp if close() was not called.
-    ~MemTraceWriter();
+    ~MemTraceWriter() = default;
     MemTraceWriter(const MemTraceWriter&) = delete;
     MemTraceWriter& operator=(const MemTraceWriter&) = delete;
 
@@ -117,13 +118,11 @@ public:
     /// Flush, close and rename FILE.tmp to FILE (throws std::runtime_error on failure).
     void close();
     uint64_t records() const { return records_; }
-    const std::string& path() const { return path_; }
+    const std::string& path() const { return file_.path(); }
 
 private:
-    std::string path_, tmp_;
-    std::ofstream out_;
+    AtomicBinaryFile file_;
     uint64_t records_ = 0;
-    bool closed_ = false;
 };
 
 /// Read a whole trace file; throws std::runtime_error naming the file and what is wrong (bad

@@ -321,6 +321,7 @@ void TraversalUnit::accept() {
     if (cfg_.lanes < 64 && (p.lane_mask >> cfg_.lanes) != 0)
         throw std::logic_error(std::string(name()) + ": packet " + std::to_string(p.id) +
                                " uses lanes beyond " + std::to_string(cfg_.lanes));
+    if (accept_observer_) accept_observer_(cycle_, p);
     Thread& th = threads_[size_t(t)];
     th = Thread{};
     th.packet_id = p.id;

@@ -78,6 +78,7 @@
 #include <array>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -157,6 +158,11 @@ class TraversalUnit : public sc_core::sc_module {
     /// One line per held thread: its packet, state and what it waits for (watchdog dump).
     std::string describe() const;
 
+    /// Called for every packet accepted, in its accept cycle: (cycle from 0, the packet as
+    /// taken). Unset (the default) costs one test per accepted packet.
+    using AcceptObserver = std::function<void(uint64_t cycle, const rtl::RayPacket& packet)>;
+    void setAcceptObserver(AcceptObserver observer) { accept_observer_ = std::move(observer); }
+
     /// Register every counter and packet_occupancy = lane_steps / (traversal_steps * lanes)
     /// under `prefix` (e.g. "pipeline0.tu").
     void registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const;
@@ -229,6 +235,7 @@ class TraversalUnit : public sc_core::sc_module {
     uint64_t step_busy_until_ = 0;             ///< a step is in the datapath while cycle_ < this
     bool busy_ = false;            ///< this cycle: a step started or a result was pushed
     bool output_blocked_ = false;  ///< this cycle: a finished packet met a full result_out
+    AcceptObserver accept_observer_;
 };
 
 }  // namespace rtsim::tu
