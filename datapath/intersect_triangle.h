@@ -29,6 +29,19 @@ RTSIM_FORCE_INLINE PreparedRay prepareRay(const Ray& ray) {
     return p;
 }
 
+/// The common tail of every test: a crossing `c` of triangle `tri_id` replaces `hit` (and the
+/// function returns true) if it lies in [ray.tmin, ray.tmax] and beats `hit` under closerHit.
+RTSIM_FORCE_INLINE bool acceptCandidate(const TriangleCandidate& c, const Ray& ray,
+                                        uint32_t tri_id, Hit& hit) {
+    if (!(c.t >= ray.tmin && c.t <= ray.tmax)) return false;
+    if (!closerHit(c.t, tri_id, hit)) return false;
+    hit.t = c.t;
+    hit.u = c.u;
+    hit.v = c.v;
+    hit.prim = tri_id;
+    return true;
+}
+
 /// Intersect one triangle with the test `kKind`, chosen at compile time (callers that test
 /// many triangles with one test dispatch once, outside their loop). The watertight and
 /// Möller–Trumbore tests read `vertices`, the unit-triangle test reads `unit`; the other may
@@ -47,13 +60,7 @@ RTSIM_FORCE_INLINE bool intersectTriangleWith(const PreparedRay& ray,
         crossed = intersectMollerTrumbore(ray.ray, *vertices, c);
     else
         crossed = intersectUnitTriangle(ray.ray, *unit, c);
-    if (!crossed || !(c.t >= ray.ray.tmin && c.t <= ray.ray.tmax)) return false;
-    if (!closerHit(c.t, tri_id, hit)) return false;
-    hit.t = c.t;
-    hit.u = c.u;
-    hit.v = c.v;
-    hit.prim = tri_id;
-    return true;
+    return crossed && acceptCandidate(c, ray.ray, tri_id, hit);
 }
 
 /// intersectTriangleWith with the test `kind` chosen at run time.

@@ -17,6 +17,7 @@
 //    ends at the first hit.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
@@ -34,24 +35,60 @@ namespace rtsim {
 /// single ray pushes at most one entry per level.
 inline constexpr int kKdStackSize = 64;
 
-/// A deferred far child: the node and the part of the ray inside its cell. No default member
+/// A deferred far child: the node and the part of the ray inside its cell, with t values of
+/// type Scalar (float on the chip; double holding values of a NumberFormat in the
+/// reduced-precision emulation, datapath/kd_traversal_format.h). No default member
 /// initialisers: the traversal stack is scratch space, not cleared for every ray.
-struct KdStackEntry {
+template <class Scalar>
+struct KdStackEntryT {
     uint32_t node;
-    float tnear;
-    float tfar;
+    Scalar tnear;
+    Scalar tfar;
 };
+/// The chip's stack entry (float t values).
+using KdStackEntry = KdStackEntryT<float>;
 
 /// The outcome of one traversal step at an inner node: which children the ray visits, in
 /// which order, and the (conservative) t interval of the ray inside each.
-struct KdStep {
+template <class Scalar>
+struct KdStepT {
     uint32_t first = 0;          ///< child to descend into now
     uint32_t second = 0;         ///< child to visit after `first` (pushed on the stack)
     bool visit_first = false;
     bool visit_second = false;
-    float first_tnear = 0.0f, first_tfar = 0.0f;
-    float second_tnear = 0.0f, second_tfar = 0.0f;
+    Scalar first_tnear = 0, first_tfar = 0;
+    Scalar second_tnear = 0, second_tfar = 0;
 };
+/// The chip's traversal step (float t values).
+using KdStep = KdStepT<float>;
+
+/// The start of every traversal step at the inner node with left child `left`: children in
+/// the order of the direction's sign on the node's axis (`dir_negative`), both with the whole
+/// interval [tnear, tfar], neither visited yet. As integer arithmetic: the order depends on
+/// the axis, which a branch cannot predict.
+template <class Scalar>
+RTSIM_FORCE_INLINE KdStepT<Scalar> beginKdStep(uint32_t left, bool dir_negative, Scalar tnear,
+                                               Scalar tfar) {
+    KdStepT<Scalar> s;
+    const uint32_t right_first = uint32_t(dir_negative);
+    s.first = left + right_first;
+    s.second = left + (1u - right_first);
+    s.first_tnear = s.second_tnear = tnear;
+    s.first_tfar = s.second_tfar = tfar;
+    return s;
+}
+
+/// The end of a step for a ray crossing the plane somewhere in [lo, hi] of t: for t below the
+/// plane the ray is on the side it moves away from, so the first child keeps
+/// [tnear, min(tfar, hi)] and the second [max(tnear, lo), tfar].
+template <class Scalar>
+RTSIM_FORCE_INLINE void splitKdStep(KdStepT<Scalar>& s, Scalar tnear, Scalar tfar, Scalar lo,
+                                    Scalar hi) {
+    s.visit_first = tnear <= hi;
+    s.first_tfar = std::min(tfar, hi);
+    s.visit_second = lo <= tfar;
+    s.second_tnear = std::max(tnear, lo);
+}
 
 /// One traversal step: the ray inside [tnear, tfar] meets the inner node `node`.
 /// Reads only per-ray constants prepared by makeTraversalRay (no divisions, no NaN checks of
@@ -62,15 +99,8 @@ RTSIM_FORCE_INLINE KdStep kdTraversalStep(const TraversalRay& r, const KdNode& n
     const float split = node.split();
     const uint32_t left = node.leftChild();
     const float o = axisComponent(r.org, a);
-    KdStep s;
-    // Order for the cases where the ray does not cross the plane: by the direction's sign.
-    // As integer arithmetic: the order depends on the axis, which a branch cannot predict.
     const bool left_first = !r.dir_negative[a];
-    const uint32_t right_first = uint32_t(r.dir_negative[a]);
-    s.first = left + right_first;
-    s.second = left + (1u - right_first);
-    s.first_tnear = s.second_tnear = tnear;
-    s.first_tfar = s.second_tfar = tfar;
+    KdStep s = beginKdStep(left, r.dir_negative[a], tnear, tfar);
     if (r.parallel_axis[a]) {
         bool visit_left = o <= split + r.space_margin;
         bool visit_right = o >= split - r.space_margin;
@@ -87,11 +117,7 @@ RTSIM_FORCE_INLINE KdStep kdTraversalStep(const TraversalRay& r, const KdNode& n
         s.visit_first = s.visit_second = true;
         return s;
     }
-    // For t < t_split the ray is on the left side iff it moves towards +axis.
-    s.visit_first = tnear <= hi;
-    s.first_tfar = std::min(tfar, hi);
-    s.visit_second = lo <= tfar;
-    s.second_tnear = std::max(tnear, lo);
+    splitKdStep(s, tnear, tfar, lo, hi);
     return s;
 }
 
@@ -103,17 +129,18 @@ namespace detail {
                             std::to_string(kKdStackSize) + "-entry stack");
 }
 
-/// The traversal proper; `ray` must be traceable (the callers check).
-template <bool kAnyHit, class IntersectTri>
-void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
-                        const Ray& ray, Hit& hit, IntersectTri& intersect_tri,
-                        TraversalCounters& c) {
-    const TraversalRay r = makeTraversalRay(ray, bounds);
-    float tnear, tfar;
-    if (!clipRayToBox(r, bounds, tnear, tfar)) return;
+/// The traversal loop from the root, for the ray `r` prepared for traversal and already
+/// clipped to the root cell ([tnear, tfar]). `PreparedRay` is TraversalRay (the chip's float
+/// datapath) or FormatTraversalRay (datapath/kd_traversal_format.h); kdTraversalStep is
+/// the overload for it. The loop itself does no arithmetic on t but the early-termination
+/// comparison, so both datapaths share it.
+template <bool kAnyHit, class PreparedRay, class Scalar, class IntersectTri>
+void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const PreparedRay& r,
+                        Scalar tnear, Scalar tfar, const Ray& ray, Hit& hit,
+                        IntersectTri& intersect_tri, TraversalCounters& c) {
     // One spare entry: the descent below writes the deferred child before it knows whether
     // to keep it, and checks the depth after.
-    KdStackEntry stack[kKdStackSize + 1];
+    KdStackEntryT<Scalar> stack[kKdStackSize + 1];
     int sp = 0;
     uint32_t index = 0;
     for (;;) {
@@ -121,7 +148,7 @@ void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb
         bool descended = true;
         while (!node.isLeaf()) {
             ++c.traversal_steps;
-            const KdStep s = kdTraversalStep(r, node, tnear, tfar);
+            const KdStepT<Scalar> s = kdTraversalStep(r, node, tnear, tfar);
             // Bitwise, not short-circuit, tests of the visit flags: they are data-dependent,
             // and one predictable branch is cheaper than two unpredictable ones.
             if (!(s.visit_first | s.visit_second)) {
@@ -153,7 +180,7 @@ void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb
         // interval, so entries pushed later may start farther; hence skip, do not stop.
         for (;;) {
             if (sp == 0) return;
-            const KdStackEntry e = stack[--sp];
+            const KdStackEntryT<Scalar> e = stack[--sp];
             if (hit.t + r.hit_margin < e.tnear) continue;
             index = e.node;
             tnear = e.tnear;
@@ -161,6 +188,17 @@ void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb
             break;
         }
     }
+}
+
+/// The traversal proper; `ray` must be traceable (the callers check).
+template <bool kAnyHit, class IntersectTri>
+void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
+                        const Ray& ray, Hit& hit, IntersectTri& intersect_tri,
+                        TraversalCounters& c) {
+    const TraversalRay r = makeTraversalRay(ray, bounds);
+    float tnear, tfar;
+    if (!clipRayToBox(r, bounds, tnear, tfar)) return;
+    traverseKdTreeLoop<kAnyHit>(nodes, tri_ids, r, tnear, tfar, ray, hit, intersect_tri, c);
 }
 
 }  // namespace detail

@@ -54,6 +54,17 @@ inline bool closerHit(float t, uint32_t prim, const Hit& best) {
     return t < best.t || (t == best.t && prim < best.prim);
 }
 
+/// The ray segment org + t dir, t in [tmin, tmax].
+inline Ray makeRay(const glm::vec3& org, const glm::vec3& dir, float tmin = 0.0f,
+                   float tmax = kInfinity) {
+    Ray r;
+    r.org = org;
+    r.dir = dir;
+    r.tmin = tmin;
+    r.tmax = tmax;
+    return r;
+}
+
 /// A ray is traceable if origin and direction are finite and the direction is non-zero.
 /// NaN/Inf or zero-length rays are rejected (they miss) without entering traversal.
 inline bool isTraceable(const Ray& r) {

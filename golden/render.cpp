@@ -178,7 +178,7 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
 
 GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& camera,
                          const Effects& effects, const GoldenOptions& options) {
-    GoldenTracer tracer(scene, tree, options.test);
+    GoldenTracer tracer(scene, tree, options.test, options.formats);
     FrameContext ctx{
         tracer, scene, effects, std::max(1, std::min(options.max_depth, effects.max_depth)), {}};
     for (const Light& l : scene.lights) ctx.lights.push_back(toShadingLight(l));

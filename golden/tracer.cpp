@@ -6,8 +6,9 @@
 
 namespace rtsim {
 
-GoldenTracer::GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test)
-    : scene_(scene), tree_(tree), test_(test) {
+GoldenTracer::GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test,
+                           std::optional<DatapathFormats> formats)
+    : scene_(scene), tree_(tree), test_(test), formats_(formats) {
     const size_t n = scene.triangles.size();
     if (test == TriangleTestKind::UnitTriangle) {
         unit_records_.reserve(n);
@@ -23,6 +24,7 @@ GoldenTracer::GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestK
 }
 
 Hit GoldenTracer::intersectBruteForce(const Ray& ray) const {
+    if (formats_) return bruteForceInFormats(ray);
     Hit hit;
     if (!isTraceable(ray)) return hit;
     const PreparedRay pr = prepareRay(ray);
@@ -81,10 +83,12 @@ Hit traceTree(const KdTree& tree, TriangleTestKind test,
 }  // namespace
 
 Hit GoldenTracer::intersect(const Ray& ray, TraceCounters* counters) const {
+    if (formats_) return traceInFormats(ray, false, counters);
     return traceTree<false>(tree_, test_, vertex_records_, unit_records_, ray, counters);
 }
 
 bool GoldenTracer::occluded(const Ray& ray, TraceCounters* counters) const {
+    if (formats_) return traceInFormats(ray, true, counters).valid();
     return traceTree<true>(tree_, test_, vertex_records_, unit_records_, ray, counters).valid();
 }
 

@@ -3,11 +3,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "datapath/camera.h"
+#include "datapath/kd_traversal_format.h"
+#include "datapath/number_format.h"
 #include "datapath/ray.h"
 #include "datapath/triangle_record.h"
 #include "datapath/traversal_counters.h"
@@ -49,11 +52,32 @@ struct RayTimes {
 
 using TraceCounters = TraversalCounters;
 
+/// The number formats of a reduced-precision render: the traversal datapath (ray/box clip and
+/// traversal steps, datapath/kd_traversal_format.h) and the triangle test
+/// (datapath/triangle_test_format.h), each operation rounded to its format.
+struct DatapathFormats {
+    TraversalPrecision traversal;                    ///< format, conservative rounding, slack
+    NumberFormat intersection = NumberFormat::fp32();  ///< format of the triangle test
+
+    /// Both datapaths in `format`: traversal conservative, with the slack the triangle
+    /// test in `format` needs (traversalSlackFor).
+    static DatapathFormats both(const NumberFormat& format) {
+        DatapathFormats f;
+        f.traversal.format = format;
+        f.traversal.slack = traversalSlackFor(format);
+        f.intersection = format;
+        return f;
+    }
+};
+
 /// Closest-hit and any-hit queries over a scene's kd-tree with one intersection test. Holds
 /// the intersection records built by the same datapath functions the memory image uses.
+/// Without `formats` the queries run the chip's float datapath; with them, the emulated
+/// datapaths of those formats (golden/tracer_formats.cpp).
 class GoldenTracer {
 public:
-    GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test);
+    GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test,
+                 std::optional<DatapathFormats> formats = std::nullopt);
 
     /// Closest hit in [ray.tmin, ray.tmax] with the deterministic tie-break (smaller t, then
     /// smaller triangle id). Untraceable rays (NaN/Inf, zero direction) miss.
@@ -66,11 +90,18 @@ public:
     TriangleTestKind test() const { return test_; }
     const Scene& scene() const { return scene_; }
     const KdTree& tree() const { return tree_; }
+    /// The emulated formats, if any.
+    const std::optional<DatapathFormats>& formats() const { return formats_; }
 
 private:
+    /// The queries in formats_ (golden/tracer_formats.cpp).
+    Hit traceInFormats(const Ray& ray, bool any_hit, TraceCounters* counters) const;
+    Hit bruteForceInFormats(const Ray& ray) const;
+
     const Scene& scene_;
     const KdTree& tree_;
     TriangleTestKind test_;
+    std::optional<DatapathFormats> formats_;
     std::vector<TriangleRecord> vertex_records_;
     std::vector<UnitTriangleRecord> unit_records_;
 };
@@ -81,6 +112,8 @@ struct GoldenOptions {
     int tile_size = 16;       ///< pixels per tile side (work unit of the threads)
     bool aov = false;         ///< also produce Z, N and primid
     TriangleTestKind test = TriangleTestKind::Watertight;
+    /// Render with the emulated datapaths of these formats instead of the chip's float ones.
+    std::optional<DatapathFormats> formats;
     std::function<void(double fraction_done)> progress;  ///< called from the main thread
 };
 

@@ -12,6 +12,7 @@
 
 #include "closed_mesh.h"
 #include "datapath/ray_offset.h"
+#include "golden/hard_cases.h"
 #include "golden/tracer.h"
 #include "scene/kdtree.h"
 #include "scene/tessellate.h"
@@ -20,13 +21,6 @@ namespace rtsim {
 using rtsim::test::makeRay;
 
 namespace {
-
-Scene sceneOf(std::vector<Triangle> triangles) {
-    Scene s;
-    s.triangles = std::move(triangles);
-    s.materials.push_back(Material{});
-    return s;
-}
 
 /// Tree and brute force agree exactly; returns the tree's hit.
 Hit expectTreeEqualsBruteForce(const GoldenTracer& tracer, const Ray& ray) {
@@ -43,7 +37,7 @@ Hit expectTreeEqualsBruteForce(const GoldenTracer& tracer, const Ray& ray) {
 }
 
 void checkSharedEdges(const glm::vec3& center, float half) {
-    Scene s = sceneOf(test::makeSubdividedCube(center, half, 6));
+    Scene s = sceneOfTriangles(test::makeSubdividedCube(center, half, 6));
     KdTree tree = buildKdTree(s.triangles);
     GoldenTracer tracer(s, tree, TriangleTestKind::Watertight);
     const glm::vec3 origins[] = {center, center + half * glm::vec3(0.31f, -0.17f, 0.23f),
@@ -68,15 +62,11 @@ TEST(HardCases, SharedEdgesNoHolesFarFromOrigin) {
 
 TEST(HardCases, DegenerateTriangleNeverHit) {
     std::vector<Triangle> tris = test::makeSubdividedCube(glm::vec3(0.0f), 1.0f, 2);
-    Triangle line, point;
-    line.p[0] = {-0.5f, -0.5f, 0.0f};
-    line.p[1] = {0.0f, 0.0f, 0.0f};
-    line.p[2] = {0.5f, 0.5f, 0.0f};
-    point.p[0] = point.p[1] = point.p[2] = glm::vec3(0.25f, -0.25f, 0.1f);
+    const Triangle line = degenerateLineTriangle(), point = degeneratePointTriangle();
     const uint32_t line_id = uint32_t(tris.size()), point_id = line_id + 1;
     tris.push_back(line);
     tris.push_back(point);
-    Scene s = sceneOf(tris);
+    Scene s = sceneOfTriangles(tris);
     KdTree tree = buildKdTree(s.triangles);
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> coord(-0.9f, 0.9f), frac(0.0f, 1.0f);
@@ -95,15 +85,8 @@ TEST(HardCases, DegenerateTriangleNeverHit) {
     }
 }
 
-/// A scene with structure on every axis: an icosphere inside a subdivided cube.
-Scene sphereInCube() {
-    std::vector<Triangle> tris = test::makeSubdividedCube(glm::vec3(0.0f), 2.0f, 4);
-    appendIcosphere(tris, glm::vec3(0.2f, -0.1f, 0.3f), 1.0f, 2, 0);
-    return sceneOf(tris);
-}
-
 TEST(HardCases, AxisParallelRays) {
-    Scene s = sphereInCube();
+    Scene s = sphereInCubeScene(4, 2);
     KdTree tree = buildKdTree(s.triangles);
     GoldenTracer tracer(s, tree, TriangleTestKind::Watertight);
     std::mt19937 rng(5);
@@ -124,7 +107,7 @@ TEST(HardCases, AxisParallelRays) {
 }
 
 TEST(HardCases, OriginOnSplitPlane) {
-    Scene s = sphereInCube();
+    Scene s = sphereInCubeScene(4, 2);
     KdTree tree = buildKdTree(s.triangles);
     GoldenTracer tracer(s, tree, TriangleTestKind::Watertight);
     std::mt19937 rng(9);
@@ -147,7 +130,7 @@ TEST(HardCases, OriginOnSplitPlane) {
 }
 
 TEST(HardCases, SignedZeroDirections) {
-    Scene s = sphereInCube();
+    Scene s = sphereInCubeScene(4, 2);
     KdTree tree = buildKdTree(s.triangles);
     GoldenTracer tracer(s, tree, TriangleTestKind::Watertight);
     const float z = 0.0f, nz = -0.0f;
@@ -184,7 +167,7 @@ TEST(HardCases, CoincidentDuplicateTrianglesTieBreak) {
     const size_t n = tris.size();
     for (int copy = 0; copy < 3; ++copy)
         for (size_t i = 0; i < n; ++i) tris.push_back(tris[i]);
-    Scene s = sceneOf(tris);
+    Scene s = sceneOfTriangles(tris);
     KdTree tree = buildKdTree(s.triangles);
     for (TriangleTestKind k : {TriangleTestKind::Watertight, TriangleTestKind::MollerTrumbore,
                                TriangleTestKind::UnitTriangle}) {
@@ -204,18 +187,10 @@ TEST(HardCases, CoincidentDuplicateTrianglesTieBreak) {
 }
 
 TEST(HardCases, NanInfRaysMiss) {
-    Scene s = sphereInCube();
+    Scene s = sphereInCubeScene(4, 2);
     KdTree tree = buildKdTree(s.triangles);
     GoldenTracer tracer(s, tree, TriangleTestKind::Watertight);
-    const float nan = std::numeric_limits<float>::quiet_NaN(), inf = kInfinity;
-    const Ray bad[] = {
-        makeRay({nan, 0, 0}, {0, 0, 1}),          makeRay({0, 0, 0}, {nan, 0, 1}),
-        makeRay({inf, 0, 0}, {-1, 0, 0}),         makeRay({0, 0, 0}, {inf, 0, 0}),
-        makeRay({0, 0, 0}, {-inf, 1, 0}),         makeRay({0, 0, 0}, {0, 0, 0}),
-        makeRay({0, 0, 0}, {-0.0f, 0.0f, -0.0f}), makeRay({0, 0, 0}, {0, 0, 1}, nan, inf),
-        makeRay({0, 0, 0}, {0, 0, 1}, 0.0f, nan), makeRay({0, 0, 0}, {0, 0, 1}, 2.0f, 1.0f),
-    };
-    for (const Ray& r : bad) {
+    for (const Ray& r : untraceableRays()) {
         EXPECT_FALSE(tracer.intersect(r).valid());
         EXPECT_FALSE(tracer.occluded(r));
         EXPECT_FALSE(tracer.intersectBruteForce(r).valid());
@@ -253,7 +228,7 @@ TEST(HardCases, SecondaryRaysNoSelfHit) {
             }
             tris.push_back(t);
         }
-    Scene s = sceneOf(tris);
+    Scene s = sceneOfTriangles(tris);
     KdTree tree = buildKdTree(s.triangles);
     GoldenTracer tracer(s, tree, TriangleTestKind::Watertight);
     std::uniform_real_distribution<float> unit(0.0f, 1.0f);

@@ -50,14 +50,7 @@ Csv readCsv(const std::string& path);
 /// Parse a JSON file (throws if unreadable or malformed).
 nlohmann::json readJsonFile(const std::string& path);
 
-/// A ray segment org + t dir, t in [tmin, tmax].
-inline Ray makeRay(glm::vec3 org, glm::vec3 dir, float tmin = 0.0f, float tmax = kInfinity) {
-    Ray r;
-    r.org = org;
-    r.dir = dir;
-    r.tmin = tmin;
-    r.tmax = tmax;
-    return r;
-}
+/// A ray segment org + t dir, t in [tmin, tmax] (datapath/ray.h).
+using rtsim::makeRay;
 
 }  // namespace rtsim::test
