@@ -21,6 +21,7 @@ void registerPlotCommand(CLI::App& app, int& exit_status);
 void registerTraceCommand(CLI::App& app, int& exit_status);
 void registerReplayCommand(CLI::App& app, int& exit_status);
 void registerReportCommand(CLI::App& app, int& exit_status);
+void registerPrecisionCommand(CLI::App& app, int& exit_status);
 
 /// The scene options shared by every command that loads a scene: positional SCENE,
 /// --tessellation, --camera and (if `with_resolution`) --width/--height.

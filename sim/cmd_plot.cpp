@@ -2,22 +2,12 @@
 // plot a sweep's results.csv with scripts/rtsim_plot.py (Python 3 and matplotlib).
 // Exit status: 0 the PNG was written; 2 bad arguments or columns; 3 python3 or matplotlib
 // missing, or the script failed.
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "sim/cli_commands.h"
-#include "sim/sweep_slurm.h"
-
-#ifndef RTSIM_CONFIG_DIR
-#define RTSIM_CONFIG_DIR "configs"
-#endif
+#include "sim/python_script.h"
 
 namespace rtsim {
 
@@ -33,57 +23,13 @@ struct PlotArgs {
     std::string title;
 };
 
-/// The plotting script: $RTSIM_PLOT_SCRIPT, else the source tree's scripts/rtsim_plot.py.
-std::string plotScriptPath() {
-    if (const char* env = std::getenv("RTSIM_PLOT_SCRIPT")) return env;
-    return (std::filesystem::path(RTSIM_CONFIG_DIR) / ".." / "scripts" / "rtsim_plot.py")
-        .lexically_normal()
-        .string();
-}
-
-/// The Python that runs the script: $RTSIM_PYTHON, else Debian's /usr/bin/python3 (where
-/// python3-matplotlib installs), else python3 from $PATH; "" if none.
-std::string pythonPath() {
-    if (const char* env = std::getenv("RTSIM_PYTHON")) return env;
-    if (access("/usr/bin/python3", X_OK) == 0) return "/usr/bin/python3";
-    return findInPath("python3");
-}
-
 int runPlot(const PlotArgs& a) {
-    const std::string script = plotScriptPath();
-    if (!std::filesystem::exists(script)) {
-        std::fprintf(stderr, "rtsim plot: error: %s: the plotting script is missing (set "
-                             "RTSIM_PLOT_SCRIPT)\n", script.c_str());
-        return 3;
-    }
-    const std::string python = pythonPath();
-    if (python.empty()) {
-        std::fprintf(stderr, "rtsim plot: error: python3: not found in PATH (install python3 "
-                             "and python3-matplotlib)\n");
-        return 3;
-    }
-    std::vector<std::string> args = {python, script, a.csv, "--kind", a.kind, "--out", a.out};
+    std::vector<std::string> args = {a.csv, "--kind", a.kind, "--out", a.out};
     if (!a.x.empty()) args.insert(args.end(), {"--x", a.x});
     if (!a.y.empty()) args.insert(args.end(), {"--y", a.y});
     if (!a.by.empty()) args.insert(args.end(), {"--by", a.by});
     if (!a.title.empty()) args.insert(args.end(), {"--title", a.title});
-    std::vector<char*> argv;
-    for (std::string& s : args) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid < 0) {
-        std::perror("rtsim plot: fork");
-        return 3;
-    }
-    if (pid == 0) {
-        execv(python.c_str(), argv.data());
-        _exit(127);
-    }
-    int wstatus = 0;
-    waitpid(pid, &wstatus, 0);
-    if (!WIFEXITED(wstatus)) return 3;
-    return WEXITSTATUS(wstatus);
+    return runPythonScript("rtsim plot", scriptPath("rtsim_plot.py", "RTSIM_PLOT_SCRIPT"), args);
 }
 
 }  // namespace

@@ -54,6 +54,7 @@ int runCommandLine(int argc, char** argv) {
     registerTraceCommand(app, exit_status);
     registerReplayCommand(app, exit_status);
     registerReportCommand(app, exit_status);
+    registerPrecisionCommand(app, exit_status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
