@@ -193,6 +193,7 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
         img.normal.assign(pixels, glm::vec3(0.0f));
         img.primid.assign(pixels, kNoHit);
     }
+    if (options.work) img.work.assign(pixels, 0);
     const CameraBasis basis = makeCameraBasis(camera);
     const int tile = std::max(1, options.tile_size);
     const int tiles_x = (img.width + tile - 1) / tile;
@@ -217,7 +218,13 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                 Ray ray = primaryRay(basis, x, y);
                 ++tally.rays.primary;
                 Hit hit;
+                const TraceCounters before = tally.counters;
                 img.rgb[i] = traceRadiance(ctx, ray, 1, RayKind::Primary, tally, &hit);
+                if (options.work)
+                    img.work[i] = uint32_t(
+                        (tally.counters.traversal_steps - before.traversal_steps) +
+                        (tally.counters.leaves_visited - before.leaves_visited) +
+                        (tally.counters.intersection_tests - before.intersection_tests));
                 if (options.aov && hit.valid()) {
                     const Triangle& tri = scene.triangles[hit.prim];
                     img.z[i] = hit.t;

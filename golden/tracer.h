@@ -111,6 +111,7 @@ struct GoldenOptions {
     int max_depth = 5;        ///< bound on the ray tree depth (primary = 1)
     int tile_size = 16;       ///< pixels per tile side (work unit of the threads)
     bool aov = false;         ///< also produce Z, N and primid
+    bool work = false;        ///< also produce the per-pixel work (GoldenImage::work)
     TriangleTestKind test = TriangleTestKind::Watertight;
     /// Render with the emulated datapaths of these formats instead of the chip's float ones.
     std::optional<DatapathFormats> formats;
@@ -124,6 +125,9 @@ struct GoldenImage {
     std::vector<float> z;             ///< AOV: hit distance along the normalised primary ray, +inf on a miss
     std::vector<glm::vec3> normal;    ///< AOV: geometric normal (unit, world space), 0 on a miss
     std::vector<uint32_t> primid;     ///< AOV: triangle index, kNoHit on a miss
+    /// Per pixel (GoldenOptions::work): traversal steps + leaves visited + intersection tests
+    /// of the pixel's whole ray tree, the work a sampled simulation extrapolates by.
+    std::vector<uint32_t> work;
     RayCounts rays;
     TraceCounters counters;
     RayTimes trace_seconds;           ///< per kind, summed over threads

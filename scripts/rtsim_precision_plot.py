@@ -7,14 +7,12 @@ tests over fp64 (%), and the relative datapath area of the traversal step and th
 (fp32 = 1). Exit status: 0 written, 2 bad arguments or file, 3 matplotlib missing.
 """
 import argparse
-import csv
 import math
 import sys
 
+from rtsim_plotting import fail, pyplot, read_table
 
-def fail(msg, status=2):
-    print(f"rtsim precision plot: error: {msg}", file=sys.stderr)
-    sys.exit(status)
+WHO = "rtsim precision plot"
 
 
 def main():
@@ -23,24 +21,10 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--title", default="rtsim precision")
     a = ap.parse_args()
-    try:
-        with open(a.csv, newline="") as f:
-            rows = list(csv.DictReader(f))
-    except OSError as e:
-        fail(f"{a.csv}: cannot read: {e.strerror}")
     need = ["format", "psnr_db", "extra_traversal_steps", "extra_intersection_tests",
             "traversal_area", "intersection_area"]
-    if not rows:
-        fail(f"{a.csv}: no formats")
-    for col in need:
-        if col not in rows[0]:
-            fail(f"{a.csv}: column '{col}' missing")
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        fail("matplotlib is not installed (python3-matplotlib)", 3)
+    rows = read_table(WHO, a.csv, need, "formats")
+    plt = pyplot(WHO)
 
     names = [r["format"] for r in rows]
     psnr = [float(r["psnr_db"]) for r in rows]

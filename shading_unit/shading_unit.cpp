@@ -173,7 +173,7 @@ struct ShadingUnit::Impl {
 
     Impl(ShadingUnit& unit) : u(unit), cfg(unit.cfg_), frame(unit.frame_), st(unit.stats_) {
         basis = makeCameraBasis(frame.camera);
-        side = cfg.packet_rays == 1 ? 1 : cfg.packet_rays == 4 ? 2 : cfg.packet_rays == 16 ? 4 : 8;
+        side = tileSide(cfg.packet_rays);
         const uint32_t w = uint32_t(std::max(0, frame.camera.width));
         const uint32_t h = uint32_t(std::max(0, frame.camera.height));
         tiles_x = (w + side - 1) / side;
@@ -182,20 +182,18 @@ struct ShadingUnit::Impl {
         u.tiles_.columns = tiles_x;
         u.tiles_.rows = tiles_y;
         u.tiles_.cycles.assign(size_t(tiles_x) * tiles_y, 0);
-        std::vector<uint32_t> order;
-        if (cfg.tile_order == TileOrder::Scanline) {
-            for (uint32_t t = 0; t < tiles_x * tiles_y; ++t) order.push_back(t);
-        } else {
-            uint32_t n = 1;
-            while (n < std::max(tiles_x, tiles_y)) n *= 2;
-            for (uint64_t code = 0; code < uint64_t(n) * n; ++code) {
-                uint32_t x = 0, y = 0;
-                for (int b = 0; b < 16; ++b) {
-                    x |= uint32_t((code >> (2 * b)) & 1u) << b;
-                    y |= uint32_t((code >> (2 * b + 1)) & 1u) << b;
-                }
-                if (x < tiles_x && y < tiles_y) order.push_back(y * tiles_x + x);
+        std::vector<uint32_t> order = tileOrder(tiles_x, tiles_y, cfg.tile_order);
+        if (!frame.sample_positions.empty()) {
+            std::vector<uint32_t> sampled;
+            for (uint32_t k : frame.sample_positions) {
+                if (k >= order.size() || (!sampled.empty() && k <= sampled.back()))
+                    throw std::invalid_argument(
+                        std::string(u.name()) + ": sample positions must be ascending tile "
+                        "positions below " + std::to_string(order.size()));
+                sampled.push_back(k);
             }
+            for (uint32_t& k : sampled) k = order[k];
+            order = std::move(sampled);
         }
         for (size_t k = 0; k < order.size(); ++k)
             if (k % frame.pipelines == frame.pipeline) walk.push_back(order[k]);
@@ -818,6 +816,25 @@ void ShadingUnit::tick() {
     impl_->tick();
 }
 
+std::vector<uint32_t> tileOrder(uint32_t columns, uint32_t rows, TileOrder order) {
+    std::vector<uint32_t> walk;
+    if (order == TileOrder::Scanline) {
+        for (uint32_t t = 0; t < columns * rows; ++t) walk.push_back(t);
+        return walk;
+    }
+    uint32_t n = 1;
+    while (n < std::max(columns, rows)) n *= 2;
+    for (uint64_t code = 0; code < uint64_t(n) * n; ++code) {
+        uint32_t x = 0, y = 0;
+        for (int b = 0; b < 16; ++b) {
+            x |= uint32_t((code >> (2 * b)) & 1u) << b;
+            y |= uint32_t((code >> (2 * b + 1)) & 1u) << b;
+        }
+        if (x < columns && y < rows) walk.push_back(y * columns + x);
+    }
+    return walk;
+}
+
 bool ShadingUnit::done() const {
     return impl_->next_tile == impl_->walk.size() && !impl_->gen_held && impl_->trees.empty();
 }
@@ -828,6 +845,10 @@ uint64_t ShadingUnit::tilesTotal() const {
 
 uint64_t ShadingUnit::tilesDone() const {
     return impl_->tiles_done;
+}
+
+uint64_t ShadingUnit::tilesStarted() const {
+    return impl_->next_tile;
 }
 
 std::string ShadingUnit::describe() const {

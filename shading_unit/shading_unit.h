@@ -16,8 +16,9 @@
 // Packets: a primary packet is a square tile of P = packet_rays pixels (side 1, 2, 4, 8),
 // lane = row * side + column within the tile; lanes outside the image are empty. Tiles are
 // numbered in scanline order over the tile grid and walked in tile_order (scanline, or Morton
-// over the smallest power-of-two square holding the grid, skipping tiles outside it); this
-// unit renders the tiles at walk positions k with k % pipelines == pipeline. A shaded packet
+// over the smallest power-of-two square holding the grid, skipping tiles outside it; a sampled
+// frame keeps only ShadingFrame::sample_positions of that order); this unit renders the tiles
+// at walk positions k with k % pipelines == pipeline. A shaded packet
 // spawns, once all its hit lanes are shaded, one shadow packet per light (the lanes that
 // need that light's shadow ray: tmin 0, tmax = distance to the light), then one reflection
 // and one refraction packet (lane i = the ray spawned by lane i); empty packets are not sent.
@@ -111,6 +112,16 @@ struct TileCycles {
     std::vector<uint64_t> cycles;
 };
 
+/// Side of a packet's square tile in pixels: 1, 2, 4 or 8 for 1, 4, 16 or 64 rays.
+inline uint32_t tileSide(uint32_t packet_rays) {
+    return packet_rays == 1 ? 1 : packet_rays == 4 ? 2 : packet_rays == 16 ? 4 : 8;
+}
+
+/// The frame's tile order: the scanline numbers (t = row * columns + column) of a columns x
+/// rows tile grid in walk order (Scanline, or Morton over the smallest power-of-two square
+/// holding the grid, skipping tiles outside it).
+std::vector<uint32_t> tileOrder(uint32_t columns, uint32_t rows, TileOrder order);
+
 class ShadingUnit : public sc_core::sc_module {
 public:
     /// Clock; the unit acts on its rising edge.
@@ -154,6 +165,9 @@ public:
     uint64_t tilesTotal() const;
     /// Tiles whose every pixel is written and acknowledged.
     uint64_t tilesDone() const;
+    /// Tiles whose primary packet generation has started (this unit's walk positions below
+    /// it are started; sampled simulation times its phases by it).
+    uint64_t tilesStarted() const;
     /// Cycles per tile of this unit's finished tiles (0 for the others).
     const TileCycles& tileCycles() const { return tiles_; }
     /// A counter that changes whenever the unit makes progress (for the watchdog).

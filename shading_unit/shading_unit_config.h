@@ -87,9 +87,13 @@ struct ShadingFrame {
     uint32_t texture_count = 0;     ///< textures in the section
     uint64_t framebuffer_base = 0;  ///< "framebuffer": RGBA32F, row-major, y = 0 the top row
 
-    /// This unit renders the tiles t with t % pipelines == pipeline, in tile order.
+    /// This unit renders the tiles at walk positions k with k % pipelines == pipeline, in tile
+    /// order (the walk: every tile in tile_order, or sample_positions when it is not empty).
     uint32_t pipeline = 0;
     uint32_t pipelines = 1;
+    /// Sampled simulation (sim/sampling.h): the positions in the frame's tile order that the
+    /// frame renders, strictly ascending (entry j is walk position j); empty: every tile.
+    std::vector<uint32_t> sample_positions;
 };
 
 }  // namespace rtsim::rgs

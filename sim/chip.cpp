@@ -33,16 +33,18 @@ using ReqChannel = rtl::Channel<rtl::MemRequest>;
 using RespChannel = rtl::Channel<rtl::MemResponse>;
 
 /// Ends the frame: at every falling edge (after all rising-edge work and channel updates, so
-/// the answer does not depend on process order) it checks whether every RGS is done, and
-/// counts the chip cycles elapsed.
+/// the answer does not depend on process order) it counts the chip cycles elapsed, calls the
+/// optional per-cycle observer with that count, and checks whether every RGS is done.
 class FrameController : public sc_core::sc_module {
 public:
     /// Chip clock.
     sc_core::sc_in<bool> clk;
 
     SC_HAS_PROCESS(FrameController);
-    FrameController(sc_core::sc_module_name name, std::function<bool()> done)
-        : sc_core::sc_module(name), clk("clk"), done_(std::move(done)) {
+    FrameController(sc_core::sc_module_name name, std::function<bool()> done,
+                    std::function<void(uint64_t)> on_cycle = {})
+        : sc_core::sc_module(name), clk("clk"), done_(std::move(done)),
+          on_cycle_(std::move(on_cycle)) {
         SC_METHOD(onFallingEdge);
         sensitive << clk.neg();
         dont_initialize();
@@ -54,12 +56,14 @@ public:
 private:
     void onFallingEdge() {
         ++cycles_;
+        if (on_cycle_ && !finished_) on_cycle_(cycles_);
         if (finished_ || !done_()) return;
         finished_ = true;
         frame_cycles_ = cycles_;
         sc_core::sc_stop();
     }
     std::function<bool()> done_;
+    std::function<void(uint64_t)> on_cycle_;
     bool finished_ = false;
     uint64_t cycles_ = 0;
     uint64_t frame_cycles_ = 0;
@@ -220,6 +224,8 @@ struct Chip::Impl {
     std::unique_ptr<traces::MemTraceWriter> mem_trace;
     std::unique_ptr<traces::VcdTracer> vcd;
     std::unique_ptr<traces::RayTraceWriter> ray_trace;
+    size_t next_phase = 0;                           ///< next of trace_opts.phase_starts
+    std::vector<traces::SeriesSnapshot> phase_snaps;  ///< one per phase start reached
     // Chip-wide sums, registered as statistics and filled by finishStats().
     UnitTotals units;
     mem::CacheStats cache_totals[kCacheKinds];
@@ -280,6 +286,9 @@ struct Chip::Impl {
     void finishStats();
     void buildTraces();
     traces::SeriesSnapshot snapshot(uint64_t cycle) const;
+    /// Snapshot the counters for every phase start whose earlier walk positions have all
+    /// started by the end of `cycle` (ChipTraceOptions::phase_starts).
+    void checkPhases(uint64_t cycle);
     std::vector<traces::VcdProbe> vcdProbes();
     void finishTraces();
 };
@@ -315,6 +324,22 @@ traces::SeriesSnapshot Chip::Impl::snapshot(uint64_t cycle) const {
         s.dram_bytes_written += memif->channelStats(c).bytes_to_dram;
     }
     return s;
+}
+
+void Chip::Impl::checkPhases(uint64_t cycle) {
+    const std::vector<uint32_t>& starts = trace_opts.phase_starts;
+    const uint64_t n = pipes.size();
+    while (next_phase < starts.size()) {
+        // Walk position j belongs to pipeline j % n as its (j / n)-th tile: every position
+        // below b has started when pipeline p has started the ceil((b - p) / n) of them it owns.
+        const uint64_t b = starts[next_phase];
+        for (uint64_t p = 0; p < n; ++p) {
+            const uint64_t need = b > p ? (b - p + n - 1) / n : 0;
+            if (pipes[p].rgs->tilesStarted() < need) return;
+        }
+        phase_snaps.push_back(snapshot(cycle));
+        ++next_phase;
+    }
 }
 
 std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
@@ -574,7 +599,13 @@ void Chip::Impl::build() {
     dram = mem::makeDram("dram", cfg.dram, backdoor, *dram_ports);
     dram->dram_clk(dram_clock.clock());
 
-    controller = std::make_unique<FrameController>("frame", [this] { return allDone(); });
+    std::function<void(uint64_t)> on_cycle;
+    if (!trace_opts.phase_starts.empty()) {
+        if (replaying()) throw std::invalid_argument("sampled phases need shading units, not a replay");
+        on_cycle = [this](uint64_t c) { checkPhases(c); };
+    }
+    controller = std::make_unique<FrameController>("frame", [this] { return allDone(); },
+                                                   std::move(on_cycle));
     controller->clk(chip_clock.clock());
     watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
     watchdog->clk(chip_clock.clock());
@@ -694,6 +725,12 @@ Chip::~Chip() = default;
 std::vector<CacheKind> Chip::cacheKinds() const { return impl_->kinds; }
 
 const traces::TimeSeries* Chip::timeSeries() const { return impl_->series.get(); }
+
+const std::vector<traces::SeriesSnapshot>& Chip::phaseSnapshots() const {
+    return impl_->phase_snaps;
+}
+
+traces::SeriesSnapshot Chip::finalSnapshot() const { return impl_->snapshot(impl_->frame_cycles); }
 
 std::vector<std::string> Chip::hardware() const {
     const Impl& m = *impl_;

@@ -36,6 +36,7 @@ class StatsRegistry;
 }
 namespace rtsim::traces {
 class TimeSeries;
+struct SeriesSnapshot;
 }
 
 namespace rtsim {
@@ -61,6 +62,11 @@ struct ChipTraceOptions {
     std::vector<std::string> vcd_units;  ///< units traced (traces::vcdUnitNames; empty: all)
     std::string record_rays;          ///< ray trace file: every packet entering traversal ("": off)
     traces::RayTraceIdentity rays_identity;  ///< the ray trace's header (rayTraceIdentity)
+    /// Sampled simulation (sim/sampling.h): walk positions (indices into
+    /// rgs::ShadingFrame::sample_positions) at which a phase begins, ascending. The chip
+    /// snapshots its counters at the end of the first cycle by which every tile before such a
+    /// position has started (Chip::phaseSnapshots); costs a few compares per cycle. Empty: off.
+    std::vector<uint32_t> phase_starts;
 };
 
 /// A replay (rtsim replay): every pipeline's shading unit is replaced by a traces::RaySource
@@ -113,6 +119,10 @@ public:
     rgs::TileCycles tileCycles() const;
     /// The time series (null unless ChipTraceOptions::sample_every > 0); complete after run().
     const traces::TimeSeries* timeSeries() const;
+    /// One snapshot per ChipTraceOptions::phase_starts entry reached, in order; after run().
+    const std::vector<traces::SeriesSnapshot>& phaseSnapshots() const;
+    /// The counters at the end of the frame (cycle = the frame's cycles); after run().
+    traces::SeriesSnapshot finalSnapshot() const;
 
 private:
     struct Impl;

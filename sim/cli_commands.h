@@ -22,10 +22,15 @@ void registerTraceCommand(CLI::App& app, int& exit_status);
 void registerReplayCommand(CLI::App& app, int& exit_status);
 void registerReportCommand(CLI::App& app, int& exit_status);
 void registerPrecisionCommand(CLI::App& app, int& exit_status);
+void registerFidelityCommand(CLI::App& app, int& exit_status);
 
 /// The scene options shared by every command that loads a scene: positional SCENE,
 /// --tessellation, --camera and (if `with_resolution`) --width/--height.
 void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution);
+
+/// The arguments that give a child `rtsim run` the same scene: SCENE, --tessellation,
+/// --camera and --width/--height (those set).
+std::vector<std::string> sceneArguments(const SceneArgs& args);
 
 /// The chip configuration options of the commands that simulate: --config FILE|PRESET and
 /// --set KEY=VALUE (repeatable).

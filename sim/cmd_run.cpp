@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -24,6 +25,7 @@
 #include "sim/progress.h"
 #include "sim/report_json.h"
 #include "sim/run_report.h"
+#include "sim/sampling.h"
 #include "traces/time_series.h"
 #include "traces/vcd_trace.h"
 
@@ -45,7 +47,95 @@ struct RunArgs {
     std::string vcd_window;
     std::string vcd_units;
     std::string record_rays;
+    std::string sample;        ///< --sample (empty: the whole frame)
+    uint64_t seed = 1;         ///< --seed
+    uint32_t sample_chunk = 0;  ///< --sample-chunk (0: automatic)
+    int32_t sample_warmup = -1;  ///< --sample-warmup (-1: automatic)
 };
+
+/// The sampled run's plan (none unless --sample), checked before anything is simulated.
+std::optional<SamplePlan> samplePlan(const RunArgs& a, const ChipConfig& cfg, const Camera& cam) {
+    if (a.sample.empty()) {
+        if (a.sample_chunk || a.sample_warmup >= 0)
+            throw std::invalid_argument("--sample-chunk and --sample-warmup need --sample");
+        return std::nullopt;
+    }
+    SampleSpec spec = parseSampleSpec(a.sample);
+    spec.seed = a.seed;
+    spec.chunk = a.sample_chunk;
+    spec.warmup = a.sample_warmup;
+    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
+    const uint32_t tiles = ((uint32_t(cam.width) + side - 1) / side) *
+                           ((uint32_t(cam.height) + side - 1) / side);
+    return planSample(tiles, spec, cfg.shading.packets_in_flight * cfg.pipelines);
+}
+
+/// The golden model's work (GoldenImage::work) of each tile, by position in the tile order.
+std::vector<double> tileWork(const std::vector<uint32_t>& work, const ChipConfig& cfg,
+                             const Camera& cam) {
+    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
+    const uint32_t cols = (uint32_t(cam.width) + side - 1) / side;
+    const uint32_t rows = (uint32_t(cam.height) + side - 1) / side;
+    std::vector<double> per_tile(size_t(cols) * rows, 0.0);
+    for (uint32_t y = 0; y < uint32_t(cam.height); ++y)
+        for (uint32_t x = 0; x < uint32_t(cam.width); ++x)
+            per_tile[(y / side) * cols + x / side] += work[size_t(y) * cam.width + x];
+    std::vector<double> by_position;
+    for (uint32_t t : rgs::tileOrder(cols, rows, cfg.shading.tile_order))
+        by_position.push_back(per_tile[t]);
+    return by_position;
+}
+
+/// Pixels of the tiles a sampled frame renders (1) and skips (0), row-major.
+std::vector<uint8_t> renderedPixels(const SamplePlan& plan, const ChipConfig& cfg,
+                                    const Camera& cam) {
+    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
+    const uint32_t cols = (uint32_t(cam.width) + side - 1) / side;
+    const uint32_t rows = (uint32_t(cam.height) + side - 1) / side;
+    const std::vector<uint32_t> order = rgs::tileOrder(cols, rows, cfg.shading.tile_order);
+    std::vector<uint8_t> mask(size_t(cam.width) * size_t(cam.height), 0);
+    for (uint32_t k : plan.positions) {
+        const uint32_t t = order[k];
+        for (uint32_t y = (t / cols) * side; y < std::min<uint32_t>((t / cols + 1) * side, cam.height); ++y)
+            for (uint32_t x = (t % cols) * side; x < std::min<uint32_t>((t % cols + 1) * side, cam.width); ++x)
+                mask[size_t(y) * cam.width + x] = 1;
+    }
+    return mask;
+}
+
+std::vector<std::string> cacheNames(const std::vector<CacheKind>& kinds) {
+    std::vector<std::string> names;
+    for (CacheKind k : kinds) names.push_back(cacheKindName(k));
+    return names;
+}
+
+/// Replace the headline figures of a sampled run (those of the tiles simulated) by the
+/// frame's extrapolation, keeping the simulated ones under "sampling.simulated".
+void applyEstimate(nlohmann::json& j, const SampleEstimate& e, const SamplePlan& plan) {
+    nlohmann::json s = e.toJson(plan);
+    s["simulated"] = {{"frame", j["frame"]}, {"dram", j["dram"]}, {"caches", j["caches"]}};
+    j["frame"]["cycles"] = uint64_t(std::llround(e.cycles.value));
+    j["frame"]["fps"] = e.fps.value;
+    j["frame"]["seconds"] = e.cycles.value / (j["frame"]["clock_mhz"].get<double>() * 1e6);
+    j["dram"]["bytes_read"] = uint64_t(std::llround(e.dram_bytes_read.value));
+    j["dram"]["bytes_written"] = uint64_t(std::llround(e.dram_bytes_written.value));
+    j["dram"]["read_gbps"] = e.dram_read_gbps.value;
+    j["dram"]["write_gbps"] = e.dram_write_gbps.value;
+    const double peak = j["dram"]["peak_gbps"].get<double>();
+    j["dram"]["utilisation"] = peak > 0 ? (e.dram_read_gbps.value + e.dram_write_gbps.value) / peak : 0.0;
+    for (size_t k = 0; k < e.cache_names.size(); ++k) {
+        // Hits from the hit-rate estimate; misses, merged and bytes scale with the accesses.
+        nlohmann::json& c = j["caches"][e.cache_names[k]];
+        const double sim_accesses = std::max(1.0, c["accesses"].get<double>());
+        const double accesses = e.cache_reads[k].value;
+        c["hit_rate"] = e.hit_rate[k].value;
+        c["accesses"] = uint64_t(std::llround(accesses));
+        c["hits"] = uint64_t(std::llround(accesses * e.hit_rate[k].value));
+        for (const char* f : {"misses", "merged", "bytes_from_below"})
+            c[f] = uint64_t(std::llround(c[f].get<double>() * accesses / sim_accesses));
+    }
+    j["sampling"] = s;
+}
 
 /// The trace options, checked before anything is simulated.
 ChipTraceOptions traceOptions(const RunArgs& a) {
@@ -101,6 +191,8 @@ int runRun(const RunArgs& a) {
     const TriangleTestKind test = cfg.intersection.test;
     FrameSetup setup = setupFrame(a.scene, a.max_depth, test);
     const PreparedScene& p = setup.prepared;
+    const std::optional<SamplePlan> plan = samplePlan(a, cfg, p.camera);
+    if (plan) trace_opts.phase_starts = plan->phaseStarts();
     const Effects& fx = setup.effects;
     const KdTree& tree = setup.tree;
     MemoryImage& image = setup.image;
@@ -113,6 +205,7 @@ int runRun(const RunArgs& a) {
     opt.threads = a.golden_threads;
     opt.max_depth = a.max_depth;
     opt.test = test;
+    opt.work = plan.has_value();  // the sampled estimate's auxiliary variable
     GoldenImage golden;
     {
         ProgressBar bar("golden " + p.scene.name);
@@ -122,6 +215,7 @@ int runRun(const RunArgs& a) {
     }
 
     rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, image);
+    if (plan) frame.sample_positions = plan->positions;
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/config.toml", cc.registry.resolvedToml());
     Chip chip(cfg, image, frame, trace_opts);
@@ -166,12 +260,26 @@ int runRun(const RunArgs& a) {
             {"cycles_per_second", outcome.wall_seconds > 0 ? double(outcome.cycles) / outcome.wall_seconds : 0.0},
             {"rays_per_second", outcome.wall_seconds > 0 ? double(chip_rays) / outcome.wall_seconds : 0.0},
             {"wall_over_golden", golden_seconds > 0 ? outcome.wall_seconds / golden_seconds : 0.0}};
+        j["fidelity"] = {{"mode", plan ? "cycle-sampled" : "cycle"},
+                         {"wall_seconds", outcome.wall_seconds}};
         j["rays_match_golden"] = j["rays"]["primary"] == golden.rays.primary &&
                                  j["rays"]["shadow"] == golden.rays.shadow &&
                                  j["rays"]["reflection"] == golden.rays.reflection &&
                                  j["rays"]["refraction"] == golden.rays.refraction;
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
-        ImageComparison cmp = compareImages(asLoaded(golden.width, golden.height, golden.rgb),
+        // A sampled frame is compared on the tiles it rendered (the golden image elsewhere).
+        std::vector<glm::vec3> reference = golden.rgb;
+        if (plan) {
+            const std::vector<uint8_t> mask = renderedPixels(*plan, cfg, p.camera);
+            for (size_t i = 0; i < mask.size(); ++i)
+                if (!mask[i]) chip_rgb[i] = reference[i] = glm::vec3(0.0f);
+            j["rays_match_golden"] = nullptr;
+            applyEstimate(j, estimateFrame(*plan, chip.phaseSnapshots(), chip.finalSnapshot(),
+                                           cfg.clock_mhz, cacheNames(chip.cacheKinds()),
+                                           tileWork(golden.work, cfg, p.camera)),
+                          *plan);
+        }
+        ImageComparison cmp = compareImages(asLoaded(golden.width, golden.height, reference),
                                             asLoaded(p.camera.width, p.camera.height, chip_rgb),
                                             0.0);
         j["comparison"] = {{"bit_exact", cmp.bit_exact},
@@ -235,6 +343,20 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "comma-separated units to trace: rgs, tu, lu, iu, cache, memif (default all)");
     cmd->add_option("--record-rays", a->record_rays,
                     "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
+    cmd->add_option("--sample", a->sample,
+                    "sampled simulation: simulate a stratified random subset of the tiles "
+                    "(a fraction like 1/16, or a tile count) and extrapolate cycles, DRAM "
+                    "bandwidth and hit rates with 95% confidence intervals (stats.json "
+                    "\"sampling\"); the image is compared on the tiles rendered");
+    cmd->add_option("--seed", a->seed, "seed of the --sample draw")->capture_default_str();
+    cmd->add_option("--sample-chunk", a->sample_chunk,
+                    "--sample: consecutive tiles per measured chunk (default 2 x the ray trees "
+                    "in flight)")
+        ->check(CLI::Range(1u, 1u << 24));
+    cmd->add_option("--sample-warmup", a->sample_warmup,
+                    "--sample: tiles simulated before each chunk to warm the caches and fill "
+                    "the pipeline (default half the ray trees in flight)")
+        ->check(CLI::Range(0, 1 << 24));
     cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
 }
 

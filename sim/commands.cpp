@@ -30,6 +30,14 @@ void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
     }
 }
 
+std::vector<std::string> sceneArguments(const SceneArgs& a) {
+    std::vector<std::string> v = {a.scene, "--tessellation", std::to_string(a.load.tessellation)};
+    if (a.load.camera_index >= 0) v.insert(v.end(), {"--camera", std::to_string(a.load.camera_index)});
+    if (a.width > 0) v.insert(v.end(), {"--width", std::to_string(a.width)});
+    if (a.height > 0) v.insert(v.end(), {"--height", std::to_string(a.height)});
+    return v;
+}
+
 void addChipConfigOptions(CLI::App& cmd, std::string& config, std::vector<std::string>& sets) {
     cmd.add_option("--config", config,
                    "chip configuration: a TOML file or a preset (saarcor, saarcor-fpga, rpu); "
@@ -55,6 +63,7 @@ int runCommandLine(int argc, char** argv) {
     registerReplayCommand(app, exit_status);
     registerReportCommand(app, exit_status);
     registerPrecisionCommand(app, exit_status);
+    registerFidelityCommand(app, exit_status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

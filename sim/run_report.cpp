@@ -188,6 +188,38 @@ std::string chipFiguresText(const nlohmann::json& j) {
     return s.str();
 }
 
+std::string sampledFiguresText(const nlohmann::json& sm) {
+    std::ostringstream s;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "  sampled          %llu of %llu tiles measured (%llu chunks of %llu, %llu warm-up "
+                  "tiles each, seed %llu), %llu rendered; %llu cycles simulated\n",
+                  (unsigned long long)sm["measured_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["frame_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["chunks"].get<uint64_t>(),
+                  (unsigned long long)sm["chunk_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["warmup_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["seed"].get<uint64_t>(),
+                  (unsigned long long)sm["rendered_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["simulated_cycles"].get<uint64_t>());
+    s << line;
+    auto ci = [](const nlohmann::json& e, double scale, const char* fmt) {
+        if (e["ci95_low"].is_null()) return std::string("no interval (one chunk)");
+        char b[128];
+        std::snprintf(b, sizeof b, fmt, e["ci95_low"].get<double>() * scale,
+                      e["ci95_high"].get<double>() * scale);
+        return std::string(b);
+    };
+    const auto& e = sm["estimates"];
+    s << "  95% interval     cycles " << ci(e["cycles"], 1.0, "[%.0f, %.0f]") << ", fps "
+      << ci(e["fps"], 1.0, "[%.2f, %.2f]") << ", DRAM read GB/s "
+      << ci(e["dram_read_gbps"], 1.0, "[%.3f, %.3f]") << "\n";
+    for (auto it = e["caches"].begin(); it != e["caches"].end(); ++it)
+        s << "  95% interval     " << it.key() << " hit rate "
+          << ci(it.value()["hit_rate"], 100.0, "[%.1f%%, %.1f%%]") << "\n";
+    return s.str();
+}
+
 std::string runSummaryText(const nlohmann::json& j) {
     std::ostringstream s;
     char line[512];
@@ -207,6 +239,7 @@ std::string runSummaryText(const nlohmann::json& j) {
         return s.str();
     }
     s << chipFiguresText(j);
+    if (j.contains("sampling")) s << sampledFiguresText(j["sampling"]);
     const auto& f = j["frame"];
     const auto& sim = j["simulator"];
     const auto& g = j["golden"];

@@ -40,6 +40,9 @@ double dramPeakBytesPerSecond(const mem::DramConfig& dram);
 /// rays, per-ray work and the tightest bound (part of runSummaryText).
 std::string chipFiguresText(const nlohmann::json& j);
 
+/// The lines of a sampled run's "sampling" section: what was measured and the 95% intervals.
+std::string sampledFiguresText(const nlohmann::json& sampling);
+
 /// The text summary of a run (from the stats.json document).
 std::string runSummaryText(const nlohmann::json& j);
 

@@ -1,7 +1,6 @@
 // Child processes of a sweep: fork/exec, waiting, signals, progress.
 #include "sim/sweep_executor.h"
 
-#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -13,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sim/child_run.h"
 #include "sim/output_files.h"
 #include "sim/sweep_results.h"
 
@@ -52,39 +52,6 @@ struct Child {
     int run = -1;
     Clock::time_point start;
 };
-
-/// fork + exec `exe run ARGS --out DIR`, its stdout and stderr to DIR/log.txt; the child gets
-/// its own process group so that a terminal's Ctrl-C reaches only the sweep.
-pid_t launch(const std::string& exe, const std::vector<std::string>& run_args,
-             const std::string& dir) {
-    std::vector<std::string> args = {exe, "run"};
-    args.insert(args.end(), run_args.begin(), run_args.end());
-    args.insert(args.end(), {"--out", dir, "--golden-threads", "1"});
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const std::string log = dir + "/log.txt";
-    const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error(std::string("fork: ") + std::strerror(errno));
-    if (pid == 0) {
-        setpgid(0, 0);
-        signal(SIGINT, SIG_DFL);
-        signal(SIGTERM, SIG_DFL);
-        const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-        if (fd >= 0) {
-            dup2(fd, 1);
-            dup2(fd, 2);
-            close(fd);
-        }
-        setenv("SYSTEMC_DISABLE_COPYRIGHT_MESSAGE", "1", 1);
-        execv(exe.c_str(), argv.data());
-        std::fprintf(stderr, "rtsim sweep: cannot execute %s: %s\n", exe.c_str(),
-                     std::strerror(errno));
-        _exit(127);
-    }
-    setpgid(pid, pid);
-    return pid;
-}
 
 std::string formatDuration(double s) {
     const long t = long(s + 0.5);
@@ -219,7 +186,7 @@ SweepOutcome executeSweep(const SweepSpec& spec, const SweepOptions& opt) {
             Child c;
             c.run = run.index;
             c.start = Clock::now();
-            c.pid = launch(opt.executable, sweepRunArguments(spec, run), dir);
+            c.pid = launchRunChild(opt.executable, sweepRunArguments(spec, run), dir, "rtsim sweep");
             running.push_back(c);
             ++outcome.started;
         }
