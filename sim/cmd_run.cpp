@@ -125,12 +125,15 @@ void applyEstimate(nlohmann::json& j, const SampleEstimate& e, const SamplePlan&
     j["dram"]["utilisation"] = peak > 0 ? (e.dram_read_gbps.value + e.dram_write_gbps.value) / peak : 0.0;
     for (size_t k = 0; k < e.cache_names.size(); ++k) {
         // Hits from the hit-rate estimate; misses, merged and bytes scale with the accesses.
+        // A cache the measured windows never read keeps the sampled run's own hit rate.
         nlohmann::json& c = j["caches"][e.cache_names[k]];
         const double sim_accesses = std::max(1.0, c["accesses"].get<double>());
         const double accesses = e.cache_reads[k].value;
-        c["hit_rate"] = e.hit_rate[k].value;
+        const double hit_rate = std::isfinite(e.hit_rate[k].value) ? e.hit_rate[k].value
+                                                                   : c["hit_rate"].get<double>();
+        c["hit_rate"] = hit_rate;
         c["accesses"] = uint64_t(std::llround(accesses));
-        c["hits"] = uint64_t(std::llround(accesses * e.hit_rate[k].value));
+        c["hits"] = uint64_t(std::llround(accesses * hit_rate));
         for (const char* f : {"misses", "merged", "bytes_from_below"})
             c[f] = uint64_t(std::llround(c[f].get<double>() * accesses / sim_accesses));
     }

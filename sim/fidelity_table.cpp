@@ -16,8 +16,9 @@ double number(const nlohmann::json& v, double fallback = 0.0) {
 
 /// The [low, high] interval of a sampling estimate {"value", "ci95_low", "ci95_high"}, or null.
 nlohmann::json interval(const nlohmann::json& estimate, double scale = 1.0) {
-    if (!estimate.is_object() || !estimate.value("ci95_low", nlohmann::json()).is_number())
-        return nullptr;
+    if (!estimate.is_object() || !estimate.value("ci95_low", nlohmann::json()).is_number() ||
+        !estimate.value("ci95_high", nlohmann::json()).is_number())
+        return nullptr;  // no interval, or one without an upper end (fps of a zero-cycle bound)
     return {estimate["ci95_low"].get<double>() * scale, estimate["ci95_high"].get<double>() * scale};
 }
 

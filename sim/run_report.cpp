@@ -204,7 +204,8 @@ std::string sampledFiguresText(const nlohmann::json& sm) {
                   (unsigned long long)sm["simulated_cycles"].get<uint64_t>());
     s << line;
     auto ci = [](const nlohmann::json& e, double scale, const char* fmt) {
-        if (e["ci95_low"].is_null()) return std::string("no interval (one chunk)");
+        if (!e["ci95_low"].is_number() || !e["ci95_high"].is_number())
+            return std::string("no interval");
         char b[128];
         std::snprintf(b, sizeof b, fmt, e["ci95_low"].get<double>() * scale,
                       e["ci95_high"].get<double>() * scale);
