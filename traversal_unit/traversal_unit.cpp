@@ -16,9 +16,6 @@ int popcount(uint64_t m) {
 int lowestLane(uint64_t m) {
     return __builtin_ctzll(m);
 }
-uint64_t laneBit(int lane) {
-    return uint64_t(1) << lane;
-}
 
 /// The configuration after its range checks (so that members built from it see valid values).
 const TraversalUnitConfig& checked(const TraversalUnitConfig& cfg, const std::string& prefix) {
@@ -88,7 +85,7 @@ void TraversalUnit::takeNodeResponses() {
             throw std::logic_error(std::string(name()) + ": node response with unknown tag " +
                                    std::to_string(r.tag));
         Thread& th = threads_[r.tag];
-        if (r.write || r.size != 8 || r.addr != cfg_.nodes_base + 8 * uint64_t(th.node))
+        if (r.write || r.size != 8 || r.addr != cfg_.nodes_base + 8 * uint64_t(th.walk.at.node))
             throw std::logic_error(std::string(name()) + ": node response does not match");
         th.node_data = decodeKdNode(r.data.data());
         th.state = State::WaitStep;
@@ -108,19 +105,7 @@ void TraversalUnit::takeResults() {
         Thread& th = threads_[r.thread];
         ++stats_.intersection_results;
         ++progress_;
-        const bool any_hit = th.kind == rtl::RayKind::Shadow;
-        for (uint64_t m = r.hit_mask; m; m &= m - 1) {
-            const int l = lowestLane(m);
-            const Hit& c = r.candidates[size_t(l)];
-            if (any_hit) {
-                if (th.active & laneBit(l)) {  // the first hit ends the lane
-                    th.best[size_t(l)] = c;
-                    th.active &= ~laneBit(l);
-                }
-            } else if (closerHit(c.t, c.prim, th.best[size_t(l)])) {
-                th.best[size_t(l)] = c;
-            }
-        }
+        th.walk.takeResult(r.hit_mask, r.candidates);
         if (--th.pending == 0) {
             th.state = State::PopDue;
             th.action_cycle = cycle_ + 1;
@@ -149,59 +134,19 @@ void TraversalUnit::step(int t) {
             th.action = Action::Pop;
         } else {
             ++stats_.leaves_visited;
-            stats_.lane_leaf_visits += uint64_t(popcount(th.mask));
+            stats_.lane_leaf_visits += uint64_t(popcount(th.walk.at.mask));
             th.action = Action::LeafRequest;
         }
         return;
     }
     ++stats_.traversal_steps;
-    stats_.lane_steps += uint64_t(popcount(th.mask));
-    const uint32_t left = n.leftChild();
-    StackEntry side[2]{};  // [0] the left child, [1] the right child
-    side[0].node = left;
-    side[1].node = left + 1;
-    int votes = 0, votes_left = 0;
-    for (uint64_t m = th.mask; m; m &= m - 1) {
-        const int l = lowestLane(m);
-        const size_t li = size_t(l);
-        const KdStep s = kdTraversalStep(th.ray[li], n, th.tnear[li], th.tfar[li]);
-        const int first_side = s.first == left ? 0 : 1;
-        if (s.visit_first) {
-            StackEntry& e = side[first_side];
-            e.mask |= laneBit(l);
-            e.tnear[li] = s.first_tnear;
-            e.tfar[li] = s.first_tfar;
-        }
-        if (s.visit_second) {
-            StackEntry& e = side[1 - first_side];
-            e.mask |= laneBit(l);
-            e.tnear[li] = s.second_tnear;
-            e.tfar[li] = s.second_tfar;
-        }
-        if (s.visit_first || s.visit_second) {
-            ++votes;
-            votes_left += (s.visit_first ? first_side : 1 - first_side) == 0;
-        }
-    }
-    int near = -1;
-    if (side[0].mask && side[1].mask) {
-        near = 2 * votes_left >= votes ? 0 : 1;
-        stack_.push(unsigned(t), side[1 - near]);
+    stats_.lane_steps += uint64_t(popcount(th.walk.at.mask));
+    const PacketStep s = th.walk.step(n);
+    if (s.push) {
+        stack_.push(unsigned(t), s.deferred);
         syncStackStats();
-    } else if (side[0].mask) {
-        near = 0;
-    } else if (side[1].mask) {
-        near = 1;
     }
-    if (near < 0) {  // no lane visits a child (the margins make this unreachable)
-        th.action = Action::Pop;
-        return;
-    }
-    th.node = side[near].node;
-    th.mask = side[near].mask;
-    th.tnear = side[near].tnear;
-    th.tfar = side[near].tfar;
-    th.action = Action::NodeRequest;
+    th.action = s.descend ? Action::NodeRequest : Action::Pop;
 }
 
 void TraversalUnit::doActions() {
@@ -223,7 +168,7 @@ void TraversalUnit::doActions() {
                     q.thread = uint16_t(t);
                     q.first = th.node_data.firstTriangle();
                     q.count = th.node_data.triangleCount();
-                    q.lane_mask = th.mask;
+                    q.lane_mask = th.walk.at.mask;
                     q.tag = uint32_t(t);
                     leaf_queue_.push_back(q);
                     th.state = State::WaitLeaf;
@@ -238,30 +183,18 @@ void TraversalUnit::doActions() {
 
 void TraversalUnit::pop(int t) {
     Thread& th = threads_[size_t(t)];
-    if (th.kind == rtl::RayKind::Shadow && th.active == 0) {  // every lane occluded
-        finish(t);
-        return;
-    }
-    while (!stack_.empty(unsigned(t))) {
-        const StackEntry e = stack_.pop(unsigned(t));
-        syncStackStats();
-        uint64_t keep = e.mask & th.active;
-        for (uint64_t m = keep; m; m &= m - 1) {
-            const size_t l = size_t(lowestLane(m));
-            if (th.best[l].t + th.ray[l].hit_margin < e.tnear[l]) {  // early termination
-                keep &= ~laneBit(int(l));
-                ++stats_.early_terminated_lanes;
-            }
-        }
-        if (keep == 0) continue;
-        th.node = e.node;
-        th.mask = keep;
-        th.tnear = e.tnear;
-        th.tfar = e.tfar;
+    const unsigned ut = unsigned(t);
+    const bool next = th.walk.pop([&] { return !stack_.empty(ut); },
+                                  [&] {
+                                      const StackEntry e = stack_.pop(ut);
+                                      syncStackStats();
+                                      return e;
+                                  },
+                                  stats_.early_terminated_lanes);
+    if (next)
         requestNode(t);
-        return;
-    }
-    finish(t);
+    else
+        finish(t);
 }
 
 void TraversalUnit::finish(int t) {
@@ -285,17 +218,7 @@ void TraversalUnit::output() {
         return;
     }
     Thread& th = threads_[size_t(best)];
-    rtl::PacketResult r;
-    r.id = th.packet_id;
-    r.kind = th.kind;
-    r.lane_mask = th.lane_mask;
-    for (uint64_t m = th.lane_mask; m; m &= m - 1) {
-        const int l = lowestLane(m);
-        if (th.best[size_t(l)].valid()) {
-            r.hit_mask |= laneBit(l);
-            r.hits[size_t(l)] = th.best[size_t(l)];
-        }
-    }
+    const rtl::PacketResult r = th.walk.result(th.packet_id, th.kind);
     result_out->push(r);
     ++stats_.results;
     busy_ = true;
@@ -326,24 +249,16 @@ void TraversalUnit::accept() {
     th = Thread{};
     th.packet_id = p.id;
     th.kind = p.kind;
-    th.lane_mask = p.lane_mask;
-    for (uint64_t m = p.lane_mask; m; m &= m - 1) {
+    const uint64_t traceable = th.walk.begin(p, cfg_.root_bounds);
+    for (uint64_t m = traceable; m; m &= m - 1) {
         const int l = lowestLane(m);
-        const size_t li = size_t(l);
-        const Ray& ray = p.rays[li];
-        if (!isTraceable(ray)) continue;  // misses without entering the tree
-        rays_.write(t, l, ray);
-        th.ray[li] = makeTraversalRay(ray, cfg_.root_bounds);
-        if (clipRayToBox(th.ray[li], cfg_.root_bounds, th.tnear[li], th.tfar[li]))
-            th.active |= laneBit(l);
+        rays_.write(t, l, p.rays[size_t(l)]);
     }
     packet_in->pop();
     ++stats_.packets;
-    stats_.rays += uint64_t(popcount(th.lane_mask));
+    stats_.rays += uint64_t(popcount(th.walk.lane_mask));
     ++progress_;
-    th.mask = th.active;
-    th.node = 0;
-    if (th.active)
+    if (th.walk.active)
         requestNode(t);
     else
         finish(t);  // no lane enters the tree: the result leaves next cycle
@@ -364,7 +279,7 @@ void TraversalUnit::sendRequests() {
         const int t = node_queue_.front();
         node_queue_.pop_front();
         rtl::MemRequest q;
-        q.addr = cfg_.nodes_base + 8 * uint64_t(threads_[size_t(t)].node);
+        q.addr = cfg_.nodes_base + 8 * uint64_t(threads_[size_t(t)].walk.at.node);
         q.size = 8;
         q.tag = uint32_t(t);
         node_req_out->push(q);
@@ -407,14 +322,14 @@ std::string TraversalUnit::describe() const {
         if (th.state == State::Free) continue;
         std::string line = "thread " + std::to_string(i) + " packet " +
                            std::to_string(th.packet_id) + " (" + rtl::rayKindName(th.kind) + ", " +
-                           std::to_string(popcount(th.mask)) + " lanes at node " +
-                           std::to_string(th.node) + ", stack " +
+                           std::to_string(popcount(th.walk.at.mask)) + " lanes at node " +
+                           std::to_string(th.walk.at.node) + ", stack " +
                            std::to_string(stack_.size(unsigned(i))) + "): ";
         const bool queued =
             std::find(node_queue_.begin(), node_queue_.end(), int(i)) != node_queue_.end();
         switch (th.state) {
             case State::WaitNode:
-                line += "waiting node " + std::to_string(th.node) +
+                line += "waiting node " + std::to_string(th.walk.at.node) +
                         (queued ? " (request not sent: node_req_out full)" : "");
                 break;
             case State::WaitStep:

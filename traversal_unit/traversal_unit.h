@@ -93,6 +93,7 @@
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/stack_memory.h"
 #include "rtl_model/unit_activity.h"
+#include "traversal_unit/packet_walk.h"
 #include "traversal_unit/traversal_unit_config.h"
 
 namespace rtsim::rtl {
@@ -169,12 +170,7 @@ class TraversalUnit : public sc_core::sc_module {
 
   private:
     /// A deferred cell: the node, the lanes that visit it and their intervals inside it.
-    struct StackEntry {
-        uint32_t node;
-        uint64_t mask;
-        std::array<float, rtl::kMaxPacketLanes> tnear;
-        std::array<float, rtl::kMaxPacketLanes> tfar;
-    };
+    using StackEntry = PacketCell;
     enum class State : uint8_t {
         Free,      ///< no packet
         WaitNode,  ///< node request queued or sent, response not yet taken
@@ -193,17 +189,10 @@ class TraversalUnit : public sc_core::sc_module {
         uint64_t done_seq = 0;      ///< order of finishing (results leave oldest first)
         uint32_t packet_id = 0;
         rtl::RayKind kind = rtl::RayKind::Primary;
-        uint64_t lane_mask = 0;  ///< lanes holding a ray
-        uint64_t active = 0;     ///< lanes still traversing (any-hit: not yet occluded)
-        uint64_t mask = 0;       ///< lanes at the current node
-        uint32_t node = 0;       ///< current node index
         KdNode node_data;        ///< the current node, once taken
         uint32_t pending = 0;    ///< WaitLeaf: results still to take
         uint64_t leaf_mask = 0;  ///< WaitLeaf: lanes of the leaf request
-        std::array<TraversalRay, rtl::kMaxPacketLanes> ray{};
-        std::array<float, rtl::kMaxPacketLanes> tnear{};
-        std::array<float, rtl::kMaxPacketLanes> tfar{};
-        std::array<Hit, rtl::kMaxPacketLanes> best{};
+        PacketWalk walk;         ///< the packet's function state (lanes, cell, hits)
     };
 
     void tick();

@@ -1,0 +1,187 @@
+// The function of lock-step packet traversal, without a clock: what a packet does at each node
+// it meets, at each leaf result and at each stack pop. The traversal unit (traversal_unit.h)
+// wraps these rules in its timing; the analytic fidelity mode (sim/fidelity_analytic.h) walks
+// packets with them directly. Both therefore visit the same nodes with the same lanes and
+// find the same hits.
+//
+// The rules (see the contract in traversal_unit.h):
+//  - begin: each traceable lane is prepared with makeTraversalRay and clipped to the root cell;
+//    lanes that miss it are inactive from the start.
+//  - step at an inner node: every active lane runs kdTraversalStep; the packet visits a child
+//    if any lane does. When both are visited it descends into the one the majority of its
+//    visiting lanes visit first (ties: left) and defers the other (PacketStep::push).
+//  - result: closest-hit lanes keep the closerHit candidate; any-hit lanes retire at their
+//    first hit.
+//  - pop: entries are popped until one keeps a lane; a lane is dropped from an entry when its
+//    hit lies before the entry's cell (hit.t + hit_margin < tnear); any-hit packets with every
+//    lane occluded finish at once.
+// Contract: SystemC-free, deterministic, no allocation; the stack is the caller's.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "datapath/aabb.h"
+#include "datapath/intersect_triangle.h"
+#include "datapath/kd_node.h"
+#include "datapath/kd_traversal.h"
+#include "datapath/ray.h"
+#include "datapath/ray_box.h"
+#include "rtl_model/payloads.h"
+
+namespace rtsim::tu {
+
+/// A cell a packet visits: the node, the lanes that visit it and their intervals inside it
+/// (the traversal stack's entry).
+struct PacketCell {
+    uint32_t node = 0;                                  ///< node index
+    uint64_t mask = 0;                                  ///< lanes visiting the cell
+    std::array<float, rtl::kMaxPacketLanes> tnear{};    ///< per lane: entry t
+    std::array<float, rtl::kMaxPacketLanes> tfar{};     ///< per lane: exit t
+};
+
+/// What a packet step at an inner node decided.
+struct PacketStep {
+    bool descend = false;  ///< a child is visited: `at` now holds it (else: pop)
+    bool push = false;     ///< both children are visited: `deferred` goes on the stack
+    PacketCell deferred;   ///< the child visited later (valid when push)
+};
+
+/// The traversal state of one packet (a TU thread's function state).
+struct PacketWalk {
+    bool any_hit = false;  ///< shadow packet: lanes retire at their first hit
+    uint64_t lane_mask = 0;  ///< lanes holding a ray
+    uint64_t active = 0;     ///< lanes still traversing (any-hit: not yet occluded)
+    PacketCell at;           ///< the current cell (node, lanes at it, their intervals)
+    std::array<TraversalRay, rtl::kMaxPacketLanes> ray{};  ///< per lane: prepared ray
+    std::array<Hit, rtl::kMaxPacketLanes> best{};          ///< per lane: best hit so far
+
+    /// Load `packet`, every lane of `packet.lane_mask` inside the lanes of the unit. Returns
+    /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at.node = 0
+    /// (the root), at.mask = active = the lanes that enter the root cell.
+    uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds) {
+        *this = PacketWalk{};
+        any_hit = packet.kind == rtl::RayKind::Shadow;
+        lane_mask = packet.lane_mask;
+        uint64_t traceable = 0;
+        for (uint64_t m = packet.lane_mask; m; m &= m - 1) {
+            const size_t l = size_t(__builtin_ctzll(m));
+            const Ray& r = packet.rays[l];
+            if (!isTraceable(r)) continue;  // misses without entering the tree
+            traceable |= uint64_t(1) << l;
+            ray[l] = makeTraversalRay(r, root_bounds);
+            if (clipRayToBox(ray[l], root_bounds, at.tnear[l], at.tfar[l]))
+                active |= uint64_t(1) << l;
+        }
+        at.mask = active;
+        return traceable;
+    }
+
+    /// The packet step at the inner node `n` (the node of `at`); lane steps = popcount of
+    /// at.mask before the call.
+    PacketStep step(const KdNode& n) {
+        PacketStep out;
+        const uint32_t left = n.leftChild();
+        PacketCell side[2];  // [0] the left child, [1] the right child
+        side[0].node = left;
+        side[1].node = left + 1;
+        int votes = 0, votes_left = 0;
+        for (uint64_t m = at.mask; m; m &= m - 1) {
+            const int l = __builtin_ctzll(m);
+            const size_t li = size_t(l);
+            const uint64_t bit = uint64_t(1) << l;
+            const KdStep s = kdTraversalStep(ray[li], n, at.tnear[li], at.tfar[li]);
+            const int first_side = s.first == left ? 0 : 1;
+            if (s.visit_first) {
+                PacketCell& e = side[first_side];
+                e.mask |= bit;
+                e.tnear[li] = s.first_tnear;
+                e.tfar[li] = s.first_tfar;
+            }
+            if (s.visit_second) {
+                PacketCell& e = side[1 - first_side];
+                e.mask |= bit;
+                e.tnear[li] = s.second_tnear;
+                e.tfar[li] = s.second_tfar;
+            }
+            if (s.visit_first || s.visit_second) {
+                ++votes;
+                votes_left += (s.visit_first ? first_side : 1 - first_side) == 0;
+            }
+        }
+        int near = -1;
+        if (side[0].mask && side[1].mask) {
+            near = 2 * votes_left >= votes ? 0 : 1;
+            out.push = true;
+            out.deferred = side[1 - near];
+        } else if (side[0].mask) {
+            near = 0;
+        } else if (side[1].mask) {
+            near = 1;
+        }
+        if (near < 0) return out;  // no lane visits a child (the margins make this unreachable)
+        at = side[near];
+        out.descend = true;
+        return out;
+    }
+
+    /// One intersection result of the current leaf: candidate hits[lane] for each lane of
+    /// hit_mask.
+    void takeResult(uint64_t hit_mask, const std::array<Hit, rtl::kMaxPacketLanes>& hits) {
+        for (uint64_t m = hit_mask; m; m &= m - 1) {
+            const int l = __builtin_ctzll(m);
+            const Hit& c = hits[size_t(l)];
+            if (any_hit) {
+                if (active & (uint64_t(1) << l)) {  // the first hit ends the lane
+                    best[size_t(l)] = c;
+                    active &= ~(uint64_t(1) << l);
+                }
+            } else if (closerHit(c.t, c.prim, best[size_t(l)])) {
+                best[size_t(l)] = c;
+            }
+        }
+    }
+
+    /// The pop after a leaf or an empty step: `pop_entry()` returns the next stack entry while
+    /// `has_entry()` is true. Returns true with `at` set to the next cell to visit, false when
+    /// the packet is done (stack empty, or any-hit with every lane occluded). Adds the lane
+    /// entries dropped by the hit rule to `early_terminated`.
+    template <class HasEntry, class PopEntry>
+    bool pop(HasEntry&& has_entry, PopEntry&& pop_entry, uint64_t& early_terminated) {
+        if (any_hit && active == 0) return false;  // every lane occluded
+        while (has_entry()) {
+            const PacketCell e = pop_entry();
+            uint64_t keep = e.mask & active;
+            for (uint64_t m = keep; m; m &= m - 1) {
+                const size_t l = size_t(__builtin_ctzll(m));
+                if (best[l].t + ray[l].hit_margin < e.tnear[l]) {  // early termination
+                    keep &= ~(uint64_t(1) << l);
+                    ++early_terminated;
+                }
+            }
+            if (keep == 0) continue;
+            at = e;
+            at.mask = keep;
+            return true;
+        }
+        return false;
+    }
+
+    /// The packet's result: per lane of lane_mask with a valid best hit.
+    rtl::PacketResult result(uint32_t id, rtl::RayKind kind) const {
+        rtl::PacketResult r;
+        r.id = id;
+        r.kind = kind;
+        r.lane_mask = lane_mask;
+        for (uint64_t m = lane_mask; m; m &= m - 1) {
+            const int l = __builtin_ctzll(m);
+            if (best[size_t(l)].valid()) {
+                r.hit_mask |= uint64_t(1) << l;
+                r.hits[size_t(l)] = best[size_t(l)];
+            }
+        }
+        return r;
+    }
+};
+
+}  // namespace rtsim::tu
