@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "datapath/intersect_triangle.h"
+#include "intersection_unit/lane_test.h"
 #include "rtl_model/stats.h"
 
 namespace rtsim::iu {
@@ -112,41 +113,13 @@ bool IntersectionUnit::issue() {
     return true;
 }
 
-namespace {
-
-template <TriangleTestKind kKind>
-bool testLane(const PreparedRay& ray, const uint8_t* bytes, uint32_t tri_id, Hit& hit) {
-    if constexpr (kKind == TriangleTestKind::UnitTriangle) {
-        UnitTriangleRecord u = decodeRecord<UnitTriangleRecord>(bytes);
-        return intersectTriangleWith<kKind>(ray, nullptr, &u, tri_id, hit);
-    } else {
-        TriangleRecord v = decodeRecord<TriangleRecord>(bytes);
-        return intersectTriangleWith<kKind>(ray, &v, nullptr, tri_id, hit);
-    }
-}
-
-}  // namespace
-
 void IntersectionUnit::runTests(Slot& s, int count) {
     for (int i = 0; i < count; ++i) {
         int lane = __builtin_ctzll(s.remaining);
         s.remaining &= s.remaining - 1;
         const PreparedRay& ray = rays_.ray(s.job.thread, lane);
         Hit hit;  // empty: the result is the raw crossing inside the ray's interval
-        bool crossed = false;
-        switch (cfg_.test) {
-            case TriangleTestKind::Watertight:
-                crossed = testLane<TriangleTestKind::Watertight>(ray, s.bytes, s.job.tri_id, hit);
-                break;
-            case TriangleTestKind::MollerTrumbore:
-                crossed =
-                    testLane<TriangleTestKind::MollerTrumbore>(ray, s.bytes, s.job.tri_id, hit);
-                break;
-            case TriangleTestKind::UnitTriangle:
-                crossed =
-                    testLane<TriangleTestKind::UnitTriangle>(ray, s.bytes, s.job.tri_id, hit);
-                break;
-        }
+        const bool crossed = testTriangleLane(cfg_.test, ray, s.bytes, s.job.tri_id, hit);
         ++stats_.lane_tests;
         if (crossed) {
             ++stats_.hits;
