@@ -19,6 +19,8 @@
 #include "datapath/triangle_record.h"
 #include "rtl_model/params.h"
 #include "rtl_model/stats.h"
+#include "shading_unit/lane_shading.h"
+#include "shading_unit/tile_walk.h"
 
 namespace rtsim::rgs {
 
@@ -26,25 +28,6 @@ namespace {
 
 constexpr int kShadePort = 0;
 constexpr int kTexPort = 1;
-
-/// The material a triangle whose material index is out of range shades with: the values of
-/// scene/scene.h's default Material (the golden model's kDefaultMaterial).
-MaterialRecord defaultMaterialRecord() {
-    MaterialRecord m{};
-    m.diffuse = glm::vec3(0.8f);
-    m.specular = glm::vec3(0.0f);
-    m.emission = glm::vec3(0.0f);
-    m.shininess = 0.0f;
-    m.reflectivity = 0.0f;
-    m.transmission = 0.0f;
-    m.ior = 1.5f;
-    m.diffuse_texture = -1;
-    m.pad[0] = m.pad[1] = 0;
-    return m;
-}
-
-/// Light verdicts kept per node until every shadow result is back.
-enum class LightState : uint8_t { Unused, Pending, Lit, Occluded };
 
 /// Lane work stages of a hit lane (which record it waits for).
 enum class Stage : uint8_t { Records, Material, MaterialDone, Header, Texels, Ready };
@@ -173,7 +156,7 @@ struct ShadingUnit::Impl {
 
     Impl(ShadingUnit& unit) : u(unit), cfg(unit.cfg_), frame(unit.frame_), st(unit.stats_) {
         basis = makeCameraBasis(frame.camera);
-        side = cfg.packet_rays == 1 ? 1 : cfg.packet_rays == 4 ? 2 : cfg.packet_rays == 16 ? 4 : 8;
+        side = tileSide(cfg.packet_rays);
         const uint32_t w = uint32_t(std::max(0, frame.camera.width));
         const uint32_t h = uint32_t(std::max(0, frame.camera.height));
         tiles_x = (w + side - 1) / side;
@@ -182,23 +165,7 @@ struct ShadingUnit::Impl {
         u.tiles_.columns = tiles_x;
         u.tiles_.rows = tiles_y;
         u.tiles_.cycles.assign(size_t(tiles_x) * tiles_y, 0);
-        std::vector<uint32_t> order;
-        if (cfg.tile_order == TileOrder::Scanline) {
-            for (uint32_t t = 0; t < tiles_x * tiles_y; ++t) order.push_back(t);
-        } else {
-            uint32_t n = 1;
-            while (n < std::max(tiles_x, tiles_y)) n *= 2;
-            for (uint64_t code = 0; code < uint64_t(n) * n; ++code) {
-                uint32_t x = 0, y = 0;
-                for (int b = 0; b < 16; ++b) {
-                    x |= uint32_t((code >> (2 * b)) & 1u) << b;
-                    y |= uint32_t((code >> (2 * b + 1)) & 1u) << b;
-                }
-                if (x < tiles_x && y < tiles_y) order.push_back(y * tiles_x + x);
-            }
-        }
-        for (size_t k = 0; k < order.size(); ++k)
-            if (k % frame.pipelines == frame.pipeline) walk.push_back(order[k]);
+        walk = tileWalk(cfg.tile_order, tiles_x, tiles_y, frame.pipeline, frame.pipelines);
     }
 
     // ---- nodes and trees ------------------------------------------------------------------
@@ -330,11 +297,12 @@ struct ShadingUnit::Impl {
                 case Stage::Records: {
                     w.vert = decodeRecord<TriangleRecord>(fetches.at(w.f_vert).bytes.data());
                     w.sh = decodeRecord<ShadingRecord>(fetches.at(w.f_shade).bytes.data());
-                    if (w.sh.material < frame.material_count) {
+                    if (readsMaterial(frame, w.sh)) {
                         w.stage = Stage::Material;
                         w.f_mat =
                             need(job_id, job, kShadePort,
-                                 frame.materials_base + 64ull * w.sh.material, 64, lane, wait);
+                                 materialRecordAddr(frame, w.sh.material), kMaterialRecordBytes,
+                                 lane, wait);
                         w.pending = wait ? 1 : 0;
                     } else {
                         w.mat = defaultMaterialRecord();
@@ -347,13 +315,12 @@ struct ShadingUnit::Impl {
                     w.stage = Stage::MaterialDone;
                     break;
                 case Stage::MaterialDone:
-                    if (frame.textures && w.mat.diffuse_texture >= 0 &&
-                        uint32_t(w.mat.diffuse_texture) < frame.texture_count) {
+                    if (readsTexture(frame, w.mat)) {
                         w.stage = Stage::Header;
                         w.f_hdr =
                             need(job_id, job, kTexPort,
-                                 frame.textures_base + 16ull * uint32_t(w.mat.diffuse_texture), 16,
-                                 lane, wait);
+                                 textureHeaderAddr(frame, w.mat), kTextureHeaderBytes, lane,
+                                 wait);
                         w.pending = wait ? 1 : 0;
                     } else {
                         w.albedo = w.mat.diffuse;
@@ -362,19 +329,19 @@ struct ShadingUnit::Impl {
                     break;
                 case Stage::Header: {
                     w.hdr = decodeRecord<TextureRecord>(fetches.at(w.f_hdr).bytes.data());
-                    if (int(w.hdr.width) <= 0 || int(w.hdr.height) <= 0) {
+                    if (!samplesTexels(w.hdr)) {
                         w.albedo = w.mat.diffuse;
                         w.stage = Stage::Ready;
                         break;
                     }
-                    const float hu = w.hit.u, hv = w.hit.v;
-                    w.uv = (1.0f - hu - hv) * w.sh.uv0 + hu * w.sh.uv1 + hv * w.sh.uv2;
+                    w.uv = hitUv(w.sh, w.hit);
                     // The texels sampleBilinear reads: run it once with a recording fetch.
                     w.stage = Stage::Texels;
                     uint32_t waits = 0;
                     sampleBilinear(int(w.hdr.width), int(w.hdr.height), w.uv, [&](int x, int y) {
                         bool wt = false;
-                        need(job_id, job, kTexPort, texelAddr(w.hdr, x, y), 4, lane, wt);
+                        need(job_id, job, kTexPort, texelAddr(frame, w.hdr, x, y), kTexelBytes, lane,
+                             wt);
                         waits += wt ? 1 : 0;
                         return std::array<uint8_t, 4>{0, 0, 0, 0};
                     });
@@ -385,7 +352,7 @@ struct ShadingUnit::Impl {
                     const glm::vec4 texel = sampleBilinear(
                         int(w.hdr.width), int(w.hdr.height), w.uv, [&](int x, int y) {
                             const uint64_t key =
-                                (uint64_t(kTexPort) << 63) | texelAddr(w.hdr, x, y);
+                                (uint64_t(kTexPort) << 63) | texelAddr(frame, w.hdr, x, y);
                             const Fetch& f = fetches.at(job.dedupe.at(key));
                             return std::array<uint8_t, 4>{f.bytes[0], f.bytes[1], f.bytes[2],
                                                           f.bytes[3]};
@@ -399,11 +366,6 @@ struct ShadingUnit::Impl {
             }
         }
         if (w.stage == Stage::Ready && w.pending == 0) ready.push_back({job_id, lane});
-    }
-
-    uint64_t texelAddr(const TextureRecord& h, int x, int y) const {
-        return frame.textures_base + h.texel_offset +
-               4ull * (uint64_t(y) * uint64_t(h.width) + uint64_t(x));
     }
 
     // ---- results ---------------------------------------------------------------------------
@@ -441,10 +403,10 @@ struct ShadingUnit::Impl {
                 w.node = rec.node[lane];
                 w.hit = r.hits[lane];
                 bool wait_v = false, wait_s = false;
-                w.f_vert = need(job_id, job, kShadePort, frame.vertices_base + 48ull * w.hit.prim,
-                                48, lane, wait_v);
-                w.f_shade = need(job_id, job, kShadePort, frame.shading_base + 64ull * w.hit.prim,
-                                 64, lane, wait_s);
+                w.f_vert = need(job_id, job, kShadePort, vertexRecordAddr(frame, w.hit.prim),
+                                kVertexRecordBytes, lane, wait_v);
+                w.f_shade = need(job_id, job, kShadePort, shadingRecordAddr(frame, w.hit.prim),
+                                 kShadingRecordBytes, lane, wait_s);
                 w.pending = (wait_v ? 1 : 0) + (wait_s ? 1 : 0);
             }
         }
@@ -478,6 +440,7 @@ struct ShadingUnit::Impl {
     }
 
     std::unordered_map<uint32_t, uint32_t> fetch_owner;  ///< fetch -> job
+    LaneShade shaded;  ///< scratch of shade()
     uint32_t owner(uint32_t fetch) const { return fetch_owner.at(fetch); }
 
     void takeWriteAck(const rtl::MemResponse& r) {
@@ -506,67 +469,36 @@ struct ShadingUnit::Impl {
         Job& job = jobs.at(job_id);
         LaneWork& w = job.lanes[lane];
         const int32_t ni = w.node;
-        const MaterialRecord& mat = w.mat;
-        const TriangleRecord& tri = w.vert;
-        const Hit& hit = w.hit;
         const size_t n_lights = frame.lights.size();
         const glm::vec3 d = nodes[size_t(ni)].ray.dir;
         const int depth = nodes[size_t(ni)].depth;
-        const glm::vec3 ng = glm::normalize(glm::cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
-        const bool entering = glm::dot(d, ng) < 0.0f;
-        const glm::vec3 ng_f = entering ? ng : -ng;
-        const glm::vec3 p = (1.0f - hit.u - hit.v) * tri.v0 + hit.u * tri.v1 + hit.v * tri.v2;
-        const glm::vec3 ns = shadingNormal(w.sh.n0, w.sh.n1, w.sh.n2, hit.u, hit.v, ng_f);
-        const glm::vec3 wo = -d;
-        const glm::vec3 albedo = w.albedo;
+        shadeLane(frame, w.vert, w.sh, w.mat, w.albedo, w.hit, d, depth, shaded);
         uint32_t pending = 0;
         {
             Node& n = nodes[size_t(ni)];
-            n.emission = mat.emission;
-            n.reflectivity = mat.reflectivity;
-            n.transmission = mat.transmission;
-            if (frame.head_light) {
-                n.head = true;
-                n.head_direct = headLightRadiance(ns, d, albedo, mat.specular, mat.shininess);
-            } else {
-                n.contrib.assign(n_lights, glm::vec3(0.0f));
-                n.light_state.assign(n_lights, LightState::Unused);
-                const glm::vec3 shadow_org = offsetRayOrigin(p, ng_f);
-                for (size_t l = 0; l < n_lights; ++l) {
-                    LightSample s = illuminate(frame.lights[l], p);
-                    if (!(s.irradiance.x > 0.0f || s.irradiance.y > 0.0f || s.irradiance.z > 0.0f))
-                        continue;
-                    if (!(glm::dot(ng_f, s.wi) > 0.0f)) continue;
-                    glm::vec3 f =
-                        lambertBlinnPhong(ns, s.wi, wo, albedo, mat.specular, mat.shininess);
-                    if (!(f.x > 0.0f || f.y > 0.0f || f.z > 0.0f)) continue;
-                    n.contrib[l] = s.irradiance * f;
-                    if (frame.shadows) {
-                        if (job.shadow.empty()) job.shadow.resize(n_lights);
-                        PacketRec& pk = job.shadow[l];
-                        Ray& sr = pk.packet.rays[lane];
-                        sr.org = shadow_org;
-                        sr.dir = s.wi;
-                        sr.tmin = 0.0f;
-                        sr.tmax = s.distance;
-                        pk.packet.lane_mask |= uint64_t(1) << lane;
-                        pk.node[lane] = ni;
-                        n.light_state[l] = LightState::Pending;
-                        ++pending;
-                    } else {
-                        n.light_state[l] = LightState::Lit;
-                    }
-                }
+            n.emission = shaded.emission;
+            n.reflectivity = shaded.reflectivity;
+            n.transmission = shaded.transmission;
+            n.head = shaded.head;
+            n.head_direct = shaded.head_direct;
+            n.contrib = shaded.contrib;
+            n.light_state = shaded.light_state;
+            for (size_t l = 0; l < n.light_state.size(); ++l) {
+                if (n.light_state[l] != LightState::Pending) continue;
+                if (job.shadow.empty()) job.shadow.resize(n_lights);
+                PacketRec& pk = job.shadow[l];
+                pk.packet.rays[lane] = shaded.shadow[l];
+                pk.packet.lane_mask |= uint64_t(1) << lane;
+                pk.node[lane] = ni;
+                ++pending;
             }
         }
-        const bool can_spawn = depth < frame.max_depth;
-        if (can_spawn && frame.reflection && mat.reflectivity > 0.0f) {
-            spawn(job.reflection, lane, ni, 0, depth + 1, reflectionRay(p, d, ns, ng_f));
+        if (shaded.reflect) {
+            spawn(job.reflection, lane, ni, 0, depth + 1, shaded.reflection);
             ++pending;
         }
-        if (can_spawn && frame.refraction && mat.transmission > 0.0f) {
-            spawn(job.refraction, lane, ni, 1, depth + 1,
-                  refractionRay(p, d, ns, ng_f, entering, mat.ior));
+        if (shaded.refract) {
+            spawn(job.refraction, lane, ni, 1, depth + 1, shaded.refraction);
             ++pending;
         }
         ++st.lanes_shaded;
