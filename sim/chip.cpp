@@ -19,6 +19,7 @@
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/stats.h"
 #include "shading_unit/shading_unit.h"
+#include "sim/frame_totals.h"
 #include "traversal_unit/list_unit.h"
 #include "traversal_unit/traversal_unit.h"
 #include "traces/mem_trace.h"
@@ -197,7 +198,7 @@ traces::VcdProbe unitStateProbe(const std::string& name, const std::string& tag,
 
 }  // namespace
 
-struct Chip::Impl {
+struct Chip::Impl : FrameTotals {
     ChipConfig cfg;
     MemoryImage& image;
     rgs::ShadingFrame frame;
@@ -223,11 +224,7 @@ struct Chip::Impl {
     // Chip-wide sums, registered as statistics and filled by finishStats().
     UnitTotals units;
     mem::CacheStats cache_totals[kCacheKinds];
-    std::array<uint64_t, rtl::kRayKinds> rays_by_kind{};
-    std::array<uint64_t, rtl::kRayKinds> packets_by_kind{};
-    uint64_t frame_cycles = 0, dram_cycles = 0, pixels = 0;
-    uint64_t dram_bytes_read = 0, dram_bytes_written = 0;
-    uint64_t traversal_steps = 0, lane_steps = 0, lane_tests = 0;
+    uint64_t dram_cycles = 0;  ///< the rest (frame cycles, rays, ...) in FrameTotals
 
     Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f, const ChipReplay& r,
          const ChipTraceOptions& t)
@@ -763,53 +760,9 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
 void Chip::registerStats(rtl::StatsRegistry& reg) {
     Impl& m = *impl_;
     const double mhz = m.cfg.clock_mhz;
-    reg.addCounter("chip.cycles", &m.frame_cycles, "cycles", "chip cycles of the frame");
+    registerFrameTotals(reg, m, mhz, m.cfg.shading.packet_rays, "chip cycles of the frame",
+                        "all channels");
     reg.addCounter("chip.dram_cycles", &m.dram_cycles, "cycles", "DRAM clock cycles simulated");
-    reg.addCounter("chip.pixels", &m.pixels, "pixels", "pixels written to the framebuffer");
-    reg.addFormula(
-        "chip.frame_seconds", [&m, mhz] { return double(m.frame_cycles) / (mhz * 1e6); }, "s",
-        "cycles / chip clock");
-    reg.addFormula(
-        "chip.fps", [&m, mhz] { return m.frame_cycles ? mhz * 1e6 / double(m.frame_cycles) : 0.0; },
-        "frames/s", "chip clock / cycles per frame");
-    reg.addCounter("dram.bytes_read", &m.dram_bytes_read, "bytes",
-                   "bytes read from DRAM in the frame (all channels)");
-    reg.addCounter("dram.bytes_written", &m.dram_bytes_written, "bytes",
-                   "bytes written to DRAM in the frame (all channels)");
-    auto gbps = [&m, mhz](const uint64_t* bytes) {
-        return [&m, mhz, bytes] {
-            return m.frame_cycles ? double(*bytes) * mhz * 1e6 / double(m.frame_cycles) / 1e9 : 0.0;
-        };
-    };
-    reg.addFormula("dram.read_gbps", gbps(&m.dram_bytes_read), "GB/s",
-                   "bytes read per frame x frames per second");
-    reg.addFormula("dram.write_gbps", gbps(&m.dram_bytes_written), "GB/s",
-                   "bytes written per frame x frames per second");
-    for (int k = 0; k < rtl::kRayKinds; ++k) {
-        const std::string kind = rtl::rayKindName(rtl::RayKind(k));
-        reg.addCounter("rays." + kind, &m.rays_by_kind[size_t(k)], "rays", kind + " rays traced");
-        reg.addCounter("packets." + kind, &m.packets_by_kind[size_t(k)], "packets",
-                       kind + " packets traced");
-    }
-    const double lanes = m.cfg.shading.packet_rays;
-    reg.addFormula(
-        "traversal.packet_occupancy",
-        [&m, lanes] {
-            return m.traversal_steps ? double(m.lane_steps) / (double(m.traversal_steps) * lanes)
-                                     : 0.0;
-        },
-        "ratio", "active lanes per packet traversal step / lanes, all pipelines");
-    auto per_ray = [&m](const uint64_t* count) {
-        return [&m, count] {
-            uint64_t rays = 0;
-            for (uint64_t r : m.rays_by_kind) rays += r;
-            return rays ? double(*count) / double(rays) : 0.0;
-        };
-    };
-    reg.addFormula("traversal.steps_per_ray", per_ray(&m.lane_steps), "steps/ray",
-                   "lane traversal steps per ray traced");
-    reg.addFormula("intersection.tests_per_ray", per_ray(&m.lane_tests), "tests/ray",
-                   "ray-triangle tests per ray traced");
     if (m.replaying())
         registerActivity(reg, "units.source.", m.units.rgs,
                          "summed over pipelines: ray source (replay) sent a packet");
