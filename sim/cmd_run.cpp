@@ -18,6 +18,7 @@
 #include "sim/chip.h"
 #include "sim/chip_frame.h"
 #include "sim/cli_commands.h"
+#include "sim/fidelity_analytic_run.h"
 #include "sim/image_compare.h"
 #include "sim/image_io.h"
 #include "sim/output_files.h"
@@ -45,6 +46,7 @@ struct RunArgs {
     std::string vcd_window;
     std::string vcd_units;
     std::string record_rays;
+    std::string fidelity = "cycle";
 };
 
 /// The trace options, checked before anything is simulated.
@@ -94,6 +96,8 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
 
 int runRun(const RunArgs& a) {
     ChipTraceOptions trace_opts = traceOptions(a);
+    if (a.fidelity == "analytic")
+        return runAnalyticFidelity({a.scene, a.config, a.sets, a.out, a.max_depth, a.golden_threads});
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
@@ -134,17 +138,7 @@ int runRun(const RunArgs& a) {
     }
     chip.registerStats(stats);
 
-    nlohmann::json j;
-    j["command"] = "run";
-    j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
-                  {"triangles", p.scene.triangles.size()}};
-    j["camera"] = toJson(p.camera);
-    j["camera_origin"] = p.camera_origin;
-    j["effects"] = toJson(fx);
-    j["kdtree"] = toJson(tree.stats);
-    j["memory_image"] = image_json;
-    j["config"] = cc.registry.resolvedJson();
-    j["config_sources"] = cc.sources;
+    nlohmann::json j = runHeaderJson(p, fx, tree, image_json, cc);
     j["hardware"] = chip.hardware();
     j["outcome"] = {{"completed", outcome.completed},
                     {"deadlock", outcome.deadlock},
@@ -160,16 +154,14 @@ int runRun(const RunArgs& a) {
     int status = 3;
     if (outcome.completed) {
         j.update(headlineJson(stats, cfg, chip.cacheKinds()));
+        j["fidelity"] = {{"mode", "cycle"}, {"wall_seconds", outcome.wall_seconds}};
         const uint64_t chip_rays = j["rays"]["total"].get<uint64_t>();
         j["simulator"] = {
             {"wall_seconds", outcome.wall_seconds},
             {"cycles_per_second", outcome.wall_seconds > 0 ? double(outcome.cycles) / outcome.wall_seconds : 0.0},
             {"rays_per_second", outcome.wall_seconds > 0 ? double(chip_rays) / outcome.wall_seconds : 0.0},
             {"wall_over_golden", golden_seconds > 0 ? outcome.wall_seconds / golden_seconds : 0.0}};
-        j["rays_match_golden"] = j["rays"]["primary"] == golden.rays.primary &&
-                                 j["rays"]["shadow"] == golden.rays.shadow &&
-                                 j["rays"]["reflection"] == golden.rays.reflection &&
-                                 j["rays"]["refraction"] == golden.rays.refraction;
+        j["rays_match_golden"] = raysMatchGolden(j["rays"], golden.rays);
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
         ImageComparison cmp = compareImages(asLoaded(golden.width, golden.height, golden.rgb),
                                             asLoaded(p.camera.width, p.camera.height, chip_rgb),
@@ -235,6 +227,11 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "comma-separated units to trace: rgs, tu, lu, iu, cache, memif (default all)");
     cmd->add_option("--record-rays", a->record_rays,
                     "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
+    cmd->add_option("--fidelity", a->fidelity,
+                    "cycle: simulate the clocked chip; analytic: estimate the frame from a "
+                    "functional packet run, cache models and bounds (the golden image)")
+        ->check(CLI::IsMember({"cycle", "analytic"}))
+        ->capture_default_str();
     cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
 }
 

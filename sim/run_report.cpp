@@ -4,10 +4,12 @@
 #include <cstdio>
 #include <sstream>
 
+#include "golden/tracer.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/stats.h"
 #include "sim/chip.h"
 #include "sim/output_files.h"
+#include "sim/report_json.h"
 #include "traces/time_series.h"
 
 namespace rtsim {
@@ -32,9 +34,69 @@ void writeRunResults(const std::string& dir, const nlohmann::json& j, const std:
     std::fputs(text.c_str(), stdout);
 }
 
+nlohmann::json runHeaderJson(const PreparedScene& p, const Effects& fx, const KdTree& tree,
+                             const nlohmann::json& image_json, const ConfiguredChip& cc) {
+    nlohmann::json j;
+    j["command"] = "run";
+    j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
+                  {"triangles", p.scene.triangles.size()}};
+    j["camera"] = toJson(p.camera);
+    j["camera_origin"] = p.camera_origin;
+    j["effects"] = toJson(fx);
+    j["kdtree"] = toJson(tree.stats);
+    j["memory_image"] = image_json;
+    j["config"] = cc.registry.resolvedJson();
+    j["config_sources"] = cc.sources;
+    return j;
+}
+
+bool raysMatchGolden(const nlohmann::json& rays, const RayCounts& golden) {
+    return rays["primary"] == golden.primary && rays["shadow"] == golden.shadow &&
+           rays["reflection"] == golden.reflection && rays["refraction"] == golden.refraction;
+}
+
 double dramPeakBytesPerSecond(const mem::DramConfig& d) {
     if (d.model == mem::DramModel::Simple) return double(d.channels) * d.bandwidth_gbps * 1e9;
     return double(d.channels) * double(d.bus_bytes) * 2.0 * d.clock_mhz * 1e6;
+}
+
+nlohmann::json frameBounds(const rtl::StatsRegistry& s, const ChipConfig& cfg) {
+    auto v = [&](const std::string& name) { return s.value(name); };
+    // Each pipeline starts at most one traversal step per cycle, iu.lanes tests per cycle and
+    // generates rays_per_cycle primary rays per cycle; the pipelines' average work bounds the
+    // busiest one from below. DRAM moves at most its peak.
+    double steps = 0, tests = 0;
+    for (uint32_t p = 0; p < cfg.pipelines; ++p) {
+        const std::string n = "pipeline" + std::to_string(p) + ".";
+        steps += v(n + "tu.traversal_steps");
+        tests += v(n + "iu.lane_tests");
+    }
+    const double n = cfg.pipelines;
+    const double peak = dramPeakBytesPerSecond(cfg.dram);
+    nlohmann::json b;
+    b["dram_bandwidth"] = (v("dram.bytes_read") + v("dram.bytes_written")) /
+                          (peak / (cfg.clock_mhz * 1e6));
+    b["traversal_steps"] = steps / n;
+    b["intersection_tests"] = tests / (n * cfg.intersection.lanes);
+    b["ray_generation"] = v("rays.primary") / (n * cfg.shading.rays_per_cycle);
+    return b;
+}
+
+std::pair<std::string, double> tightestBound(const nlohmann::json& bounds) {
+    std::string bound = "dram_bandwidth";
+    double best = 0;
+    for (auto it = bounds.begin(); it != bounds.end(); ++it)
+        if (it.value().get<double>() > best) {
+            best = it.value().get<double>();
+            bound = it.key();
+        }
+    return {bound, best};
+}
+
+nlohmann::json boundsJson(const nlohmann::json& bounds, double cycles) {
+    const auto [bound, best] = tightestBound(bounds);
+    return {{"cycles", bounds}, {"tightest", bound}, {"tightest_cycles", best},
+            {"frame_over_bound", best > 0 ? cycles / best : 0.0}};
 }
 
 nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
@@ -97,31 +159,7 @@ nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
                       {"tests_per_ray", v("intersection.tests_per_ray")},
                       {"packet_occupancy", v("traversal.packet_occupancy")}};
 
-    // Lower bounds on the frame's cycles. Each pipeline starts at most one traversal step per
-    // cycle, iu.lanes tests per cycle and generates rays_per_cycle primary rays per cycle; the
-    // pipelines' average work bounds the busiest one from below. DRAM moves at most its peak.
-    double steps = 0, tests = 0;
-    for (uint32_t p = 0; p < cfg.pipelines; ++p) {
-        const std::string n = "pipeline" + std::to_string(p) + ".";
-        steps += v(n + "tu.traversal_steps");
-        tests += v(n + "iu.lane_tests");
-    }
-    const double n = cfg.pipelines;
-    nlohmann::json b;
-    b["dram_bandwidth"] = (v("dram.bytes_read") + v("dram.bytes_written")) /
-                          (peak / (cfg.clock_mhz * 1e6));
-    b["traversal_steps"] = steps / n;
-    b["intersection_tests"] = tests / (n * cfg.intersection.lanes);
-    b["ray_generation"] = v("rays.primary") / (n * cfg.shading.rays_per_cycle);
-    std::string bound = "dram_bandwidth";
-    double best = 0;
-    for (auto it = b.begin(); it != b.end(); ++it)
-        if (it.value().get<double>() > best) {
-            best = it.value().get<double>();
-            bound = it.key();
-        }
-    j["bounds"] = {{"cycles", b}, {"tightest", bound}, {"tightest_cycles", best},
-                   {"frame_over_bound", best > 0 ? cycles / best : 0.0}};
+    j["bounds"] = boundsJson(frameBounds(s, cfg), cycles);
     return j;
 }
 

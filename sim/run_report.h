@@ -3,11 +3,13 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "sim/chip_config.h"
+#include "sim/scene_setup.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
@@ -16,6 +18,18 @@ class StatsRegistry;
 namespace rtsim {
 
 class Chip;
+struct RayCounts;
+
+/// The first part of a run's stats.json: command ("run"), scene (name, source, triangles),
+/// camera, camera_origin, effects, kdtree, memory_image (`image_json`, taken before the frame
+/// writes the framebuffer), config and config_sources.
+nlohmann::json runHeaderJson(const PreparedScene& prepared, const Effects& effects,
+                             const KdTree& tree, const nlohmann::json& image_json,
+                             const ConfiguredChip& chip);
+
+/// True when the "rays" section of stats.json (primary, shadow, reflection, refraction)
+/// equals the golden model's ray counts.
+bool raysMatchGolden(const nlohmann::json& rays, const RayCounts& golden);
 
 /// The last parts of a run's stats.json, shared by rtsim run and replay: "timeseries" (and
 /// DIR/timeseries.csv) when the chip sampled one, "stats", "files" (`files`, then
@@ -32,6 +46,20 @@ void writeRunResults(const std::string& dir, const nlohmann::json& j, const std:
 /// (DRAM bandwidth, traversal steps, intersection tests, ray generation) with the tightest.
 nlohmann::json headlineJson(const rtl::StatsRegistry& stats, const ChipConfig& cfg,
                             const std::vector<CacheKind>& caches);
+
+/// The lower bounds on the frame's cycles that the registry's counters give, by name:
+/// dram_bandwidth (bytes read and written / peak bytes per cycle), traversal_steps (inner-node
+/// steps per pipeline, one per cycle), intersection_tests (lane tests per pipeline / iu.lanes)
+/// and ray_generation (primary rays per pipeline / rays_per_cycle).
+nlohmann::json frameBounds(const rtl::StatsRegistry& stats, const ChipConfig& cfg);
+
+/// The largest of `bounds` (name -> cycles): its name and value ("dram_bandwidth", 0 if all
+/// are 0).
+std::pair<std::string, double> tightestBound(const nlohmann::json& bounds);
+
+/// The "bounds" section of stats.json: {"cycles": bounds, "tightest", "tightest_cycles",
+/// "frame_over_bound" = cycles / tightest_cycles}.
+nlohmann::json boundsJson(const nlohmann::json& bounds, double cycles);
 
 /// Peak DRAM bandwidth of the configuration (bytes/s, all channels).
 double dramPeakBytesPerSecond(const mem::DramConfig& dram);

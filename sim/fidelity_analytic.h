@@ -1,0 +1,213 @@
+// The `analytic` fidelity mode: a functional run of the chip's packets (no SystemC, no clock)
+// whose work counters and memory-access stream feed a trace-driven model of the configured
+// caches and then throughput, bandwidth and latency bounds; the frame's estimate is the
+// tightest bound, and the report names the unit that sets it.
+//
+//  - PacketModel enumerates exactly the packets the chip's shading units form (primary tiles
+//    in walk order per pipeline, then the shadow / reflection / refraction packets each
+//    shaded packet spawns) and walks each with the traversal unit's lock-step rules
+//    (traversal_unit/packet_walk.h), the list unit's line-split list reads and the
+//    intersection unit's lane tests (intersection_unit/lane_test.h), shading each hit lane
+//    with the shading unit's function (shading_unit/lane_shading.h). Its counters equal the
+//    cycle model's (tests/fidelity_analytic_test.cpp). Each packet's work is handed out as a
+//    PacketWork: counters plus the ordered stream of cache accesses, grouped into the serial
+//    steps of the packet (node fetch, leaf list, leaf triangles, shading records), which is
+//    what a later approximately-timed (tlm) mode would time with resource occupancy.
+//  - CacheStreamModel interleaves the packets of each pipeline as the traversal unit's
+//    threads hold them (a slot per thread, round-robin one group of accesses per turn,
+//    pipelines round-robin) and feeds every access to a mem::CacheModel of its cache (per
+//    pipeline or shared, as configured); each group's latency is its slowest access (hit
+//    latency, plus the DRAM latency on a miss) plus its compute cycles.
+//  - analyticBounds turns the totals into named lower bounds on the frame's cycles.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "memory/cache_stats.h"
+#include "rtl_model/payloads.h"
+#include "scene/memory_image.h"
+#include "shading_unit/shading_unit_config.h"
+#include "sim/chip_config.h"
+#include "sim/frame_totals.h"
+
+namespace rtsim::rtl {
+class StatsRegistry;
+}
+
+namespace rtsim::analytic {
+
+/// One request a unit sends its cache: one line piece of a record.
+struct CacheAccess {
+    CacheKind kind = CacheKind::Node;  ///< which cache
+    uint64_t addr = 0;                 ///< byte address (the piece lies within one line)
+    uint32_t size = 0;                 ///< bytes
+    uint32_t group = 0;                ///< the packet's serial step it belongs to (PacketWork)
+};
+
+/// The shared datapath a step of a packet's work occupies (queued for by the packets in
+/// flight).
+enum class Resource : uint8_t {
+    None,          ///< no shared datapath
+    StepDatapath,  ///< the TU's step datapath (one start per cycle)
+    Intersection,  ///< the IU (fed by the LU): a leaf's jobs
+    Shading,       ///< the RGS's shading pipeline entry
+};
+inline constexpr int kResources = 4;
+
+/// A serial step of a packet's work: its accesses are issued together; the step ends when the
+/// slowest is answered, plus `busy` cycles on `resource` and `fixed` cycles of pipeline
+/// latency.
+struct WorkGroup {
+    uint32_t fixed = 0;  ///< pipeline latency after the data is back (cycles)
+    uint32_t busy = 0;   ///< cycles the step occupies `resource` (cycles)
+    Resource resource = Resource::None;  ///< the shared datapath it occupies
+    bool traversal = true;  ///< part of the traversal (holds a TU thread); false: shading
+};
+
+/// The work counters of one packet (or, summed, of a pipeline), named as the chip's
+/// statistics ("pipeline<p>.<unit>.<name>").
+struct WorkCounters {
+    std::array<uint64_t, rtl::kRayKinds> packets{};  ///< rgs.packets.<kind>: packets sent
+    std::array<uint64_t, rtl::kRayKinds> rays{};     ///< rgs.rays.<kind>: rays sent
+    uint64_t lanes_shaded = 0;            ///< rgs.lanes_shaded: hit lanes shaded
+    uint64_t shading_requests = 0;        ///< rgs.shading_requests: reads to the shading cache
+    uint64_t shading_bytes_requested = 0;  ///< rgs.shading_bytes_requested (bytes)
+    uint64_t texture_requests = 0;        ///< rgs.texture_requests: reads to the texture cache
+    uint64_t texture_bytes_requested = 0;  ///< rgs.texture_bytes_requested (bytes)
+    uint64_t pixels = 0;                  ///< rgs.pixels: pixels written
+    uint64_t framebuffer_bytes = 0;       ///< rgs.framebuffer_bytes: bytes written (bytes)
+    uint64_t tu_packets = 0;              ///< tu.packets: packets traversed
+    uint64_t tu_rays = 0;                 ///< tu.rays: lanes holding a ray
+    uint64_t traversal_steps = 0;         ///< tu.traversal_steps: packet steps at inner nodes
+    uint64_t lane_steps = 0;              ///< tu.lane_steps: active lanes summed over steps
+    uint64_t leaves_visited = 0;          ///< tu.leaves_visited: non-empty leaf visits
+    uint64_t empty_leaves_visited = 0;    ///< tu.empty_leaves_visited: empty leaf visits
+    uint64_t lane_leaf_visits = 0;        ///< tu.lane_leaf_visits: lanes over leaf visits
+    uint64_t intersection_results = 0;    ///< tu.intersection_results: IU results taken
+    uint64_t node_requests = 0;           ///< tu.node_requests: node reads
+    uint64_t node_bytes_requested = 0;    ///< tu.node_bytes_requested (bytes)
+    uint64_t stack_pushes = 0;            ///< tu.stack_pushes: stack entries pushed
+    uint64_t stack_pops = 0;              ///< tu.stack_pops: stack entries popped
+    uint64_t max_stack_depth = 0;         ///< tu.max_stack_depth: deepest stack (entries)
+    uint64_t early_terminated_lanes = 0;  ///< tu.early_terminated_lanes: lanes dropped at pops
+    uint64_t leaf_requests = 0;           ///< lu.leaf_requests: leaves the LU took
+    uint64_t ids = 0;                     ///< lu.ids: intersection jobs (list entries)
+    uint64_t line_requests = 0;           ///< lu.line_requests: list reads (one per line)
+    uint64_t list_bytes_requested = 0;    ///< lu.list_bytes_requested (bytes)
+    uint64_t jobs = 0;                    ///< iu.jobs: jobs (triangles) taken
+    uint64_t lane_tests = 0;              ///< iu.lane_tests: ray-triangle tests
+    uint64_t iu_hits = 0;                 ///< iu.hits: tests that crossed
+    uint64_t record_requests = 0;         ///< iu.record_requests: triangle record reads
+    uint64_t record_bytes_requested = 0;  ///< iu.record_bytes_requested (bytes)
+    uint64_t iu_issue_cycles = 0;         ///< IU beats: sum over jobs of ceil(lanes / iu lanes)
+
+    /// Add `o` (max_stack_depth: the larger).
+    WorkCounters& operator+=(const WorkCounters& o);
+};
+
+/// The work of one packet: what it is, its counters, its accesses in issue order, grouped.
+struct PacketWork {
+    uint32_t pipeline = 0;  ///< pipeline whose units handle it
+    uint64_t seq = 0;       ///< position among the pipeline's packets (enumeration order)
+    uint64_t parent = UINT64_MAX;  ///< seq of the packet whose shading spawned it (primary: none)
+    uint32_t tree = 0;      ///< walk position of its primary tile in the pipeline
+    rtl::RayKind kind = rtl::RayKind::Primary;  ///< ray kind
+    uint64_t lane_mask = 0;  ///< lanes holding a ray
+    WorkCounters counters;   ///< this packet's contribution to the pipeline's counters
+    std::vector<WorkGroup> groups;      ///< its serial steps, in order
+    std::vector<CacheAccess> accesses;  ///< every cache access, in issue order (by group)
+};
+
+/// Per-lane hit of a packet (for the check against the golden model).
+using PacketHitObserver =
+    std::function<void(const rtl::RayPacket& packet, const rtl::PacketResult& result)>;
+
+/// Functional packet-level model of the chip: enumerates and walks every packet of a frame.
+class PacketModel {
+public:
+    /// The chip of `cfg` rendering `frame` (pipeline / pipelines set per pipeline here) over
+    /// `image` (read only; its bytes are what the units would read). Both must outlive it.
+    PacketModel(const ChipConfig& cfg, const MemoryImage& image, const rgs::ShadingFrame& frame);
+    ~PacketModel();
+    PacketModel(const PacketModel&) = delete;
+    PacketModel& operator=(const PacketModel&) = delete;
+
+    /// Pipelines of the chip.
+    uint32_t pipelines() const;
+    /// The next packet of pipeline `p` in the order its shading unit would send it (queued
+    /// secondary packets first, then the next primary tile), walked to its result: fills
+    /// `work`; false when the pipeline has no packet left. The framebuffer writes of the
+    /// pipeline's pixels are counted with its first packet.
+    bool next(uint32_t p, PacketWork& work);
+    /// Called with every packet and its result (e.g. to compare hits with the golden model).
+    void setHitObserver(PacketHitObserver observer);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Totals of a frame's analytic run.
+struct AnalyticTotals {
+    std::vector<WorkCounters> pipelines;   ///< per pipeline
+    WorkCounters chip;                     ///< summed over pipelines
+    std::array<mem::CacheStats, kCacheKinds> caches{};  ///< per kind, summed over instances
+    /// Per cache kind and pipeline (per-pipeline sharing; index 0 when shared).
+    std::array<std::vector<mem::CacheStats>, kCacheKinds> cache_instances;
+    /// Per pipeline: the traversal latencies of its packets (thread occupancy), summed.
+    struct Latency {
+        double unloaded = 0;  ///< memory, pipeline and busy cycles, no queueing (cycles)
+        std::array<double, kResources> demand{};   ///< busy cycles per Resource (cycles)
+        std::array<double, kResources> visits{};   ///< steps per Resource (steps)
+        double tree_lifetimes = 0;  ///< ray trees: first packet's start to last's shading end
+    };
+    std::vector<Latency> latency;  ///< per pipeline
+    std::vector<uint64_t> packets;              ///< per pipeline: packets
+    /// The chip-wide totals: frame_cycles (the estimate, set by the caller), pixels, DRAM
+    /// bytes read (line fills x line bytes, all caches) and written (framebuffer), rays and
+    /// packets by kind, traversal steps, lane steps and lane tests.
+    FrameTotals frame;
+    double dram_latency_cycles = 0;   ///< assumed unloaded DRAM read latency (chip cycles)
+};
+
+/// Run the whole frame: every pipeline's packets through PacketModel, interleaved through the
+/// trace-driven cache models; `kinds` are the caches the chip builds. Calls `sink` with every
+/// packet's work (may be null).
+AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
+                           PacketModel& model,
+                           const std::function<void(const PacketWork&)>& sink = {});
+
+/// The unloaded latency of a DRAM read in chip cycles, from the memory interface's clock
+/// crossing to the data back (an assumption of the analytic mode, stated in its report).
+double dramReadLatencyCycles(const ChipConfig& cfg);
+
+/// The named lower bounds on the frame's cycles (every one >= 0), `reg` holding the totals
+/// (registerAnalyticStats): the four of frameBounds (dram_bandwidth, traversal_steps, intersection_tests, ray_generation) plus tu_step_starts
+/// (every node a packet visits takes one start of the step datapath), iu_issue (an IU job of
+/// n lanes takes ceil(n / iu lanes) beats), lu_emission (ids_per_cycle jobs per cycle),
+/// cache_ports_<kind> (accesses / ports of the busiest instance), tu_latency_unloaded
+/// (Little's law: the busiest pipeline's summed unloaded traversal latency / threads),
+/// tu_latency (the same with the M/D/1 queueing delay at each shared datapath at the
+/// utilisation the frame time itself gives, solved as a fixed point) and rgs_trees (the
+/// summed ray-tree lifetimes / shading.packets_in_flight).
+nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& cfg,
+                              const AnalyticTotals& t);
+
+/// Register the totals under the chip's statistic names (chip.*, dram.*, caches.<kind>.*,
+/// rays.*, packets.*, traversal.*, intersection.*, pipeline<p>.rgs|tu|lu|iu.*), with
+/// chip.cycles = t.frame.frame_cycles (the estimate, which may be set afterwards). The
+/// registry keeps pointers into `t`.
+void registerAnalyticStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
+                           const std::vector<CacheKind>& kinds, const AnalyticTotals& t);
+
+/// The unit a bound's name belongs to ("dram", "tu", "iu", "lu", "rgs", "cache.<kind>").
+std::string boundingUnit(const std::string& bound);
+
+}  // namespace rtsim::analytic

@@ -1,0 +1,141 @@
+#include "sim/fidelity_analytic_run.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "golden/tracer.h"
+#include "rtl_model/stats.h"
+#include "sim/chip_frame.h"
+#include "sim/fidelity_analytic.h"
+#include "sim/image_io.h"
+#include "sim/output_files.h"
+#include "sim/progress.h"
+#include "sim/report_json.h"
+#include "sim/run_report.h"
+
+namespace rtsim {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int runAnalyticFidelity(const AnalyticRunArgs& a) {
+    ConfiguredChip cc;
+    configureChip(cc, a.config, a.sets);
+    const ChipConfig& cfg = cc.chip;
+    FrameSetup setup = setupFrame(a.scene, a.max_depth, cfg.intersection.test);
+    const PreparedScene& p = setup.prepared;
+    const Effects& fx = setup.effects;
+
+    GoldenOptions opt;
+    opt.threads = a.golden_threads;
+    opt.max_depth = a.max_depth;
+    opt.test = cfg.intersection.test;
+    GoldenImage golden;
+    {
+        ProgressBar bar("golden " + p.scene.name);
+        opt.progress = [&](double f) { bar.update(f); };
+        golden = renderGolden(p.scene, setup.tree, p.camera, fx, opt);
+        bar.finish();
+    }
+
+    const rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image);
+    std::vector<CacheKind> kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle,
+                                    CacheKind::Shading};
+    if (frame.textures) kinds.push_back(CacheKind::Texture);
+
+    // The model's run, timed on its own; the hit check against the golden model beside it.
+    analytic::PacketModel model(cfg, setup.image, frame);
+    const GoldenTracer tracer(p.scene, setup.tree, cfg.intersection.test);
+    uint64_t lanes_checked = 0, lanes_differing = 0;
+    double check_seconds = 0;
+    model.setHitObserver([&](const rtl::RayPacket& pk, const rtl::PacketResult& r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
+            const int l = __builtin_ctzll(m);
+            const bool hit = (r.hit_mask >> l) & 1u;
+            bool same;
+            if (pk.kind == rtl::RayKind::Shadow) {
+                same = tracer.occluded(pk.rays[size_t(l)]) == hit;
+            } else {
+                const Hit g = tracer.intersect(pk.rays[size_t(l)]);
+                same = g.valid() == hit &&
+                       (!hit || (g.t == r.hits[size_t(l)].t && g.prim == r.hits[size_t(l)].prim));
+            }
+            ++lanes_checked;
+            lanes_differing += same ? 0 : 1;
+        }
+        check_seconds += secondsSince(t0);
+    });
+    const auto t0 = std::chrono::steady_clock::now();
+    analytic::AnalyticTotals totals = analytic::runAnalytic(cfg, kinds, model);
+    rtl::StatsRegistry stats;
+    analytic::registerAnalyticStats(stats, cfg, kinds, totals);
+    const nlohmann::json bounds = analytic::analyticBounds(stats, cfg, totals);
+    const auto [bound, best] = tightestBound(bounds);
+    const uint64_t cycles = uint64_t(std::ceil(best));
+    totals.frame.frame_cycles = cycles;
+    const double wall = secondsSince(t0) - check_seconds;
+
+    ensureDirectory(a.out);
+    writeFileAtomic(a.out + "/config.toml", cc.registry.resolvedToml());
+    nlohmann::json j = runHeaderJson(p, fx, setup.tree, toJson(setup.image), cc);
+    j["hardware"] = nlohmann::json::array({"analytic estimate of " +
+                                           std::to_string(cfg.pipelines) + " pipeline(s)"});
+    j["outcome"] = {{"completed", true}, {"deadlock", false}, {"error", ""}};
+    j["golden"] = {{"wall_seconds", golden.seconds},
+                   {"threads", golden.threads_used},
+                   {"rays", toJson(golden.rays)},
+                   {"fps", golden.seconds > 0 ? 1.0 / golden.seconds : 0.0}};
+    j.update(headlineJson(stats, cfg, kinds));
+    j["bounds"] = boundsJson(bounds, double(cycles));
+    j["bounds"]["bounding_unit"] = analytic::boundingUnit(bound);
+    j["units"] = nullptr;  // not known without timing
+    j["tiles"] = nullptr;
+    j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
+    j["rays_match_golden"] = raysMatchGolden(j["rays"], golden.rays);
+    j["comparison"] = {{"image", "golden"},
+                       {"lanes_checked", lanes_checked},
+                       {"lanes_differing", lanes_differing},
+                       {"hits_match_golden", lanes_differing == 0}};
+    j["fidelity"] = {{"mode", "analytic"},
+                     {"bounding_unit", analytic::boundingUnit(bound)},
+                     {"bound", bound},
+                     {"wall_seconds", wall},
+                     {"hit_check_seconds", check_seconds},
+                     {"dram_latency_cycles", totals.dram_latency_cycles},
+                     {"threads_in_flight", cfg.traversal.threads},
+                     {"null_fields", {"units", "tiles", "simulator"}}};
+    writePng(a.out + "/golden.png", golden.width, golden.height, golden.rgb);
+    writeExr(a.out + "/golden.exr", golden.width, golden.height, golden.rgb);
+    const int status = lanes_differing == 0 ? 0 : 1;
+    j["stats"] = stats.toJson();
+    j["files"] = {"config.toml", "golden.png", "golden.exr", "stats.json", "summary.txt"};
+    j["exit_status"] = status;
+
+    std::ostringstream s;
+    s << "rtsim run --fidelity analytic: " << p.scene.name << " (" << p.scene.triangles.size()
+      << " triangles), " << p.camera.width << "x" << p.camera.height << "\n";
+    s << chipFiguresText(j);
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "  estimate         the tightest bound, %s (unit %s); model %.3f s wall\n"
+                  "  hits vs golden   %llu lanes checked, %llu differ; image: the golden image\n",
+                  bound.c_str(), analytic::boundingUnit(bound).c_str(), wall,
+                  (unsigned long long)lanes_checked, (unsigned long long)lanes_differing);
+    s << line;
+    writeRunResults(a.out, j, s.str());
+    if (status != 0)
+        std::fprintf(stderr, "rtsim run: the packet model's hits differ from the golden model\n");
+    return status;
+}
+
+}  // namespace rtsim

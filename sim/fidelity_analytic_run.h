@@ -1,0 +1,31 @@
+// `rtsim run --fidelity analytic`: the frame estimated by the analytic mode
+// (sim/fidelity_analytic.h) instead of simulated, written in the stats.json schema of every
+// mode. Fields the mode cannot know are null: "units" (busy / stall breakdown per unit) and
+// "tiles" (cycles per tile) and "simulator" (fidelity.wall_seconds is the model's time);
+// caches' "merged" counts reads of a line before the model's fill of it arrives. The image
+// is the golden model's (golden.png / golden.exr); "comparison" says whether every lane's
+// hit of the packet model equals the golden model's (the exit status: 0 all equal, 1 not).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/scene_setup.h"
+
+namespace rtsim {
+
+/// The options of `rtsim run` the analytic mode uses.
+struct AnalyticRunArgs {
+    SceneArgs scene;                ///< scene and resolution
+    std::string config;             ///< --config FILE|PRESET ("" = built-in defaults)
+    std::vector<std::string> sets;  ///< --set key=value, in order
+    std::string out;                ///< output directory
+    int max_depth = 5;              ///< ray tree depth bound
+    int golden_threads = 1;         ///< threads of the golden render
+};
+
+/// Run the analytic mode and write DIR/stats.json, summary.txt, config.toml, golden.png/.exr.
+/// Returns the exit status (0: every lane's hit equals the golden model's; 1: some differ).
+int runAnalyticFidelity(const AnalyticRunArgs& args);
+
+}  // namespace rtsim
