@@ -112,16 +112,6 @@ struct TileCycles {
     std::vector<uint64_t> cycles;
 };
 
-/// Side of a packet's square tile in pixels: 1, 2, 4 or 8 for 1, 4, 16 or 64 rays.
-inline uint32_t tileSide(uint32_t packet_rays) {
-    return packet_rays == 1 ? 1 : packet_rays == 4 ? 2 : packet_rays == 16 ? 4 : 8;
-}
-
-/// The frame's tile order: the scanline numbers (t = row * columns + column) of a columns x
-/// rows tile grid in walk order (Scanline, or Morton over the smallest power-of-two square
-/// holding the grid, skipping tiles outside it).
-std::vector<uint32_t> tileOrder(uint32_t columns, uint32_t rows, TileOrder order);
-
 class ShadingUnit : public sc_core::sc_module {
 public:
     /// Clock; the unit acts on its rising edge.

@@ -29,7 +29,7 @@ struct FidelityArgs {
     std::string config;
     std::vector<std::string> sets;
     std::string out = "out/fidelity";
-    std::string modes = "cycle,cycle-sampled";
+    std::string modes = "cycle,cycle-sampled,analytic";
     std::string sample = "1/16";
     uint64_t seed = 1;
     int max_depth = 5;

@@ -19,6 +19,7 @@
 #include "sim/chip.h"
 #include "sim/chip_frame.h"
 #include "sim/cli_commands.h"
+#include "sim/fidelity_analytic_run.h"
 #include "sim/image_compare.h"
 #include "sim/image_io.h"
 #include "sim/output_files.h"
@@ -26,6 +27,7 @@
 #include "sim/report_json.h"
 #include "sim/run_report.h"
 #include "sim/sampling.h"
+#include "shading_unit/tile_walk.h"
 #include "traces/time_series.h"
 #include "traces/vcd_trace.h"
 
@@ -51,6 +53,7 @@ struct RunArgs {
     uint64_t seed = 1;         ///< --seed
     uint32_t sample_chunk = 0;  ///< --sample-chunk (0: automatic)
     int32_t sample_warmup = -1;  ///< --sample-warmup (-1: automatic)
+    std::string fidelity = "cycle";  ///< --fidelity
 };
 
 /// The sampled run's plan (none unless --sample), checked before anything is simulated.
@@ -81,7 +84,7 @@ std::vector<double> tileWork(const std::vector<uint32_t>& work, const ChipConfig
         for (uint32_t x = 0; x < uint32_t(cam.width); ++x)
             per_tile[(y / side) * cols + x / side] += work[size_t(y) * cam.width + x];
     std::vector<double> by_position;
-    for (uint32_t t : rgs::tileOrder(cols, rows, cfg.shading.tile_order))
+    for (uint32_t t : rgs::tileOrder(cfg.shading.tile_order, cols, rows))
         by_position.push_back(per_tile[t]);
     return by_position;
 }
@@ -92,7 +95,7 @@ std::vector<uint8_t> renderedPixels(const SamplePlan& plan, const ChipConfig& cf
     const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
     const uint32_t cols = (uint32_t(cam.width) + side - 1) / side;
     const uint32_t rows = (uint32_t(cam.height) + side - 1) / side;
-    const std::vector<uint32_t> order = rgs::tileOrder(cols, rows, cfg.shading.tile_order);
+    const std::vector<uint32_t> order = rgs::tileOrder(cfg.shading.tile_order, cols, rows);
     std::vector<uint8_t> mask(size_t(cam.width) * size_t(cam.height), 0);
     for (uint32_t k : plan.positions) {
         const uint32_t t = order[k];
@@ -187,6 +190,11 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
 
 int runRun(const RunArgs& a) {
     ChipTraceOptions trace_opts = traceOptions(a);
+    if (a.fidelity == "analytic" && !a.sample.empty())
+        throw std::invalid_argument("--sample samples the cycle mode; --fidelity analytic "
+                                    "estimates the whole frame");
+    if (a.fidelity == "analytic")
+        return runAnalyticFidelity({a.scene, a.config, a.sets, a.out, a.max_depth, a.golden_threads});
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
@@ -231,17 +239,7 @@ int runRun(const RunArgs& a) {
     }
     chip.registerStats(stats);
 
-    nlohmann::json j;
-    j["command"] = "run";
-    j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
-                  {"triangles", p.scene.triangles.size()}};
-    j["camera"] = toJson(p.camera);
-    j["camera_origin"] = p.camera_origin;
-    j["effects"] = toJson(fx);
-    j["kdtree"] = toJson(tree.stats);
-    j["memory_image"] = image_json;
-    j["config"] = cc.registry.resolvedJson();
-    j["config_sources"] = cc.sources;
+    nlohmann::json j = runHeaderJson(p, fx, tree, image_json, cc);
     j["hardware"] = chip.hardware();
     j["outcome"] = {{"completed", outcome.completed},
                     {"deadlock", outcome.deadlock},
@@ -265,10 +263,7 @@ int runRun(const RunArgs& a) {
             {"wall_over_golden", golden_seconds > 0 ? outcome.wall_seconds / golden_seconds : 0.0}};
         j["fidelity"] = {{"mode", plan ? "cycle-sampled" : "cycle"},
                          {"wall_seconds", outcome.wall_seconds}};
-        j["rays_match_golden"] = j["rays"]["primary"] == golden.rays.primary &&
-                                 j["rays"]["shadow"] == golden.rays.shadow &&
-                                 j["rays"]["reflection"] == golden.rays.reflection &&
-                                 j["rays"]["refraction"] == golden.rays.refraction;
+        j["rays_match_golden"] = raysMatchGolden(j["rays"], golden.rays);
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
         // A sampled frame is compared on the tiles it rendered (the golden image elsewhere).
         std::vector<glm::vec3> reference = golden.rgb;
@@ -360,6 +355,11 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "--sample: tiles simulated before each chunk to warm the caches and fill "
                     "the pipeline (default half the ray trees in flight)")
         ->check(CLI::Range(0, 1 << 24));
+    cmd->add_option("--fidelity", a->fidelity,
+                    "cycle: simulate the clocked chip; analytic: estimate the frame from a "
+                    "functional packet run, cache models and bounds (the golden image)")
+        ->check(CLI::IsMember({"cycle", "analytic"}))
+        ->capture_default_str();
     cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
 }
 

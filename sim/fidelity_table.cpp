@@ -105,10 +105,14 @@ FidelityRow fidelityRow(const std::string& mode, const nlohmann::json& j, int ex
                                   : nlohmann::json());
             r.hit_rates.emplace_back(it.key(), f);
         }
+    // The image: the chip's framebuffer (cycle; its rendered tiles when sampled), or, where
+    // the mode makes none (analytic), whether its packets' hits equal the golden model's.
     r.image_exact = at(j, {"comparison", "bit_exact"});
-    r.image_note = at(fid, {"image"}).is_string() ? fid["image"].get<std::string>()
-                   : j.contains("sampling")       ? "rendered tiles"
-                                                  : "frame";
+    r.image_note = j.contains("sampling") ? "rendered tiles" : "frame";
+    if (r.image_exact.is_null() && at(j, {"comparison", "hits_match_golden"}).is_boolean()) {
+        r.image_exact = j["comparison"]["hits_match_golden"];
+        r.image_note = "golden image; packet hits vs golden";
+    }
     r.bound = at(fid, {"bounding_unit"}).is_string()      ? fid["bounding_unit"].get<std::string>()
               : at(j, {"bounds", "tightest"}).is_string() ? j["bounds"]["tightest"].get<std::string>()
                                                           : "";
