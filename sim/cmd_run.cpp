@@ -348,12 +348,12 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "\"sampling\"); the image is compared on the tiles rendered");
     cmd->add_option("--seed", a->seed, "seed of the --sample draw")->capture_default_str();
     cmd->add_option("--sample-chunk", a->sample_chunk,
-                    "--sample: consecutive tiles per measured chunk (default 2 x the ray trees "
-                    "in flight)")
+                    "--sample: consecutive tiles per measured chunk (default 4 x the ray trees "
+                    "in flight, packets_in_flight x pipelines)")
         ->check(CLI::Range(1u, 1u << 24));
     cmd->add_option("--sample-warmup", a->sample_warmup,
                     "--sample: tiles simulated before each chunk to warm the caches and fill "
-                    "the pipeline (default half the ray trees in flight)")
+                    "the pipeline (default 2 x the ray trees in flight)")
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--fidelity", a->fidelity,
                     "cycle: simulate the clocked chip; analytic: estimate the frame from a "

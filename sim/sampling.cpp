@@ -76,8 +76,8 @@ SamplePlan planSample(uint32_t frame_tiles, const SampleSpec& spec, uint32_t in_
     SamplePlan p;
     p.frame_tiles = frame_tiles;
     p.seed = spec.seed;
-    p.chunk = spec.chunk ? spec.chunk : std::max<uint32_t>(1, 2 * in_flight);
-    p.warmup = spec.warmup >= 0 ? uint32_t(spec.warmup) : std::max<uint32_t>(1, in_flight / 2);
+    p.chunk = spec.chunk ? spec.chunk : std::max<uint32_t>(1, 4 * in_flight);
+    p.warmup = spec.warmup >= 0 ? uint32_t(spec.warmup) : std::max<uint32_t>(1, 2 * in_flight);
     // At least two strata, so that an interval can be given, when the sample allows it.
     if (!spec.chunk && n < 2ull * p.chunk) p.chunk = std::max<uint32_t>(1, uint32_t(n / 2));
     p.chunk = std::min<uint32_t>(p.chunk, uint32_t(n));

@@ -39,8 +39,8 @@ struct SampleSpec {
     double fraction = 0.0;  ///< share of the frame's tiles measured (0: use `tiles`)
     uint32_t tiles = 0;     ///< tiles measured (when fraction is 0)
     uint64_t seed = 1;      ///< seed of the chunk draw
-    uint32_t chunk = 0;     ///< L: tiles per measured chunk (0: 2 x tiles in flight)
-    int32_t warmup = -1;    ///< W: warm-up tiles before a chunk (-1: tiles in flight / 2)
+    uint32_t chunk = 0;     ///< L: tiles per measured chunk (0: 4 x tiles in flight)
+    int32_t warmup = -1;    ///< W: warm-up tiles before a chunk (-1: 2 x tiles in flight)
     bool enabled() const { return fraction > 0.0 || tiles > 0; }
 };
 

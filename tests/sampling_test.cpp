@@ -32,9 +32,9 @@ TEST(SamplePlan, OneChunkPerStratumWithItsWarmupBeforeIt) {
     SampleSpec spec = parseSampleSpec("1/16");
     spec.seed = 7;
     const SamplePlan p = planSample(4096, spec, 16);
-    EXPECT_EQ(p.chunk, 32u);
-    EXPECT_EQ(p.warmup, 8u);
-    ASSERT_EQ(p.chunks.size(), 8u);
+    EXPECT_EQ(p.chunk, 64u);
+    EXPECT_EQ(p.warmup, 32u);
+    ASSERT_EQ(p.chunks.size(), 4u);
     EXPECT_EQ(p.measuredTiles(), 256u);
     std::set<uint32_t> rendered(p.positions.begin(), p.positions.end());
     EXPECT_EQ(rendered.size(), p.positions.size());
