@@ -102,6 +102,19 @@ struct FormatTraversalRay {
     /// Enclosure of a * b.
     FormatInterval mul(const FormatInterval& a, const FormatInterval& b) const {
         if (!conservative) return {arith.mul(a.lo, b.lo), arith.mul(a.lo, b.lo)};
+        if (arith.fastIntervalProducts()) {
+            // The four end products are exact in double and rounding is monotonic, so the
+            // extreme rounded product is the rounded extreme product: two roundings, not
+            // eight. Equal bit for bit where no product is NaN or inf and neither end is
+            // zero (a zero's sign depends on which product gave it): else the general way.
+            const double p0 = a.lo * b.lo, p1 = a.lo * b.hi, p2 = a.hi * b.lo, p3 = a.hi * b.hi;
+            if (std::isfinite(p0) && std::isfinite(p1) && std::isfinite(p2) &&
+                std::isfinite(p3)) {
+                const double lo = arith.in(std::min(std::min(p0, p1), std::min(p2, p3)), down());
+                const double hi = arith.in(std::max(std::max(p0, p1), std::max(p2, p3)), up());
+                if (lo != 0.0 && hi != 0.0) return {lo, hi};
+            }
+        }
         // The extreme of the four end products, each rounded outward.
         auto end = [&](RoundingMode m, auto pick) {
             return pick(pick(arith.mul(a.lo, b.lo, m), arith.mul(a.lo, b.hi, m)),

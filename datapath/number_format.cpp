@@ -185,27 +185,23 @@ bool NumberFormat::representable(double x) const {
 }
 
 double NumberFormat::roundExact(double s, double e, RoundingMode mode) const {
-    if (e == 0.0 || !std::isfinite(s)) return round(s, mode);
-    const bool up = e > 0.0;  // the exact value lies above s
-    if (mode == RoundingMode::NearestEven) {
-        // Double rounding can only go wrong when s is exactly halfway between two neighbours
-        // of the format (every midpoint is a double): the rest then decides.
-        bool tie = false;
-        const double n = roundTie(s, mode, &tie);
-        if (!tie) return n;
-        return round(s, up ? RoundingMode::TowardPositive : RoundingMode::TowardNegative);
-    }
-    const double r = round(s, mode);
-    if (r != s) return r;  // s is not in the format: s + e rounds the same way
-    // s is in the format; the exact value lies just beside it.
-    const bool toward_exact_side =
-        mode == RoundingMode::TowardPositive  ? up
-        : mode == RoundingMode::TowardNegative ? !up
-                                               : (s > 0.0) != up;  // toward zero
-    if (!toward_exact_side) return s;  // the exact value is on the side rounded back to s
-    // The neighbour of s on the exact value's side.
-    const double beside = std::nextafter(s, up ? HUGE_VAL : -HUGE_VAL);
-    return round(beside, up ? RoundingMode::TowardPositive : RoundingMode::TowardNegative);
+    return detail::roundExactWith(
+        [this](double x, RoundingMode m, bool* tie) { return roundTie(x, m, tie); }, s, e, mode);
+}
+
+FormatRounder::FormatRounder(const NumberFormat& format, bool reference) : format_(format) {
+    // M = 52 (fp64 and its narrower-exponent kin) rounds only outside the normal range.
+    if (reference || format.kind != NumberFormat::Kind::Float || format.mantissa_bits == 52)
+        return;
+    const int emax = (1 << (format.exponent_bits - 1)) - 1, emin = 1 - emax;
+    const int drop = 52 - format.mantissa_bits;  // 1..51: M >= 1 keeps a mantissa bit
+    lo_biased_ = uint32_t(emin + 1023);
+    span_ = uint32_t(emax - emin);
+    unit_ = uint64_t(1) << drop;
+    low_mask_ = unit_ - 1;
+    half_ = unit_ >> 1;
+    const double max = format.maxFinite();
+    std::memcpy(&max_bits_, &max, 8);
 }
 
 bool NumberFormat::operator==(const NumberFormat& o) const {

@@ -24,7 +24,9 @@
 // in every format (fixed point included, so that emulation shows where a NaN arose).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace rtsim {
@@ -113,6 +115,107 @@ struct NumberFormat {
     bool operator==(const NumberFormat& o) const;
     bool operator!=(const NumberFormat& o) const { return !(*this == o); }
 };
+
+namespace detail {
+
+/// NumberFormat::roundExact's algorithm over a rounding `round(x, mode, tie)` of the format
+/// (NumberFormat::roundTie, or FormatRounder::round which equals it).
+template <class Round>
+double roundExactWith(const Round& round, double s, double e, RoundingMode mode) {
+    if (e == 0.0 || !std::isfinite(s)) return round(s, mode, nullptr);
+    const bool up = e > 0.0;  // the exact value lies above s
+    if (mode == RoundingMode::NearestEven) {
+        // Double rounding can only go wrong when s is exactly halfway between two neighbours
+        // of the format (every midpoint is a double): the rest then decides.
+        bool tie = false;
+        const double n = round(s, mode, &tie);
+        if (!tie) return n;
+        return round(s, up ? RoundingMode::TowardPositive : RoundingMode::TowardNegative,
+                     nullptr);
+    }
+    const double r = round(s, mode, nullptr);
+    if (r != s) return r;  // s is not in the format: s + e rounds the same way
+    // s is in the format; the exact value lies just beside it.
+    const bool toward_exact_side =
+        mode == RoundingMode::TowardPositive  ? up
+        : mode == RoundingMode::TowardNegative ? !up
+                                               : (s > 0.0) != up;  // toward zero
+    if (!toward_exact_side) return s;  // the exact value is on the side rounded back to s
+    // The neighbour of s on the exact value's side.
+    const double beside = std::nextafter(s, up ? HUGE_VAL : -HUGE_VAL);
+    return round(beside, up ? RoundingMode::TowardPositive : RoundingMode::TowardNegative,
+                 nullptr);
+}
+
+}  // namespace detail
+
+/// A NumberFormat's rounding with the format's parameters decoded once: the hot path of the
+/// emulation (FormatArith holds one). It equals NumberFormat::roundTie and roundExact bit for
+/// bit (tests/number_format_test.cpp compares them on random values of every kind): inside
+/// a float format's normal range the rounding is integer arithmetic on the bits of the double
+/// (drop the low 52 - M bits, add one unit in the last place where the mode rounds away);
+/// everything else (zeros, subnormals of the format, values beyond its range, NaN and the
+/// infinities, fixed point, fp64) takes NumberFormat::roundTie itself.
+class FormatRounder {
+public:
+    /// `reference`: always take NumberFormat::roundTie (the reference of the tests).
+    explicit FormatRounder(const NumberFormat& format, bool reference = false);
+
+    const NumberFormat& format() const { return format_; }
+
+    /// NumberFormat::roundTie(x, mode, tie).
+    double round(double x, RoundingMode mode, bool* tie = nullptr) const {
+        uint64_t bits;
+        std::memcpy(&bits, &x, 8);
+        const uint64_t mag = bits & ~kSignBit;
+        // The biased double exponent within [emin, emax] of the format (unsigned wrap-around
+        // makes it one comparison; never true for fixed point, fp64 and the reference).
+        if (uint32_t(mag >> 52) - lo_biased_ > span_) return format_.roundTie(x, mode, tie);
+        const uint64_t low = mag & low_mask_;
+        uint64_t r = mag - low;  // truncated toward zero
+        const bool negative = (bits >> 63) != 0;
+        bool away = false;
+        switch (mode) {
+            case RoundingMode::NearestEven:
+                away = low > half_ || (low == half_ && (r & unit_) != 0);
+                break;
+            case RoundingMode::TowardZero: break;
+            case RoundingMode::TowardPositive: away = low != 0 && !negative; break;
+            case RoundingMode::TowardNegative: away = low != 0 && negative; break;
+        }
+        if (tie) *tie = low == half_;
+        if (away) r += unit_;  // a carry into the exponent is the next binade, as it should
+        if (r > max_bits_) {   // rounded up past the largest finite value
+            const bool to_inf = mode == RoundingMode::NearestEven ||
+                                mode == (negative ? RoundingMode::TowardNegative
+                                                  : RoundingMode::TowardPositive);
+            r = to_inf ? kInfBits : max_bits_;
+        }
+        bits = (bits & kSignBit) | r;
+        double out;
+        std::memcpy(&out, &bits, 8);
+        return out;
+    }
+    /// NumberFormat::roundExact(s, e, mode).
+    double roundExact(double s, double e, RoundingMode mode) const;
+
+private:
+    static constexpr uint64_t kSignBit = uint64_t(1) << 63;
+    static constexpr uint64_t kInfBits = uint64_t(0x7ff) << 52;
+
+    NumberFormat format_;
+    uint32_t lo_biased_ = 0x800;  ///< biased double exponent of 2^emin (0x800: no fast path)
+    uint32_t span_ = 0;           ///< emax - emin
+    uint64_t low_mask_ = 0;       ///< the 52 - M dropped bits
+    uint64_t half_ = 0;           ///< half a unit in the last place
+    uint64_t unit_ = 0;           ///< one unit in the last place
+    uint64_t max_bits_ = 0;       ///< bits of the largest finite value
+};
+
+inline double FormatRounder::roundExact(double s, double e, RoundingMode mode) const {
+    return detail::roundExactWith(
+        [this](double x, RoundingMode m, bool* tie) { return round(x, m, tie); }, s, e, mode);
+}
 
 /// Parse a format name (see the table above). Throws std::invalid_argument naming the text
 /// and what was expected.

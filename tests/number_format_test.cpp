@@ -1,6 +1,9 @@
 // NumberFormat and FormatArith: names, hand-checked bit patterns of fp16 / bf16 / fixed point,
 // exhaustive fp16 round trips, and fp32 / fp16 rounding and arithmetic against the hardware's
-// (float ops under fesetround, and the compiler's _Float16 conversion) on random values.
+// (float ops under fesetround, and the compiler's _Float16 conversion) on random values; the
+// fast paths (FormatRounder, FormatArith's shortcuts, the interval product of conservative
+// traversal) against the reference algorithm bit for bit.
+#include <algorithm>
 #include <cfenv>
 #include <cmath>
 #include <cstdint>
@@ -9,10 +12,12 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "datapath/format_arith.h"
+#include "datapath/kd_traversal_format.h"
 #include "datapath/number_format.h"
 
 namespace rtsim {
@@ -254,6 +259,132 @@ TEST(FormatArith, DirectedRoundingBracketsTheExactResult) {
             }
         }
     }
+}
+
+/// Equal bit patterns, or both NaN.
+bool sameBits(double a, double b) {
+    if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+    return std::memcmp(&a, &b, 8) == 0;
+}
+
+/// Formats of every kind the fast paths treat differently: fp32 and narrower floats, tiny and
+/// wide exponents, mantissas near the 25-bit limit of the round-to-nearest shortcut and of exact
+/// products, M = 52 with a narrow exponent, fp64, fixed point.
+std::vector<NumberFormat> shortcutFormats() {
+    std::vector<NumberFormat> out;
+    for (const char* name : {"fp32", "fp24", "fp16", "bf16", "float:e6m9", "float:e2m1",
+                             "float:e3m4", "float:e10m24", "float:e8m25", "float:e11m20",
+                             "float:e11m51", "float:e9m52", "fp64", "fixed:16.16",
+                             "fixed:12.20", "fixed:1.0", "fixed:8.4"})
+        out.push_back(parseNumberFormat(name));
+    return out;
+}
+
+/// A random value for `f`: near its range ends and subnormals, exact values, midpoints between
+/// neighbours (ties), and values far outside.
+double randomValueFor(const NumberFormat& f, std::mt19937_64& rng) {
+    const int top = f.kind == NumberFormat::Kind::Fixed ? f.integer_bits
+                                                        : (1 << (f.exponent_bits - 1));
+    const int bottom = f.kind == NumberFormat::Kind::Fixed ? -f.fraction_bits - 4
+                                                           : 3 - top - f.mantissa_bits - 4;
+    std::uniform_int_distribution<int> e(std::max(bottom, -1070), std::min(top + 2, 1023));
+    std::uniform_real_distribution<double> m(1.0, 2.0);
+    double x = std::ldexp(m(rng), e(rng));
+    switch (rng() % 6) {
+        case 0: x = f.round(x); break;  // a value of the format
+        case 1: {                       // the midpoint above it (a tie, where finite)
+            const double lo = f.roundDown(x), hi = f.roundUp(x);
+            if (std::isfinite(lo) && std::isfinite(hi)) x = lo + (hi - lo) / 2;
+            break;
+        }
+        case 2: x = double(float(x)); break;
+        case 3: x = std::nextafter(f.round(x), HUGE_VAL); break;
+        default: break;
+    }
+    if (rng() % 64 == 0) x = rng() % 2 ? 0.0 : HUGE_VAL;
+    return (rng() & 1) ? -x : x;
+}
+
+/// `body(format, rng)` for every format of shortcutFormats(), with one generator.
+template <class Body>
+void forShortcutFormats(uint64_t seed, Body body) {
+    std::mt19937_64 rng(seed);
+    for (const NumberFormat& f : shortcutFormats()) {
+        SCOPED_TRACE(f.name());
+        body(f, rng);
+        if (testing::Test::HasFatalFailure()) return;
+    }
+}
+
+TEST(FormatRounder, EqualsTheReferenceRoundingBitForBit) {
+    forShortcutFormats(5, [](const NumberFormat& f, std::mt19937_64& rng) {
+        const FormatRounder fast(f), ref(f, true);
+        for (int i = 0; i < 40000; ++i) {
+            double x = randomValueFor(f, rng);
+            if (i % 1000 == 0) x = std::nan("");
+            // A rest of either sign, below half an ulp of x, or none.
+            const double e = (i % 3 == 0) ? 0.0 : std::ldexp(x, -60) * ((i % 2) ? 1 : -1);
+            for (const auto& m : kModes) {
+                bool tie_fast = false, tie_ref = false;
+                const double a = fast.round(x, m.ours, &tie_fast);
+                const double b = ref.round(x, m.ours, &tie_ref);
+                ASSERT_TRUE(sameBits(a, b)) << std::hexfloat << x << " " << a << " " << b
+                                            << " " << roundingModeName(m.ours);
+                ASSERT_EQ(tie_fast, tie_ref) << std::hexfloat << x;
+                ASSERT_TRUE(sameBits(b, f.round(x, m.ours)));
+                const double ea = fast.roundExact(x, e, m.ours);
+                ASSERT_TRUE(sameBits(ea, f.roundExact(x, e, m.ours)))
+                    << std::hexfloat << x << " + " << e << " " << roundingModeName(m.ours);
+            }
+        }
+    });
+}
+
+TEST(FormatArith, ShortcutsEqualTheReferenceBitForBit) {
+    forShortcutFormats(6, [](const NumberFormat& f, std::mt19937_64& rng) {
+        const FormatArith fast(f), ref(f, true);
+        for (int i = 0; i < 30000; ++i) {
+            const double x = f.round(randomValueFor(f, rng));
+            // Close operands too: cancellation, and sums whose rest decides a tie.
+            const double close = x * (1.0 + std::ldexp(1.0, -f.significandBits()));
+            const double y = f.round((i % 4 == 0) ? close : randomValueFor(f, rng));
+            for (const auto& m : kModes) {
+                const RoundingMode r = m.ours;
+                ASSERT_TRUE(sameBits(fast.add(x, y, r), ref.add(x, y, r)))
+                    << std::hexfloat << x << " + " << y << " " << roundingModeName(r);
+                ASSERT_TRUE(sameBits(fast.sub(x, y, r), ref.sub(x, y, r)))
+                    << std::hexfloat << x << " - " << y << " " << roundingModeName(r);
+                ASSERT_TRUE(sameBits(fast.mul(x, y, r), ref.mul(x, y, r)))
+                    << std::hexfloat << x << " * " << y << " " << roundingModeName(r);
+                ASSERT_TRUE(sameBits(fast.div(x, y, r), ref.div(x, y, r)))
+                    << std::hexfloat << x << " / " << y << " " << roundingModeName(r);
+                ASSERT_TRUE(sameBits(fast.in(x * 1.1, r), ref.in(x * 1.1, r)));
+            }
+        }
+    });
+}
+
+TEST(FormatArith, IntervalProductShortcutEqualsTheReferenceBitForBit) {
+    forShortcutFormats(7, [](const NumberFormat& f, std::mt19937_64& rng) {
+        FormatTraversalRay fast, ref;
+        fast.arith = FormatArith(f);
+        ref.arith = FormatArith(f, true);
+        auto randomInterval = [&] {
+            double a = f.round(randomValueFor(f, rng)), b = f.round(randomValueFor(f, rng));
+            if (rng() % 8 == 0) a = 0.0;
+            if (rng() % 8 == 0) b = -b;
+            if (rng() % 4 == 0) b = a;
+            return FormatInterval{std::min(a, b), std::max(a, b)};
+        };
+        for (int i = 0; i < 30000; ++i) {
+            const FormatInterval a = randomInterval(), b = randomInterval();
+            const FormatInterval p = fast.mul(a, b), q = ref.mul(a, b);
+            ASSERT_TRUE(sameBits(p.lo, q.lo) && sameBits(p.hi, q.hi))
+                << std::hexfloat << "[" << a.lo << ", " << a.hi << "] * [" << b.lo << ", "
+                << b.hi << "] = [" << p.lo << ", " << p.hi << "], reference [" << q.lo << ", "
+                << q.hi << "]";
+        }
+    });
 }
 
 #ifdef __FLT16_MAX__
