@@ -22,6 +22,8 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "datapath/aabb.h"
 #include "datapath/kd_node.h"
@@ -123,6 +125,28 @@ RTSIM_FORCE_INLINE KdStep kdTraversalStep(const TraversalRay& r, const KdNode& n
 
 namespace detail {
 
+/// Prepared rays with a bound on the work of the ray, traversal steps plus intersection tests
+/// (a member `work_budget`): the work cap of the emulated datapaths (FormatTraversalRay). The
+/// chip's TraversalRay has none, and its loop has no check.
+template <class R, class = void>
+struct HasWorkBudget : std::false_type {};
+template <class R>
+struct HasWorkBudget<R, std::void_t<decltype(std::declval<const R&>().work_budget)>>
+    : std::true_type {};
+
+/// With a work budget: true (and the ray counted as capped) when the next step or test
+/// would exceed it.
+template <class PreparedRay>
+RTSIM_FORCE_INLINE bool workBudgetSpent(const PreparedRay& r, TraversalCounters& c) {
+    if constexpr (HasWorkBudget<PreparedRay>::value) {
+        if (c.traversal_steps + c.intersection_tests >= r.work_budget) {
+            ++c.capped_rays;
+            return true;
+        }
+    }
+    return false;
+}
+
 /// Out of the hot loop: a tree deeper than the stack (the builder never makes one).
 [[noreturn]] inline void throwKdStackOverflow() {
     throw std::length_error("kd-tree traversal: tree deeper than the " +
@@ -133,7 +157,9 @@ namespace detail {
 /// clipped to the root cell ([tnear, tfar]). `PreparedRay` is TraversalRay (the chip's float
 /// datapath) or FormatTraversalRay (datapath/kd_traversal_format.h); kdTraversalStep is
 /// the overload for it. The loop itself does no arithmetic on t but the early-termination
-/// comparison, so both datapaths share it.
+/// comparison, so both datapaths share it. A PreparedRay with a work budget (HasWorkBudget)
+/// stops the ray, with the best hit found so far and c.capped_rays incremented, before the
+/// step or test that would exceed it; `c` must then count this ray's work only.
 template <bool kAnyHit, class PreparedRay, class Scalar, class IntersectTri>
 void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const PreparedRay& r,
                         Scalar tnear, Scalar tfar, const Ray& ray, Hit& hit,
@@ -147,6 +173,7 @@ void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const Prep
         KdNode node = nodes[index];
         bool descended = true;
         while (!node.isLeaf()) {
+            if (workBudgetSpent(r, c)) return;
             ++c.traversal_steps;
             const KdStepT<Scalar> s = kdTraversalStep(r, node, tnear, tfar);
             // Bitwise, not short-circuit, tests of the visit flags: they are data-dependent,
@@ -170,6 +197,7 @@ void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const Prep
             const uint32_t count = node.triangleCount();
             const uint32_t first = node.firstTriangle();
             for (uint32_t i = 0; i < count; ++i) {
+                if (workBudgetSpent(r, c)) return;
                 ++c.intersection_tests;
                 if (intersect_tri(tri_ids[first + i], ray, hit) && kAnyHit) return;
             }

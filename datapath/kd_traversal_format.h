@@ -27,6 +27,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "datapath/aabb.h"
 #include "datapath/format_arith.h"
@@ -74,6 +75,10 @@ struct FormatTraversalRay {
     /// it is visited.
     bool unknown_axis[3] = {false, false, false};
     bool dir_negative[3] = {false, false, false};  ///< signbit(dir[axis])
+    /// The work cap: the traversal stops the ray before the step or intersection test that
+    /// would make its steps plus tests exceed work_budget (counted in
+    /// TraversalCounters::capped_rays). UINT64_MAX: no cap.
+    uint64_t work_budget = UINT64_MAX;
 
     /// The ray never crosses planes of this axis: a zero direction component (and, with exact
     /// rounding, a reciprocal out of range, as in the float datapath).
@@ -239,14 +244,18 @@ inline KdStepT<double> kdTraversalStep(const FormatTraversalRay& r, const KdNode
 }
 
 /// traverseKdTree (datapath/kd_traversal.h) with the traversal datapath in `precision`; the
-/// triangle test is `intersect_tri`'s. Untraceable rays miss.
+/// triangle test is `intersect_tri`'s. Untraceable rays miss. `work_budget`: the work cap of
+/// this ray (FormatTraversalRay::work_budget); a ray stopped by it keeps the best hit found so
+/// far and counts in counters->capped_rays.
 template <bool kAnyHit, class IntersectTri>
 void traverseKdTreeInFormat(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
                             const Ray& ray, const TraversalPrecision& precision, Hit& hit,
-                            IntersectTri&& intersect_tri, TraversalCounters* counters) {
+                            IntersectTri&& intersect_tri, TraversalCounters* counters,
+                            uint64_t work_budget = UINT64_MAX) {
     if (!isTraceable(ray)) return;
     TraversalCounters c;
-    const FormatTraversalRay r = makeFormatTraversalRay(ray, bounds, precision);
+    FormatTraversalRay r = makeFormatTraversalRay(ray, bounds, precision);
+    r.work_budget = work_budget;
     double tnear, tfar;
     if (clipRayToBox(r, bounds, tnear, tfar))
         detail::traverseKdTreeLoop<kAnyHit>(nodes, tri_ids, r, tnear, tfar, ray, hit,

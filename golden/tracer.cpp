@@ -87,6 +87,15 @@ Hit GoldenTracer::intersect(const Ray& ray, TraceCounters* counters) const {
     return traceTree<false>(tree_, test_, vertex_records_, unit_records_, ray, counters);
 }
 
+uint64_t GoldenTracer::floatTraversalWork(const Ray& ray, bool any_hit) const {
+    TraceCounters c;
+    if (any_hit)
+        traceTree<true>(tree_, test_, vertex_records_, unit_records_, ray, &c);
+    else
+        traceTree<false>(tree_, test_, vertex_records_, unit_records_, ray, &c);
+    return c.traversal_steps + c.intersection_tests;
+}
+
 bool GoldenTracer::occluded(const Ray& ray, TraceCounters* counters) const {
     if (formats_) return traceInFormats(ray, true, counters).valid();
     return traceTree<true>(tree_, test_, vertex_records_, unit_records_, ray, counters).valid();

@@ -58,6 +58,12 @@ using TraceCounters = TraversalCounters;
 struct DatapathFormats {
     TraversalPrecision traversal;                    ///< format, conservative rounding, slack
     NumberFormat intersection = NumberFormat::fp32();  ///< format of the triangle test
+    /// Work cap per ray (0: none): a ray is stopped, with the best hit found so far, once its
+    /// work (traversal steps + intersection tests) would exceed work_cap times the work of the
+    /// chip's float datapath for the same ray (at least work_cap times the tree's depth);
+    /// stopped rays count in TraceCounters::capped_rays. Bounds the time of formats whose
+    /// conservative intervals visit most of the tree.
+    double work_cap = 0.0;
 
     /// Both datapaths in `format`: traversal conservative, with the slack the triangle
     /// test in `format` needs (traversalSlackFor).
@@ -96,6 +102,9 @@ public:
 private:
     /// The queries in formats_ (golden/tracer_formats.cpp).
     Hit traceInFormats(const Ray& ray, bool any_hit, TraceCounters* counters) const;
+    /// Traversal steps + intersection tests of the chip's float datapath for `ray` (the work
+    /// cap's reference).
+    uint64_t floatTraversalWork(const Ray& ray, bool any_hit) const;
     Hit bruteForceInFormats(const Ray& ray) const;
 
     const Scene& scene_;
