@@ -1,5 +1,6 @@
-// `rtsim precision [SCENE] [--width W --height H] --out DIR [--formats LIST]`: what reduced
-// number formats in the traversal and intersection datapaths do to a frame (sim/precision_study.h).
+// `rtsim precision [SCENE] [--width W --height H] [--out DIR] [--formats LIST] [--work-cap X]`:
+// what reduced number formats in the traversal and intersection datapaths do to a frame
+// (sim/precision_study.h).
 // Writes DIR/precision.txt (the table, also printed), precision.json, precision.csv and
 // precision.png (scripts/rtsim_precision_plot.py; a missing python3 or matplotlib is a warning).
 // Exit status: 0 written; 2 bad input (unknown format, bad scene).
@@ -20,12 +21,13 @@ namespace {
 
 struct PrecisionArgs {
     SceneArgs scene;
-    std::string out;
+    std::string out = "out/precision";
     std::string formats;  ///< comma-separated; empty = PrecisionOptions' default list
     std::string test = "watertight";
     int max_depth = 5;
     int threads = 0;
     bool no_hard_cases = false;
+    double work_cap = kDefaultPrecisionWorkCap;
 };
 
 std::vector<std::string> splitList(const std::string& text) {
@@ -50,6 +52,7 @@ int runPrecision(const PrecisionArgs& a) {
     o.max_depth = a.max_depth;
     o.threads = a.threads;
     o.hard_cases = !a.no_hard_cases;
+    o.work_cap = a.work_cap;
     for (const std::string& f : o.formats) {
         if (f == "float") continue;
         try {
@@ -87,7 +90,7 @@ void registerPrecisionCommand(CLI::App& app, int& exit_status) {
                      "number formats and compare with fp64: image error, visibility, extra "
                      "work, hard cases, datapath area; exit 0 written, 2 bad input");
     addSceneOptions(*cmd, a->scene, true);
-    cmd->add_option("--out", a->out, "output directory")->required();
+    cmd->add_option("--out", a->out, "output directory")->capture_default_str();
     cmd->add_option("--formats", a->formats,
                     "comma-separated formats: float (the chip's float datapath), fp64, fp32, "
                     "fp24, fp16, bf16, float:eEmM[:rn|rz|ru|rd], fixed:I.F[:mode] (default "
@@ -100,6 +103,16 @@ void registerPrecisionCommand(CLI::App& app, int& exit_status) {
         ->capture_default_str();
     cmd->add_option("--threads", a->threads, "render threads (0 = all cores)")
         ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    cmd->add_option("--work-cap", a->work_cap,
+                    "per-ray work cap of the emulated formats: a ray is stopped after this many "
+                    "times the traversal steps + intersection tests of the chip's float datapath "
+                    "for it (at least this many times the tree depth), so that coarse formats, "
+                    "whose "
+                    "conservative intervals visit most of the tree, finish; rows with stopped "
+                    "rays say so (work cap hit) and their work figures are lower bounds; 0 = "
+                    "no cap")
+        ->check(CLI::Range(0.0, 1e9))
         ->capture_default_str();
     cmd->add_flag("--no-hard-cases", a->no_hard_cases, "skip the hard-case suite");
     cmd->callback([a, &exit_status] { exit_status = runPrecision(*a); });

@@ -49,6 +49,21 @@ GoldenImage render(const Scene& scene, const KdTree& tree, const Camera& camera,
     return renderGolden(scene, tree, camera, effects, g);
 }
 
+/// A relative change as a percentage ("+12.34%"), ">=" in front when it is a lower bound.
+std::string percentCell(double fraction, bool lower_bound) {
+    char cell[48];
+    std::snprintf(cell, sizeof cell, "%s%+.2f%%", lower_bound ? ">=" : "", 100.0 * fraction);
+    return cell;
+}
+
+/// The work cap in words.
+std::string workCapText(double cap) {
+    if (cap <= 0.0) return "none";
+    char text[96];
+    std::snprintf(text, sizeof text, "%gx the float datapath's steps + tests per ray", cap);
+    return text;
+}
+
 uint64_t passes(const std::vector<HardCaseResult>& results) {
     uint64_t n = 0;
     for (const HardCaseResult& r : results) n += r.pass;
@@ -61,13 +76,17 @@ PrecisionStudy runPrecisionStudy(const Scene& scene, const KdTree& tree, const C
                                  const Effects& effects, const PrecisionOptions& options) {
     // Every name first: a typo fails before minutes of rendering.
     std::vector<std::optional<DatapathFormats>> formats;
-    for (const std::string& name : options.formats) formats.push_back(formatsOf(name));
+    for (const std::string& name : options.formats) {
+        formats.push_back(formatsOf(name));
+        if (formats.back()) formats.back()->work_cap = options.work_cap;
+    }
 
     PrecisionStudy study;
     study.scene = scene.name;
     study.width = camera.width;
     study.height = camera.height;
     study.test = options.test;
+    study.work_cap = options.work_cap;
     DatapathFormats fp64 = DatapathFormats::both(NumberFormat::fp64());
     fp64.traversal.conservative = false;  // the exact reference: no widened intervals
     fp64.traversal.slack = kTraversalSlack;
@@ -81,6 +100,8 @@ PrecisionStudy runPrecisionStudy(const Scene& scene, const KdTree& tree, const C
         row.format = options.formats[i];
         const GoldenImage img = render(scene, tree, camera, effects, options, formats[i]);
         row.render_seconds = img.seconds;
+        row.rays = img.rays.total();
+        row.capped_rays = img.counters.capped_rays;
         const ImageComparison cmp = compareImages(ref_shown, displayed(img), 0.0);
         row.psnr_db = cmp.psnr_db;
         row.differing_pixels = cmp.differing_pixels;
@@ -113,12 +134,13 @@ std::string precisionTable(const PrecisionStudy& s) {
     char line[512];
     std::snprintf(line, sizeof line,
                   "precision study of %s at %dx%d, %s test; reference: fp64 (%llu traversal steps, "
-                  "%llu intersection tests)\n",
+                  "%llu intersection tests); work cap: %s\n",
                   s.scene.c_str(), s.width, s.height, triangleTestName(s.test),
-                  (unsigned long long)s.reference_steps, (unsigned long long)s.reference_tests);
+                  (unsigned long long)s.reference_steps, (unsigned long long)s.reference_tests,
+                  workCapText(s.work_cap).c_str());
     out << line;
-    out << "format          PSNR dB  differing px  visibility  extra steps  extra tests  "
-           "area trav  area isect  hard cases wt/mt/ut\n";
+    out << "format          PSNR dB  differing px  visibility   extra steps   extra tests  "
+           "area trav  area isect  hard cases wt/mt/ut  work cap hit\n";
     for (const PrecisionRow& r : s.rows) {
         std::string hard = "-";
         if (r.hard_cases.size() == 3) {
@@ -127,13 +149,26 @@ std::string precisionTable(const PrecisionStudy& s) {
                    std::to_string(passes(r.hard_cases[1])) + "/" +
                    std::to_string(passes(r.hard_cases[2])) + " of " + std::to_string(n);
         }
+        const std::string capped =
+            r.capped() ? std::to_string(r.capped_rays) + " rays stopped" : "-";
         std::snprintf(line, sizeof line,
-                      "%-14s %8.2f  %6llu %5.1f%%  %10llu  %+10.2f%%  %+10.2f%%  %9.2f  %10.2f"
-                      "  %s\n",
+                      "%-14s %8.2f  %6llu %5.1f%%  %10llu  %12s  %12s  %9.2f  %10.2f"
+                      "  %-19s  %s\n",
                       r.format.c_str(), r.psnr_db, (unsigned long long)r.differing_pixels,
                       100.0 * r.differing_fraction, (unsigned long long)r.visibility_mismatches,
-                      100.0 * r.extra_steps, 100.0 * r.extra_tests, r.traversal_area,
-                      r.intersection_area, hard.c_str());
+                      percentCell(r.extra_steps, r.capped()).c_str(),
+                      percentCell(r.extra_tests, r.capped()).c_str(), r.traversal_area,
+                      r.intersection_area, hard.c_str(), capped.c_str());
+        out << line;
+    }
+    for (const PrecisionRow& r : s.rows) {
+        if (!r.capped()) continue;
+        std::snprintf(line, sizeof line,
+                      "work cap hit: %s: %llu of %llu rays stopped (%s): its extra steps and "
+                      "tests are lower bounds (>=); its image and visibility figures include "
+                      "the stopped rays' hits\n",
+                      r.format.c_str(), (unsigned long long)r.capped_rays,
+                      (unsigned long long)r.rays, workCapText(s.work_cap).c_str());
         out << line;
     }
     if (!s.rows.empty() && s.rows[0].hard_cases.size() == 3) {
@@ -192,12 +227,22 @@ nlohmann::json toJson(const PrecisionStudy& s) {
                         {"traversal_area_vs_fp32", r.traversal_area},
                         {"intersection_area_vs_fp32", r.intersection_area},
                         {"render_seconds", r.render_seconds},
+                        {"rays", r.rays},
+                        {"work_cap_hit", r.capped()},
+                        {"capped_rays", r.capped_rays},
+                        // With the cap hit, the work figures are lower bounds.
+                        {"work_is_lower_bound", r.capped()},
                         {"hard_cases", hard}});
     }
     return {{"scene", s.scene},
             {"width", s.width},
             {"height", s.height},
             {"triangle_test", triangleTestName(s.test)},
+            {"work_cap", s.work_cap > 0.0 ? nlohmann::json(s.work_cap) : nlohmann::json()},
+            {"work_cap_meaning", "a ray of an emulated format is stopped after work_cap times "
+                                 "the traversal steps + intersection tests of the chip's float "
+                                 "datapath for the same ray (at least work_cap times the tree "
+                                 "depth); null: no cap"},
             {"reference", {{"format", "fp64"},
                            {"traversal_steps", s.reference_steps},
                            {"intersection_tests", s.reference_tests}}},
@@ -211,7 +256,7 @@ std::string precisionCsv(const PrecisionStudy& s) {
     out << "format,psnr_db,differing_pixels,differing_fraction,visibility_mismatches,"
            "traversal_steps,intersection_tests,extra_traversal_steps,extra_intersection_tests,"
            "traversal_area,intersection_area,hard_watertight,hard_moller_trumbore,"
-           "hard_unit_triangle,hard_cases\n";
+           "hard_unit_triangle,hard_cases,rays,capped_rays,work_cap_hit\n";
     for (const PrecisionRow& r : s.rows) {
         out << r.format << "," << (std::isinf(r.psnr_db) ? std::string("inf")
                                                          : std::to_string(r.psnr_db))
@@ -221,7 +266,8 @@ std::string precisionCsv(const PrecisionStudy& s) {
             << r.intersection_area;
         for (size_t k = 0; k < 3; ++k)
             out << "," << (k < r.hard_cases.size() ? std::to_string(passes(r.hard_cases[k])) : "");
-        out << "," << hardCaseNames().size() << "\n";
+        out << "," << hardCaseNames().size() << "," << r.rays << "," << r.capped_rays << ","
+            << (r.capped() ? 1 : 0) << "\n";
     }
     return out.str();
 }

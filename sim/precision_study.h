@@ -2,7 +2,10 @@
 // the golden model renders the frame once per number format (both datapaths in that format,
 // traversal conservative) and once in fp64 (the reference), and the study compares them:
 // image error, primary visibility, extra traversal work, the hard-case pass matrix
-// (golden/hard_cases.h) and the relative datapath area (datapath/datapath_cost.h).
+// (golden/hard_cases.h) and the relative datapath area (datapath/datapath_cost.h). Every
+// emulated format runs under a per-ray work cap (DatapathFormats::work_cap): a ray whose
+// traversal steps + intersection tests would exceed that many times the float datapath's is
+// stopped, and its format's row says so (capped_rays; its work figures are lower bounds).
 // `rtsim precision` (sim/cmd_precision.cpp) prints and writes it.
 #pragma once
 
@@ -21,6 +24,9 @@
 
 namespace rtsim {
 
+/// The default work cap of the emulated formats (PrecisionOptions::work_cap).
+inline constexpr double kDefaultPrecisionWorkCap = 16.0;
+
 /// The study's inputs besides the frame.
 struct PrecisionOptions {
     /// Formats to study: names of parseNumberFormat, or "float" (the chip's float datapath,
@@ -31,6 +37,11 @@ struct PrecisionOptions {
     int max_depth = 5;         ///< bound on the ray tree depth
     int threads = 0;           ///< render threads (0 = all cores; results do not depend on it)
     bool hard_cases = true;    ///< run the hard-case suite for every format and test
+    /// Work cap of the emulated formats (DatapathFormats::work_cap; 0 = none): a ray is
+    /// stopped after this many times the traversal steps + intersection tests of the chip's
+    /// float datapath for it (at least this many times the tree depth). Not applied to
+    /// "float" nor to the fp64 reference.
+    double work_cap = kDefaultPrecisionWorkCap;
 };
 
 /// One format's figures against the fp64 reference render.
@@ -47,6 +58,12 @@ struct PrecisionRow {
     double traversal_area = 1.0;       ///< traversal step area relative to the fp32 chip's
     double intersection_area = 1.0;    ///< triangle test area relative to the fp32 chip's
     double render_seconds = 0.0;       ///< wall time of this render (emulation: slow)
+    uint64_t rays = 0;                 ///< rays traced, all kinds
+    /// Rays the work cap stopped. When non-zero, traversal_steps, intersection_tests and the
+    /// extra work are lower bounds (the stopped rays' remaining work is not done), and the
+    /// image and visibility figures include the stopped rays' hits (missed, or farther).
+    uint64_t capped_rays = 0;
+    bool capped() const { return capped_rays != 0; }
     /// Hard-case results for each triangle test (watertight, moller-trumbore, unit-triangle).
     std::vector<std::vector<HardCaseResult>> hard_cases;
 };
@@ -56,6 +73,7 @@ struct PrecisionStudy {
     std::string scene;
     int width = 0, height = 0;
     TriangleTestKind test = TriangleTestKind::Watertight;
+    double work_cap = 0.0;  ///< PrecisionOptions::work_cap (0 = none)
     uint64_t reference_steps = 0, reference_tests = 0;  ///< of the fp64 render
     std::vector<PrecisionRow> rows;
 };

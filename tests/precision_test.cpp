@@ -1,9 +1,14 @@
 // The precision study (sim/precision_study.h) and `rtsim precision`: the "float" row is the
 // chip's datapath (its work equals a plain golden render's), reduced formats cost extra
-// visits and image error against fp64, and the command writes its files or names a bad format.
+// visits and image error against fp64, the work cap stops the rays of a format that blows up
+// and says so, and the command writes its files or names a bad format. The long tier runs the
+// command on every shared and built-in scene at 64x48.
 #include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -52,6 +57,79 @@ TEST(PrecisionStudy, FloatRowIsTheChipAndReducedFormatsCostWork) {
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
 }
 
+/// The study of cornell in bf16 (+3500 % traversal steps uncapped) under `work_cap`.
+PrecisionStudy bf16Cornell(double work_cap) {
+    LoadOptions lo;
+    lo.tessellation = 0;
+    const Scene scene = loadScene("cornell", lo);
+    const KdTree tree = buildKdTree(scene.triangles);
+    Camera cam = *scene.camera;
+    cam.width = 16;
+    cam.height = 12;
+    const Effects fx = analyzeEffects(scene, 2);
+    PrecisionOptions o;
+    o.formats = {"float", "bf16"};
+    o.max_depth = 2;
+    o.threads = 1;
+    o.hard_cases = false;
+    o.work_cap = work_cap;
+    return runPrecisionStudy(scene, tree, cam, fx, o);
+}
+
+TEST(PrecisionStudy, WorkCapStopsRaysAndFlagsTheRowAsLowerBounds) {
+    const PrecisionStudy capped = bf16Cornell(2.0), free = bf16Cornell(0.0);
+    ASSERT_EQ(capped.rows.size(), 2u);
+    const PrecisionRow& c = capped.rows[1];
+    const PrecisionRow& f = free.rows[1];
+    EXPECT_EQ(capped.rows[0].capped_rays, 0u);  // the chip's datapath is never capped
+    EXPECT_GT(c.capped_rays, 0u);
+    EXPECT_LE(c.capped_rays, c.rays);
+    EXPECT_EQ(f.capped_rays, 0u);
+    EXPECT_LT(c.traversal_steps, f.traversal_steps);  // lower bounds of the uncapped work
+    EXPECT_LE(c.intersection_tests, f.intersection_tests);
+    EXPECT_FALSE(std::isnan(c.psnr_db));
+    EXPECT_FALSE(std::isnan(c.extra_steps));
+    const std::string table = precisionTable(capped);
+    EXPECT_NE(table.find("work cap hit: bf16: " + std::to_string(c.capped_rays) + " of"),
+              std::string::npos) << table;
+    EXPECT_NE(table.find(">=+"), std::string::npos) << table;
+    EXPECT_EQ(precisionTable(free).find("work cap hit:"), std::string::npos);
+    const auto j = toJson(capped);
+    EXPECT_EQ(j["work_cap"], 2.0);
+    EXPECT_TRUE(j["formats"][1]["work_cap_hit"]);
+    EXPECT_TRUE(j["formats"][1]["work_is_lower_bound"]);
+    EXPECT_EQ(j["formats"][1]["capped_rays"], c.capped_rays);
+    EXPECT_FALSE(j["formats"][0]["work_cap_hit"]);
+    EXPECT_TRUE(toJson(free)["work_cap"].is_null());
+    EXPECT_NE(precisionCsv(capped).find(",capped_rays,work_cap_hit\n"), std::string::npos);
+}
+
+/// The PSNR of every format of a written precision.json is a number or "inf" (a NaN would be
+/// written as null), and the work cap flag agrees with the stopped rays.
+void expectNoNanAndHonestCap(const nlohmann::json& j) {
+    for (const auto& row : j["formats"]) {
+        SCOPED_TRACE(row["format"].get<std::string>());
+        EXPECT_TRUE(row["psnr_db"].is_number() || row["psnr_db"] == "inf") << row["psnr_db"];
+        EXPECT_TRUE(row["extra_traversal_steps"].is_number());
+        EXPECT_EQ(row["work_cap_hit"].get<bool>(), row["capped_rays"].get<uint64_t>() > 0);
+        EXPECT_GT(row["rays"].get<uint64_t>(), 0u);
+    }
+}
+
+TEST(PrecisionCommand, BallsFinishesWithTheWorkCapReported) {
+    // balls.nff blew up: bf16 took 38.6M traversal steps (5300x fp64's) at 8x6 before the cap.
+    const std::string out = test::makeTempDir("precision_balls");
+    const test::RunResult r = test::runRtsim(
+        "precision " + test::sharedScene("nff/balls.nff") + " --tessellation 0 --width 8 "
+        "--height 6 --max-depth 2 --threads 1 --no-hard-cases --formats float,bf16 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("work cap hit: bf16"), std::string::npos) << r.output;
+    const auto j = test::readJsonFile(out + "/precision.json");
+    EXPECT_EQ(j["work_cap"], kDefaultPrecisionWorkCap);
+    EXPECT_TRUE(j["formats"][1]["work_cap_hit"]);
+    expectNoNanAndHonestCap(j);
+}
+
 TEST(PrecisionCommand, WritesTheTableJsonCsvAndPlot) {
     const std::string out = test::makeTempDir("precision_cmd");
     const test::RunResult r = test::runRtsim(
@@ -73,6 +151,40 @@ TEST(PrecisionCommand, UnknownFormatIsAnErrorNamingIt) {
     EXPECT_NE(r.output.find("fp13"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out + "/precision.json"));
 }
+
+/// Every shared scene file and every built-in scene.
+std::vector<std::string> everyScene() {
+    std::vector<std::string> scenes = test::allSharedScenes();
+    for (const std::string& b : builtinSceneNames()) scenes.push_back(b);
+    return scenes;
+}
+
+class LongPrecisionScenes : public testing::TestWithParam<std::string> {};
+
+// The acceptance run of README's table: the default formats and work cap at 64x48.
+TEST_P(LongPrecisionScenes, EveryFormatFinishesAt64x48) {
+    const std::string out = test::makeTempDir("precision_scene");
+    const test::RunResult r = test::runRtsim("precision " + GetParam() +
+                                             " --width 64 --height 48 --threads 2 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const auto j = test::readJsonFile(out + "/precision.json");
+    EXPECT_EQ(j["formats"].size(), PrecisionOptions{}.formats.size());
+    expectNoNanAndHonestCap(j);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllScenes, LongPrecisionScenes, testing::ValuesIn(everyScene()),
+    [](const testing::TestParamInfo<std::string>& info) {
+        // ".../nff/balls.nff" -> "nff_balls"
+        const std::filesystem::path p(info.param);
+        std::string name = p.has_parent_path()
+                               ? p.parent_path().filename().string() + "_" + p.stem().string()
+                               : info.param;
+        std::replace_if(name.begin(), name.end(),
+                        [](char ch) { return !std::isalnum(static_cast<unsigned char>(ch)); },
+                        '_');
+        return name;
+    });
 
 }  // namespace
 }  // namespace rtsim
