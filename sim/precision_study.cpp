@@ -121,9 +121,13 @@ PrecisionStudy runPrecisionStudy(const Scene& scene, const KdTree& tree, const C
         row.intersection_area = relativeDatapathArea(
             triangleTestOps(options.test),
             formats[i] ? formats[i]->intersection : NumberFormat::fp32());
-        if (options.hard_cases)
+        if (options.hard_cases) {
+            // The hard cases are the format's guarantees on tiny scenes: never capped.
+            std::optional<DatapathFormats> uncapped = formats[i];
+            if (uncapped) uncapped->work_cap = 0.0;
             for (TriangleTestKind k : kAllTests)
-                row.hard_cases.push_back(runHardCases(formats[i], k));
+                row.hard_cases.push_back(runHardCases(uncapped, k));
+        }
         study.rows.push_back(std::move(row));
     }
     return study;

@@ -58,20 +58,21 @@ TEST(PrecisionStudy, FloatRowIsTheChipAndReducedFormatsCostWork) {
 }
 
 /// The study of cornell in bf16 (+3500 % traversal steps uncapped) under `work_cap`.
-PrecisionStudy bf16Cornell(double work_cap) {
+PrecisionStudy bf16Cornell(double work_cap, bool hard_cases = false, int width = 16,
+                           int height = 12) {
     LoadOptions lo;
     lo.tessellation = 0;
     const Scene scene = loadScene("cornell", lo);
     const KdTree tree = buildKdTree(scene.triangles);
     Camera cam = *scene.camera;
-    cam.width = 16;
-    cam.height = 12;
+    cam.width = width;
+    cam.height = height;
     const Effects fx = analyzeEffects(scene, 2);
     PrecisionOptions o;
     o.formats = {"float", "bf16"};
     o.max_depth = 2;
     o.threads = 1;
-    o.hard_cases = false;
+    o.hard_cases = hard_cases;
     o.work_cap = work_cap;
     return runPrecisionStudy(scene, tree, cam, fx, o);
 }
@@ -102,6 +103,20 @@ TEST(PrecisionStudy, WorkCapStopsRaysAndFlagsTheRowAsLowerBounds) {
     EXPECT_FALSE(j["formats"][0]["work_cap_hit"]);
     EXPECT_TRUE(toJson(free)["work_cap"].is_null());
     EXPECT_NE(precisionCsv(capped).find(",capped_rays,work_cap_hit\n"), std::string::npos);
+}
+
+TEST(PrecisionStudy, HardCasesAreNeverCapped) {
+    // The hard cases are a format's guarantees: a cap of 1 must not change one result.
+    const PrecisionStudy capped = bf16Cornell(1.0, true, 4, 3);
+    const PrecisionStudy free = bf16Cornell(0.0, true, 4, 3);
+    ASSERT_EQ(capped.rows[1].hard_cases.size(), 3u);
+    for (size_t k = 0; k < 3; ++k)
+        for (size_t c = 0; c < capped.rows[1].hard_cases[k].size(); ++c) {
+            const HardCaseResult& a = capped.rows[1].hard_cases[k][c];
+            const HardCaseResult& b = free.rows[1].hard_cases[k][c];
+            EXPECT_EQ(a.pass, b.pass) << a.name;
+            EXPECT_EQ(a.failures, b.failures) << a.name;
+        }
 }
 
 /// The PSNR of every format of a written precision.json is a number or "inf" (a NaN would be
