@@ -82,8 +82,9 @@ def main():
                  "fps_abs_error_max": max([abs(r["fps"]["error"] or 0.0) for r in rows]),
                  "dram_error": med([r["dram_gbps"]["error"] for r in rows
                                     if r["dram_gbps"]["error"] is not None]),
+                 "fps_ci_runs": sum(r["fps"]["ci95"] is not None for r in rows),
                  "fps_ci_covers": sum(covers(r["fps"]["ci95"], f["fps"]["value"])
-                                      for r, f in zip(rows, ref)) if rows[0]["fps"]["ci95"] else None,
+                                      for r, f in zip(rows, ref)),
                  "image_exact": all(bool(r["image_exact"]) for r in rows
                                     if r["image_exact"] is not None)}
             for kind, h in rows[0].get("hit_rates", {}).items():
@@ -105,7 +106,7 @@ def main():
             print(f"{s['scene']:<14} {s['mode']:<14} FAILED")
             continue
         err = lambda v: "-" if v is None else f"{100 * v:+.2f}%"
-        cov = "-" if s["fps_ci_covers"] is None else f"{s['fps_ci_covers']}/{s['runs']}"
+        cov = "-" if not s["fps_ci_runs"] else f"{s['fps_ci_covers']}/{s['fps_ci_runs']}"
         print(f"{s['scene']:<14} {s['mode']:<14} {s['wall_seconds']:8.3f} {s['speedup']:8.1f}x "
               f"{s['fps']:9.2f} {err(s['fps_error']):>8} {100 * s['fps_abs_error_max']:7.2f}% "
               f"{err(s['dram_error']):>8} {cov:>9}")
