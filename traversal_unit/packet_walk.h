@@ -32,12 +32,24 @@
 namespace rtsim::tu {
 
 /// A cell a packet visits: the node, the lanes that visit it and their intervals inside it
-/// (the traversal stack's entry).
+/// (the traversal stack's entry). Only the lanes of `mask` have meaningful intervals; the
+/// others are not initialised (the arrays are scratch, written per lane).
 struct PacketCell {
-    uint32_t node = 0;                                  ///< node index
-    uint64_t mask = 0;                                  ///< lanes visiting the cell
-    std::array<float, rtl::kMaxPacketLanes> tnear{};    ///< per lane: entry t
-    std::array<float, rtl::kMaxPacketLanes> tfar{};     ///< per lane: exit t
+    uint32_t node = 0;                              ///< node index
+    uint64_t mask = 0;                              ///< lanes visiting the cell
+    std::array<float, rtl::kMaxPacketLanes> tnear;  ///< per lane of mask: entry t
+    std::array<float, rtl::kMaxPacketLanes> tfar;   ///< per lane of mask: exit t
+
+    /// Become `src` restricted to the lanes of `lanes` (a subset of src.mask).
+    void assign(const PacketCell& src, uint64_t lanes) {
+        node = src.node;
+        mask = lanes;
+        for (uint64_t m = lanes; m; m &= m - 1) {
+            const size_t l = size_t(__builtin_ctzll(m));
+            tnear[l] = src.tnear[l];
+            tfar[l] = src.tfar[l];
+        }
+    }
 };
 
 /// What a packet step at an inner node decided.
@@ -53,6 +65,8 @@ struct PacketWalk {
     uint64_t lane_mask = 0;  ///< lanes holding a ray
     uint64_t active = 0;     ///< lanes still traversing (any-hit: not yet occluded)
     PacketCell at;           ///< the current cell (node, lanes at it, their intervals)
+    /// Scratch of step(): the two children being built.
+    PacketCell side[2];
     std::array<TraversalRay, rtl::kMaxPacketLanes> ray{};  ///< per lane: prepared ray
     std::array<Hit, rtl::kMaxPacketLanes> best{};          ///< per lane: best hit so far
 
@@ -60,8 +74,10 @@ struct PacketWalk {
     /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at.node = 0
     /// (the root), at.mask = active = the lanes that enter the root cell.
     uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds) {
-        *this = PacketWalk{};
         any_hit = packet.kind == rtl::RayKind::Shadow;
+        active = 0;
+        at.node = 0;
+        for (Hit& h : best) h = Hit{};
         lane_mask = packet.lane_mask;
         uint64_t traceable = 0;
         for (uint64_t m = packet.lane_mask; m; m &= m - 1) {
@@ -82,9 +98,11 @@ struct PacketWalk {
     PacketStep step(const KdNode& n) {
         PacketStep out;
         const uint32_t left = n.leftChild();
-        PacketCell side[2];  // [0] the left child, [1] the right child
+        // side[0] the left child, side[1] the right child
         side[0].node = left;
+        side[0].mask = 0;
         side[1].node = left + 1;
+        side[1].mask = 0;
         int votes = 0, votes_left = 0;
         for (uint64_t m = at.mask; m; m &= m - 1) {
             const int l = __builtin_ctzll(m);
@@ -113,14 +131,14 @@ struct PacketWalk {
         if (side[0].mask && side[1].mask) {
             near = 2 * votes_left >= votes ? 0 : 1;
             out.push = true;
-            out.deferred = side[1 - near];
+            out.deferred.assign(side[1 - near], side[1 - near].mask);
         } else if (side[0].mask) {
             near = 0;
         } else if (side[1].mask) {
             near = 1;
         }
         if (near < 0) return out;  // no lane visits a child (the margins make this unreachable)
-        at = side[near];
+        at.assign(side[near], side[near].mask);
         out.descend = true;
         return out;
     }
@@ -160,8 +178,7 @@ struct PacketWalk {
                 }
             }
             if (keep == 0) continue;
-            at = e;
-            at.mask = keep;
+            at.assign(e, keep);
             return true;
         }
         return false;
