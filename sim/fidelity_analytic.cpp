@@ -456,6 +456,22 @@ double dramReadLatencyCycles(const ChipConfig& cfg) {
     return ns * cfg.clock_mhz / 1e3 + 2.0 * 2.0 + 2.0;
 }
 
+double dramBusyCycles(const ChipConfig& cfg, double read_lines, double line_bytes,
+                      double write_bytes) {
+    const mem::DramConfig& d = cfg.dram;
+    if (d.model == mem::DramModel::Simple)
+        return (read_lines * line_bytes + write_bytes) /
+               (dramPeakBytesPerSecond(d) / (cfg.clock_mhz * 1e6));
+    const double burst = d.burstBytes();
+    const double per_read_burst =
+        std::max({double(d.burstCycles()), double(d.tRRD) / d.ranks,
+                  double(d.tRAS + d.tRP) / (double(d.banks) * d.ranks)});
+    const double reads = read_lines * std::ceil(line_bytes / burst);
+    const double writes = std::ceil(write_bytes / burst);
+    const double dram_cycles = (reads * per_read_burst + writes * d.burstCycles()) / d.channels;
+    return dram_cycles * cfg.clock_mhz / d.clock_mhz;
+}
+
 AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
                            PacketModel& model, const std::function<void(const PacketWork&)>& sink) {
     AnalyticTotals t;
@@ -515,13 +531,16 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
                 PacketWork& w = s.work;
                 const WorkGroup& g = w.groups[s.group];
                 double slowest = 0;
+                bool missed = false;
                 while (s.access < w.accesses.size() && w.accesses[s.access].group == s.group) {
                     const CacheAccess& a = w.accesses[s.access++];
                     mem::CacheModel& c = caches[int(a.kind)].at(shared ? 0 : p);
                     const double now = s.clock + channel / 2;
                     const mem::CacheModel::TimedRead r =
                         c.timedRead(a.addr, now, t.dram_latency_cycles + channel);
-                    const double back = r.outcome == mem::CacheModel::Outcome::Hit ? now : r.ready;
+                    const bool hit = r.outcome == mem::CacheModel::Outcome::Hit;
+                    missed |= !hit;
+                    const double back = hit ? now : r.ready;
                     slowest = std::max(slowest, back - s.clock + c.config().hit_latency +
                                                     channel / 2);
                 }
@@ -531,6 +550,7 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
                     lat.unloaded += step;
                     lat.demand[size_t(g.resource)] += g.busy;
                     lat.visits[size_t(g.resource)] += g.busy ? 1 : 0;
+                    lat.miss_groups += missed ? 1 : 0;
                     s.traversed = s.clock;
                 }
                 if (++s.group < w.groups.size()) continue;
@@ -565,7 +585,9 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
             sum.bytes_read_below += s.bytes_read_below;
         }
         t.frame.dram_bytes_read += sum.bytes_read_below;
+        t.dram_busy_cycles += dramBusyCycles(cfg, double(sum.fills), cfg.cache(k).line_bytes, 0);
     }
+    t.dram_busy_cycles += dramBusyCycles(cfg, 0, 0, double(t.chip.framebuffer_bytes));
     FrameTotals& f = t.frame;
     f.dram_bytes_written = t.chip.framebuffer_bytes;
     f.pixels = t.chip.pixels;
@@ -652,9 +674,14 @@ namespace {
 /// Cycles C of a pipeline whose packets, `threads` at a time, take `unloaded` cycles in all
 /// plus the M/D/1 queueing delay rho / (2 (1 - rho)) x service at each shared datapath of
 /// utilisation rho = demand / C: the root of C = (unloaded + sum visits x wait(C)) / threads.
-double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads) {
+double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads,
+                           double dram_demand, double dram_service) {
     auto queued = [&](double c) {
         double sum = l.unloaded;
+        if (dram_demand > 0) {  // every step that waits for a miss queues at the DRAM
+            const double rho = std::min(0.999, dram_demand / c);
+            sum += l.miss_groups * rho / (2 * (1 - rho)) * dram_service;
+        }
         for (int r = 1; r < kResources; ++r) {
             if (l.visits[size_t(r)] <= 0) continue;
             const double service = l.demand[size_t(r)] / l.visits[size_t(r)];
@@ -665,6 +692,7 @@ double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads) {
     };
     double lo = l.unloaded / threads;
     for (int r = 1; r < kResources; ++r) lo = std::max(lo, l.demand[size_t(r)]);
+    lo = std::max(lo, dram_demand);
     if (lo <= 0) return 0;
     double hi = lo;
     while (queued(hi) > hi) hi *= 2;
@@ -682,6 +710,9 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
     nlohmann::json b = frameBounds(reg, cfg);
     double steps = 0, issue = 0, ids = 0, unloaded = 0, queued = 0, trees = 0;
     const double threads = cfg.traversal.threads;
+    double fills = 0;
+    for (const mem::CacheStats& c : t.caches) fills += double(c.fills);
+    const double dram_service = fills > 0 ? t.dram_busy_cycles / fills : 0;
     for (size_t p = 0; p < t.pipelines.size(); ++p) {
         const WorkCounters& w = t.pipelines[p];
         steps = std::max(steps, double(w.node_requests));
@@ -690,7 +721,8 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
         if (p < t.latency.size()) {
             const AnalyticTotals::Latency& l = t.latency[p];
             unloaded = std::max(unloaded, l.unloaded / threads);
-            queued = std::max(queued, queuedLatencyCycles(l, threads));
+            queued = std::max(queued,
+                              queuedLatencyCycles(l, threads, t.dram_busy_cycles, dram_service));
             trees = std::max(trees, l.tree_lifetimes / cfg.shading.packets_in_flight);
         }
     }
@@ -708,11 +740,12 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
     b["tu_latency_unloaded"] = unloaded;
     b["tu_latency"] = queued;
     b["rgs_trees"] = trees;
+    b["dram_row_misses"] = t.dram_busy_cycles;
     return b;
 }
 
 std::string boundingUnit(const std::string& bound) {
-    if (bound == "dram_bandwidth") return "dram";
+    if (bound == "dram_bandwidth" || bound == "dram_row_misses") return "dram";
     if (bound == "traversal_steps" || bound == "tu_step_starts" || bound == "tu_latency" ||
         bound == "tu_latency_unloaded")
         return "tu";

@@ -167,6 +167,7 @@ struct AnalyticTotals {
         std::array<double, kResources> demand{};   ///< busy cycles per Resource (cycles)
         std::array<double, kResources> visits{};   ///< steps per Resource (steps)
         double tree_lifetimes = 0;  ///< ray trees: first packet's start to last's shading end
+        double miss_groups = 0;     ///< traversal steps whose slowest access missed (steps)
     };
     std::vector<Latency> latency;  ///< per pipeline
     std::vector<uint64_t> packets;              ///< per pipeline: packets
@@ -175,6 +176,8 @@ struct AnalyticTotals {
     /// packets by kind, traversal steps, lane steps and lane tests.
     FrameTotals frame;
     double dram_latency_cycles = 0;   ///< assumed unloaded DRAM read latency (chip cycles)
+    /// DRAM occupancy of the frame's traffic if every read opens a row (dramBusyCycles).
+    double dram_busy_cycles = 0;
 };
 
 /// Run the whole frame: every pipeline's packets through PacketModel, interleaved through the
@@ -188,6 +191,13 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
 /// crossing to the data back (an assumption of the analytic mode, stated in its report).
 double dramReadLatencyCycles(const ChipConfig& cfg);
 
+/// Chip cycles the DRAM is busy moving `read_lines` line fills of `line_bytes` and
+/// `write_bytes` of (sequential) writes, all channels at once: for DDR every read is taken to
+/// open a row, so a burst costs max(burst, tRRD, (tRAS + tRP) / banks) DRAM cycles and a
+/// write burst its burst cycles; for the simple model, bytes / bandwidth.
+double dramBusyCycles(const ChipConfig& cfg, double read_lines, double line_bytes,
+                      double write_bytes);
+
 /// The named lower bounds on the frame's cycles (every one >= 0), `reg` holding the totals
 /// (registerAnalyticStats): the four of frameBounds (dram_bandwidth, traversal_steps, intersection_tests, ray_generation) plus tu_step_starts
 /// (every node a packet visits takes one start of the step datapath), iu_issue (an IU job of
@@ -196,7 +206,10 @@ double dramReadLatencyCycles(const ChipConfig& cfg);
 /// (Little's law: the busiest pipeline's summed unloaded traversal latency / threads),
 /// tu_latency (the same with the M/D/1 queueing delay at each shared datapath at the
 /// utilisation the frame time itself gives, solved as a fixed point) and rgs_trees (the
-/// summed ray-tree lifetimes / shading.packets_in_flight).
+/// summed ray-tree lifetimes / shading.packets_in_flight); the DRAM adds dram_row_misses
+/// (dramBusyCycles: an estimate assuming no row hits rather than a strict bound) and is a
+/// queue in tu_latency (each step that waits for a miss waits for the DRAM at that
+/// occupancy).
 nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& cfg,
                               const AnalyticTotals& t);
 
