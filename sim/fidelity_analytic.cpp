@@ -456,20 +456,31 @@ double dramReadLatencyCycles(const ChipConfig& cfg) {
     return ns * cfg.clock_mhz / 1e3 + 2.0 * 2.0 + 2.0;
 }
 
-double dramBusyCycles(const ChipConfig& cfg, double read_lines, double line_bytes,
-                      double write_bytes) {
+double DramLoad::wait(double cycles) const {
+    auto md1 = [cycles](double demand, double service) {
+        if (service <= 0 || demand <= 0) return 0.0;
+        const double rho = std::min(0.999, demand / cycles);
+        return rho / (2 * (1 - rho)) * service;
+    };
+    return md1(bank_demand, bank_service) + md1(bus_demand, bus_service);
+}
+
+DramLoad dramLoad(const ChipConfig& cfg, double read_bursts, double write_bursts) {
     const mem::DramConfig& d = cfg.dram;
-    if (d.model == mem::DramModel::Simple)
-        return (read_lines * line_bytes + write_bytes) /
-               (dramPeakBytesPerSecond(d) / (cfg.clock_mhz * 1e6));
-    const double burst = d.burstBytes();
-    const double per_read_burst =
-        std::max({double(d.burstCycles()), double(d.tRRD) / d.ranks,
-                  double(d.tRAS + d.tRP) / (double(d.banks) * d.ranks)});
-    const double reads = read_lines * std::ceil(line_bytes / burst);
-    const double writes = std::ceil(write_bytes / burst);
-    const double dram_cycles = (reads * per_read_burst + writes * d.burstCycles()) / d.channels;
-    return dram_cycles * cfg.clock_mhz / d.clock_mhz;
+    DramLoad l;
+    const double to_chip = cfg.clock_mhz / d.clock_mhz;
+    if (d.model == mem::DramModel::Simple) {
+        const double per_channel = d.bandwidth_gbps * 1e9 / (cfg.clock_mhz * 1e6);
+        l.bus_service = d.burstBytes() / per_channel;
+        l.bus_demand = (read_bursts + write_bursts) * l.bus_service / d.channels;
+        return l;
+    }
+    l.bus_service = d.burstCycles() * to_chip;
+    l.bus_demand = (read_bursts + write_bursts) * l.bus_service / d.channels;
+    l.bank_service = double(d.tRAS + d.tRP) * to_chip;
+    l.bank_demand = read_bursts * l.bank_service / (double(d.channels) * d.ranks * d.banks);
+    l.activate_demand = read_bursts * d.tRRD * to_chip / (double(d.channels) * d.ranks);
+    return l;
 }
 
 AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
@@ -571,6 +582,8 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
     for (uint32_t p = 0; p < n; ++p)
         for (const auto& [id, tr] : trees[p]) t.latency[p].tree_lifetimes += tr.end - tr.start;
     for (const WorkCounters& c : t.pipelines) t.chip += c;
+    const double burst = cfg.dram.burstBytes();
+    double read_bursts = 0;
     for (CacheKind k : kinds) {
         mem::CacheStats& sum = t.caches[int(k)];
         for (const mem::CacheModel& c : caches[int(k)]) {
@@ -585,9 +598,9 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
             sum.bytes_read_below += s.bytes_read_below;
         }
         t.frame.dram_bytes_read += sum.bytes_read_below;
-        t.dram_busy_cycles += dramBusyCycles(cfg, double(sum.fills), cfg.cache(k).line_bytes, 0);
+        read_bursts += double(sum.fills) * std::ceil(double(cfg.cache(k).line_bytes) / burst);
     }
-    t.dram_busy_cycles += dramBusyCycles(cfg, 0, 0, double(t.chip.framebuffer_bytes));
+    t.dram = dramLoad(cfg, read_bursts, std::ceil(double(t.chip.framebuffer_bytes) / burst));
     FrameTotals& f = t.frame;
     f.dram_bytes_written = t.chip.framebuffer_bytes;
     f.pixels = t.chip.pixels;
@@ -673,15 +686,13 @@ namespace {
 
 /// Cycles C of a pipeline whose packets, `threads` at a time, take `unloaded` cycles in all
 /// plus the M/D/1 queueing delay rho / (2 (1 - rho)) x service at each shared datapath of
-/// utilisation rho = demand / C: the root of C = (unloaded + sum visits x wait(C)) / threads.
+/// utilisation rho = demand / C, and DramLoad::wait at each step that waited for a miss: the
+/// root of C = (unloaded + sum visits x wait(C) + miss steps x dram wait(C)) / threads.
 double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads,
-                           double dram_demand, double dram_service) {
+                           const DramLoad& dram) {
     auto queued = [&](double c) {
-        double sum = l.unloaded;
-        if (dram_demand > 0) {  // every step that waits for a miss queues at the DRAM
-            const double rho = std::min(0.999, dram_demand / c);
-            sum += l.miss_groups * rho / (2 * (1 - rho)) * dram_service;
-        }
+        // Every step that waits for a miss queues at the DRAM.
+        double sum = l.unloaded + l.miss_groups * dram.wait(c);
         for (int r = 1; r < kResources; ++r) {
             if (l.visits[size_t(r)] <= 0) continue;
             const double service = l.demand[size_t(r)] / l.visits[size_t(r)];
@@ -692,7 +703,7 @@ double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads,
     };
     double lo = l.unloaded / threads;
     for (int r = 1; r < kResources; ++r) lo = std::max(lo, l.demand[size_t(r)]);
-    lo = std::max(lo, dram_demand);
+    lo = std::max(lo, dram.busy());
     if (lo <= 0) return 0;
     double hi = lo;
     while (queued(hi) > hi) hi *= 2;
@@ -710,9 +721,6 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
     nlohmann::json b = frameBounds(reg, cfg);
     double steps = 0, issue = 0, ids = 0, unloaded = 0, queued = 0, trees = 0;
     const double threads = cfg.traversal.threads;
-    double fills = 0;
-    for (const mem::CacheStats& c : t.caches) fills += double(c.fills);
-    const double dram_service = fills > 0 ? t.dram_busy_cycles / fills : 0;
     for (size_t p = 0; p < t.pipelines.size(); ++p) {
         const WorkCounters& w = t.pipelines[p];
         steps = std::max(steps, double(w.node_requests));
@@ -722,7 +730,7 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
             const AnalyticTotals::Latency& l = t.latency[p];
             unloaded = std::max(unloaded, l.unloaded / threads);
             queued = std::max(queued,
-                              queuedLatencyCycles(l, threads, t.dram_busy_cycles, dram_service));
+                              queuedLatencyCycles(l, threads, t.dram));
             trees = std::max(trees, l.tree_lifetimes / cfg.shading.packets_in_flight);
         }
     }
@@ -740,7 +748,7 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
     b["tu_latency_unloaded"] = unloaded;
     b["tu_latency"] = queued;
     b["rgs_trees"] = trees;
-    b["dram_row_misses"] = t.dram_busy_cycles;
+    b["dram_row_misses"] = t.dram.busy();
     return b;
 }
 

@@ -21,6 +21,7 @@
 //  - analyticBounds turns the totals into named lower bounds on the frame's cycles.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -154,6 +155,23 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+/// The DRAM as queues, in chip cycles: every bank (channels x ranks x banks of them) and
+/// every channel's data bus is a server. For DDR a read is taken to open a row (it holds its
+/// bank tRAS + tRP and the rank's activate slot tRRD), a write burst (the framebuffer,
+/// sequential) only the bus; for the simple model only the bus.
+struct DramLoad {
+    double bank_service = 0;  ///< cycles a read holds its bank (0: no bank queue)
+    double bank_demand = 0;   ///< busy cycles per bank (reads spread evenly)
+    double bus_service = 0;   ///< cycles a burst holds a data bus
+    double bus_demand = 0;    ///< busy cycles per data bus
+    double activate_demand = 0;  ///< cycles of activate slots per rank (tRRD apart)
+
+    /// The busiest server's busy cycles: a frame takes at least this long.
+    double busy() const { return std::max({bank_demand, bus_demand, activate_demand}); }
+    /// M/D/1 queueing delay of one read at each server kind for a frame of `cycles`.
+    double wait(double cycles) const;
+};
+
 /// Totals of a frame's analytic run.
 struct AnalyticTotals {
     std::vector<WorkCounters> pipelines;   ///< per pipeline
@@ -176,8 +194,8 @@ struct AnalyticTotals {
     /// packets by kind, traversal steps, lane steps and lane tests.
     FrameTotals frame;
     double dram_latency_cycles = 0;   ///< assumed unloaded DRAM read latency (chip cycles)
-    /// DRAM occupancy of the frame's traffic if every read opens a row (dramBusyCycles).
-    double dram_busy_cycles = 0;
+    /// The DRAM's load by the frame's fills and framebuffer writes (dramLoad).
+    DramLoad dram;
 };
 
 /// Run the whole frame: every pipeline's packets through PacketModel, interleaved through the
@@ -191,12 +209,8 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
 /// crossing to the data back (an assumption of the analytic mode, stated in its report).
 double dramReadLatencyCycles(const ChipConfig& cfg);
 
-/// Chip cycles the DRAM is busy moving `read_lines` line fills of `line_bytes` and
-/// `write_bytes` of (sequential) writes, all channels at once: for DDR every read is taken to
-/// open a row, so a burst costs max(burst, tRRD, (tRAS + tRP) / banks) DRAM cycles and a
-/// write burst its burst cycles; for the simple model, bytes / bandwidth.
-double dramBusyCycles(const ChipConfig& cfg, double read_lines, double line_bytes,
-                      double write_bytes);
+/// The load of `read_bursts` and `write_bursts` DRAM bursts on `cfg`'s DRAM.
+DramLoad dramLoad(const ChipConfig& cfg, double read_bursts, double write_bursts);
 
 /// The named lower bounds on the frame's cycles (every one >= 0), `reg` holding the totals
 /// (registerAnalyticStats): the four of frameBounds (dram_bandwidth, traversal_steps, intersection_tests, ray_generation) plus tu_step_starts
@@ -207,9 +221,8 @@ double dramBusyCycles(const ChipConfig& cfg, double read_lines, double line_byte
 /// tu_latency (the same with the M/D/1 queueing delay at each shared datapath at the
 /// utilisation the frame time itself gives, solved as a fixed point) and rgs_trees (the
 /// summed ray-tree lifetimes / shading.packets_in_flight); the DRAM adds dram_row_misses
-/// (dramBusyCycles: an estimate assuming no row hits rather than a strict bound) and is a
-/// queue in tu_latency (each step that waits for a miss waits for the DRAM at that
-/// occupancy).
+/// (DramLoad::busy: an estimate assuming no row hits rather than a strict bound) and is a
+/// queue in tu_latency (each step that waits for a miss waits DramLoad::wait).
 nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& cfg,
                               const AnalyticTotals& t);
 
