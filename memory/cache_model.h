@@ -29,7 +29,11 @@ public:
     /// counters (accesses, hits, misses, fills, evictions, bytes_read_below).
     bool read(uint64_t addr);
     /// How a timed read was taken.
-    enum class Outcome { Hit, Miss, Merged };
+    enum class Outcome {
+        Hit,     ///< the line is present and filled
+        Miss,    ///< the line was absent: allocated, its fill arrives at ready
+        Merged,  ///< the line is allocated but its fill arrives only at ready
+    };
     struct TimedRead {
         Outcome outcome = Outcome::Hit;  ///< hit, primary miss or merged into a fill
         double ready = 0;  ///< Miss / Merged: when the fill arrives (the caller's time unit)

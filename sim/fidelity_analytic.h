@@ -13,12 +13,18 @@
 //    PacketWork: counters plus the ordered stream of cache accesses, grouped into the serial
 //    steps of the packet (node fetch, leaf list, leaf triangles, shading records), which is
 //    what a later approximately-timed (tlm) mode would time with resource occupancy.
-//  - CacheStreamModel interleaves the packets of each pipeline as the traversal unit's
-//    threads hold them (a slot per thread, round-robin one group of accesses per turn,
-//    pipelines round-robin) and feeds every access to a mem::CacheModel of its cache (per
-//    pipeline or shared, as configured); each group's latency is its slowest access (hit
-//    latency, plus the DRAM latency on a miss) plus its compute cycles.
-//  - analyticBounds turns the totals into named lower bounds on the frame's cycles.
+//  - runAnalytic interleaves the packets of each pipeline as the traversal unit's threads
+//    hold them (a slot per thread, round-robin one group of accesses per turn, pipelines
+//    round-robin) and feeds every access to a mem::CacheModel of its cache (per pipeline or
+//    shared, as configured). Each slot keeps an unloaded clock: a group takes its slowest
+//    access (hit latency plus channels; a miss adds the assumed DRAM latency, a read of a line
+//    whose modelled fill has not arrived waits for it and counts as merged) plus its datapath
+//    cycles; a secondary packet starts no earlier than its parent's shading ends.
+//  - analyticBounds turns the totals into named bounds on the frame's cycles: throughput
+//    bounds per unit and for the DRAM, and the latency bound of Little's law (traversal
+//    latency summed over packets / threads) with queueing at the shared datapaths and the
+//    DRAM solved as a fixed point. The estimate is the largest (rtsim run --fidelity analytic,
+//    sim/fidelity_analytic_run.h).
 #pragma once
 
 #include <algorithm>
