@@ -96,8 +96,11 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
 
 int runRun(const RunArgs& a) {
     ChipTraceOptions trace_opts = traceOptions(a);
-    if (a.fidelity == "analytic")
+    if (a.fidelity == "analytic") {
+        if (!a.mem_trace.empty() || !a.vcd.empty() || !a.record_rays.empty())
+            throw std::invalid_argument("--mem-trace, --vcd and --record-rays need --fidelity cycle");
         return runAnalyticFidelity({a.scene, a.config, a.sets, a.out, a.max_depth, a.golden_threads});
+    }
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;

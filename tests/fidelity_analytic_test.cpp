@@ -286,6 +286,11 @@ TEST(AnalyticCli, CycleIsTheDefaultAndOtherModesAreRefused) {
     const test::RunResult bad =
         test::runRtsim("run cornell --width 16 --height 16 --fidelity guess --out " + dir);
     EXPECT_EQ(bad.status, 2) << bad.output;
+    const test::RunResult traced = test::runRtsim(
+        "run cornell --width 16 --height 16 --fidelity analytic --vcd " + dir + "/w.vcd --out " +
+        dir);
+    EXPECT_EQ(traced.status, 2) << traced.output;
+    EXPECT_NE(traced.output.find("--fidelity cycle"), std::string::npos) << traced.output;
 }
 
 }  // namespace
