@@ -165,7 +165,8 @@ struct ShadingUnit::Impl {
         u.tiles_.columns = tiles_x;
         u.tiles_.rows = tiles_y;
         u.tiles_.cycles.assign(size_t(tiles_x) * tiles_y, 0);
-        walk = tileWalk(cfg.tile_order, tiles_x, tiles_y, frame.pipeline, frame.pipelines);
+        walk = tileWalk(cfg.tile_order, tiles_x, tiles_y, frame.pipeline, frame.pipelines,
+                        frame.sample_positions);
     }
 
     // ---- nodes and trees ------------------------------------------------------------------
@@ -760,6 +761,10 @@ uint64_t ShadingUnit::tilesTotal() const {
 
 uint64_t ShadingUnit::tilesDone() const {
     return impl_->tiles_done;
+}
+
+uint64_t ShadingUnit::tilesStarted() const {
+    return impl_->next_tile;
 }
 
 std::string ShadingUnit::describe() const {

@@ -16,8 +16,9 @@
 // Packets: a primary packet is a square tile of P = packet_rays pixels (side 1, 2, 4, 8),
 // lane = row * side + column within the tile; lanes outside the image are empty. Tiles are
 // numbered in scanline order over the tile grid and walked in tile_order (scanline, or Morton
-// over the smallest power-of-two square holding the grid, skipping tiles outside it); this
-// unit renders the tiles at walk positions k with k % pipelines == pipeline. A shaded packet
+// over the smallest power-of-two square holding the grid, skipping tiles outside it; a sampled
+// frame keeps only ShadingFrame::sample_positions of that order); this unit renders the tiles
+// at walk positions k with k % pipelines == pipeline. A shaded packet
 // spawns, once all its hit lanes are shaded, one shadow packet per light (the lanes that
 // need that light's shadow ray: tmin 0, tmax = distance to the light), then one reflection
 // and one refraction packet (lane i = the ray spawned by lane i); empty packets are not sent.
@@ -154,6 +155,9 @@ public:
     uint64_t tilesTotal() const;
     /// Tiles whose every pixel is written and acknowledged.
     uint64_t tilesDone() const;
+    /// Tiles whose primary packet generation has started (this unit's walk positions below
+    /// it are started; sampled simulation times its phases by it).
+    uint64_t tilesStarted() const;
     /// Cycles per tile of this unit's finished tiles (0 for the others).
     const TileCycles& tileCycles() const { return tiles_; }
     /// A counter that changes whenever the unit makes progress (for the watchdog).
