@@ -193,8 +193,11 @@ int runRun(const RunArgs& a) {
     if (a.fidelity == "analytic" && !a.sample.empty())
         throw std::invalid_argument("--sample samples the cycle mode; --fidelity analytic "
                                     "estimates the whole frame");
-    if (a.fidelity == "analytic")
+    if (a.fidelity == "analytic") {
+        if (!a.mem_trace.empty() || !a.vcd.empty() || !a.record_rays.empty())
+            throw std::invalid_argument("--mem-trace, --vcd and --record-rays need --fidelity cycle");
         return runAnalyticFidelity({a.scene, a.config, a.sets, a.out, a.max_depth, a.golden_threads});
+    }
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;

@@ -456,6 +456,33 @@ double dramReadLatencyCycles(const ChipConfig& cfg) {
     return ns * cfg.clock_mhz / 1e3 + 2.0 * 2.0 + 2.0;
 }
 
+double DramLoad::wait(double cycles) const {
+    auto md1 = [cycles](double demand, double service) {
+        if (service <= 0 || demand <= 0) return 0.0;
+        const double rho = std::min(0.999, demand / cycles);
+        return rho / (2 * (1 - rho)) * service;
+    };
+    return md1(bank_demand, bank_service) + md1(bus_demand, bus_service);
+}
+
+DramLoad dramLoad(const ChipConfig& cfg, double read_bursts, double write_bursts) {
+    const mem::DramConfig& d = cfg.dram;
+    DramLoad l;
+    const double to_chip = cfg.clock_mhz / d.clock_mhz;
+    if (d.model == mem::DramModel::Simple) {
+        const double per_channel = d.bandwidth_gbps * 1e9 / (cfg.clock_mhz * 1e6);
+        l.bus_service = d.burstBytes() / per_channel;
+        l.bus_demand = (read_bursts + write_bursts) * l.bus_service / d.channels;
+        return l;
+    }
+    l.bus_service = d.burstCycles() * to_chip;
+    l.bus_demand = (read_bursts + write_bursts) * l.bus_service / d.channels;
+    l.bank_service = double(d.tRAS + d.tRP) * to_chip;
+    l.bank_demand = read_bursts * l.bank_service / (double(d.channels) * d.ranks * d.banks);
+    l.activate_demand = read_bursts * d.tRRD * to_chip / (double(d.channels) * d.ranks);
+    return l;
+}
+
 AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
                            PacketModel& model, const std::function<void(const PacketWork&)>& sink) {
     AnalyticTotals t;
@@ -515,13 +542,16 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
                 PacketWork& w = s.work;
                 const WorkGroup& g = w.groups[s.group];
                 double slowest = 0;
+                bool missed = false;
                 while (s.access < w.accesses.size() && w.accesses[s.access].group == s.group) {
                     const CacheAccess& a = w.accesses[s.access++];
                     mem::CacheModel& c = caches[int(a.kind)].at(shared ? 0 : p);
                     const double now = s.clock + channel / 2;
                     const mem::CacheModel::TimedRead r =
                         c.timedRead(a.addr, now, t.dram_latency_cycles + channel);
-                    const double back = r.outcome == mem::CacheModel::Outcome::Hit ? now : r.ready;
+                    const bool hit = r.outcome == mem::CacheModel::Outcome::Hit;
+                    missed |= !hit;
+                    const double back = hit ? now : r.ready;
                     slowest = std::max(slowest, back - s.clock + c.config().hit_latency +
                                                     channel / 2);
                 }
@@ -531,6 +561,7 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
                     lat.unloaded += step;
                     lat.demand[size_t(g.resource)] += g.busy;
                     lat.visits[size_t(g.resource)] += g.busy ? 1 : 0;
+                    lat.miss_groups += missed ? 1 : 0;
                     s.traversed = s.clock;
                 }
                 if (++s.group < w.groups.size()) continue;
@@ -551,6 +582,8 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
     for (uint32_t p = 0; p < n; ++p)
         for (const auto& [id, tr] : trees[p]) t.latency[p].tree_lifetimes += tr.end - tr.start;
     for (const WorkCounters& c : t.pipelines) t.chip += c;
+    const double burst = cfg.dram.burstBytes();
+    double read_bursts = 0;
     for (CacheKind k : kinds) {
         mem::CacheStats& sum = t.caches[int(k)];
         for (const mem::CacheModel& c : caches[int(k)]) {
@@ -565,7 +598,9 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
             sum.bytes_read_below += s.bytes_read_below;
         }
         t.frame.dram_bytes_read += sum.bytes_read_below;
+        read_bursts += double(sum.fills) * std::ceil(double(cfg.cache(k).line_bytes) / burst);
     }
+    t.dram = dramLoad(cfg, read_bursts, std::ceil(double(t.chip.framebuffer_bytes) / burst));
     FrameTotals& f = t.frame;
     f.dram_bytes_written = t.chip.framebuffer_bytes;
     f.pixels = t.chip.pixels;
@@ -651,10 +686,13 @@ namespace {
 
 /// Cycles C of a pipeline whose packets, `threads` at a time, take `unloaded` cycles in all
 /// plus the M/D/1 queueing delay rho / (2 (1 - rho)) x service at each shared datapath of
-/// utilisation rho = demand / C: the root of C = (unloaded + sum visits x wait(C)) / threads.
-double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads) {
+/// utilisation rho = demand / C, and DramLoad::wait at each step that waited for a miss: the
+/// root of C = (unloaded + sum visits x wait(C) + miss steps x dram wait(C)) / threads.
+double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads,
+                           const DramLoad& dram) {
     auto queued = [&](double c) {
-        double sum = l.unloaded;
+        // Every step that waits for a miss queues at the DRAM.
+        double sum = l.unloaded + l.miss_groups * dram.wait(c);
         for (int r = 1; r < kResources; ++r) {
             if (l.visits[size_t(r)] <= 0) continue;
             const double service = l.demand[size_t(r)] / l.visits[size_t(r)];
@@ -665,6 +703,7 @@ double queuedLatencyCycles(const AnalyticTotals::Latency& l, double threads) {
     };
     double lo = l.unloaded / threads;
     for (int r = 1; r < kResources; ++r) lo = std::max(lo, l.demand[size_t(r)]);
+    lo = std::max(lo, dram.busy());
     if (lo <= 0) return 0;
     double hi = lo;
     while (queued(hi) > hi) hi *= 2;
@@ -690,7 +729,8 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
         if (p < t.latency.size()) {
             const AnalyticTotals::Latency& l = t.latency[p];
             unloaded = std::max(unloaded, l.unloaded / threads);
-            queued = std::max(queued, queuedLatencyCycles(l, threads));
+            queued = std::max(queued,
+                              queuedLatencyCycles(l, threads, t.dram));
             trees = std::max(trees, l.tree_lifetimes / cfg.shading.packets_in_flight);
         }
     }
@@ -708,11 +748,12 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
     b["tu_latency_unloaded"] = unloaded;
     b["tu_latency"] = queued;
     b["rgs_trees"] = trees;
+    b["dram_row_misses"] = t.dram.busy();
     return b;
 }
 
 std::string boundingUnit(const std::string& bound) {
-    if (bound == "dram_bandwidth") return "dram";
+    if (bound == "dram_bandwidth" || bound == "dram_row_misses") return "dram";
     if (bound == "traversal_steps" || bound == "tu_step_starts" || bound == "tu_latency" ||
         bound == "tu_latency_unloaded")
         return "tu";

@@ -13,14 +13,21 @@
 //    PacketWork: counters plus the ordered stream of cache accesses, grouped into the serial
 //    steps of the packet (node fetch, leaf list, leaf triangles, shading records), which is
 //    what a later approximately-timed (tlm) mode would time with resource occupancy.
-//  - CacheStreamModel interleaves the packets of each pipeline as the traversal unit's
-//    threads hold them (a slot per thread, round-robin one group of accesses per turn,
-//    pipelines round-robin) and feeds every access to a mem::CacheModel of its cache (per
-//    pipeline or shared, as configured); each group's latency is its slowest access (hit
-//    latency, plus the DRAM latency on a miss) plus its compute cycles.
-//  - analyticBounds turns the totals into named lower bounds on the frame's cycles.
+//  - runAnalytic interleaves the packets of each pipeline as the traversal unit's threads
+//    hold them (a slot per thread, round-robin one group of accesses per turn, pipelines
+//    round-robin) and feeds every access to a mem::CacheModel of its cache (per pipeline or
+//    shared, as configured). Each slot keeps an unloaded clock: a group takes its slowest
+//    access (hit latency plus channels; a miss adds the assumed DRAM latency, a read of a line
+//    whose modelled fill has not arrived waits for it and counts as merged) plus its datapath
+//    cycles; a secondary packet starts no earlier than its parent's shading ends.
+//  - analyticBounds turns the totals into named bounds on the frame's cycles: throughput
+//    bounds per unit and for the DRAM, and the latency bound of Little's law (traversal
+//    latency summed over packets / threads) with queueing at the shared datapaths and the
+//    DRAM solved as a fixed point. The estimate is the largest (rtsim run --fidelity analytic,
+//    sim/fidelity_analytic_run.h).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -154,6 +161,23 @@ private:
     std::unique_ptr<Impl> impl_;
 };
 
+/// The DRAM as queues, in chip cycles: every bank (channels x ranks x banks of them) and
+/// every channel's data bus is a server. For DDR a read is taken to open a row (it holds its
+/// bank tRAS + tRP and the rank's activate slot tRRD), a write burst (the framebuffer,
+/// sequential) only the bus; for the simple model only the bus.
+struct DramLoad {
+    double bank_service = 0;  ///< cycles a read holds its bank (0: no bank queue)
+    double bank_demand = 0;   ///< busy cycles per bank (reads spread evenly)
+    double bus_service = 0;   ///< cycles a burst holds a data bus
+    double bus_demand = 0;    ///< busy cycles per data bus
+    double activate_demand = 0;  ///< cycles of activate slots per rank (tRRD apart)
+
+    /// The busiest server's busy cycles: a frame takes at least this long.
+    double busy() const { return std::max({bank_demand, bus_demand, activate_demand}); }
+    /// M/D/1 queueing delay of one read at each server kind for a frame of `cycles`.
+    double wait(double cycles) const;
+};
+
 /// Totals of a frame's analytic run.
 struct AnalyticTotals {
     std::vector<WorkCounters> pipelines;   ///< per pipeline
@@ -167,6 +191,7 @@ struct AnalyticTotals {
         std::array<double, kResources> demand{};   ///< busy cycles per Resource (cycles)
         std::array<double, kResources> visits{};   ///< steps per Resource (steps)
         double tree_lifetimes = 0;  ///< ray trees: first packet's start to last's shading end
+        double miss_groups = 0;     ///< traversal steps whose slowest access missed (steps)
     };
     std::vector<Latency> latency;  ///< per pipeline
     std::vector<uint64_t> packets;              ///< per pipeline: packets
@@ -175,6 +200,8 @@ struct AnalyticTotals {
     /// packets by kind, traversal steps, lane steps and lane tests.
     FrameTotals frame;
     double dram_latency_cycles = 0;   ///< assumed unloaded DRAM read latency (chip cycles)
+    /// The DRAM's load by the frame's fills and framebuffer writes (dramLoad).
+    DramLoad dram;
 };
 
 /// Run the whole frame: every pipeline's packets through PacketModel, interleaved through the
@@ -188,6 +215,9 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
 /// crossing to the data back (an assumption of the analytic mode, stated in its report).
 double dramReadLatencyCycles(const ChipConfig& cfg);
 
+/// The load of `read_bursts` and `write_bursts` DRAM bursts on `cfg`'s DRAM.
+DramLoad dramLoad(const ChipConfig& cfg, double read_bursts, double write_bursts);
+
 /// The named lower bounds on the frame's cycles (every one >= 0), `reg` holding the totals
 /// (registerAnalyticStats): the four of frameBounds (dram_bandwidth, traversal_steps, intersection_tests, ray_generation) plus tu_step_starts
 /// (every node a packet visits takes one start of the step datapath), iu_issue (an IU job of
@@ -196,7 +226,9 @@ double dramReadLatencyCycles(const ChipConfig& cfg);
 /// (Little's law: the busiest pipeline's summed unloaded traversal latency / threads),
 /// tu_latency (the same with the M/D/1 queueing delay at each shared datapath at the
 /// utilisation the frame time itself gives, solved as a fixed point) and rgs_trees (the
-/// summed ray-tree lifetimes / shading.packets_in_flight).
+/// summed ray-tree lifetimes / shading.packets_in_flight); the DRAM adds dram_row_misses
+/// (DramLoad::busy: an estimate assuming no row hits rather than a strict bound) and is a
+/// queue in tu_latency (each step that waits for a miss waits DramLoad::wait).
 nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& cfg,
                               const AnalyticTotals& t);
 
