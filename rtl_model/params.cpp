@@ -120,6 +120,8 @@ const char* typeName(ParamType t) {
             return "float";
         case ParamType::Enum:
             return "enum";
+        case ParamType::String:
+            return "string";
     }
     return "?";
 }
@@ -238,6 +240,35 @@ void ParamRegistry::addBool(const std::string& key, bool& field, bool def,
         throw ConfigError(where + ": " + key + ": expected a boolean (true or false), got " + text);
     };
     e.current = [&field]() { return std::string(field ? "true" : "false"); };
+    declare(std::move(info), std::move(e));
+}
+
+void ParamRegistry::addString(const std::string& key, std::string& field, const std::string& def,
+                              const std::string& range, const std::string& description,
+                              std::function<void(const std::string& value)> check) {
+    if (check) check(def);  // a default the check refuses is a declaration bug (it throws)
+    field = def;
+    ParamInfo info;
+    info.key = key;
+    info.type = ParamType::String;
+    info.default_value = "\"" + def + "\"";
+    info.range = range;
+    info.description = description;
+    Entry e;
+    e.assign = [&field, key, range, check](const std::string& text, const std::string& where) {
+        std::string s = text;
+        if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);
+        if (check) {
+            try {
+                check(s);
+            } catch (const std::invalid_argument& err) {
+                throw ConfigError(where + ": " + key + ": '" + s + "' is not accepted (" +
+                                  err.what() + "); expected " + range);
+            }
+        }
+        field = s;
+    };
+    e.current = [&field]() { return "\"" + field + "\""; };
     declare(std::move(info), std::move(e));
 }
 
@@ -419,6 +450,7 @@ nlohmann::json ParamRegistry::resolvedJson() const {
                 value = std::strtod(text.c_str(), nullptr);
                 break;
             case ParamType::Enum:
+            case ParamType::String:
                 value = text.size() >= 2 && text.front() == '"' ? text.substr(1, text.size() - 2)
                                                                 : text;
                 break;

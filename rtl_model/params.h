@@ -27,7 +27,7 @@ public:
     using std::runtime_error::runtime_error;
 };
 
-enum class ParamType { Bool, Int, Float, Enum };
+enum class ParamType { Bool, Int, Float, Enum, String };
 
 /// What `rtsim config --explain` prints for one key.
 struct ParamInfo {
@@ -50,6 +50,13 @@ public:
     void addFloat(const std::string& key, double& field, double def, double lo, double hi,
                   const std::string& unit, const std::string& description);
     void addBool(const std::string& key, bool& field, bool def, const std::string& description);
+    /// String parameter; the field is set to `def` now. `range` is the text `--explain` shows
+    /// for the accepted values. `check(value)` (may be empty) throws std::invalid_argument with
+    /// the reason a value is not accepted; the error is a ConfigError naming the key, the value,
+    /// the reason and `range`, and the field keeps its value.
+    void addString(const std::string& key, std::string& field, const std::string& def,
+                   const std::string& range, const std::string& description,
+                   std::function<void(const std::string& value)> check);
     /// Enumeration given by its names; the field receives the chosen value.
     template <class E>
     void addEnum(const std::string& key, E& field, E def,
