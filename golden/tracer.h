@@ -4,11 +4,13 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "datapath/camera.h"
+#include "datapath/chip_formats.h"
 #include "datapath/kd_traversal_format.h"
 #include "datapath/number_format.h"
 #include "datapath/ray.h"
@@ -69,9 +71,30 @@ struct DatapathFormats {
     /// test in `format` needs (traversalSlackFor).
     static DatapathFormats both(const NumberFormat& format) {
         DatapathFormats f;
-        f.traversal.format = format;
-        f.traversal.slack = traversalSlackFor(format);
+        f.traversal = conservativeTraversal(format, format);
         f.intersection = format;
+        return f;
+    }
+
+    /// The formats of a chip configured with traversal.format = `traversal` and
+    /// intersection.format = `intersection` (datapath/chip_formats.h), no work cap (the chip
+    /// has none): std::nullopt when both are "float" (the float datapath). A "float" traversal
+    /// is exact fp32 with the float slack (the float datapath bit for bit); a "float"
+    /// intersection is fp32. Throws std::invalid_argument for a name parseChipFormat refuses.
+    static std::optional<DatapathFormats> chip(const std::string& traversal,
+                                               const std::string& intersection) {
+        const std::optional<NumberFormat> i = parseChipFormat(intersection);
+        const std::optional<TraversalPrecision> t = chipTraversalPrecision(traversal, intersection);
+        if (!t && !i) return std::nullopt;
+        DatapathFormats f;
+        if (t) {
+            f.traversal = *t;
+        } else {
+            f.traversal.format = NumberFormat::fp32();
+            f.traversal.conservative = false;
+            f.traversal.slack = kTraversalSlack;
+        }
+        f.intersection = i.value_or(NumberFormat::fp32());
         return f;
     }
 };

@@ -5,7 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "datapath/chip_formats.h"
 #include "datapath/intersect_triangle.h"
+#include "datapath/intersect_triangle_format.h"
 #include "intersection_unit/lane_test.h"
 #include "rtl_model/stats.h"
 
@@ -15,6 +17,7 @@ IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name,
                                    const IntersectionUnitConfig& cfg, const rtl::RayBuffer& rays)
     : sc_core::sc_module(name), clk("clk"), cfg_(cfg), rays_(rays) {
     cfg_.validate(std::string(basename()));
+    format_ = parseChipFormat(cfg_.format);
     slots_.resize(cfg_.jobs_in_flight);
     SC_METHOD(tick);
     sensitive << clk.pos();
@@ -114,19 +117,30 @@ bool IntersectionUnit::issue() {
 }
 
 void IntersectionUnit::runTests(Slot& s, int count) {
-    for (int i = 0; i < count; ++i) {
-        int lane = __builtin_ctzll(s.remaining);
-        s.remaining &= s.remaining - 1;
-        const PreparedRay& ray = rays_.ray(s.job.thread, lane);
-        Hit hit;  // empty: the result is the raw crossing inside the ray's interval
-        const bool crossed = testTriangleLane(cfg_.test, ray, s.bytes, s.job.tri_id, hit);
-        ++stats_.lane_tests;
-        if (crossed) {
-            ++stats_.hits;
-            s.result.hit_mask |= uint64_t(1) << lane;
-            s.result.candidates[lane] = hit;
+    // `test(ray, hit)`: one lane's test; chosen once per beat.
+    auto run = [&](auto&& test) {
+        for (int i = 0; i < count; ++i) {
+            int lane = __builtin_ctzll(s.remaining);
+            s.remaining &= s.remaining - 1;
+            Hit hit;  // empty: the result is the raw crossing inside the ray's interval
+            const bool crossed = test(rays_.ray(s.job.thread, lane), hit);
+            ++stats_.lane_tests;
+            if (crossed) {
+                ++stats_.hits;
+                s.result.hit_mask |= uint64_t(1) << lane;
+                s.result.candidates[lane] = hit;
+            }
         }
-    }
+    };
+    if (format_)
+        run([&](const PreparedRay& ray, Hit& hit) {
+            return testTriangleLaneInFormat(cfg_.test, prepareRayInFormat(ray.ray, *format_),
+                                            s.bytes, s.job.tri_id, hit);
+        });
+    else
+        run([&](const PreparedRay& ray, Hit& hit) {
+            return testTriangleLane(cfg_.test, ray, s.bytes, s.job.tri_id, hit);
+        });
 }
 
 void IntersectionUnit::accept() {

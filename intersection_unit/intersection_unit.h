@@ -14,7 +14,10 @@
 //  - Issue: each cycle the oldest complete job (in completion order) issues up to `lanes` of
 //    its remaining lanes (lowest lane first), so a job of k lanes issues in
 //    n = max(1, ceil(k / lanes)) consecutive cycles, D .. D + n - 1 at the earliest. Each test
-//    is intersectTriangleWith<test> on the lane's PreparedRay of the RayBuffer with an empty Hit.
+//    is intersectTriangleWith<test> on the lane's PreparedRay of the RayBuffer with an empty Hit
+//    (intersection.format other than "float": intersectTriangleInFormat on the lane's ray
+//    prepared in that format, the golden model's format test; the same cycles, since the
+//    datapath cost of a format is `rtsim precision`'s area estimate, not simulated).
 //    Its slot is free once its last beat has issued.
 //  - Result: the job's IntersectionResult is visible on result_out exactly `latency` cycles
 //    after its last issue cycle, when result_out does not back-pressure. With a job pushed at
@@ -31,11 +34,13 @@
 
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <systemc>
 
+#include "datapath/number_format.h"
 #include "datapath/triangle_record.h"
 #include "intersection_unit/iu_config.h"
 #include "rtl_model/channel.h"
@@ -116,6 +121,9 @@ private:
     void runTests(Slot& s, int count);
 
     IntersectionUnitConfig cfg_;
+    /// intersection.format other than "float": the test's format (chosen once; runTests
+    /// branches on it once per issue beat, not per operation).
+    std::optional<NumberFormat> format_;
     const rtl::RayBuffer& rays_;
     std::vector<Slot> slots_;
     std::deque<int> complete_order_;  ///< slots with complete records, oldest first

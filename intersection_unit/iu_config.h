@@ -27,6 +27,11 @@ struct IntersectionUnitConfig {
     /// triangle section follows: TriangleRecord (vertices) for the first two,
     /// UnitTriangleRecord for unit-triangle; both are 48 bytes.
     TriangleTestKind test = TriangleTestKind::Watertight;
+    /// Number format of the ray-triangle test (key intersection.format): "float", the chip's
+    /// own float datapath, or a NumberFormat name (datapath/chip_formats.h), computed by the
+    /// golden model's format emulation (datapath/intersect_triangle_format.h). The cycle cost
+    /// of a test does not change with it.
+    std::string format = "float";
     /// Line size of the triangle cache in bytes; a power of two, 16 .. 256. Records are split
     /// at its line boundaries. Not a parameter of its own: the builder copies the triangle
     /// cache's line_bytes.
@@ -40,7 +45,7 @@ struct IntersectionUnitConfig {
     /// range.
     void validate(const std::string& prefix) const;
 
-    /// Declare lanes, latency, jobs_in_flight and test under `prefix` (e.g. "iu") to the
+    /// Declare lanes, latency, jobs_in_flight, test and format under `prefix` (e.g. "iu") to the
     /// registry, bound to the fields of `cfg`, which receive their defaults now.
     static void declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
                               IntersectionUnitConfig& cfg);

@@ -1,8 +1,10 @@
 // IntersectionUnitConfig: range checks and the declaration to the parameter registry.
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "datapath/chip_formats.h"
 #include "intersection_unit/iu_config.h"
 #include "rtl_model/params.h"
 
@@ -19,6 +21,12 @@ void IntersectionUnitConfig::validate(const std::string& prefix) const {
         fail("jobs_in_flight", "expected 1..64, got " + std::to_string(jobs_in_flight));
     if (line_bytes < 16 || line_bytes > 256 || (line_bytes & (line_bytes - 1)) != 0)
         fail("line_bytes", "expected a power of two in 16..256, got " + std::to_string(line_bytes));
+    try {
+        parseChipFormat(format);
+    } catch (const std::invalid_argument& e) {
+        fail("format", "'" + format + "' is not accepted (" + e.what() + "); expected " +
+                           kChipFormatNames);
+    }
 }
 
 void IntersectionUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
@@ -36,6 +44,10 @@ void IntersectionUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::s
                                    {"moller-trumbore", TriangleTestKind::MollerTrumbore},
                                    {"unit-triangle", TriangleTestKind::UnitTriangle}},
                                   "ray-triangle test (the triangle record kind follows)");
+    reg.addString(p + "format", cfg.format, def.format, kChipFormatNames,
+                  "number format of the ray-triangle test (float: the chip's own datapath; "
+                  "others emulated; cycle cost unchanged)",
+                  [](const std::string& name) { parseChipFormat(name); });
 }
 
 }  // namespace rtsim::iu

@@ -504,6 +504,7 @@ void Chip::Impl::buildTraversal(int p) {
     tc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
     tc.nodes_base = image.section("nodes").base;
     tc.root_bounds = image.kd_bounds;
+    tc.intersection_format = cfg.intersection.format;
     pl.tu = std::make_unique<tu::TraversalUnit>(nm("tu").c_str(), tc, *pl.rays);
     pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
                 *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);

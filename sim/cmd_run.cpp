@@ -217,6 +217,8 @@ int runRun(const RunArgs& a) {
     opt.max_depth = a.max_depth;
     opt.test = test;
     opt.work = plan.has_value();  // the sampled estimate's auxiliary variable
+    // The chip's datapath formats, emulated by the golden model too (none: the float path).
+    opt.formats = DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format);
     GoldenImage golden;
     {
         ProgressBar bar("golden " + p.scene.name);

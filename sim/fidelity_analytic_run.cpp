@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "datapath/chip_formats.h"
 #include "golden/tracer.h"
 #include "rtl_model/stats.h"
 #include "sim/chip_frame.h"
@@ -31,6 +33,10 @@ int runAnalyticFidelity(const AnalyticRunArgs& a) {
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
+    if (cfg.traversal.format != kChipFloatFormat || cfg.intersection.format != kChipFloatFormat)
+        throw std::invalid_argument("--fidelity analytic runs the float datapaths only: "
+                                    "traversal.format and intersection.format need the cycle "
+                                    "mode (--fidelity cycle)");
     FrameSetup setup = setupFrame(a.scene, a.max_depth, cfg.intersection.test);
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;

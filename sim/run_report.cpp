@@ -1,9 +1,11 @@
 #include "sim/run_report.h"
 
 #include <algorithm>
+#include <optional>
 #include <cstdio>
 #include <sstream>
 
+#include "datapath/chip_formats.h"
 #include "golden/tracer.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/stats.h"
@@ -47,6 +49,17 @@ nlohmann::json runHeaderJson(const PreparedScene& p, const Effects& fx, const Kd
     j["memory_image"] = image_json;
     j["config"] = cc.registry.resolvedJson();
     j["config_sources"] = cc.sources;
+    j["formats"] = formatsJson(cc.chip);
+    return j;
+}
+
+nlohmann::json formatsJson(const ChipConfig& cfg) {
+    const std::optional<TraversalPrecision> t =
+        chipTraversalPrecision(cfg.traversal.format, cfg.intersection.format);
+    nlohmann::json j = {{"traversal", cfg.traversal.format},
+                        {"intersection", cfg.intersection.format},
+                        {"traversal_conservative", t.has_value()},
+                        {"traversal_slack", t ? t->slack : double(kTraversalSlack)}};
     return j;
 }
 
@@ -271,6 +284,17 @@ std::string runSummaryText(const nlohmann::json& j) {
     std::string fx;
     for (const auto& n : j["effects"]["list"]) fx += (fx.empty() ? "" : ", ") + n.get<std::string>();
     s << "  effects          " << fx << "; max depth " << j["effects"]["max_depth"] << "\n";
+    if (j.contains("formats")) {
+        const auto& fm = j["formats"];
+        const std::string tf = fm["traversal"].get<std::string>();
+        const std::string itf = fm["intersection"].get<std::string>();
+        s << "  formats          traversal " << tf
+          << (fm["traversal_conservative"].get<bool>() ? " (conservative)" : "")
+          << ", intersection " << itf
+          << (tf == "float" && itf == "float" ? " (the chip's float datapaths)"
+                                              : "; the golden model in the same formats")
+          << "\n";
+    }
     for (const auto& h : j["hardware"]) s << "  hardware         " << h.get<std::string>() << "\n";
     const auto& o = j["outcome"];
     if (!o["completed"].get<bool>()) {

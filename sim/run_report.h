@@ -22,10 +22,16 @@ struct RayCounts;
 
 /// The first part of a run's stats.json: command ("run"), scene (name, source, triangles),
 /// camera, camera_origin, effects, kdtree, memory_image (`image_json`, taken before the frame
-/// writes the framebuffer), config and config_sources.
+/// writes the framebuffer), config, config_sources and formats (formatsJson).
 nlohmann::json runHeaderJson(const PreparedScene& prepared, const Effects& effects,
                              const KdTree& tree, const nlohmann::json& image_json,
                              const ConfiguredChip& chip);
+
+/// The "formats" section of stats.json: the configured traversal and intersection formats
+/// ("float" = the chip's own float datapath), whether the traversal runs conservative
+/// intervals and its slack (datapath/chip_formats.h). The golden model renders in the same
+/// formats (DatapathFormats::chip).
+nlohmann::json formatsJson(const ChipConfig& cfg);
 
 /// True when the "rays" section of stats.json (primary, shadow, reflection, refraction)
 /// equals the golden model's ray counts.

@@ -15,6 +15,10 @@
 //  - pop: entries are popped until one keeps a lane; a lane is dropped from an entry when its
 //    hit lies before the entry's cell (hit.t + hit_margin < tnear); any-hit packets with every
 //    lane occluded finish at once.
+//  - in a format (beginInFormat / stepInFormat / pop with the FormatLanes): the same rules
+//    with each lane's preparation, clip and step in the traversal format
+//    (datapath/kd_traversal_format.h, the golden model's format path), the t values kept as
+//    floats exactly (datapath/chip_formats.h: floatHoldsFormat).
 // Contract: SystemC-free, deterministic, no allocation; the stack is the caller's.
 #pragma once
 
@@ -25,6 +29,7 @@
 #include "datapath/intersect_triangle.h"
 #include "datapath/kd_node.h"
 #include "datapath/kd_traversal.h"
+#include "datapath/kd_traversal_format.h"
 #include "datapath/ray.h"
 #include "datapath/ray_box.h"
 #include "rtl_model/payloads.h"
@@ -47,6 +52,15 @@ struct PacketStep {
     PacketCell deferred;   ///< the child visited later (valid when push)
 };
 
+/// The lanes of a packet whose traversal datapath computes in a number format
+/// (traversal.format, datapath/chip_formats.h): the precision and each lane's ray prepared in
+/// it. Kept beside the PacketWalk (the TU holds one per thread, only when a format is
+/// configured), so that the float walk carries none of it.
+struct FormatLanes {
+    TraversalPrecision precision;  ///< format, conservative rounding and slack of every lane
+    std::array<FormatTraversalRay, rtl::kMaxPacketLanes> ray{};  ///< per lane: prepared ray
+};
+
 /// The traversal state of one packet (a TU thread's function state).
 struct PacketWalk {
     bool any_hit = false;  ///< shadow packet: lanes retire at their first hit
@@ -60,6 +74,107 @@ struct PacketWalk {
     /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at.node = 0
     /// (the root), at.mask = active = the lanes that enter the root cell.
     uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds) {
+        return beginWith(packet, [&](size_t l, const Ray& r) {
+            ray[l] = makeTraversalRay(r, root_bounds);
+            return clipRayToBox(ray[l], root_bounds, at.tnear[l], at.tfar[l]);
+        });
+    }
+    /// begin with the traversal datapath in `f.precision`: each lane prepared with
+    /// makeFormatTraversalRay into `f` (which the walk's later *InFormat calls must get) and
+    /// clipped in the format. The t values are kept as floats, exactly (floatHoldsFormat).
+    uint64_t beginInFormat(const rtl::RayPacket& packet, const Aabb& root_bounds,
+                           FormatLanes& f) {
+        return beginWith(packet, [&](size_t l, const Ray& r) {
+            f.ray[l] = makeFormatTraversalRay(r, root_bounds, f.precision);
+            double tnear = 0.0, tfar = 0.0;
+            const bool enters = clipRayToBox(f.ray[l], root_bounds, tnear, tfar);
+            at.tnear[l] = float(tnear);
+            at.tfar[l] = float(tfar);
+            return enters;
+        });
+    }
+
+    /// The packet step at the inner node `n` (the node of `at`); lane steps = popcount of
+    /// at.mask before the call.
+    PacketStep step(const KdNode& n) {
+        return stepWith(n, [&](size_t l) {
+            return kdTraversalStep(ray[l], n, at.tnear[l], at.tfar[l]);
+        });
+    }
+    /// step with every lane's kdTraversalStep in the format of `f` (given to beginInFormat).
+    PacketStep stepInFormat(const KdNode& n, const FormatLanes& f) {
+        return stepWith(n, [&](size_t l) {
+            const KdStepT<double> d =
+                kdTraversalStep(f.ray[l], n, double(at.tnear[l]), double(at.tfar[l]));
+            KdStep s;  // format values: exact as floats (floatHoldsFormat)
+            s.first = d.first;
+            s.second = d.second;
+            s.visit_first = d.visit_first;
+            s.visit_second = d.visit_second;
+            s.first_tnear = float(d.first_tnear);
+            s.first_tfar = float(d.first_tfar);
+            s.second_tnear = float(d.second_tnear);
+            s.second_tfar = float(d.second_tfar);
+            return s;
+        });
+    }
+
+    /// One intersection result of the current leaf: candidate hits[lane] for each lane of
+    /// hit_mask.
+    void takeResult(uint64_t hit_mask, const std::array<Hit, rtl::kMaxPacketLanes>& hits) {
+        for (uint64_t m = hit_mask; m; m &= m - 1) {
+            const int l = __builtin_ctzll(m);
+            const Hit& c = hits[size_t(l)];
+            if (any_hit) {
+                if (active & (uint64_t(1) << l)) {  // the first hit ends the lane
+                    best[size_t(l)] = c;
+                    active &= ~(uint64_t(1) << l);
+                }
+            } else if (closerHit(c.t, c.prim, best[size_t(l)])) {
+                best[size_t(l)] = c;
+            }
+        }
+    }
+
+    /// The pop after a leaf or an empty step: `pop_entry()` returns the next stack entry while
+    /// `has_entry()` is true. Returns true with `at` set to the next cell to visit, false when
+    /// the packet is done (stack empty, or any-hit with every lane occluded). Adds the lane
+    /// entries dropped by the hit rule to `early_terminated`. `f`: the format lanes of a walk
+    /// begun with beginInFormat (their hit margins, compared in double as the golden model's
+    /// format traversal does), else null.
+    template <class HasEntry, class PopEntry>
+    bool pop(HasEntry&& has_entry, PopEntry&& pop_entry, uint64_t& early_terminated,
+             const FormatLanes* f = nullptr) {
+        if (f)
+            return popWith(has_entry, pop_entry, early_terminated, [&](size_t l, float tnear) {
+                return double(best[l].t) + f->ray[l].hit_margin < double(tnear);
+            });
+        return popWith(has_entry, pop_entry, early_terminated, [&](size_t l, float tnear) {
+            return best[l].t + ray[l].hit_margin < tnear;
+        });
+    }
+
+    /// The packet's result: per lane of lane_mask with a valid best hit.
+    rtl::PacketResult result(uint32_t id, rtl::RayKind kind) const {
+        rtl::PacketResult r;
+        r.id = id;
+        r.kind = kind;
+        r.lane_mask = lane_mask;
+        for (uint64_t m = lane_mask; m; m &= m - 1) {
+            const int l = __builtin_ctzll(m);
+            if (best[size_t(l)].valid()) {
+                r.hit_mask |= uint64_t(1) << l;
+                r.hits[size_t(l)] = best[size_t(l)];
+            }
+        }
+        return r;
+    }
+
+  private:
+    /// begin's rules with the lane preparation `prepare(lane, ray) -> enters the root cell`
+    /// (which also writes at.tnear / at.tfar of the lane).
+    template <class Prepare>
+    uint64_t beginWith(const rtl::RayPacket& packet, Prepare&& prepare) {
         *this = PacketWalk{};
         any_hit = packet.kind == rtl::RayKind::Shadow;
         lane_mask = packet.lane_mask;
@@ -69,17 +184,15 @@ struct PacketWalk {
             const Ray& r = packet.rays[l];
             if (!isTraceable(r)) continue;  // misses without entering the tree
             traceable |= uint64_t(1) << l;
-            ray[l] = makeTraversalRay(r, root_bounds);
-            if (clipRayToBox(ray[l], root_bounds, at.tnear[l], at.tfar[l]))
-                active |= uint64_t(1) << l;
+            if (prepare(l, r)) active |= uint64_t(1) << l;
         }
         at.mask = active;
         return traceable;
     }
 
-    /// The packet step at the inner node `n` (the node of `at`); lane steps = popcount of
-    /// at.mask before the call.
-    PacketStep step(const KdNode& n) {
+    /// step's rules with the lane step `lane_step(lane) -> KdStep` at the current cell.
+    template <class LaneStep>
+    PacketStep stepWith(const KdNode& n, LaneStep&& lane_step) {
         PacketStep out;
         const uint32_t left = n.leftChild();
         PacketCell side[2];  // [0] the left child, [1] the right child
@@ -90,7 +203,7 @@ struct PacketWalk {
             const int l = __builtin_ctzll(m);
             const size_t li = size_t(l);
             const uint64_t bit = uint64_t(1) << l;
-            const KdStep s = kdTraversalStep(ray[li], n, at.tnear[li], at.tfar[li]);
+            const KdStep s = lane_step(li);
             const int first_side = s.first == left ? 0 : 1;
             if (s.visit_first) {
                 PacketCell& e = side[first_side];
@@ -125,36 +238,18 @@ struct PacketWalk {
         return out;
     }
 
-    /// One intersection result of the current leaf: candidate hits[lane] for each lane of
-    /// hit_mask.
-    void takeResult(uint64_t hit_mask, const std::array<Hit, rtl::kMaxPacketLanes>& hits) {
-        for (uint64_t m = hit_mask; m; m &= m - 1) {
-            const int l = __builtin_ctzll(m);
-            const Hit& c = hits[size_t(l)];
-            if (any_hit) {
-                if (active & (uint64_t(1) << l)) {  // the first hit ends the lane
-                    best[size_t(l)] = c;
-                    active &= ~(uint64_t(1) << l);
-                }
-            } else if (closerHit(c.t, c.prim, best[size_t(l)])) {
-                best[size_t(l)] = c;
-            }
-        }
-    }
-
-    /// The pop after a leaf or an empty step: `pop_entry()` returns the next stack entry while
-    /// `has_entry()` is true. Returns true with `at` set to the next cell to visit, false when
-    /// the packet is done (stack empty, or any-hit with every lane occluded). Adds the lane
-    /// entries dropped by the hit rule to `early_terminated`.
-    template <class HasEntry, class PopEntry>
-    bool pop(HasEntry&& has_entry, PopEntry&& pop_entry, uint64_t& early_terminated) {
+    /// pop's rules with the early-termination test `past(lane, entry tnear)`: the lane's best
+    /// hit lies before the entry's cell.
+    template <class HasEntry, class PopEntry, class Past>
+    bool popWith(HasEntry& has_entry, PopEntry& pop_entry, uint64_t& early_terminated,
+                 Past&& past) {
         if (any_hit && active == 0) return false;  // every lane occluded
         while (has_entry()) {
             const PacketCell e = pop_entry();
             uint64_t keep = e.mask & active;
             for (uint64_t m = keep; m; m &= m - 1) {
                 const size_t l = size_t(__builtin_ctzll(m));
-                if (best[l].t + ray[l].hit_margin < e.tnear[l]) {  // early termination
+                if (past(l, e.tnear[l])) {  // early termination
                     keep &= ~(uint64_t(1) << l);
                     ++early_terminated;
                 }
@@ -165,22 +260,6 @@ struct PacketWalk {
             return true;
         }
         return false;
-    }
-
-    /// The packet's result: per lane of lane_mask with a valid best hit.
-    rtl::PacketResult result(uint32_t id, rtl::RayKind kind) const {
-        rtl::PacketResult r;
-        r.id = id;
-        r.kind = kind;
-        r.lane_mask = lane_mask;
-        for (uint64_t m = lane_mask; m; m &= m - 1) {
-            const int l = __builtin_ctzll(m);
-            if (best[size_t(l)].valid()) {
-                r.hit_mask |= uint64_t(1) << l;
-                r.hits[size_t(l)] = best[size_t(l)];
-            }
-        }
-        return r;
     }
 };
 

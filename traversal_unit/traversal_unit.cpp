@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "datapath/chip_formats.h"
 #include "rtl_model/stats.h"
 
 namespace rtsim::tu {
@@ -32,7 +33,12 @@ TraversalUnit::TraversalUnit(sc_core::sc_module_name name, const TraversalUnitCo
       cfg_(checked(cfg, std::string(basename()))),
       rays_(rays),
       threads_(cfg_.threads),
+      precision_(chipTraversalPrecision(cfg_.format, cfg_.intersection_format)),
       stack_(std::string(basename()), cfg_.threads, cfg_.stack_depth) {
+    if (precision_) {
+        format_lanes_.resize(cfg_.threads);
+        for (FormatLanes& f : format_lanes_) f.precision = *precision_;
+    }
     if (rays_.threads() < int(cfg_.threads) || rays_.lanes() < int(cfg_.lanes))
         throw std::invalid_argument(std::string(this->name()) +
                                     ": the ray buffer is smaller than threads x lanes");
@@ -141,7 +147,8 @@ void TraversalUnit::step(int t) {
     }
     ++stats_.traversal_steps;
     stats_.lane_steps += uint64_t(popcount(th.walk.at.mask));
-    const PacketStep s = th.walk.step(n);
+    const PacketStep s =
+        precision_ ? th.walk.stepInFormat(n, format_lanes_[size_t(t)]) : th.walk.step(n);
     if (s.push) {
         stack_.push(unsigned(t), s.deferred);
         syncStackStats();
@@ -190,7 +197,8 @@ void TraversalUnit::pop(int t) {
                                       syncStackStats();
                                       return e;
                                   },
-                                  stats_.early_terminated_lanes);
+                                  stats_.early_terminated_lanes,
+                                  precision_ ? &format_lanes_[size_t(t)] : nullptr);
     if (next)
         requestNode(t);
     else
@@ -249,7 +257,9 @@ void TraversalUnit::accept() {
     th = Thread{};
     th.packet_id = p.id;
     th.kind = p.kind;
-    const uint64_t traceable = th.walk.begin(p, cfg_.root_bounds);
+    const uint64_t traceable =
+        precision_ ? th.walk.beginInFormat(p, cfg_.root_bounds, format_lanes_[size_t(t)])
+                   : th.walk.begin(p, cfg_.root_bounds);
     for (uint64_t m = traceable; m; m &= m - 1) {
         const int l = lowestLane(m);
         rays_.write(t, l, p.rays[size_t(l)]);

@@ -22,6 +22,12 @@
 //    kd-tree early-termination rule of the golden model); an entry left with no lane is
 //    skipped. The packet is done when its stack is empty, or, for any-hit, when every lane is
 //    occluded.
+//  - traversal.format (cfg.format) other than "float": every lane's preparation, root clip
+//    and step compute in that format with conservative intervals (PacketWalk::beginInFormat,
+//    stepInFormat; datapath/chip_formats.h), the golden model's format traversal; the
+//    early-termination rule uses the format ray's hit margin. Timing is unchanged: a step
+//    costs step_latency whatever the format (its datapath cost is `rtsim precision`'s area
+//    estimate, not simulated). A coarse format visits many more cells (no work cap here).
 //  Every lane therefore tests a superset of the triangles the golden model's single-ray
 //  traversal tests, and its hit (min over (t, id)) is the same.
 //
@@ -79,6 +85,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -86,6 +93,7 @@
 
 #include "datapath/kd_node.h"
 #include "datapath/kd_traversal.h"
+#include "datapath/kd_traversal_format.h"
 #include "datapath/ray.h"
 #include "datapath/ray_box.h"
 #include "rtl_model/channel.h"
@@ -217,6 +225,11 @@ class TraversalUnit : public sc_core::sc_module {
     uint64_t cycle_ = 0;     ///< rising edges seen
     uint64_t done_seq_ = 0;  ///< finished packets so far
     std::vector<Thread> threads_;
+    /// traversal.format not "float": the format, and each thread's lanes prepared in it
+    /// (FormatLanes); empty for the float datapath. Chosen once: every step and pop branches
+    /// on it once, not per operation.
+    std::optional<TraversalPrecision> precision_;
+    std::vector<FormatLanes> format_lanes_;
     rtl::StackMemory<StackEntry> stack_;
     std::deque<int> step_queue_;               ///< threads waiting for the step datapath
     std::deque<int> node_queue_;               ///< threads whose node request waits to be sent

@@ -39,11 +39,20 @@ struct TraversalUnitConfig {
     /// The kd-tree's root cell, held in a register like the camera. Not a parameter: the
     /// builder copies MemoryImage::kd_bounds.
     Aabb root_bounds;
+    /// Number format of the per-lane traversal datapath (key traversal.format): "float", the
+    /// chip's own float datapath, or a NumberFormat name a float holds exactly
+    /// (datapath/chip_formats.h), computed by the golden model's format emulation with
+    /// conservative intervals. The cycle cost of a step does not change with it.
+    std::string format = "float";
+    /// Number format of the intersection unit's test, which decides the traversal slack of a
+    /// format traversal (traversalSlackFor). Not a parameter of its own: the builder copies
+    /// intersection.format.
+    std::string intersection_format = "float";
 
     /// Throws rtl::ConfigError naming `prefix` and the offending field if out of range.
     void validate(const std::string& prefix) const;
 
-    /// Declare threads, stack_depth and step_latency under `prefix` (e.g. "traversal"),
+    /// Declare threads, stack_depth, step_latency and format under `prefix` (e.g. "traversal"),
     /// bound to the fields of `cfg`, which receive their defaults now.
     static void declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
                               TraversalUnitConfig& cfg);

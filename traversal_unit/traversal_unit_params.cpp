@@ -1,10 +1,23 @@
 // TraversalUnitConfig: range checks and the declaration to the parameter registry.
+#include <stdexcept>
 #include <string>
+
+#include "datapath/chip_formats.h"
 
 #include "rtl_model/params.h"
 #include "traversal_unit/traversal_unit_config.h"
 
 namespace rtsim::tu {
+
+namespace {
+
+/// The accepted values of traversal.format: the formats a float holds exactly
+/// (floatHoldsFormat), for messages and `rtsim config --explain`.
+const char* const kTraversalFormatNames =
+    "float | fp32 | fp24 | fp16 | bf16 | float:eEmM (E <= 8, M <= 23) | fixed:I.F "
+    "(I + F <= 25), each with an optional :rn|rz|ru|rd";
+
+}  // namespace
 
 void TraversalUnitConfig::validate(const std::string& prefix) const {
     auto fail = [&](const std::string& field, const std::string& what) {
@@ -23,6 +36,12 @@ void TraversalUnitConfig::validate(const std::string& prefix) const {
         fail("line_bytes", "expected a power of two in 16..256, got " + std::to_string(line_bytes));
     if (nodes_base % 8 != 0)
         fail("nodes_base", "expected a multiple of 8, got " + std::to_string(nodes_base));
+    try {
+        checkChipTraversalFormat(format);
+    } catch (const std::invalid_argument& e) {
+        fail("format", "'" + format + "' is not accepted (" + e.what() + "); expected " +
+                           kTraversalFormatNames);
+    }
 }
 
 void TraversalUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
@@ -35,6 +54,10 @@ void TraversalUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::stri
                 "entries of each thread's traversal stack (a deeper push is an error)");
     reg.addUInt(p + "step_latency", cfg.step_latency, def.step_latency, 1, 64, "cycles",
                 "cycles from a node's arrival to the thread's next request (pipelined step)");
+    reg.addString(p + "format", cfg.format, def.format, kTraversalFormatNames,
+                  "number format of the per-lane traversal step (float: the chip's own "
+                  "datapath; others emulated, conservative; cycle cost unchanged)",
+                  checkChipTraversalFormat);
 }
 
 }  // namespace rtsim::tu
