@@ -55,8 +55,6 @@ struct PacketCell {
             tfar[l] = src.tfar[l];
         }
     }
-};    ///< per lane: entry t
-    std::array<float, rtl::kMaxPacketLanes> tfar{};     ///< per lane: exit t
 };
 
 /// What a packet step at an inner node decided.
