@@ -218,7 +218,7 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                 Ray ray = primaryRay(basis, x, y);
                 ++tally.rays.primary;
                 Hit hit;
-                const TraceCounters before = tally.counters;
+                const TraceCounters before = options.work ? tally.counters : TraceCounters{};
                 img.rgb[i] = traceRadiance(ctx, ray, 1, RayKind::Primary, tally, &hit);
                 if (options.work)
                     img.work[i] = uint32_t(

@@ -2,6 +2,7 @@
 // on the chip, render it with the golden model, compare the images and write the results.
 // Exit status: 0 the chip's image equals the golden image bit for bit; 1 it differs; 2 bad
 // input (configuration, scene, arguments); 3 the simulation failed (deadlock, unit error).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -56,8 +57,24 @@ struct RunArgs {
     std::string fidelity = "cycle";  ///< --fidelity
 };
 
+/// The position in the frame's tile order of every pixel's tile (row-major), the one map from
+/// pixels to the walk that a sampled run's plan, work and image comparison all use.
+std::vector<uint32_t> pixelTilePositions(const ChipConfig& cfg, const Camera& cam) {
+    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
+    const uint32_t cols = (uint32_t(cam.width) + side - 1) / side;
+    const uint32_t rows = (uint32_t(cam.height) + side - 1) / side;
+    const std::vector<uint32_t> order = rgs::tileOrder(cfg.shading.tile_order, cols, rows);
+    std::vector<uint32_t> position_of_tile(order.size());
+    for (uint32_t k = 0; k < order.size(); ++k) position_of_tile[order[k]] = k;
+    std::vector<uint32_t> pos(size_t(cam.width) * size_t(cam.height));
+    for (uint32_t y = 0; y < uint32_t(cam.height); ++y)
+        for (uint32_t x = 0; x < uint32_t(cam.width); ++x)
+            pos[size_t(y) * cam.width + x] = position_of_tile[(y / side) * cols + x / side];
+    return pos;
+}
+
 /// The sampled run's plan (none unless --sample), checked before anything is simulated.
-std::optional<SamplePlan> samplePlan(const RunArgs& a, const ChipConfig& cfg, const Camera& cam) {
+std::optional<SamplePlan> samplePlan(const RunArgs& a, const ChipConfig& cfg, uint32_t tiles) {
     if (a.sample.empty()) {
         if (a.sample_chunk || a.sample_warmup >= 0)
             throw std::invalid_argument("--sample-chunk and --sample-warmup need --sample");
@@ -67,43 +84,15 @@ std::optional<SamplePlan> samplePlan(const RunArgs& a, const ChipConfig& cfg, co
     spec.seed = a.seed;
     spec.chunk = a.sample_chunk;
     spec.warmup = a.sample_warmup;
-    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
-    const uint32_t tiles = ((uint32_t(cam.width) + side - 1) / side) *
-                           ((uint32_t(cam.height) + side - 1) / side);
     return planSample(tiles, spec, cfg.shading.packets_in_flight * cfg.pipelines);
 }
 
 /// The golden model's work (GoldenImage::work) of each tile, by position in the tile order.
-std::vector<double> tileWork(const std::vector<uint32_t>& work, const ChipConfig& cfg,
-                             const Camera& cam) {
-    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
-    const uint32_t cols = (uint32_t(cam.width) + side - 1) / side;
-    const uint32_t rows = (uint32_t(cam.height) + side - 1) / side;
-    std::vector<double> per_tile(size_t(cols) * rows, 0.0);
-    for (uint32_t y = 0; y < uint32_t(cam.height); ++y)
-        for (uint32_t x = 0; x < uint32_t(cam.width); ++x)
-            per_tile[(y / side) * cols + x / side] += work[size_t(y) * cam.width + x];
-    std::vector<double> by_position;
-    for (uint32_t t : rgs::tileOrder(cfg.shading.tile_order, cols, rows))
-        by_position.push_back(per_tile[t]);
+std::vector<double> tileWork(const std::vector<uint32_t>& work,
+                             const std::vector<uint32_t>& pixel_pos, uint32_t tiles) {
+    std::vector<double> by_position(tiles, 0.0);
+    for (size_t i = 0; i < pixel_pos.size(); ++i) by_position[pixel_pos[i]] += work[i];
     return by_position;
-}
-
-/// Pixels of the tiles a sampled frame renders (1) and skips (0), row-major.
-std::vector<uint8_t> renderedPixels(const SamplePlan& plan, const ChipConfig& cfg,
-                                    const Camera& cam) {
-    const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
-    const uint32_t cols = (uint32_t(cam.width) + side - 1) / side;
-    const uint32_t rows = (uint32_t(cam.height) + side - 1) / side;
-    const std::vector<uint32_t> order = rgs::tileOrder(cfg.shading.tile_order, cols, rows);
-    std::vector<uint8_t> mask(size_t(cam.width) * size_t(cam.height), 0);
-    for (uint32_t k : plan.positions) {
-        const uint32_t t = order[k];
-        for (uint32_t y = (t / cols) * side; y < std::min<uint32_t>((t / cols + 1) * side, cam.height); ++y)
-            for (uint32_t x = (t % cols) * side; x < std::min<uint32_t>((t % cols + 1) * side, cam.width); ++x)
-                mask[size_t(y) * cam.width + x] = 1;
-    }
-    return mask;
 }
 
 std::vector<std::string> cacheNames(const std::vector<CacheKind>& kinds) {
@@ -205,7 +194,10 @@ int runRun(const RunArgs& a) {
     const TriangleTestKind test = cfg.intersection.test;
     FrameSetup setup = setupFrame(a.scene, a.max_depth, test);
     const PreparedScene& p = setup.prepared;
-    const std::optional<SamplePlan> plan = samplePlan(a, cfg, p.camera);
+    const std::vector<uint32_t> pixel_pos = pixelTilePositions(cfg, p.camera);
+    const uint32_t frame_tiles =
+        pixel_pos.empty() ? 0 : *std::max_element(pixel_pos.begin(), pixel_pos.end()) + 1;
+    const std::optional<SamplePlan> plan = samplePlan(a, cfg, frame_tiles);
     if (plan) trace_opts.phase_starts = plan->phaseStarts();
     const Effects& fx = setup.effects;
     const KdTree& tree = setup.tree;
@@ -270,19 +262,23 @@ int runRun(const RunArgs& a) {
                          {"wall_seconds", outcome.wall_seconds}};
         j["rays_match_golden"] = raysMatchGolden(j["rays"], golden.rays);
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
-        // A sampled frame is compared on the tiles it rendered (the golden image elsewhere).
-        std::vector<glm::vec3> reference = golden.rgb;
+        // A sampled frame is compared on the tiles it rendered: both images are zeroed
+        // elsewhere (in a copy of the golden one; golden.png keeps the whole frame).
+        std::vector<glm::vec3> masked_golden;
         if (plan) {
-            const std::vector<uint8_t> mask = renderedPixels(*plan, cfg, p.camera);
-            for (size_t i = 0; i < mask.size(); ++i)
-                if (!mask[i]) chip_rgb[i] = reference[i] = glm::vec3(0.0f);
+            masked_golden = golden.rgb;
+            std::vector<char> rendered(frame_tiles, 0);
+            for (uint32_t k : plan->positions) rendered[k] = 1;
+            for (size_t i = 0; i < pixel_pos.size(); ++i)
+                if (!rendered[pixel_pos[i]]) chip_rgb[i] = masked_golden[i] = glm::vec3(0.0f);
             j["rays_match_golden"] = nullptr;
             applyEstimate(j, estimateFrame(*plan, chip.phaseSnapshots(), chip.finalSnapshot(),
                                            cfg.clock_mhz, cacheNames(chip.cacheKinds()),
-                                           tileWork(golden.work, cfg, p.camera)),
+                                           tileWork(golden.work, pixel_pos, frame_tiles)),
                           *plan);
         }
-        ImageComparison cmp = compareImages(asLoaded(golden.width, golden.height, reference),
+        ImageComparison cmp = compareImages(
+            asLoaded(golden.width, golden.height, plan ? masked_golden : golden.rgb),
                                             asLoaded(p.camera.width, p.camera.height, chip_rgb),
                                             0.0);
         j["comparison"] = {{"bit_exact", cmp.bit_exact},

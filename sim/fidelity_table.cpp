@@ -75,8 +75,8 @@ std::vector<FidelityMode> fidelityModes(const std::string& list, const std::stri
     if (!has_cycle)
         throw std::invalid_argument("--modes: 'cycle' (the reference of every error) is missing");
     // The reference first: the others' errors and speed-ups are relative to it.
-    for (size_t i = 0; i < modes.size(); ++i)
-        if (modes[i].name == "cycle") std::rotate(modes.begin(), modes.begin() + long(i), modes.begin() + long(i) + 1);
+    std::stable_partition(modes.begin(), modes.end(),
+                          [](const FidelityMode& m) { return m.name == "cycle"; });
     return modes;
 }
 
