@@ -41,6 +41,10 @@ public:
     /// A read at time `now`; a miss's fill arrives at now + fill_latency. Counts as read()
     /// does, a merged read under `merged` (not hits).
     TimedRead timedRead(uint64_t addr, double now, double fill_latency);
+    /// Set when the fill of the (present) line holding `addr` arrives, for a caller that learns
+    /// it only after the miss (the tlm mode asks the DRAM after the lookup); no effect if the
+    /// line is absent. Counts nothing.
+    void setFillArrival(uint64_t addr, double ready);
 
     /// One write of `size` bytes (write-through, no allocation): counts writes, write_hits and
     /// bytes_written_below.

@@ -29,7 +29,7 @@ struct FidelityArgs {
     std::string config;
     std::vector<std::string> sets;
     std::string out = "out/fidelity";
-    std::string modes = "cycle,cycle-sampled,analytic";
+    std::string modes = "cycle,cycle-sampled,tlm,analytic";
     std::string sample = "1/16";
     uint64_t seed = 1;
     int max_depth = 5;
@@ -100,7 +100,7 @@ int runFidelity(const FidelityArgs& a) {
 void registerFidelityCommand(CLI::App& app, int& exit_status) {
     auto a = std::make_shared<FidelityArgs>();
     CLI::App* cmd = app.add_subcommand(
-        "fidelity", "simulate one frame in every fidelity mode (cycle, sampled cycle, analytic) "
+        "fidelity", "simulate one frame in every fidelity mode (cycle, sampled cycle, tlm, analytic) "
                     "and tabulate wall time, speed-up and the error of each against cycle; "
                     "exit 0 all ran, 1 a mode failed, 2 bad input");
     addSceneOptions(*cmd, a->scene, true);
@@ -108,7 +108,7 @@ void registerFidelityCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--out", a->out, "output directory")->capture_default_str();
     cmd->add_option("--modes", a->modes,
                     "comma-separated modes: cycle (the reference, always run first), "
-                    "cycle-sampled, analytic")
+                    "cycle-sampled, tlm, analytic")
         ->capture_default_str();
     cmd->add_option("--sample", a->sample, "cycle-sampled: the share of tiles (see rtsim run --sample)")
         ->capture_default_str();

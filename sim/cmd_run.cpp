@@ -179,13 +179,14 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
 
 int runRun(const RunArgs& a) {
     ChipTraceOptions trace_opts = traceOptions(a);
-    if (a.fidelity == "analytic" && !a.sample.empty())
-        throw std::invalid_argument("--sample samples the cycle mode; --fidelity analytic "
-                                    "estimates the whole frame");
-    if (a.fidelity == "analytic") {
+    if (a.fidelity != "cycle" && !a.sample.empty())
+        throw std::invalid_argument("--sample samples the cycle mode; --fidelity " + a.fidelity +
+                                    " runs the whole frame");
+    if (a.fidelity != "cycle") {
         if (!a.mem_trace.empty() || !a.vcd.empty() || !a.record_rays.empty())
             throw std::invalid_argument("--mem-trace, --vcd and --record-rays need --fidelity cycle");
-        return runAnalyticFidelity({a.scene, a.config, a.sets, a.out, a.max_depth, a.golden_threads});
+        return runModelFidelity(
+            {a.scene, a.config, a.sets, a.out, a.max_depth, a.golden_threads, a.fidelity});
     }
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
@@ -357,9 +358,11 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "the pipeline (default 2 x the ray trees in flight)")
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--fidelity", a->fidelity,
-                    "cycle: simulate the clocked chip; analytic: estimate the frame from a "
-                    "functional packet run, cache models and bounds (the golden image)")
-        ->check(CLI::IsMember({"cycle", "analytic"}))
+                    "cycle: simulate the clocked chip; tlm: time the chip's packets as "
+                    "transactions through the units with resource occupancy, no clock; "
+                    "analytic: estimate the frame from a functional packet run, cache models "
+                    "and bounds (tlm and analytic show the golden image)")
+        ->check(CLI::IsMember({"cycle", "tlm", "analytic"}))
         ->capture_default_str();
     cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
 }

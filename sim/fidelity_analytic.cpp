@@ -150,8 +150,10 @@ struct PacketModel::Impl {
         return decodeRecord<Record>(image.bytes.data() + addr);
     }
 
-    /// The primary packet of walk position `k` of pipeline `pl`.
-    Pending primary(const Pipe& pl, size_t k, WorkCounters& c) const {
+    /// The primary packet of walk position `k` of pipeline `pl`; its rows' framebuffer writes
+    /// go to `writes`.
+    Pending primary(const Pipe& pl, size_t k, WorkCounters& c,
+                    std::vector<rtl::LineAccess>& writes) const {
         Pending pk;
         const uint32_t t = pl.walk[k];
         const int x0 = int((t % tiles_x) * side), y0 = int((t / tiles_x) * side);
@@ -170,13 +172,24 @@ struct PacketModel::Impl {
             }
             c.pixels += width;
             c.framebuffer_bytes += 16ull * width;
+            rtl::LineAccess pieces[16];
+            const int n = rtl::splitIntoLineAccesses(
+                pl.frame.framebuffer_base + 16ull * (uint64_t(y) * uint64_t(cam.width) + uint64_t(x0)),
+                16 * width, cfg.shading.framebuffer_write_bytes, pieces, 16);
+            writes.insert(writes.end(), pieces, pieces + n);
         }
         return pk;
     }
 
-    uint32_t newGroup(PacketWork& w, uint32_t fixed, uint32_t busy = 0,
+    uint32_t newGroup(PacketWork& w, StepKind kind, uint32_t fixed, uint32_t busy = 0,
                       Resource resource = Resource::None, bool traversal = true) {
-        w.groups.push_back({fixed, busy, resource, traversal});
+        WorkGroup g;
+        g.fixed = fixed;
+        g.busy = busy;
+        g.resource = resource;
+        g.traversal = traversal;
+        g.kind = kind;
+        w.groups.push_back(g);
         return uint32_t(w.groups.size() - 1);
     }
     void access(PacketWork& w, CacheKind kind, uint64_t addr, uint32_t size, uint32_t group) {
@@ -193,7 +206,7 @@ struct PacketModel::Impl {
         c.lane_leaf_visits += popcount(mask);
         ++c.leaf_requests;
         const uint32_t ids_per_cycle = cfg.list.ids_per_cycle;
-        const uint32_t list_group = newGroup(w, 1);
+        const uint32_t list_group = newGroup(w, StepKind::List, 1);
         forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
                          [&](uint64_t a, uint32_t s) {
                              access(w, CacheKind::List, a, s, list_group);
@@ -203,8 +216,11 @@ struct PacketModel::Impl {
         const uint32_t lanes = popcount(mask);
         const uint32_t beats = (lanes + cfg.intersection.lanes - 1) / cfg.intersection.lanes;
         const uint32_t emit = (count + ids_per_cycle - 1) / ids_per_cycle;
-        const uint32_t tri_group = newGroup(w, cfg.intersection.latency,
-                                            std::max(emit, count * beats), Resource::Intersection);
+        const uint32_t tri_group =
+            newGroup(w, StepKind::Triangles, cfg.intersection.latency,
+                     std::max(emit, count * beats), Resource::Intersection);
+        w.groups[tri_group].jobs = count;
+        w.groups[tri_group].beats = beats;
         for (uint32_t i = 0; i < count; ++i) {
             const uint32_t tri = read<uint32_t>(lists_base + 4ull * (first + i));
             const uint64_t rec = triangles_base + uint64_t(kTriangleRecordBytes) * tri;
@@ -245,11 +261,12 @@ struct PacketModel::Impl {
             prepared[l] = prepareRay(pk.packet.rays[l]);
         }
         stack.clear();
-        if (!walk.active) newGroup(w, 1);  // no lane enters the tree: done at once
+        if (!walk.active) newGroup(w, StepKind::Start, 1);  // no lane enters the tree: done at once
         if (walk.active) {
             for (;;) {
                 const uint32_t g =
-                    newGroup(w, cfg.traversal.step_latency - 1, 1, Resource::StepDatapath);
+                    newGroup(w, StepKind::Node, cfg.traversal.step_latency - 1, 1,
+                             Resource::StepDatapath);
                 const uint64_t addr = nodes_base + 8ull * walk.at.node;
                 access(w, CacheKind::Node, addr, 8, g);
                 ++c.node_requests;
@@ -311,13 +328,13 @@ struct PacketModel::Impl {
         w.counters.lanes_shaded += popcount(hits);
         fetched.clear();
         const size_t first_access = w.accesses.size();
-        const uint32_t g_rec = newGroup(w, 0, 0, Resource::None, false);
-        const uint32_t g_mat = newGroup(w, 0, 0, Resource::None, false);
-        const uint32_t g_hdr = newGroup(w, 0, 0, Resource::None, false);
-        const uint32_t g_tex = newGroup(w, 0, 0, Resource::None, false);
+        const uint32_t g_rec = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t g_mat = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t g_hdr = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t g_tex = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
         const uint32_t rate = cfg.shading.shade_lanes_per_cycle;
-        newGroup(w, cfg.shading.shade_latency, (popcount(hits) + rate - 1) / rate,
-                 Resource::Shading, false);
+        newGroup(w, StepKind::Shade, cfg.shading.shade_latency,
+                 (popcount(hits) + rate - 1) / rate, Resource::Shading, false);
         const size_t n_lights = f.lights.size();
         std::vector<Pending> shadow(n_lights);
         Pending refl, refr;
@@ -394,12 +411,13 @@ struct PacketModel::Impl {
         w.counters = WorkCounters{};
         w.groups.clear();
         w.accesses.clear();
+        w.framebuffer_writes.clear();
         Pending pk;
         if (!pl.secondary.empty()) {
             pk = std::move(pl.secondary.front());
             pl.secondary.pop_front();
         } else if (pl.next_tile < pl.walk.size()) {
-            pk = primary(pl, pl.next_tile++, w.counters);
+            pk = primary(pl, pl.next_tile++, w.counters, w.framebuffer_writes);
         } else {
             return false;
         }
@@ -434,6 +452,10 @@ uint32_t PacketModel::pipelines() const {
 
 bool PacketModel::next(uint32_t p, PacketWork& work) {
     return impl_->next(p, work);
+}
+
+size_t PacketModel::queuedSecondary(uint32_t p) const {
+    return impl_->pipes.at(p).secondary.size();
 }
 
 void PacketModel::setHitObserver(PacketHitObserver observer) {
@@ -481,6 +503,46 @@ DramLoad dramLoad(const ChipConfig& cfg, double read_bursts, double write_bursts
     l.bank_demand = read_bursts * l.bank_service / (double(d.channels) * d.ranks * d.banks);
     l.activate_demand = read_bursts * d.tRRD * to_chip / (double(d.channels) * d.ranks);
     return l;
+}
+
+std::vector<CacheKind> builtCacheKinds(const rgs::ShadingFrame& frame) {
+    std::vector<CacheKind> kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle,
+                                    CacheKind::Shading};
+    if (frame.textures) kinds.push_back(CacheKind::Texture);
+    return kinds;
+}
+
+void collectTotals(AnalyticTotals& t, const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
+                   const std::array<std::vector<mem::CacheModel>, kCacheKinds>& caches) {
+    t.chip = WorkCounters{};
+    for (const WorkCounters& c : t.pipelines) t.chip += c;
+    const double burst = cfg.dram.burstBytes();
+    double read_bursts = 0;
+    for (CacheKind k : kinds) {
+        mem::CacheStats& sum = t.caches[int(k)];
+        for (const mem::CacheModel& c : caches[int(k)]) {
+            const mem::CacheStats& s = c.stats();
+            t.cache_instances[int(k)].push_back(s);
+            sum.accesses += s.accesses;
+            sum.hits += s.hits;
+            sum.misses += s.misses;
+            sum.merged += s.merged;
+            sum.fills += s.fills;
+            sum.evictions += s.evictions;
+            sum.bytes_read_below += s.bytes_read_below;
+        }
+        t.frame.dram_bytes_read += sum.bytes_read_below;
+        read_bursts += double(sum.fills) * std::ceil(double(cfg.cache(k).line_bytes) / burst);
+    }
+    t.dram = dramLoad(cfg, read_bursts, std::ceil(double(t.chip.framebuffer_bytes) / burst));
+    FrameTotals& f = t.frame;
+    f.dram_bytes_written = t.chip.framebuffer_bytes;
+    f.pixels = t.chip.pixels;
+    f.rays_by_kind = t.chip.rays;
+    f.packets_by_kind = t.chip.packets;
+    f.traversal_steps = t.chip.traversal_steps;
+    f.lane_steps = t.chip.lane_steps;
+    f.lane_tests = t.chip.lane_tests;
 }
 
 AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
@@ -581,34 +643,7 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
     }
     for (uint32_t p = 0; p < n; ++p)
         for (const auto& [id, tr] : trees[p]) t.latency[p].tree_lifetimes += tr.end - tr.start;
-    for (const WorkCounters& c : t.pipelines) t.chip += c;
-    const double burst = cfg.dram.burstBytes();
-    double read_bursts = 0;
-    for (CacheKind k : kinds) {
-        mem::CacheStats& sum = t.caches[int(k)];
-        for (const mem::CacheModel& c : caches[int(k)]) {
-            const mem::CacheStats& s = c.stats();
-            t.cache_instances[int(k)].push_back(s);
-            sum.accesses += s.accesses;
-            sum.hits += s.hits;
-            sum.misses += s.misses;
-            sum.merged += s.merged;
-            sum.fills += s.fills;
-            sum.evictions += s.evictions;
-            sum.bytes_read_below += s.bytes_read_below;
-        }
-        t.frame.dram_bytes_read += sum.bytes_read_below;
-        read_bursts += double(sum.fills) * std::ceil(double(cfg.cache(k).line_bytes) / burst);
-    }
-    t.dram = dramLoad(cfg, read_bursts, std::ceil(double(t.chip.framebuffer_bytes) / burst));
-    FrameTotals& f = t.frame;
-    f.dram_bytes_written = t.chip.framebuffer_bytes;
-    f.pixels = t.chip.pixels;
-    f.rays_by_kind = t.chip.rays;
-    f.packets_by_kind = t.chip.packets;
-    f.traversal_steps = t.chip.traversal_steps;
-    f.lane_steps = t.chip.lane_steps;
-    f.lane_tests = t.chip.lane_tests;
+    collectTotals(t, cfg, kinds, caches);
     return t;
 }
 

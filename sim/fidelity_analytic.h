@@ -47,6 +47,9 @@
 namespace rtsim::rtl {
 class StatsRegistry;
 }
+namespace rtsim::mem {
+class CacheModel;
+}
 
 namespace rtsim::analytic {
 
@@ -68,6 +71,17 @@ enum class Resource : uint8_t {
 };
 inline constexpr int kResources = 4;
 
+/// What a serial step of a packet's work is (the unit that does it).
+enum class StepKind : uint8_t {
+    Start,      ///< no lane enters the tree: the packet is answered at once
+    Node,       ///< TU: one node fetched and stepped
+    List,       ///< LU: a leaf's list lines read
+    Triangles,  ///< LU emission and IU: the leaf's jobs (record reads, lane tests)
+    Fetch,      ///< RGS: one stage of the hit lanes' record reads (vertex and shading records,
+                ///< materials, texture headers, texels)
+    Shade,      ///< RGS: the hit lanes through the shading pipeline
+};
+
 /// A serial step of a packet's work: its accesses are issued together; the step ends when the
 /// slowest is answered, plus `busy` cycles on `resource` and `fixed` cycles of pipeline
 /// latency.
@@ -76,6 +90,9 @@ struct WorkGroup {
     uint32_t busy = 0;   ///< cycles the step occupies `resource` (cycles)
     Resource resource = Resource::None;  ///< the shared datapath it occupies
     bool traversal = true;  ///< part of the traversal (holds a TU thread); false: shading
+    StepKind kind = StepKind::Start;  ///< which step it is
+    uint32_t jobs = 0;   ///< Triangles: intersection jobs (list entries, one record each)
+    uint32_t beats = 0;  ///< Triangles: IU issue cycles of each job (ceil(lanes / iu lanes))
 };
 
 /// The work counters of one packet (or, summed, of a pipeline), named as the chip's
@@ -130,6 +147,9 @@ struct PacketWork {
     WorkCounters counters;   ///< this packet's contribution to the pipeline's counters
     std::vector<WorkGroup> groups;      ///< its serial steps, in order
     std::vector<CacheAccess> accesses;  ///< every cache access, in issue order (by group)
+    /// Primary packets: the framebuffer writes of the tile's rows once its ray trees are
+    /// shaded (shading.framebuffer_write_bytes pieces, row by row); empty otherwise.
+    std::vector<rtl::LineAccess> framebuffer_writes;
 };
 
 /// Per-lane hit of a packet (for the check against the golden model).
@@ -153,6 +173,9 @@ public:
     /// `work`; false when the pipeline has no packet left. The framebuffer writes of the
     /// pipeline's pixels are counted with its first packet.
     bool next(uint32_t p, PacketWork& work);
+    /// Secondary packets of pipeline `p` queued (spawned by packets already walked, not yet
+    /// handed out by next()).
+    size_t queuedSecondary(uint32_t p) const;
     /// Called with every packet and its result (e.g. to compare hits with the golden model).
     void setHitObserver(PacketHitObserver observer);
 
@@ -210,6 +233,17 @@ struct AnalyticTotals {
 AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
                            PacketModel& model,
                            const std::function<void(const PacketWork&)>& sink = {});
+
+/// The caches the chip builds for `frame`: node, list, triangle, shading, and texture when the
+/// frame has textures.
+std::vector<CacheKind> builtCacheKinds(const rgs::ShadingFrame& frame);
+
+/// Fill the chip-wide totals of `t` from its per-pipeline counters and the cache models
+/// (caches[kind][instance], for the `kinds` the chip builds): t.chip, t.caches,
+/// t.cache_instances, t.dram (the load of the fills and framebuffer writes) and t.frame (all
+/// but frame_cycles).
+void collectTotals(AnalyticTotals& t, const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
+                   const std::array<std::vector<mem::CacheModel>, kCacheKinds>& caches);
 
 /// The unloaded latency of a DRAM read in chip cycles, from the memory interface's clock
 /// crossing to the data back (an assumption of the analytic mode, stated in its report).

@@ -13,6 +13,7 @@
 #include "rtl_model/stats.h"
 #include "sim/chip_frame.h"
 #include "sim/fidelity_analytic.h"
+#include "sim/fidelity_tlm.h"
 #include "sim/image_io.h"
 #include "sim/output_files.h"
 #include "sim/progress.h"
@@ -29,14 +30,17 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-int runAnalyticFidelity(const AnalyticRunArgs& a) {
+int runModelFidelity(const AnalyticRunArgs& a) {
+    const bool tlm = a.mode == "tlm";
+    if (!tlm && a.mode != "analytic")
+        throw std::invalid_argument("unknown packet-model fidelity mode '" + a.mode + "'");
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
     if (cfg.traversal.format != kChipFloatFormat || cfg.intersection.format != kChipFloatFormat)
-        throw std::invalid_argument("--fidelity analytic runs the float datapaths only: "
-                                    "traversal.format and intersection.format need the cycle "
-                                    "mode (--fidelity cycle)");
+        throw std::invalid_argument("--fidelity " + a.mode +
+                                    " runs the float datapaths only: traversal.format and "
+                                    "intersection.format need the cycle mode (--fidelity cycle)");
     FrameSetup setup = setupFrame(a.scene, a.max_depth, cfg.intersection.test);
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
@@ -54,9 +58,7 @@ int runAnalyticFidelity(const AnalyticRunArgs& a) {
     }
 
     const rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image);
-    std::vector<CacheKind> kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle,
-                                    CacheKind::Shading};
-    if (frame.textures) kinds.push_back(CacheKind::Texture);
+    const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
 
     // The model's run, timed on its own; the hit check against the golden model beside it.
     analytic::PacketModel model(cfg, setup.image, frame);
@@ -82,20 +84,31 @@ int runAnalyticFidelity(const AnalyticRunArgs& a) {
         check_seconds += secondsSince(t0);
     });
     const auto t0 = std::chrono::steady_clock::now();
-    analytic::AnalyticTotals totals = analytic::runAnalytic(cfg, kinds, model);
+    tlm::TlmTotals timed;
+    analytic::AnalyticTotals totals;
+    if (tlm) {
+        timed = tlm::runTlm(cfg, kinds, model);
+        totals = std::move(timed.totals);
+    } else {
+        totals = analytic::runAnalytic(cfg, kinds, model);
+    }
     rtl::StatsRegistry stats;
     analytic::registerAnalyticStats(stats, cfg, kinds, totals);
     const nlohmann::json bounds = analytic::analyticBounds(stats, cfg, totals);
     const auto [bound, best] = tightestBound(bounds);
-    const uint64_t cycles = uint64_t(std::ceil(best));
+    // analytic: the tightest bound is the estimate; tlm: the simulated frame, beside which the
+    // bounds say how close to each limit it runs.
+    const uint64_t cycles = tlm ? totals.frame.frame_cycles : uint64_t(std::ceil(best));
     totals.frame.frame_cycles = cycles;
     const double wall = secondsSince(t0) - check_seconds;
+    const std::string unit = tlm ? tlm::busiestResource(timed) : analytic::boundingUnit(bound);
 
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/config.toml", cc.registry.resolvedToml());
     nlohmann::json j = runHeaderJson(p, fx, setup.tree, toJson(setup.image), cc);
-    j["hardware"] = nlohmann::json::array({"analytic estimate of " +
-                                           std::to_string(cfg.pipelines) + " pipeline(s)"});
+    j["hardware"] = nlohmann::json::array(
+        {std::string(tlm ? "tlm model of " : "analytic estimate of ") +
+         std::to_string(cfg.pipelines) + " pipeline(s)"});
     j["outcome"] = {{"completed", true}, {"deadlock", false}, {"error", ""}};
     j["golden"] = {{"wall_seconds", golden.seconds},
                    {"threads", golden.threads_used},
@@ -112,14 +125,31 @@ int runAnalyticFidelity(const AnalyticRunArgs& a) {
                        {"lanes_checked", lanes_checked},
                        {"lanes_differing", lanes_differing},
                        {"hits_match_golden", lanes_differing == 0}};
-    j["fidelity"] = {{"mode", "analytic"},
-                     {"bounding_unit", analytic::boundingUnit(bound)},
-                     {"bound", bound},
+    j["fidelity"] = {{"mode", a.mode},
+                     {"bounding_unit", unit},
+                     {"bound", tlm ? "busiest resource" : bound},
                      {"wall_seconds", wall},
                      {"hit_check_seconds", check_seconds},
                      {"dram_latency_cycles", totals.dram_latency_cycles},
                      {"threads_in_flight", cfg.traversal.threads},
                      {"null_fields", {"units", "tiles", "simulator"}}};
+    if (tlm) {
+        nlohmann::json occ = nlohmann::json::object();
+        for (const tlm::Occupancy& o : timed.occupancy)
+            occ[o.unit] = {{"busy_cycles", o.busy},
+                           {"servers", o.servers},
+                           {"utilisation", o.utilisation(timed.cycles)}};
+        const mem::DramTlmStats& d = timed.dram;
+        j["fidelity"]["occupancy"] = occ;
+        j["fidelity"]["events"] = timed.events;
+        j["fidelity"]["dram"] = {
+            {"reads", d.reads},
+            {"writes", d.writes},
+            {"row_hits", d.row_hits},
+            {"row_misses", d.row_misses},
+            {"row_conflicts", d.row_conflicts},
+            {"mean_read_latency_cycles", d.reads ? d.read_latency / double(d.reads) : 0.0}};
+    }
     writePng(a.out + "/golden.png", golden.width, golden.height, golden.rgb);
     writeExr(a.out + "/golden.exr", golden.width, golden.height, golden.rgb);
     const int status = lanes_differing == 0 ? 0 : 1;
@@ -128,14 +158,23 @@ int runAnalyticFidelity(const AnalyticRunArgs& a) {
     j["exit_status"] = status;
 
     std::ostringstream s;
-    s << "rtsim run --fidelity analytic: " << p.scene.name << " (" << p.scene.triangles.size()
+    s << "rtsim run --fidelity " << a.mode << ": " << p.scene.name << " (" << p.scene.triangles.size()
       << " triangles), " << p.camera.width << "x" << p.camera.height << "\n";
     s << chipFiguresText(j);
     char line[512];
+    if (tlm)
+        std::snprintf(line, sizeof line,
+                      "  estimate         tlm event model, %llu events; busiest %s (%.0f%% "
+                      "busy); model %.3f s wall\n",
+                      (unsigned long long)timed.events, unit.c_str(),
+                      100.0 * j["fidelity"]["occupancy"][unit]["utilisation"].get<double>(), wall);
+    else
+        std::snprintf(line, sizeof line,
+                      "  estimate         the tightest bound, %s (unit %s); model %.3f s wall\n",
+                      bound.c_str(), unit.c_str(), wall);
+    s << line;
     std::snprintf(line, sizeof line,
-                  "  estimate         the tightest bound, %s (unit %s); model %.3f s wall\n"
                   "  hits vs golden   %llu lanes checked, %llu differ; image: the golden image\n",
-                  bound.c_str(), analytic::boundingUnit(bound).c_str(), wall,
                   (unsigned long long)lanes_checked, (unsigned long long)lanes_differing);
     s << line;
     writeRunResults(a.out, j, s.str());

@@ -1,10 +1,12 @@
-// `rtsim run --fidelity analytic`: the frame estimated by the analytic mode
-// (sim/fidelity_analytic.h) instead of simulated, written in the stats.json schema of every
-// mode. Fields the mode cannot know are null: "units" (busy / stall breakdown per unit) and
-// "tiles" (cycles per tile) and "simulator" (fidelity.wall_seconds is the model's time);
-// caches' "merged" counts reads of a line before the model's fill of it arrives. The image
-// is the golden model's (golden.png / golden.exr); "comparison" says whether every lane's
-// hit of the packet model equals the golden model's (the exit status: 0 all equal, 1 not).
+// `rtsim run --fidelity analytic|tlm`: the frame estimated from the functional packet model
+// (sim/fidelity_analytic.h) instead of simulated by the clocked chip, written in the stats.json
+// schema of every mode. analytic: the tightest of its bounds; tlm: the approximately-timed
+// event model (sim/fidelity_tlm.h), whose per-resource occupancy is under fidelity.occupancy.
+// Fields the modes cannot know are null: "units" (busy / stall breakdown per unit) and "tiles"
+// (cycles per tile) and "simulator" (fidelity.wall_seconds is the model's time); caches'
+// "merged" counts reads of a line before the model's fill of it arrives. The image is the
+// golden model's (golden.png / golden.exr); "comparison" says whether every lane's hit of the
+// packet model equals the golden model's (the exit status: 0 all equal, 1 not).
 #pragma once
 
 #include <string>
@@ -22,10 +24,11 @@ struct AnalyticRunArgs {
     std::string out;                ///< output directory
     int max_depth = 5;              ///< ray tree depth bound
     int golden_threads = 1;         ///< threads of the golden render
+    std::string mode = "analytic";  ///< analytic | tlm
 };
 
-/// Run the analytic mode and write DIR/stats.json, summary.txt, config.toml, golden.png/.exr.
+/// Run the analytic or tlm mode and write DIR/stats.json, summary.txt, config.toml, golden.png/.exr.
 /// Returns the exit status (0: every lane's hit equals the golden model's; 1: some differ).
-int runAnalyticFidelity(const AnalyticRunArgs& args);
+int runModelFidelity(const AnalyticRunArgs& args);
 
 }  // namespace rtsim

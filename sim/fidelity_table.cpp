@@ -64,11 +64,11 @@ std::vector<FidelityMode> fidelityModes(const std::string& list, const std::stri
             has_cycle = true;
         } else if (name == "cycle-sampled") {
             m.args = {"--sample", sample, "--seed", std::to_string(seed)};
-        } else if (name == "analytic") {
-            m.args = {"--fidelity", "analytic"};
+        } else if (name == "tlm" || name == "analytic") {
+            m.args = {"--fidelity", name};
         } else {
             throw std::invalid_argument("--modes: unknown mode '" + name +
-                                        "' (expected cycle, cycle-sampled, analytic)");
+                                        "' (expected cycle, cycle-sampled, tlm, analytic)");
         }
         modes.push_back(m);
     }
@@ -106,7 +106,7 @@ FidelityRow fidelityRow(const std::string& mode, const nlohmann::json& j, int ex
             r.hit_rates.emplace_back(it.key(), f);
         }
     // The image: the chip's framebuffer (cycle; its rendered tiles when sampled), or, where
-    // the mode makes none (analytic), whether its packets' hits equal the golden model's.
+    // the mode makes none (tlm, analytic), whether its packets' hits equal the golden model's.
     r.image_exact = at(j, {"comparison", "bit_exact"});
     r.image_note = j.contains("sampling") ? "rendered tiles" : "frame";
     if (r.image_exact.is_null() && at(j, {"comparison", "hits_match_golden"}).is_boolean()) {

@@ -12,11 +12,11 @@ namespace rtsim {
 
 /// A mode of `rtsim fidelity` and the `rtsim run` arguments that select it.
 struct FidelityMode {
-    std::string name;               ///< cycle, cycle-sampled, analytic, ...
+    std::string name;               ///< cycle, cycle-sampled, tlm, analytic
     std::vector<std::string> args;  ///< added to the common `rtsim run` arguments
 };
 
-/// The modes named in `list` (comma-separated: cycle, cycle-sampled, analytic), with the
+/// The modes named in `list` (comma-separated: cycle, cycle-sampled, tlm, analytic), with the
 /// sample fraction and seed of cycle-sampled. `cycle` (the reference) must be among them.
 /// Throws std::invalid_argument naming an unknown mode.
 std::vector<FidelityMode> fidelityModes(const std::string& list, const std::string& sample,
@@ -44,7 +44,7 @@ struct FidelityRow {
     std::vector<std::pair<std::string, FidelityFigure>> hit_rates;  ///< per cache kind
     nlohmann::json image_exact;    ///< true / false, null if the mode makes no image
     std::string image_note;        ///< "frame", "rendered tiles", ...
-    std::string bound;             ///< the tightest bound (the bounding unit of analytic)
+    std::string bound;             ///< analytic: the bounding unit; tlm: the busiest resource
 };
 
 /// The row of mode `mode` from its stats.json `j` (null if it wrote none), against the

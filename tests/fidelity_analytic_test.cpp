@@ -67,9 +67,7 @@ TEST_P(AnalyticCounters, EqualTheCycleModel) {
     FrameSetup setup = setupFrame(sa, 5, cfg.intersection.test);
     const rgs::ShadingFrame frame = makeShadingFrame(setup.prepared.scene, setup.prepared.camera,
                                                      setup.effects, 5, setup.image);
-    std::vector<CacheKind> kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle,
-                                    CacheKind::Shading};
-    if (frame.textures) kinds.push_back(CacheKind::Texture);
+    const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
     analytic::PacketModel model(cfg, setup.image, frame);
     const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test);
     uint64_t lanes = 0, differing = 0;

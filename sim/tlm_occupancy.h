@@ -1,0 +1,152 @@
+// Resource occupancy, the timing currency of the tlm fidelity mode (sim/fidelity_tlm.h): no
+// clock ticks, only bookings of busy time on the servers a transaction passes through.
+//
+//  - Calendar: one server's busy intervals, in the caller's time unit (chip or DRAM cycles).
+//    reserve(t, d) books the first gap of length d that starts at or after t and returns its
+//    start, whatever order bookings are made in: a booking made early for a late time leaves
+//    the gap before it to later requests for earlier times (so transactions computed ahead of
+//    the event order queue behind nothing that has not yet happened). busy() is the booked
+//    total. forget(t) drops intervals that end before t; the caller promises that no booking
+//    starts before t afterwards (the event loop's time only grows).
+//  - Pool: k identical servers (cache ports, IDs per cycle); a booking takes the one on which
+//    it starts earliest (ties: the lowest index).
+//  - Slots: k tokens held for a span known only after the start (MSHRs, requests in flight,
+//    job buffers): acquire(t) hands out the token free earliest and returns max(t, its free
+//    time); release(end) gives a token back, busy until end. Every acquire is paired with
+//    one release, and acquire needs available(): some token's release is known (a caller
+//    whose holders release only at later events queues its waiters itself). Unlike a
+//    Calendar it does not fill gaps: a token is free from the end of its last holder on.
+#pragma once
+
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <iterator>
+#include <queue>
+#include <vector>
+
+namespace rtsim::tlm {
+
+class Calendar {
+public:
+    /// Book d >= 0 units at the first gap starting at or after t; returns the start (t when d
+    /// is 0: nothing is booked).
+    double reserve(double t, double d) {
+        if (d <= 0) return t;
+        size_t i = 0;
+        const double s = find(t, d, i);
+        const double e = s + d;
+        // busy_[i] is the first interval starting at or after e, busy_[i - 1] ends <= s.
+        const bool joins_prev = i > head_ && busy_[i - 1].second == s;
+        const bool joins_next = i < busy_.size() && busy_[i].first == e;
+        if (joins_prev && joins_next) {
+            busy_[i - 1].second = busy_[i].second;
+            busy_.erase(busy_.begin() + std::ptrdiff_t(i));
+        } else if (joins_prev) {
+            busy_[i - 1].second = e;
+        } else if (joins_next) {
+            busy_[i].first = s;
+        } else {
+            busy_.insert(busy_.begin() + std::ptrdiff_t(i), {s, e});
+        }
+        total_ += d;
+        return s;
+    }
+    /// Where reserve(t, d) would start, booking nothing.
+    double earliest(double t, double d) const {
+        size_t i = 0;
+        return find(t, d, i);
+    }
+    /// Drop the intervals ending before t.
+    void forget(double t) {
+        while (head_ < busy_.size() && busy_[head_].second < t) ++head_;
+        if (head_ > 64 && head_ * 2 > busy_.size()) {
+            busy_.erase(busy_.begin(), busy_.begin() + std::ptrdiff_t(head_));
+            head_ = 0;
+        }
+    }
+    /// Units booked in all.
+    double busy() const { return total_; }
+
+private:
+    /// The first gap of d at or after t; i = the index of the first interval after it.
+    double find(double t, double d, size_t& i) const {
+        // The first interval ending after t (bookings mostly come near the end: search back).
+        size_t lo = head_, hi = busy_.size();
+        if (hi > lo && busy_[hi - 1].second <= t) {
+            i = hi;
+            return t;
+        }
+        while (lo < hi) {
+            const size_t mid = (lo + hi) / 2;
+            if (busy_[mid].second <= t)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        i = lo;
+        while (i < busy_.size() && busy_[i].first < t + d) {
+            t = std::max(t, busy_[i].second);
+            ++i;
+        }
+        return t;
+    }
+
+    std::vector<std::pair<double, double>> busy_;  ///< [start, end), sorted, not touching
+    size_t head_ = 0;  ///< intervals before it are forgotten
+    double total_ = 0;
+};
+
+class Pool {
+public:
+    explicit Pool(uint32_t servers = 1) : cal_(std::max<uint32_t>(1, servers)) {}
+    /// Book d units on the server where they start earliest at or after t; returns the start.
+    double reserve(double t, double d) {
+        size_t best = 0;
+        double start = cal_[0].earliest(t, d);
+        for (size_t i = 1; i < cal_.size() && start > t; ++i) {
+            const double s = cal_[i].earliest(t, d);
+            if (s < start) {
+                start = s;
+                best = i;
+            }
+        }
+        return cal_[best].reserve(t, d);
+    }
+    void forget(double t) {
+        for (Calendar& c : cal_) c.forget(t);
+    }
+    /// Units booked, summed over the servers.
+    double busy() const {
+        double b = 0;
+        for (const Calendar& c : cal_) b += c.busy();
+        return b;
+    }
+    uint32_t servers() const { return uint32_t(cal_.size()); }
+
+private:
+    std::vector<Calendar> cal_;
+};
+
+class Slots {
+public:
+    explicit Slots(uint32_t tokens = 1) {
+        for (uint32_t i = 0; i < std::max<uint32_t>(1, tokens); ++i) free_.push(0.0);
+    }
+    /// Whether a token can be taken: one is free, or its holder has said when it will be.
+    bool available() const { return !free_.empty(); }
+    /// Take the token free earliest (needs available()): returns when the holder may start
+    /// (>= t).
+    double acquire(double t) {
+        const double f = free_.top();
+        free_.pop();
+        return std::max(t, f);
+    }
+    /// Give a token back, free from `end` on.
+    void release(double end) { free_.push(end); }
+
+private:
+    std::priority_queue<double, std::vector<double>, std::greater<double>> free_;
+};
+
+}  // namespace rtsim::tlm
