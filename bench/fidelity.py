@@ -53,7 +53,7 @@ def main():
     ap.add_argument("--width", type=int, default=0, help="0: the scene's (512x512 for cornell)")
     ap.add_argument("--height", type=int, default=0)
     ap.add_argument("--config", default="", help="preset or TOML file (default: built-in)")
-    ap.add_argument("--modes", default="cycle,cycle-sampled,tlm,analytic")
+    ap.add_argument("--modes", default="cycle,cycle-sampled,tlm,tlm-sampled,analytic")
     ap.add_argument("--sample", default="1/16")
     ap.add_argument("--seeds", type=int, default=3, help="runs with seeds 1..SEEDS")
     ap.add_argument("--out", default="out/bench-fidelity")

@@ -64,6 +64,14 @@ size_t CacheModel::lookup(uint64_t addr, bool& hit) {
     return base + way;
 }
 
+bool CacheModel::holds(uint64_t addr) const {
+    const uint64_t line = addr & ~uint64_t(cfg_.line_bytes - 1);
+    const size_t base = size_t(uint32_t((line / cfg_.line_bytes) & set_mask_)) * cfg_.ways;
+    for (uint32_t w = 0; w < cfg_.ways; ++w)
+        if (tags_[base + w] == line + 1) return true;
+    return false;
+}
+
 void CacheModel::setFillArrival(uint64_t addr, double ready) {
     const uint64_t line = addr & ~uint64_t(cfg_.line_bytes - 1);
     const size_t base = size_t(uint32_t((line / cfg_.line_bytes) & set_mask_)) * cfg_.ways;

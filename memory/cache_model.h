@@ -46,6 +46,10 @@ public:
     /// line is absent. Counts nothing.
     void setFillArrival(uint64_t addr, double ready);
 
+    /// Whether the line holding `addr` is present (filled or being filled); counts nothing and
+    /// changes no replacement state.
+    bool holds(uint64_t addr) const;
+
     /// One write of `size` bytes (write-through, no allocation): counts writes, write_hits and
     /// bytes_written_below.
     void write(uint64_t addr, uint32_t size);

@@ -19,6 +19,7 @@
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/stats.h"
 #include "shading_unit/shading_unit.h"
+#include "shading_unit/tile_walk.h"
 #include "sim/frame_totals.h"
 #include "traversal_unit/list_unit.h"
 #include "traversal_unit/traversal_unit.h"
@@ -327,13 +328,9 @@ void Chip::Impl::checkPhases(uint64_t cycle) {
     const std::vector<uint32_t>& starts = trace_opts.phase_starts;
     const uint64_t n = pipes.size();
     while (next_phase < starts.size()) {
-        // Walk position j belongs to pipeline j % n as its (j / n)-th tile: every position
-        // below b has started when pipeline p has started the ceil((b - p) / n) of them it owns.
-        const uint64_t b = starts[next_phase];
-        for (uint64_t p = 0; p < n; ++p) {
-            const uint64_t need = b > p ? (b - p + n - 1) / n : 0;
-            if (pipes[p].rgs->tilesStarted() < need) return;
-        }
+        if (!rgs::positionsStarted(starts[next_phase], n,
+                                   [&](uint64_t p) { return pipes[p].rgs->tilesStarted(); }))
+            return;
         phase_snaps.push_back(snapshot(cycle));
         ++next_phase;
     }

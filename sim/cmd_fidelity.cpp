@@ -29,7 +29,7 @@ struct FidelityArgs {
     std::string config;
     std::vector<std::string> sets;
     std::string out = "out/fidelity";
-    std::string modes = "cycle,cycle-sampled,tlm,analytic";
+    std::string modes = "cycle,cycle-sampled,tlm,tlm-sampled,analytic";
     std::string sample = "1/16";
     uint64_t seed = 1;
     int max_depth = 5;
@@ -100,7 +100,7 @@ int runFidelity(const FidelityArgs& a) {
 void registerFidelityCommand(CLI::App& app, int& exit_status) {
     auto a = std::make_shared<FidelityArgs>();
     CLI::App* cmd = app.add_subcommand(
-        "fidelity", "simulate one frame in every fidelity mode (cycle, sampled cycle, tlm, analytic) "
+        "fidelity", "simulate one frame in every fidelity mode (cycle, sampled cycle, tlm, sampled tlm, analytic) "
                     "and tabulate wall time, speed-up and the error of each against cycle; "
                     "exit 0 all ran, 1 a mode failed, 2 bad input");
     addSceneOptions(*cmd, a->scene, true);
@@ -108,11 +108,11 @@ void registerFidelityCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--out", a->out, "output directory")->capture_default_str();
     cmd->add_option("--modes", a->modes,
                     "comma-separated modes: cycle (the reference, always run first), "
-                    "cycle-sampled, tlm, analytic")
+                    "cycle-sampled, tlm, tlm-sampled, analytic")
         ->capture_default_str();
-    cmd->add_option("--sample", a->sample, "cycle-sampled: the share of tiles (see rtsim run --sample)")
+    cmd->add_option("--sample", a->sample, "cycle-sampled and tlm-sampled: the share of tiles (see rtsim run --sample)")
         ->capture_default_str();
-    cmd->add_option("--seed", a->seed, "cycle-sampled: seed of the draw")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "cycle-sampled and tlm-sampled: seed of the draw")->capture_default_str();
     cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();

@@ -139,7 +139,8 @@ struct PacketModel::Impl {
             pl.frame.pipeline = p;
             pl.frame.pipelines = cfg.pipelines;
             pl.frame.max_depth = std::max(1, pl.frame.max_depth);
-            pl.walk = rgs::tileWalk(cfg.shading.tile_order, tiles_x, tiles_y, p, cfg.pipelines);
+            pl.walk = rgs::tileWalk(cfg.shading.tile_order, tiles_x, tiles_y, p, cfg.pipelines,
+                                    frame.sample_positions);
         }
     }
 

@@ -159,7 +159,8 @@ using PacketHitObserver =
 /// Functional packet-level model of the chip: enumerates and walks every packet of a frame.
 class PacketModel {
 public:
-    /// The chip of `cfg` rendering `frame` (pipeline / pipelines set per pipeline here) over
+    /// The chip of `cfg` rendering `frame` (pipeline / pipelines set per pipeline here; only
+    /// the walk positions frame.sample_positions when it has any, as the chip does) over
     /// `image` (read only; its bytes are what the units would read). Both must outlive it.
     PacketModel(const ChipConfig& cfg, const MemoryImage& image, const rgs::ShadingFrame& frame);
     ~PacketModel();

@@ -1,8 +1,10 @@
 #include "sim/fidelity_analytic_run.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,11 +46,19 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     FrameSetup setup = setupFrame(a.scene, a.max_depth, cfg.intersection.test);
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
+    const std::vector<uint32_t> pixel_pos = pixelTilePositions(cfg, p.camera);
+    const uint32_t frame_tiles =
+        pixel_pos.empty() ? 0 : *std::max_element(pixel_pos.begin(), pixel_pos.end()) + 1;
+    const std::optional<SamplePlan> plan = samplePlan(a.sample, cfg, frame_tiles);
+    if (plan && !tlm)
+        throw std::invalid_argument("--sample samples the cycle and tlm modes; --fidelity "
+                                    "analytic estimates the whole frame");
 
     GoldenOptions opt;
     opt.threads = a.golden_threads;
     opt.max_depth = a.max_depth;
     opt.test = cfg.intersection.test;
+    opt.work = plan.has_value();  // the sampled estimate's auxiliary variable
     GoldenImage golden;
     {
         ProgressBar bar("golden " + p.scene.name);
@@ -57,7 +67,8 @@ int runModelFidelity(const AnalyticRunArgs& a) {
         bar.finish();
     }
 
-    const rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image);
+    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image);
+    if (plan) frame.sample_positions = plan->positions;
     const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
 
     // The model's run, timed on its own; the hit check against the golden model beside it.
@@ -87,7 +98,9 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     tlm::TlmTotals timed;
     analytic::AnalyticTotals totals;
     if (tlm) {
-        timed = tlm::runTlm(cfg, kinds, model);
+        tlm::TlmOptions topt;
+        if (plan) topt.phase_starts = plan->phaseStarts();
+        timed = tlm::runTlm(cfg, kinds, model, topt);
         totals = std::move(timed.totals);
     } else {
         totals = analytic::runAnalytic(cfg, kinds, model);
@@ -125,7 +138,8 @@ int runModelFidelity(const AnalyticRunArgs& a) {
                        {"lanes_checked", lanes_checked},
                        {"lanes_differing", lanes_differing},
                        {"hits_match_golden", lanes_differing == 0}};
-    j["fidelity"] = {{"mode", a.mode},
+    const std::string mode = plan ? a.mode + "-sampled" : a.mode;
+    j["fidelity"] = {{"mode", mode},
                      {"bounding_unit", unit},
                      {"bound", tlm ? "busiest resource" : bound},
                      {"wall_seconds", wall},
@@ -150,6 +164,13 @@ int runModelFidelity(const AnalyticRunArgs& a) {
             {"row_conflicts", d.row_conflicts},
             {"mean_read_latency_cycles", d.reads ? d.read_latency / double(d.reads) : 0.0}};
     }
+    if (plan) {
+        j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
+        applyEstimate(j,
+                      estimateFrame(*plan, timed.phases, timed.final_snapshot, cfg.clock_mhz,
+                                    cacheNames(kinds), tileWork(golden.work, pixel_pos, frame_tiles)),
+                      *plan);
+    }
     writePng(a.out + "/golden.png", golden.width, golden.height, golden.rgb);
     writeExr(a.out + "/golden.exr", golden.width, golden.height, golden.rgb);
     const int status = lanes_differing == 0 ? 0 : 1;
@@ -158,9 +179,10 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     j["exit_status"] = status;
 
     std::ostringstream s;
-    s << "rtsim run --fidelity " << a.mode << ": " << p.scene.name << " (" << p.scene.triangles.size()
+    s << "rtsim run --fidelity " << mode << ": " << p.scene.name << " (" << p.scene.triangles.size()
       << " triangles), " << p.camera.width << "x" << p.camera.height << "\n";
     s << chipFiguresText(j);
+    if (j.contains("sampling")) s << sampledFiguresText(j["sampling"]);
     char line[512];
     if (tlm)
         std::snprintf(line, sizeof line,

@@ -6,12 +6,15 @@
 // (cycles per tile) and "simulator" (fidelity.wall_seconds is the model's time); caches'
 // "merged" counts reads of a line before the model's fill of it arrives. The image is the
 // golden model's (golden.png / golden.exr); "comparison" says whether every lane's hit of the
-// packet model equals the golden model's (the exit status: 0 all equal, 1 not).
+// packet model equals the golden model's (the exit status: 0 all equal, 1 not). tlm samples
+// as the cycle mode does (--sample: the plan, the estimate and stats.json "sampling" of
+// sim/sampling.h, the mode named tlm-sampled); analytic does not sample.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "sim/sampled_run.h"
 #include "sim/scene_setup.h"
 
 namespace rtsim {
@@ -25,6 +28,7 @@ struct AnalyticRunArgs {
     int max_depth = 5;              ///< ray tree depth bound
     int golden_threads = 1;         ///< threads of the golden render
     std::string mode = "analytic";  ///< analytic | tlm
+    SampleArgs sample;              ///< tlm: --sample (sampled like the cycle mode)
 };
 
 /// Run the analytic or tlm mode and write DIR/stats.json, summary.txt, config.toml, golden.png/.exr.

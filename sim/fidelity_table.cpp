@@ -64,11 +64,13 @@ std::vector<FidelityMode> fidelityModes(const std::string& list, const std::stri
             has_cycle = true;
         } else if (name == "cycle-sampled") {
             m.args = {"--sample", sample, "--seed", std::to_string(seed)};
+        } else if (name == "tlm-sampled") {
+            m.args = {"--fidelity", "tlm", "--sample", sample, "--seed", std::to_string(seed)};
         } else if (name == "tlm" || name == "analytic") {
             m.args = {"--fidelity", name};
         } else {
             throw std::invalid_argument("--modes: unknown mode '" + name +
-                                        "' (expected cycle, cycle-sampled, tlm, analytic)");
+                                        "' (expected cycle, cycle-sampled, tlm, tlm-sampled, analytic)");
         }
         modes.push_back(m);
     }

@@ -12,6 +12,7 @@
 #include "datapath/triangle_record.h"
 #include "memory/cache_model.h"
 #include "memory/dram_address_map.h"
+#include "shading_unit/tile_walk.h"
 #include "sim/tlm_occupancy.h"
 
 namespace rtsim::tlm {
@@ -62,6 +63,25 @@ struct CacheTarget {
     Slots mshrs;
     double hit_latency = 1;
     uint32_t line = 64;
+    uint32_t targets = 4;  ///< requests one MSHR holds, the primary miss included
+    /// Lines being filled: when the fill arrives and the requests waiting for it.
+    std::unordered_map<uint64_t, std::pair<double, uint32_t>> filling;
+
+    /// The cache accepts requests in order: one that cannot be taken at `t` stalls its input
+    /// until `until`, so every port is held over the span.
+    void stallInput(double t, double until) {
+        ports.occupyAll(t, until);
+    }
+
+    /// When a read of `addr` arriving at `t` can be taken: t, or, if it would miss while every
+    /// MSHR is held, when one is free (the requester waits and asks again then, so that its
+    /// miss reaches the DRAM at its own time rather than being booked ahead of the events).
+    double acceptable(uint64_t addr, double t) {
+        if (model->holds(addr)) return t;
+        const double at = std::max(t, mshrs.earliestFree());
+        stallInput(t, at);  // in order: the requests behind it wait too
+        return at;
+    }
 
     /// A read arriving at `t`: when its data is at the cache's response side.
     double read(uint64_t addr, double t, MemorySide& mem) {
@@ -70,8 +90,18 @@ struct CacheTarget {
         switch (r.outcome) {
         case mem::CacheModel::Outcome::Hit:
             return a + hit_latency;
-        case mem::CacheModel::Outcome::Merged:
+        case mem::CacheModel::Outcome::Merged: {
+            // A secondary miss joins the fill's MSHR if it has a target free; else the input
+            // stalls until the fill (the request is then a hit).
+            auto it = filling.find(addr & ~uint64_t(line - 1));
+            if (it != filling.end() && it->second.first == r.ready) {
+                if (it->second.second >= targets)
+                    stallInput(a + 1, r.ready);
+                else
+                    ++it->second.second;
+            }
             return std::max(a, r.ready) + hit_latency;
+        }
         case mem::CacheModel::Outcome::Miss:
             break;
         }
@@ -80,7 +110,15 @@ struct CacheTarget {
         const double fill = mem.access(base, line, false, m + 1);
         mshrs.release(fill);
         model->setFillArrival(addr, fill);
+        filling[base] = {fill, 1};
         return fill + hit_latency;
+    }
+
+    /// Forget the fills that arrived before t.
+    void forget(double t) {
+        ports.forget(t);
+        for (auto it = filling.begin(); it != filling.end();)
+            it = it->second.first < t ? filling.erase(it) : std::next(it);
     }
 };
 
@@ -96,6 +134,9 @@ struct Packet {
     uint32_t jobs_left = 0;          ///< jobs whose result is not yet computed
     double emitted = 0;              ///< when the last job was emitted
     double last_result = 0;          ///< when the latest result is visible to the TU
+    // Shading in progress (its groups from `group` on).
+    size_t access = 0;       ///< next record read
+    double stage_end = 0;    ///< when the reads so far are back
 };
 
 /// A ray tree in flight: its packets not yet done, the tile's writes.
@@ -129,6 +170,7 @@ struct Pipe {
     double generator_busy = 0;  ///< cycles the primary generator worked
     double thread_busy = 0;     ///< cycles threads held packets, summed
     uint32_t trees_in_flight = 0;
+    uint64_t tiles_started = 0;  ///< primary packets whose generation has started
     bool generating = false;    ///< the generator is working on or holding a packet
     bool tiles_left = true;
     Packet* held = nullptr;     ///< a generated primary packet waiting for a thread
@@ -142,6 +184,7 @@ enum class EventKind : uint8_t {
     LeafList,    ///< a leaf holds an LU entry: its list lines are read
     LeafEmit,    ///< the LU emits a leaf's next job
     JobFetch,    ///< a job holds an IU entry: its triangle record is read, then it issues
+    ShadeStep,   ///< the RGS's next record read (or the shading pipeline) for a result
     Generated,   ///< a primary packet is generated (waits for a thread)
     ThreadFree,  ///< a TU thread is free
     PacketDone,  ///< a packet is shaded: its spawned packets are ready
@@ -160,8 +203,9 @@ struct Event {
 
 class Engine {
 public:
-    Engine(const ChipConfig& cfg, const std::vector<CacheKind>& kinds, analytic::PacketModel& m)
-        : cfg_(cfg), kinds_(kinds), model_(m), mem_(cfg) {
+    Engine(const ChipConfig& cfg, const std::vector<CacheKind>& kinds, analytic::PacketModel& m,
+           const TlmOptions& options)
+        : cfg_(cfg), kinds_(kinds), model_(m), options_(options), mem_(cfg) {
         const uint32_t n = model_.pipelines();
         shared_ = cfg.cache_sharing == CacheSharing::Shared;
         const uint32_t instances = shared_ ? 1 : n;
@@ -177,6 +221,7 @@ public:
                 t.mshrs = Slots(std::max<uint32_t>(1, c.mshrs));
                 t.hit_latency = c.hit_latency;
                 t.line = c.line_bytes;
+                t.targets = c.mshrs == 0 ? 1 : c.mshr_targets;
                 targets_[int(k)].push_back(std::move(t));
             }
         }
@@ -200,6 +245,7 @@ public:
         t.packets.assign(n, 0);
         t.latency.assign(n, analytic::AnalyticTotals::Latency{});
         t.dram_latency_cycles = analytic::dramReadLatencyCycles(cfg_);
+        checkPhases(0.0);
         for (uint32_t p = 0; p < n; ++p) generate(p, 0.0);
         uint64_t events = 0;
         while (!queue_.empty()) {
@@ -209,6 +255,8 @@ public:
             if ((++events & 4095) == 0) forget(now_);
             handle(e);
         }
+        out.final_snapshot = snapshot(end_);
+        out.phases = std::move(phases_);
         analytic::collectTotals(t, cfg_, kinds_, caches_);
         out.cycles = end_;
         t.frame.frame_cycles = uint64_t(std::ceil(end_));
@@ -222,7 +270,11 @@ private:
     const ChipConfig& cfg_;
     const std::vector<CacheKind>& kinds_;
     analytic::PacketModel& model_;
+    const TlmOptions& options_;
     MemorySide mem_;
+    size_t next_phase_ = 0;                 ///< next options_.phase_starts entry
+    std::vector<traces::SeriesSnapshot> phases_;
+    uint64_t fb_bytes_sent_ = 0;            ///< framebuffer bytes written so far
     bool shared_ = false;
     std::array<std::vector<mem::CacheModel>, kCacheKinds> caches_;
     std::array<std::vector<CacheTarget>, kCacheKinds> targets_;
@@ -240,6 +292,20 @@ private:
 
     CacheTarget& cache(CacheKind k, uint32_t p) { return targets_[int(k)][shared_ ? 0 : p]; }
 
+    /// When the reads w.accesses[first, last) of pipeline p's units, arriving at `t`, can all
+    /// be taken (CacheTarget::acceptable): t unless some miss must wait for an MSHR.
+    double acceptable(uint32_t p, const PacketWork& w, size_t first, size_t last, double t) {
+        double at = t;
+        for (size_t a = first; a < last; ++a)
+            at = std::max(at, cache(w.accesses[a].kind, p).acceptable(w.accesses[a].addr, t));
+        return at;
+    }
+    /// One past the last access of group `g` from `first`.
+    static size_t groupEnd(const PacketWork& w, size_t first, uint32_t g) {
+        while (first < w.accesses.size() && w.accesses[first].group == g) ++first;
+        return first;
+    }
+
     Packet* newPacket() {
         if (!free_packets_.empty()) {
             Packet* pk = free_packets_.back();
@@ -250,10 +316,50 @@ private:
         return store_.back().get();
     }
 
+    /// The counters at chip time t (TlmTotals::phases).
+    traces::SeriesSnapshot snapshot(double t) const {
+        traces::SeriesSnapshot s;
+        s.cycle = uint64_t(std::ceil(t));
+        s.unit_busy.assign(4, 0);  // not tracked per phase
+        for (CacheKind k : kinds_) {
+            uint64_t reads = 0, hits = 0;
+            for (const mem::CacheModel& c : caches_[int(k)]) {
+                reads += c.stats().accesses;
+                hits += c.stats().hits;
+                s.dram_bytes_read += c.stats().bytes_read_below;
+            }
+            s.cache_reads.push_back(reads);
+            s.cache_hits.push_back(hits);
+        }
+        s.dram_bytes_written = fb_bytes_sent_;
+        for (const analytic::WorkCounters& w : totals_->pipelines) {
+            for (int k = 0; k < rtl::kRayKinds; ++k) {
+                s.rays_issued += w.rays[size_t(k)];
+                s.packets_issued += w.packets[size_t(k)];
+            }
+            s.pixels += w.pixels;
+        }
+        s.packets_finished = s.packets_issued;
+        return s;
+    }
+
+    /// Snapshot every phase whose earlier walk positions have all started by t (the chip's
+    /// rule, rgs::positionsStarted).
+    void checkPhases(double t) {
+        const std::vector<uint32_t>& starts = options_.phase_starts;
+        while (next_phase_ < starts.size()) {
+            if (!rgs::positionsStarted(starts[next_phase_], pipes_.size(),
+                                       [&](uint64_t p) { return pipes_[p].tiles_started; }))
+                return;
+            phases_.push_back(snapshot(t));
+            ++next_phase_;
+        }
+    }
+
     void forget(double t) {
         mem_.forget(t);
         for (auto& ts : targets_)
-            for (CacheTarget& c : ts) c.ports.forget(t);
+            for (CacheTarget& c : ts) c.forget(t);
         for (Pipe& p : pipes_) {
             p.step.forget(t);
             p.emit.forget(t);
@@ -306,7 +412,9 @@ private:
             ++tr.outstanding;
         }
         ++pl.trees_in_flight;
+        ++pl.tiles_started;
         pl.generating = true;
+        checkPhases(t);
         const uint32_t rays = uint32_t(__builtin_popcountll(root->work.lane_mask));
         const double cycles = std::max<uint32_t>(
             1, (rays + cfg_.shading.rays_per_cycle - 1) / cfg_.shading.rays_per_cycle);
@@ -344,8 +452,13 @@ private:
         const PacketWork& w = pk->work;
         const uint32_t g = uint32_t(pk->group);
         const WorkGroup& tris = w.groups.at(g + 1);
-        double lines = t;
         size_t a = firstAccess(w, g);
+        const double at = acceptable(p, w, a, groupEnd(w, a, g), t + kChannel);
+        if (at > t + kChannel) {  // a list line's miss waits for an MSHR: ask again then
+            schedule(at - kChannel, p, EventKind::LeafList, pk);
+            return;
+        }
+        double lines = t;
         for (; a < w.accesses.size() && w.accesses[a].group == g; ++a)
             lines = std::max(lines, cache(w.accesses[a].kind, p).read(w.accesses[a].addr,
                                                                      t + kChannel, mem_));
@@ -415,6 +528,11 @@ private:
         Pipe& pl = pipes_[p];
         const PacketWork& w = pk->work;
         const WorkGroup& tris = w.groups.at(pk->group + 1);
+        const double at = acceptable(p, w, pk->job_access[j], pk->job_access[j + 1], t + kChannel);
+        if (at > t + kChannel) {  // the record's miss waits for an MSHR: ask again then
+            schedule(at - kChannel, p, EventKind::JobFetch, pk, j);
+            return;
+        }
         double data = t;
         for (size_t a = pk->job_access[j]; a < pk->job_access[j + 1]; ++a)
             data = std::max(data, cache(w.accesses[a].kind, p).read(w.accesses[a].addr,
@@ -441,6 +559,11 @@ private:
         double end = t;
         switch (g.kind) {
         case StepKind::Node: {
+            const double at = acceptable(p, w, a, groupEnd(w, a, gi), t + kChannel);
+            if (at > t + kChannel) {  // the node cache has no MSHR for the miss: ask again
+                schedule(at - kChannel, p, EventKind::Step, pk);
+                return;
+            }
             double data = t;
             while (a < w.accesses.size() && w.accesses[a].group == gi) {
                 const CacheAccess& x = w.accesses[a++];
@@ -478,10 +601,11 @@ private:
         }
         pl.thread_busy += t;
         schedule(t, p, EventKind::ThreadFree);
-        const double done = shadePacket(p, *pk, t + kChannel);
         totals_->pipelines[p] += w.counters;
         ++totals_->packets[p];
-        schedule(done, p, EventKind::PacketDone, pk);
+        pk->access = firstAccess(w, uint32_t(pk->group));
+        pk->stage_end = t + kChannel;
+        schedule(t + kChannel, p, EventKind::ShadeStep, pk);
     }
 
     static size_t firstAccess(const PacketWork& w, uint32_t group) {
@@ -490,31 +614,55 @@ private:
         return size_t(it - w.accesses.begin());
     }
 
-    /// The RGS's work on a packet's result from `t`: record reads stage by stage, then the
-    /// shading pipeline. Returns when its spawned packets are ready.
-    double shadePacket(uint32_t p, Packet& pk, double t) {
+    /// The RGS's work on a packet's result at `t`, one event per record read so that every
+    /// read reaches its cache (and the DRAM) in time order: the reads stage by stage, then the
+    /// shading pipeline; at the end its spawned packets are ready (PacketDone).
+    void shadeStep(uint32_t p, Packet* pk, double t) {
         Pipe& pl = pipes_[p];
-        const PacketWork& w = pk.work;
-        for (size_t gi = pk.group; gi < w.groups.size(); ++gi) {
-            const WorkGroup& g = w.groups[gi];
-            if (g.kind == StepKind::Fetch) {
-                double stage = t;
-                for (size_t a = firstAccess(w, uint32_t(gi));
-                     a < w.accesses.size() && w.accesses[a].group == gi; ++a) {
-                    const CacheAccess& x = w.accesses[a];
-                    const int port = x.kind == CacheKind::Texture ? 1 : 0;
-                    const double slot = pl.outstanding[port].acquire(t);
-                    const double sent = pl.ports[port].reserve(slot, 1);
-                    const double back = cache(x.kind, p).read(x.addr, sent + kChannel, mem_);
-                    pl.outstanding[port].release(back);
-                    stage = std::max(stage, back);
-                }
-                t = stage;
-            } else if (g.kind == StepKind::Shade) {
-                t = pl.shade.reserve(t, g.busy) + g.busy + g.fixed;
+        const PacketWork& w = pk->work;
+        while (pk->group < w.groups.size()) {
+            const WorkGroup& g = w.groups[pk->group];
+            if (g.kind == StepKind::Shade) {
+                const double done = pl.shade.reserve(std::max(t, pk->stage_end), g.busy) +
+                                    g.busy + g.fixed;
+                ++pk->group;
+                schedule(done, p, EventKind::PacketDone, pk);
+                return;
+            }
+            if (g.kind != StepKind::Fetch) {
+                ++pk->group;
+                continue;
+            }
+            if (pk->access >= w.accesses.size() || w.accesses[pk->access].group != pk->group) {
+                // The stage is complete when its last read is back.
+                ++pk->group;
+                t = std::max(t, pk->stage_end);
+                continue;
+            }
+            const CacheAccess& x = w.accesses[pk->access];
+            const int port = x.kind == CacheKind::Texture ? 1 : 0;
+            const double free = pl.outstanding[port].earliestFree();
+            if (free > t) {  // requests_in_flight reads outstanding: wait for one back
+                schedule(free, p, EventKind::ShadeStep, pk);
+                return;
+            }
+            const double at = cache(x.kind, p).acceptable(x.addr, t + kChannel);
+            if (at > t + kChannel) {  // its miss waits for an MSHR: ask again then
+                schedule(at - kChannel, p, EventKind::ShadeStep, pk);
+                return;
+            }
+            pl.outstanding[port].acquire(t);
+            const double sent = pl.ports[port].reserve(t, 1);
+            const double back = cache(x.kind, p).read(x.addr, sent + kChannel, mem_);
+            pl.outstanding[port].release(back);
+            pk->stage_end = std::max(pk->stage_end, back);
+            ++pk->access;
+            if (sent > t) {  // the port is taken this cycle: the next read goes later
+                schedule(sent, p, EventKind::ShadeStep, pk);
+                return;
             }
         }
-        return t;
+        schedule(t, p, EventKind::PacketDone, pk);  // nothing to shade (shadow, no hit)
     }
 
     void handle(const Event& e) {
@@ -531,6 +679,9 @@ private:
             break;
         case EventKind::JobFetch:
             jobFetch(e.pipe, e.packet, e.tree, e.t);
+            break;
+        case EventKind::ShadeStep:
+            shadeStep(e.pipe, e.packet, e.t);
             break;
         case EventKind::Generated:
             pl.held = e.packet;
@@ -550,6 +701,7 @@ private:
                 // The tile's rows to the framebuffer, one write per cycle.
                 double acked = e.t;
                 for (const rtl::LineAccess& x : tr.writes) {
+                    fb_bytes_sent_ += x.size;
                     const double sent = pl.fb.reserve(e.t, 1) + kChannel;
                     acked = std::max(acked, mem_.access(x.addr, x.size, true, sent) + kChannel);
                 }
@@ -598,8 +750,8 @@ private:
 }  // namespace
 
 TlmTotals runTlm(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
-                 analytic::PacketModel& model) {
-    Engine e(cfg, kinds, model);
+                 analytic::PacketModel& model, const TlmOptions& options) {
+    Engine e(cfg, kinds, model, options);
     return e.run();
 }
 

@@ -43,6 +43,7 @@
 
 #include "memory/dram_tlm.h"
 #include "sim/fidelity_analytic.h"
+#include "traces/time_series.h"
 
 namespace rtsim::tlm {
 
@@ -57,6 +58,14 @@ struct Occupancy {
     }
 };
 
+/// What a tlm run records besides its totals.
+struct TlmOptions {
+    /// Snapshot the counters when every walk position below each of these (ascending; indices
+    /// into the frame's walk, as ChipTraceOptions::phase_starts) has started, i.e. its ray
+    /// tree has taken a slot (sampled runs: SamplePlan::phaseStarts).
+    std::vector<uint32_t> phase_starts;
+};
+
 /// What a tlm run measured.
 struct TlmTotals {
     /// Counters, caches, DRAM bytes and frame totals; frame.frame_cycles is the simulated
@@ -66,11 +75,16 @@ struct TlmTotals {
     std::vector<Occupancy> occupancy;  ///< every shared resource, per pipeline and channel
     mem::DramTlmStats dram;            ///< the DRAM's requests and row outcomes
     uint64_t events = 0;               ///< events the loop processed
+    /// One per TlmOptions::phase_starts entry reached: the chip time, the caches' reads and
+    /// hits (in the order of the `kinds` run), DRAM bytes read (fills) and written
+    /// (framebuffer writes sent), rays and packets sent, pixels written.
+    std::vector<traces::SeriesSnapshot> phases;
+    traces::SeriesSnapshot final_snapshot;  ///< the same at the frame's end
 };
 
 /// Simulate the frame: every pipeline's packets from `model`, through caches of `kinds`.
 TlmTotals runTlm(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
-                 analytic::PacketModel& model);
+                 analytic::PacketModel& model, const TlmOptions& options = {});
 
 /// The resource of `t` with the highest utilisation (its unit name; "" if none).
 std::string busiestResource(const TlmTotals& t);

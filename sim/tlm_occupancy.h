@@ -52,6 +52,33 @@ public:
         total_ += d;
         return s;
     }
+    /// Mark [s, e) busy wherever it is not already (a stall: the server does nothing else
+    /// meanwhile); counts only the newly covered time as busy.
+    void occupy(double s, double e) {
+        if (e <= s) return;
+        size_t lo = head_, hi = busy_.size();
+        while (lo < hi) {  // the first interval ending at or after s
+            const size_t mid = (lo + hi) / 2;
+            if (busy_[mid].second < s)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        double ns = s, ne = e, covered = 0;
+        size_t j = lo;
+        for (; j < busy_.size() && busy_[j].first <= ne; ++j) {
+            ns = std::min(ns, busy_[j].first);
+            ne = std::max(ne, busy_[j].second);
+            covered += busy_[j].second - busy_[j].first;
+        }
+        total_ += (ne - ns) - covered;
+        if (j == lo) {
+            busy_.insert(busy_.begin() + std::ptrdiff_t(lo), {ns, ne});
+        } else {
+            busy_[lo] = {ns, ne};
+            busy_.erase(busy_.begin() + std::ptrdiff_t(lo) + 1, busy_.begin() + std::ptrdiff_t(j));
+        }
+    }
     /// Where reserve(t, d) would start, booking nothing.
     double earliest(double t, double d) const {
         size_t i = 0;
@@ -113,6 +140,11 @@ public:
         }
         return cal_[best].reserve(t, d);
     }
+    /// Mark every server busy over [s, e) (Calendar::occupy): nothing else starts meanwhile
+    /// (a stalled in-order input).
+    void occupyAll(double s, double e) {
+        for (Calendar& c : cal_) c.occupy(s, e);
+    }
     void forget(double t) {
         for (Calendar& c : cal_) c.forget(t);
     }
@@ -142,6 +174,8 @@ public:
         free_.pop();
         return std::max(t, f);
     }
+    /// When the token free earliest is free (needs available()).
+    double earliestFree() const { return free_.top(); }
     /// Give a token back, free from `end` on.
     void release(double end) { free_.push(end); }
 

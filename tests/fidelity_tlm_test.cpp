@@ -235,10 +235,10 @@ TEST(TlmCli, RunWritesTheSharedSchemaWithOccupancy) {
     EXPECT_NE(r.output.find("tlm event model"), std::string::npos) << r.output;
 }
 
-TEST(TlmCli, SamplingAndReducedFormatsAreRefusedWithTheReason) {
+TEST(TlmCli, ReducedFormatsAndSampledAnalyticAreRefusedWithTheReason) {
     const std::string dir = test::makeTempDir("tlm_cli_bad");
     const test::RunResult sampled = test::runRtsim(
-        "run cornell --width 32 --height 32 --fidelity tlm --sample 1/4 --out " + dir);
+        "run cornell --width 32 --height 32 --fidelity analytic --sample 1/4 --out " + dir);
     EXPECT_EQ(sampled.status, 2) << sampled.output;
     EXPECT_NE(sampled.output.find("--sample"), std::string::npos) << sampled.output;
     const test::RunResult fp16 = test::runRtsim(
@@ -246,6 +246,47 @@ TEST(TlmCli, SamplingAndReducedFormatsAreRefusedWithTheReason) {
         dir);
     EXPECT_EQ(fp16.status, 2) << fp16.output;
     EXPECT_NE(fp16.output.find("traversal.format"), std::string::npos) << fp16.output;
+    const test::RunResult chunk = test::runRtsim(
+        "run cornell --width 32 --height 32 --fidelity tlm --sample-chunk 4 --out " + dir);
+    EXPECT_EQ(chunk.status, 2) << chunk.output;
+}
+
+// Sampling the tlm mode: sampling every tile reproduces the full tlm frame exactly (cycles,
+// DRAM bytes, hit rates), and a 1/4 sample estimates it with intervals, in the sampling
+// schema of the cycle mode.
+TEST(TlmSampled, EveryTileReproducesTheFrameAndAQuarterEstimatesIt) {
+    const std::string full = test::makeTempDir("tlm_sampled_full");
+    const std::string all = test::makeTempDir("tlm_sampled_all");
+    const std::string quarter = test::makeTempDir("tlm_sampled_quarter");
+    const std::string common =
+        "run cornell --width 64 --height 64 --fidelity tlm --set shading.packets_in_flight=2 ";
+    ASSERT_EQ(test::runRtsim(common + "--out " + full).status, 0);
+    const test::RunResult r1 = test::runRtsim(common + "--sample 1/1 --out " + all);
+    ASSERT_EQ(r1.status, 0) << r1.output;
+    const test::RunResult r4 =
+        test::runRtsim(common + "--sample 1/4 --seed 3 --out " + quarter);
+    ASSERT_EQ(r4.status, 0) << r4.output;
+    const nlohmann::json f = test::readJsonFile(full + "/stats.json");
+    const nlohmann::json a = test::readJsonFile(all + "/stats.json");
+    const nlohmann::json q = test::readJsonFile(quarter + "/stats.json");
+    EXPECT_EQ(a["fidelity"]["mode"], "tlm-sampled");
+    EXPECT_EQ(a["frame"]["cycles"], f["frame"]["cycles"]);
+    EXPECT_EQ(a["dram"]["bytes_read"], f["dram"]["bytes_read"]);
+    EXPECT_EQ(a["dram"]["bytes_written"], f["dram"]["bytes_written"]);
+    for (const char* k : {"node", "list", "triangle", "shading"})
+        EXPECT_NEAR(a["caches"][k]["hit_rate"].get<double>(),
+                    f["caches"][k]["hit_rate"].get<double>(), 1e-12)
+            << k;
+    // The quarter: an estimate with an interval, the simulated run smaller than the frame.
+    ASSERT_TRUE(q.contains("sampling")) << q.dump();
+    const nlohmann::json& est = q["sampling"]["estimates"]["cycles"];
+    EXPECT_LE(est["ci95_low"].get<double>(), est["value"].get<double>());
+    EXPECT_GE(est["ci95_high"].get<double>(), est["value"].get<double>());
+    EXPECT_LT(q["sampling"]["simulated"]["frame"]["cycles"].get<double>(),
+              f["frame"]["cycles"].get<double>());
+    EXPECT_NEAR(q["frame"]["cycles"].get<double>() / f["frame"]["cycles"].get<double>(), 1.0,
+                0.5);
+    EXPECT_TRUE(q["comparison"]["hits_match_golden"].get<bool>());
 }
 
 }  // namespace
