@@ -169,14 +169,14 @@ std::ostream& operator<<(std::ostream& os, const AccuracyCase& c) {
 
 class TlmAccuracy : public ::testing::TestWithParam<AccuracyCase> {};
 
-// The documented accuracy of the mode (README, "Fidelity modes"): the frame within 15% of the
+// The documented accuracy of the mode (README, "Fidelity modes"): the frame within 8% of the
 // clocked chip's, on a compute-bound and a memory-bound configuration, one and two pipelines.
-TEST_P(TlmAccuracy, FrameWithinFifteenPercentOfTheCycleModel) {
+TEST_P(TlmAccuracy, FrameWithinEightPercentOfTheCycleModel) {
     const AccuracyCase& c = GetParam();
     const double chip = chipCycles(c.name, c.scene, c.width, c.height, c.sets);
     const TlmRun t = tlmFrame(c.scene, c.width, c.height, c.sets);
     ASSERT_GT(chip, 0);
-    EXPECT_NEAR(t.cycles / chip, 1.0, 0.15) << "tlm " << t.cycles << " vs cycle " << chip;
+    EXPECT_NEAR(t.cycles / chip, 1.0, 0.08) << "tlm " << t.cycles << " vs cycle " << chip;
     EXPECT_GT(t.totals.events, t.totals.totals.chip.tu_packets);
 }
 
