@@ -6,11 +6,14 @@
 #include <cmath>
 #include <cstring>
 #include <deque>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "datapath/camera.h"
+#include "datapath/chip_formats.h"
+#include "datapath/intersect_triangle_format.h"
 #include "datapath/intersect_triangle.h"
 #include "datapath/kd_node.h"
 #include "datapath/texture_sample.h"
@@ -112,8 +115,15 @@ struct PacketModel::Impl {
     std::vector<Pipe> pipes;
     PacketHitObserver observer;
 
+    /// traversal.format / intersection.format: the chip's datapaths in a number format (none:
+    /// the float datapaths), computed as the TU and IU compute them.
+    std::optional<TraversalPrecision> precision;
+    std::optional<NumberFormat> test_format;
+
     // Scratch reused for every packet.
     tu::PacketWalk walk;
+    tu::FormatLanes format_lanes;
+    std::array<FormatPreparedRay, rtl::kMaxPacketLanes> format_prepared{};
     std::vector<tu::PacketCell> stack;
     std::array<PreparedRay, rtl::kMaxPacketLanes> prepared{};
     std::array<Hit, rtl::kMaxPacketLanes> candidates{};
@@ -121,7 +131,11 @@ struct PacketModel::Impl {
     rgs::LaneShade shaded;
 
     Impl(const ChipConfig& c, const MemoryImage& img, const rgs::ShadingFrame& frame)
-        : cfg(c), image(img) {
+        : cfg(c),
+          image(img),
+          precision(chipTraversalPrecision(c.traversal.format, c.intersection.format)),
+          test_format(parseChipFormat(c.intersection.format)) {
+        if (precision) format_lanes.precision = *precision;
         basis = makeCameraBasis(frame.camera);
         side = rgs::tileSide(cfg.shading.packet_rays);
         const uint32_t w = uint32_t(std::max(0, frame.camera.width));
@@ -238,7 +252,12 @@ struct PacketModel::Impl {
             for (uint64_t m = mask; m; m &= m - 1) {
                 const size_t l = size_t(__builtin_ctzll(m));
                 Hit h;
-                if (iu::testTriangleLane(cfg.intersection.test, prepared[l], bytes, tri, h)) {
+                const bool crossed =
+                    test_format ? iu::testTriangleLaneInFormat(cfg.intersection.test,
+                                                               format_prepared[l], bytes, tri, h)
+                                : iu::testTriangleLane(cfg.intersection.test, prepared[l], bytes,
+                                                       tri, h);
+                if (crossed) {
                     hit_mask |= uint64_t(1) << l;
                     candidates[l] = h;
                 }
@@ -256,10 +275,13 @@ struct PacketModel::Impl {
     /// Walk the packet through the tree (the traversal unit's rules) and return its result.
     rtl::PacketResult traverse(const Pending& pk, PacketWork& w) {
         WorkCounters& c = w.counters;
-        const uint64_t traceable = walk.begin(pk.packet, image.kd_bounds);
+        const uint64_t traceable =
+            precision ? walk.beginInFormat(pk.packet, image.kd_bounds, format_lanes)
+                      : walk.begin(pk.packet, image.kd_bounds);
         for (uint64_t m = traceable; m; m &= m - 1) {
             const size_t l = size_t(__builtin_ctzll(m));
             prepared[l] = prepareRay(pk.packet.rays[l]);
+            if (test_format) format_prepared[l] = prepareRayInFormat(prepared[l].ray, *test_format);
         }
         stack.clear();
         if (!walk.active) newGroup(w, StepKind::Start, 1);  // no lane enters the tree: done at once
@@ -279,7 +301,8 @@ struct PacketModel::Impl {
                 if (!n.isLeaf()) {
                     ++c.traversal_steps;
                     c.lane_steps += popcount(walk.at.mask);
-                    const tu::PacketStep s = walk.step(n);
+                    const tu::PacketStep s =
+                        precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
                     if (s.push) {
                         if (stack.size() >= cfg.traversal.stack_depth)
                             throw std::length_error("analytic model: traversal stack overflow");
@@ -301,7 +324,8 @@ struct PacketModel::Impl {
                                                ++c.stack_pops;
                                                return e;
                                            },
-                                           c.early_terminated_lanes);
+                                           c.early_terminated_lanes,
+                                           precision ? &format_lanes : nullptr);
                 if (!more) break;
             }
         }

@@ -39,10 +39,6 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     ConfiguredChip cc;
     configureChip(cc, a.config, a.sets);
     const ChipConfig& cfg = cc.chip;
-    if (cfg.traversal.format != kChipFloatFormat || cfg.intersection.format != kChipFloatFormat)
-        throw std::invalid_argument("--fidelity " + a.mode +
-                                    " runs the float datapaths only: traversal.format and "
-                                    "intersection.format need the cycle mode (--fidelity cycle)");
     FrameSetup setup = setupFrame(a.scene, a.max_depth, cfg.intersection.test);
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
@@ -59,6 +55,10 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     opt.max_depth = a.max_depth;
     opt.test = cfg.intersection.test;
     opt.work = plan.has_value();  // the sampled estimate's auxiliary variable
+    // The chip's datapath formats, emulated by the golden model too (none: the float path).
+    const std::optional<DatapathFormats> formats =
+        DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format);
+    opt.formats = formats;
     GoldenImage golden;
     {
         ProgressBar bar("golden " + p.scene.name);
@@ -73,7 +73,7 @@ int runModelFidelity(const AnalyticRunArgs& a) {
 
     // The model's run, timed on its own; the hit check against the golden model beside it.
     analytic::PacketModel model(cfg, setup.image, frame);
-    const GoldenTracer tracer(p.scene, setup.tree, cfg.intersection.test);
+    const GoldenTracer tracer(p.scene, setup.tree, cfg.intersection.test, formats);
     uint64_t lanes_checked = 0, lanes_differing = 0;
     double check_seconds = 0;
     model.setHitObserver([&](const rtl::RayPacket& pk, const rtl::PacketResult& r) {

@@ -69,7 +69,8 @@ TEST_P(AnalyticCounters, EqualTheCycleModel) {
                                                      setup.effects, 5, setup.image);
     const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
     analytic::PacketModel model(cfg, setup.image, frame);
-    const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test);
+    const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test,
+                              DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format));
     uint64_t lanes = 0, differing = 0;
     model.setHitObserver([&](const rtl::RayPacket& pk, const rtl::PacketResult& r) {
         for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
@@ -125,7 +126,10 @@ INSTANTIATE_TEST_SUITE_P(
                     {"packet.rays=4", "caches.sharing=shared", "pipelines=2",
                      "traversal.threads=4", "intersection.test=moller-trumbore"}},
         CounterCase{"teapot_single_ray", test::sharedScene("nff/teapot.nff"), 24, 20,
-                    {"packet.rays=1", "intersection.test=unit-triangle"}}),
+                    {"packet.rays=1", "intersection.test=unit-triangle"}},
+        CounterCase{"cornell_fp16_datapaths", "cornell", 24, 24,
+                    {"traversal.format=fp16", "intersection.format=fp16"}},
+        CounterCase{"cornell_bf16_traversal", "cornell", 24, 24, {"traversal.format=bf16"}}),
     [](const ::testing::TestParamInfo<CounterCase>& i) { return i.param.name; });
 
 // ---- the cache model --------------------------------------------------------------------

@@ -211,6 +211,26 @@ TEST(TlmModel, FrameFollowsTheLimitingParameters) {
     EXPECT_FALSE(tlm::busiestResource(base.totals).empty());
 }
 
+// In reduced formats the packet model computes as the TU and IU do: every lane's hit equals the
+// golden model's in the same formats, and the conservative fp16 traversal's extra steps make the
+// frame longer than float's, as in the cycle model (chip_formats_test).
+TEST(TlmModel, ReducedFormatsWalkAsTheChipDoes) {
+    const std::string fl = test::makeTempDir("tlm_fmt_float");
+    const std::string f16 = test::makeTempDir("tlm_fmt_fp16");
+    const std::string base = "run cornell --width 32 --height 32 --fidelity tlm ";
+    ASSERT_EQ(test::runRtsim(base + "--out " + fl).status, 0);
+    const test::RunResult r = test::runRtsim(
+        base + "--set traversal.format=fp16 --set intersection.format=fp16 --out " + f16);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json a = test::readJsonFile(fl + "/stats.json");
+    const nlohmann::json b = test::readJsonFile(f16 + "/stats.json");
+    EXPECT_TRUE(b["comparison"]["hits_match_golden"].get<bool>());
+    EXPECT_GT(b["comparison"]["lanes_checked"].get<uint64_t>(), 0u);
+    EXPECT_GT(b["traversal"]["steps_per_ray"].get<double>(),
+              a["traversal"]["steps_per_ray"].get<double>());
+    EXPECT_GT(b["frame"]["cycles"].get<uint64_t>(), a["frame"]["cycles"].get<uint64_t>());
+}
+
 // ---- the CLI ------------------------------------------------------------------------------
 
 TEST(TlmCli, RunWritesTheSharedSchemaWithOccupancy) {
@@ -235,17 +255,12 @@ TEST(TlmCli, RunWritesTheSharedSchemaWithOccupancy) {
     EXPECT_NE(r.output.find("tlm event model"), std::string::npos) << r.output;
 }
 
-TEST(TlmCli, ReducedFormatsAndSampledAnalyticAreRefusedWithTheReason) {
+TEST(TlmCli, SampledAnalyticAndBadSampleOptionsAreRefusedWithTheReason) {
     const std::string dir = test::makeTempDir("tlm_cli_bad");
     const test::RunResult sampled = test::runRtsim(
         "run cornell --width 32 --height 32 --fidelity analytic --sample 1/4 --out " + dir);
     EXPECT_EQ(sampled.status, 2) << sampled.output;
     EXPECT_NE(sampled.output.find("--sample"), std::string::npos) << sampled.output;
-    const test::RunResult fp16 = test::runRtsim(
-        "run cornell --width 32 --height 32 --fidelity tlm --set traversal.format=fp16 --out " +
-        dir);
-    EXPECT_EQ(fp16.status, 2) << fp16.output;
-    EXPECT_NE(fp16.output.find("traversal.format"), std::string::npos) << fp16.output;
     const test::RunResult chunk = test::runRtsim(
         "run cornell --width 32 --height 32 --fidelity tlm --sample-chunk 4 --out " + dir);
     EXPECT_EQ(chunk.status, 2) << chunk.output;
