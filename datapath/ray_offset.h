@@ -5,6 +5,12 @@
 // the rounding error of the hit point does); for coordinates near zero, where ulps become
 // tiny, a fixed offset is used instead (raised here when other coordinates are large, see
 // offsetRayOrigin). No scene-dependent epsilon is needed.
+//
+// In a reduced number format (intersection.format coarser than binary32) the triangle test
+// rounds in that format's step, so the float offsets are too small: the origin is moved by at
+// least kRayOffsetFormatSteps steps of the format at the point's largest coordinate (the
+// absolute step for fixed point) per unit normal component. Binary32 and finer formats keep
+// the float offsets bit for bit.
 #pragma once
 
 #include <algorithm>
@@ -15,6 +21,8 @@
 
 #include <glm/glm.hpp>
 
+#include "datapath/number_format.h"
+
 namespace rtsim {
 
 /// Below this |coordinate| the fixed offset is used (the ulp offset would be too small).
@@ -23,6 +31,22 @@ inline constexpr float kRayOffsetOrigin = 1.0f / 32.0f;
 inline constexpr float kRayOffsetFloatScale = 1.0f / 65536.0f;
 /// Ulps per unit normal component away from the origin.
 inline constexpr float kRayOffsetIntScale = 256.0f;
+
+/// Steps of a coarser intersection format per unit normal component.
+inline constexpr float kRayOffsetFormatSteps = 8.0f;
+
+/// The step of the test format `f` at magnitude `largest` when it is coarser than binary32
+/// (0 otherwise: the float offsets hold). Float: 2^(exponent of largest - mantissa bits), at
+/// least the smallest normal step; fixed point: 2^-fraction bits.
+inline float rayOffsetFormatStep(const NumberFormat* f, float largest) {
+    if (!f) return 0.0f;
+    if (f->kind == NumberFormat::Kind::Fixed) return std::ldexp(1.0f, -f->fraction_bits);
+    if (f->exponent_bits >= 8 && f->mantissa_bits >= 23) return 0.0f;
+    const int emin = 2 - (1 << (f->exponent_bits - 1));
+    const int e = largest > 0.0f && std::isfinite(largest) ? std::max(std::ilogb(largest), emin)
+                                                           : emin;
+    return std::ldexp(1.0f, e - f->mantissa_bits);
+}
 
 /// Move the value of the float `p` by `ulps` units in the last place toward +infinity if
 /// ulps > 0 (toward -infinity if ulps < 0), by integer arithmetic on the bit pattern; for
@@ -47,7 +71,11 @@ inline float offsetFloatUlps(float p, int32_t ulps) {
 /// such as (0, 260, 520) on the plane x = 0 (a Cornell box wall) moved by only 1.5e-5 along
 /// x re-hit its own wall in about 1% of shadow rays; with the raised offset it never does
 /// (tests/hard_cases_test.cpp, SecondaryRaysNoSelfHit).
-inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n) {
+///
+/// `test_format`: the intersection test's number format (null: the float datapath); coarser
+/// than binary32, every component moves by at least kRayOffsetFormatSteps of its steps.
+inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n,
+                                 const NumberFormat* test_format = nullptr) {
     const float largest = std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
     float near_scale = kRayOffsetFloatScale;
     if (largest >= kRayOffsetOrigin && std::isfinite(largest)) {
@@ -61,6 +89,12 @@ inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& n) {
         else
             out[i] = offsetFloatUlps(p[i], int32_t(kRayOffsetIntScale * n[i]));
     }
+    const float step = rayOffsetFormatStep(test_format, largest);
+    if (step > 0.0f)
+        for (int i = 0; i < 3; ++i) {
+            const float d = kRayOffsetFormatSteps * step * n[i];
+            if (std::fabs(d) > std::fabs(out[i] - p[i])) out[i] = p[i] + d;
+        }
     return out;
 }
 

@@ -13,11 +13,11 @@
 namespace rtsim {
 
 /// The mirror ray at hit point `p` of a ray with unit direction `d`: shading normal `ns`,
-/// geometric normal `ng_f` facing the incoming ray.
+/// geometric normal `ng_f` facing the incoming ray; `test_format` as for offsetRayOrigin.
 inline Ray reflectionRay(const glm::vec3& p, const glm::vec3& d, const glm::vec3& ns,
-                         const glm::vec3& ng_f) {
+                         const glm::vec3& ng_f, const NumberFormat* test_format = nullptr) {
     Ray r;
-    r.org = offsetRayOrigin(p, ng_f);
+    r.org = offsetRayOrigin(p, ng_f, test_format);
     r.dir = glm::normalize(reflectDirection(d, ns));
     return r;
 }
@@ -26,12 +26,13 @@ inline Ray reflectionRay(const glm::vec3& p, const glm::vec3& d, const glm::vec3
 /// meets the side the geometric normal points to; on total internal reflection the mirror
 /// ray instead (the transmitted share is reflected).
 inline Ray refractionRay(const glm::vec3& p, const glm::vec3& d, const glm::vec3& ns,
-                         const glm::vec3& ng_f, bool entering, float ior) {
+                         const glm::vec3& ng_f, bool entering, float ior,
+                         const NumberFormat* test_format = nullptr) {
     glm::vec3 t_dir;
     if (!refractDirection(d, ns, refractionEta(entering, ior), t_dir))
-        return reflectionRay(p, d, ns, ng_f);
+        return reflectionRay(p, d, ns, ng_f, test_format);
     Ray r;
-    r.org = offsetRayOrigin(p, -ng_f);
+    r.org = offsetRayOrigin(p, -ng_f, test_format);
     r.dir = t_dir;
     return r;
 }

@@ -227,7 +227,10 @@ void secondarySelfHit(const std::optional<DatapathFormats>& f, TriangleTestKind 
             if (i % 4 == 0) d = glm::normalize(d - (c - 0.01f * (c < 0 ? -1.0f : 1.0f)) * ng);
             c = glm::dot(d, ng);
             if (c == 0.0f) continue;
-            run.require(run.trace(makeRay(offsetRayOrigin(p, c > 0.0f ? ng : -ng), d)).prim != id);
+            run.require(run.trace(makeRay(offsetRayOrigin(p, c > 0.0f ? ng : -ng,
+                                                         f ? &f->intersection : nullptr),
+                                         d))
+                            .prim != id);
         }
     }
 }
@@ -279,7 +282,7 @@ void hugeCoordinateRange(const std::optional<DatapathFormats>& f, TriangleTestKi
 }
 
 /// Which guarantee of the header's table a case has.
-enum class Guarantee { Always, Traversal, Watertight, WatertightFp32 };
+enum class Guarantee { Always, Traversal, Watertight, WatertightProducts };
 
 /// A case: its function, its guarantee, and the coordinates the formats must resolve: the
 /// largest coordinate, and the smallest feature with the magnitude of coordinates around it.
@@ -300,7 +303,7 @@ const CaseSpec kCases[] = {
     {"signed_zeros", signedZeros, Guarantee::Traversal, 2.0, 0.3, 2.0},
     {"coincident_triangles", coincidentTriangles, Guarantee::Traversal, 1.0, 0.5, 1.0},
     {"nan_inf_rays", nanInfRays, Guarantee::Always, 2.0, 0.3, 2.0},
-    {"secondary_self_hit", secondarySelfHit, Guarantee::WatertightFp32, 1.5e6, 1e-6, 1e-6},
+    {"secondary_self_hit", secondarySelfHit, Guarantee::WatertightProducts, 1.5e6, 1e-6, 1e-6},
     {"grazing_rays", grazingRays, Guarantee::Watertight, 1.0, 4e-4, 1.0},
     {"tiny_far_triangles", tinyFarTriangles, Guarantee::Watertight, 1e4, 0.01, 1e4},
     {"huge_coordinate_range", hugeCoordinateRange, Guarantee::Watertight, 1e5, 1e-3, 1e-3},
@@ -326,9 +329,11 @@ bool resolves(const NumberFormat& f, const CaseSpec& c) {
     return 8.0 * step <= c.feature;
 }
 
-/// At least binary32's exponent and mantissa.
-bool fp32OrFiner(const NumberFormat& f) {
-    return f.kind == NumberFormat::Kind::Float && f.exponent_bits >= 8 && f.mantissa_bits >= 23;
+/// A float format that holds the products the triangle tests form of the case's coordinates
+/// (4 x range^2): the offset origins of offsetRayOrigin, sized in the format's steps, then stay
+/// off their surface.
+bool holdsProducts(const NumberFormat& f, const CaseSpec& c) {
+    return f.kind == NumberFormat::Kind::Float && 4.0 * c.range * c.range < f.maxFinite();
 }
 
 }  // namespace
@@ -407,9 +412,9 @@ bool hardCaseGuaranteed(const std::string& case_name,
         case Guarantee::Always: return true;
         case Guarantee::Traversal: return resolved;
         case Guarantee::Watertight: return resolved && test == TriangleTestKind::Watertight;
-        case Guarantee::WatertightFp32:
-            return test == TriangleTestKind::Watertight && fp32OrFiner(traversal) &&
-                   fp32OrFiner(intersection);
+        case Guarantee::WatertightProducts:
+            return resolved && test == TriangleTestKind::Watertight &&
+                   holdsProducts(intersection, *c);
     }
     return false;
 }

@@ -35,9 +35,13 @@
 //   closed_mesh_near/far, shared_edges_     formats that        not guaranteed (not
 //     vertices, grazing_rays, tiny_far_     resolve the case    watertight in any format)
 //     triangles, huge_coordinate_range
-//   secondary_self_hit                      fp32 and finer      not guaranteed
-// (fp32 and finer: at least 8 exponent and 23 mantissa bits; offsetRayOrigin's offsets are
-// sized for binary32 rounding.) Everything else is measured, not promised.
+//   secondary_self_hit                      float formats that  not guaranteed
+//                                           resolve the case and
+//                                           hold 4 x range^2
+// (offsetRayOrigin moves the origin by binary32 ulps, and in a coarser intersection format by
+// at least 8 of its steps at the point's largest coordinate; the tests' products of two
+// coordinates must not overflow: fp32, fp24 and bf16 qualify at the case's 1.5e6, fp16 and
+// e6m9 do not.) Everything else is measured, not promised.
 #pragma once
 
 #include <cstdint>

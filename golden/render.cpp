@@ -35,6 +35,8 @@ struct FrameContext {
     const Effects& effects;
     int max_depth = 1;
     std::vector<ShadingLight> lights;
+    /// The intersection format when the tracer computes in formats (secondary-ray offsets).
+    const NumberFormat* test_format = nullptr;
 };
 
 /// Trace time of one ray kind on one thread, measured by sampling: of the kind's traced rays,
@@ -134,7 +136,7 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
     if (ctx.effects.head_light) {
         direct = headLightRadiance(ns, d, albedo, mat.specular, mat.shininess);
     } else {
-        const glm::vec3 shadow_org = offsetRayOrigin(p, ng_f);
+        const glm::vec3 shadow_org = offsetRayOrigin(p, ng_f, ctx.test_format);
         for (const ShadingLight& light : ctx.lights) {
             LightSample s = illuminate(light, p);
             if (!(s.irradiance.x > 0.0f || s.irradiance.y > 0.0f || s.irradiance.z > 0.0f))
@@ -161,12 +163,12 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
     glm::vec3 reflected(0.0f), refracted(0.0f);
     const bool can_spawn = depth < ctx.max_depth;
     if (can_spawn && ctx.effects.reflection && mat.reflectivity > 0.0f) {
-        const Ray r = reflectionRay(p, d, ns, ng_f);
+        const Ray r = reflectionRay(p, d, ns, ng_f, ctx.test_format);
         ++tally.rays.reflection;
         reflected = traceRadiance(ctx, r, depth + 1, RayKind::Reflection, tally, nullptr);
     }
     if (can_spawn && ctx.effects.refraction && mat.transmission > 0.0f) {
-        const Ray r = refractionRay(p, d, ns, ng_f, entering, mat.ior);
+        const Ray r = refractionRay(p, d, ns, ng_f, entering, mat.ior, ctx.test_format);
         ++tally.rays.refraction;
         refracted = traceRadiance(ctx, r, depth + 1, RayKind::Refraction, tally, nullptr);
     }
@@ -182,6 +184,7 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
     FrameContext ctx{
         tracer, scene, effects, std::max(1, std::min(options.max_depth, effects.max_depth)), {}};
     for (const Light& l : scene.lights) ctx.lights.push_back(toShadingLight(l));
+    if (options.formats) ctx.test_format = &options.formats->intersection;
 
     GoldenImage img;
     img.width = std::max(0, camera.width);

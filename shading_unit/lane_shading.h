@@ -102,6 +102,7 @@ inline void shadeLane(const ShadingFrame& frame, const TriangleRecord& tri,
                       const ShadingRecord& sh, const MaterialRecord& mat, const glm::vec3& albedo,
                       const Hit& hit, const glm::vec3& d, int depth, LaneShade& out) {
     const size_t n_lights = frame.lights.size();
+    const NumberFormat* fmt = frame.test_format ? &*frame.test_format : nullptr;
     const glm::vec3 ng = glm::normalize(glm::cross(tri.v1 - tri.v0, tri.v2 - tri.v0));
     const bool entering = glm::dot(d, ng) < 0.0f;
     const glm::vec3 ng_f = entering ? ng : -ng;
@@ -122,7 +123,7 @@ inline void shadeLane(const ShadingFrame& frame, const TriangleRecord& tri,
         out.contrib.assign(n_lights, glm::vec3(0.0f));
         out.light_state.assign(n_lights, LightState::Unused);
         if (frame.shadows) out.shadow.resize(n_lights);
-        const glm::vec3 shadow_org = offsetRayOrigin(p, ng_f);
+        const glm::vec3 shadow_org = offsetRayOrigin(p, ng_f, fmt);
         for (size_t l = 0; l < n_lights; ++l) {
             LightSample s = illuminate(frame.lights[l], p);
             if (!(s.irradiance.x > 0.0f || s.irradiance.y > 0.0f || s.irradiance.z > 0.0f))
@@ -145,9 +146,9 @@ inline void shadeLane(const ShadingFrame& frame, const TriangleRecord& tri,
     }
     const bool can_spawn = depth < frame.max_depth;
     out.reflect = can_spawn && frame.reflection && mat.reflectivity > 0.0f;
-    if (out.reflect) out.reflection = reflectionRay(p, d, ns, ng_f);
+    if (out.reflect) out.reflection = reflectionRay(p, d, ns, ng_f, fmt);
     out.refract = can_spawn && frame.refraction && mat.transmission > 0.0f;
-    if (out.refract) out.refraction = refractionRay(p, d, ns, ng_f, entering, mat.ior);
+    if (out.refract) out.refraction = refractionRay(p, d, ns, ng_f, entering, mat.ior, fmt);
 }
 
 }  // namespace rtsim::rgs

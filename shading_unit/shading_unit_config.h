@@ -4,12 +4,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "datapath/camera.h"
+#include "datapath/number_format.h"
 #include "datapath/shading.h"
 
 namespace rtsim::rtl {
@@ -94,6 +96,9 @@ struct ShadingFrame {
     /// Sampled simulation (sim/sampling.h): the positions in the frame's tile order that the
     /// frame renders, strictly ascending (entry j is walk position j); empty: every tile.
     std::vector<uint32_t> sample_positions;
+    /// The intersection unit's number format (intersection.format) when it is not the float
+    /// datapath: secondary-ray origins move by at least its steps (offsetRayOrigin).
+    std::optional<NumberFormat> test_format;
 };
 
 }  // namespace rtsim::rgs

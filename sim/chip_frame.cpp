@@ -2,14 +2,17 @@
 
 #include <algorithm>
 
+#include "datapath/chip_formats.h"
 #include "scene/shading_lights.h"
 
 namespace rtsim {
 
 rgs::ShadingFrame makeShadingFrame(const Scene& scene, const Camera& camera,
                                    const Effects& effects, int max_depth,
-                                   const MemoryImage& image) {
+                                   const MemoryImage& image,
+                                   const std::string& intersection_format) {
     rgs::ShadingFrame f;
+    f.test_format = parseChipFormat(intersection_format);
     f.camera = camera;
     for (const Light& l : scene.lights) f.lights.push_back(toShadingLight(l));
     f.background = scene.background;

@@ -2,6 +2,8 @@
 // memory image's section addresses, as the shading unit reads them (rgs::ShadingFrame).
 #pragma once
 
+#include <string>
+
 #include "datapath/camera.h"
 #include "scene/effects.h"
 #include "scene/memory_image.h"
@@ -13,8 +15,11 @@ namespace rtsim {
 /// The frame's registers for `scene` seen by `camera` with `effects`, the ray tree bounded by
 /// max_depth exactly as the golden model bounds it (max(1, min(max_depth, effects.max_depth))),
 /// over `image` (its sections give the addresses). pipeline / pipelines are left for the chip.
+/// `intersection_format` is the chip's intersection.format (ShadingFrame::test_format: none for
+/// the float datapath).
 rgs::ShadingFrame makeShadingFrame(const Scene& scene, const Camera& camera,
                                    const Effects& effects, int max_depth,
-                                   const MemoryImage& image);
+                                   const MemoryImage& image,
+                                   const std::string& intersection_format = "float");
 
 }  // namespace rtsim

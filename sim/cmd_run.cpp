@@ -147,7 +147,8 @@ int runRun(const RunArgs& a) {
         bar.finish();
     }
 
-    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, image);
+    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, image,
+                                               cfg.intersection.format);
     if (plan) frame.sample_positions = plan->positions;
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/config.toml", cc.registry.resolvedToml());

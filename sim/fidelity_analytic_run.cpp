@@ -67,7 +67,8 @@ int runModelFidelity(const AnalyticRunArgs& a) {
         bar.finish();
     }
 
-    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image);
+    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image,
+                                               cfg.intersection.format);
     if (plan) frame.sample_positions = plan->positions;
     const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
 

@@ -66,7 +66,8 @@ TEST_P(AnalyticCounters, EqualTheCycleModel) {
     sa.height = c.height;
     FrameSetup setup = setupFrame(sa, 5, cfg.intersection.test);
     const rgs::ShadingFrame frame = makeShadingFrame(setup.prepared.scene, setup.prepared.camera,
-                                                     setup.effects, 5, setup.image);
+                                                     setup.effects, 5, setup.image,
+                         cfg.intersection.format);
     const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
     analytic::PacketModel model(cfg, setup.image, frame);
     const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test,

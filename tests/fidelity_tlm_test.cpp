@@ -135,7 +135,8 @@ TlmRun tlmFrame(const std::string& scene, int w, int h, const std::vector<std::s
     sa.height = h;
     FrameSetup setup = setupFrame(sa, 5, cfg.intersection.test);
     const rgs::ShadingFrame frame = makeShadingFrame(setup.prepared.scene, setup.prepared.camera,
-                                                     setup.effects, 5, setup.image);
+                                                     setup.effects, 5, setup.image,
+                         cfg.intersection.format);
     const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
     analytic::PacketModel model(cfg, setup.image, frame);
     TlmRun r;

@@ -82,6 +82,15 @@ TEST(HardCasesInFormat, GuaranteeTableSaysWhatTheHeaderSays) {
     EXPECT_FALSE(hardCaseGuaranteed("closed_mesh_near", fp32, TriangleTestKind::MollerTrumbore));
     EXPECT_TRUE(hardCaseGuaranteed("axis_parallel_rays", fp16, TriangleTestKind::UnitTriangle));
     EXPECT_FALSE(hardCaseGuaranteed("secondary_self_hit", fp16, TriangleTestKind::Watertight));
+    // The format-scaled ray offset: guaranteed where the tests' products do not overflow.
+    EXPECT_TRUE(hardCaseGuaranteed("secondary_self_hit", formatsOf("bf16"),
+                                   TriangleTestKind::Watertight));
+    EXPECT_TRUE(hardCaseGuaranteed("secondary_self_hit", formatsOf("fp24"),
+                                   TriangleTestKind::Watertight));
+    EXPECT_FALSE(hardCaseGuaranteed("secondary_self_hit", formatsOf("float:e6m9"),
+                                    TriangleTestKind::Watertight));
+    EXPECT_FALSE(hardCaseGuaranteed("secondary_self_hit", formatsOf("fixed:16.16"),
+                                    TriangleTestKind::Watertight));
     EXPECT_TRUE(hardCaseGuaranteed("nan_inf_rays", formatsOf("fixed:16.16"),
                                    TriangleTestKind::MollerTrumbore));
     EXPECT_FALSE(hardCaseGuaranteed("no_such_case", fp32, TriangleTestKind::Watertight));
