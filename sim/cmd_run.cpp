@@ -200,7 +200,8 @@ int runRun(const RunArgs& a) {
             j["rays_match_golden"] = nullptr;
             applyEstimate(j, estimateFrame(*plan, chip.phaseSnapshots(), chip.finalSnapshot(),
                                            cfg.clock_mhz, cacheNames(chip.cacheKinds()),
-                                           tileWork(golden.work, pixel_pos, frame_tiles)),
+                                           tileWork(golden.work, pixel_pos, frame_tiles),
+                                           tilePixels(pixel_pos, frame_tiles)),
                           *plan);
         }
         ImageComparison cmp = compareImages(

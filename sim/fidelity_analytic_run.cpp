@@ -169,7 +169,8 @@ int runModelFidelity(const AnalyticRunArgs& a) {
         j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
         applyEstimate(j,
                       estimateFrame(*plan, timed.phases, timed.final_snapshot, cfg.clock_mhz,
-                                    cacheNames(kinds), tileWork(golden.work, pixel_pos, frame_tiles)),
+                                    cacheNames(kinds), tileWork(golden.work, pixel_pos, frame_tiles),
+                                    tilePixels(pixel_pos, frame_tiles)),
                       *plan);
     }
     writePng(a.out + "/golden.png", golden.width, golden.height, golden.rgb);

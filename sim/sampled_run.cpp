@@ -42,6 +42,12 @@ std::vector<double> tileWork(const std::vector<uint32_t>& work,
     return by_position;
 }
 
+std::vector<double> tilePixels(const std::vector<uint32_t>& pixel_pos, uint32_t tiles) {
+    std::vector<double> px(tiles, 0.0);
+    for (uint32_t k : pixel_pos) px[k] += 1.0;
+    return px;
+}
+
 std::vector<std::string> cacheNames(const std::vector<CacheKind>& kinds) {
     std::vector<std::string> names;
     for (CacheKind k : kinds) names.push_back(cacheKindName(k));

@@ -38,6 +38,9 @@ std::optional<SamplePlan> samplePlan(const SampleArgs& a, const ChipConfig& cfg,
 std::vector<double> tileWork(const std::vector<uint32_t>& work,
                              const std::vector<uint32_t>& pixel_pos, uint32_t tiles);
 
+/// The pixels of each tile, by position in the tile order (the framebuffer writes' auxiliary).
+std::vector<double> tilePixels(const std::vector<uint32_t>& pixel_pos, uint32_t tiles);
+
 /// The names of `kinds` (the snapshots' cache layout).
 std::vector<std::string> cacheNames(const std::vector<CacheKind>& kinds);
 

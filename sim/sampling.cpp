@@ -208,9 +208,13 @@ SampleEstimate estimateFrame(const SamplePlan& plan,
                              const std::vector<traces::SeriesSnapshot>& phases,
                              const traces::SeriesSnapshot& fin, double clock_mhz,
                              const std::vector<std::string>& cache_names,
-                             const std::vector<double>& tile_work) {
+                             const std::vector<double>& tile_work,
+                             const std::vector<double>& tile_pixels) {
     if (!tile_work.empty() && tile_work.size() != plan.frame_tiles)
         throw std::logic_error("sampled run: work of " + std::to_string(tile_work.size()) +
+                               " tiles for a frame of " + std::to_string(plan.frame_tiles));
+    if (!tile_pixels.empty() && tile_pixels.size() != plan.frame_tiles)
+        throw std::logic_error("sampled run: pixels of " + std::to_string(tile_pixels.size()) +
                                " tiles for a frame of " + std::to_string(plan.frame_tiles));
     const std::vector<uint32_t> starts = plan.phaseStarts();
     if (phases.size() != starts.size())
@@ -222,7 +226,7 @@ SampleEstimate estimateFrame(const SamplePlan& plan,
     const size_t kinds = cache_names.size();
     Series cycles, rd, wr;
     std::vector<Series> reads(kinds), hits(kinds);
-    Extrapolation x;
+    Extrapolation x, xp;  // xp: the framebuffer writes, against the chunks' pixels
     SampleEstimate e;
     // A chunk at the frame's first tile starts with the frame: cycle 0, every counter 0.
     traces::SeriesSnapshot zero;
@@ -236,6 +240,11 @@ SampleEstimate estimateFrame(const SamplePlan& plan,
             double w = 0;
             for (uint32_t t = c.first; t < c.first + c.tiles; ++t) w += tile_work[t];
             x.work.push_back(w);
+        }
+        if (!tile_pixels.empty()) {
+            double px = 0;
+            for (uint32_t t = c.first; t < c.first + c.tiles; ++t) px += tile_pixels[t];
+            xp.work.push_back(px);
         }
         cycles.x.push_back(double(b.cycle - a.cycle));
         e.chunk_cycles.push_back(b.cycle - a.cycle);
@@ -259,6 +268,14 @@ SampleEstimate estimateFrame(const SamplePlan& plan,
     const uint32_t H = uint32_t(plan.chunks.size());
     x.fpc = 1.0 - double(plan.measuredTiles()) / double(plan.frame_tiles);
     x.t = H >= 2 ? studentT95(H - 1) : 0.0;
+    xp.weight = x.weight;
+    xp.fpc = x.fpc;
+    xp.t = x.t;
+    for (double px : tile_pixels) xp.work_total += px;
+    if (tile_pixels.empty()) {  // no pixel counts: the writes follow the work like the rest
+        xp.work = x.work;
+        xp.work_total = x.work_total;
+    }
 
     e.simulated_cycles = fin.cycle;
     e.drain_cycles = uint64_t(cycles.drain);
@@ -269,13 +286,26 @@ SampleEstimate estimateFrame(const SamplePlan& plan,
     e.fps.low = e.cycles.high > 0 ? hz / e.cycles.high : 0.0;
     e.fps.high = e.cycles.low > 0 ? hz / e.cycles.low : std::numeric_limits<double>::infinity();
     e.dram_bytes_read = x.totalEstimate(rd);
-    e.dram_bytes_written = x.totalEstimate(wr);
+    e.dram_bytes_written = xp.totalEstimate(wr);
     e.dram_read_gbps = x.ratioEstimate(rd, cycles, hz / 1e9);
-    e.dram_write_gbps = x.ratioEstimate(wr, cycles, hz / 1e9);
-    Series both = rd;
-    both.drain += wr.drain;
-    for (size_t h = 0; h < both.x.size(); ++h) both.x[h] += wr.x[h];
-    e.dram_gbps = x.ratioEstimate(both, cycles, hz / 1e9);
+    // The writes (the framebuffer: bytes per pixel) over the estimated cycles; the interval is
+    // the bytes' interval at the cycles' estimate.
+    auto per_cycle = [&](const Estimate& bytes) {
+        Estimate g;
+        const double c = e.cycles.value;
+        const double k = c > 0 ? hz / 1e9 / c : 0.0;
+        g.value = bytes.value * k;
+        g.low = bytes.low * k;
+        g.high = bytes.high * k;
+        g.has_interval = bytes.has_interval;
+        return g;
+    };
+    e.dram_write_gbps = per_cycle(e.dram_bytes_written);
+    // Read + write: the sum of the two, the intervals' half-widths added (conservative).
+    e.dram_gbps.value = e.dram_read_gbps.value + e.dram_write_gbps.value;
+    e.dram_gbps.low = e.dram_read_gbps.low + e.dram_write_gbps.low;
+    e.dram_gbps.high = e.dram_read_gbps.high + e.dram_write_gbps.high;
+    e.dram_gbps.has_interval = e.dram_read_gbps.has_interval;
     e.cache_names = cache_names;
     for (size_t k = 0; k < kinds; ++k) {
         e.hit_rate.push_back(x.ratioEstimate(hits[k], reads[k], 1.0));

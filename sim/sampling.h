@@ -105,13 +105,17 @@ struct SampleEstimate {
 /// Extrapolate from the chip's phase snapshots (one per SamplePlan::phaseStarts entry) and
 /// its final snapshot, at chip clock `clock_mhz`. `tile_work` (per walk position, or empty)
 /// is the golden model's work of each tile (GoldenImage::work summed): totals are then ratio
-/// estimates against it. Throws std::logic_error when snapshots are missing (the run did
-/// not reach every phase) or tile_work does not cover the frame.
+/// estimates against it. `tile_pixels` (per walk position, or empty) are the pixels of each
+/// tile: the DRAM bytes written (the framebuffer, a fixed number of bytes per pixel) are then
+/// a ratio estimate against them instead (write GB/s: those bytes over the cycles' estimate,
+/// read + write GB/s the sum). Throws std::logic_error when snapshots are missing (the run did
+/// not reach every phase) or tile_work or tile_pixels does not cover the frame.
 SampleEstimate estimateFrame(const SamplePlan& plan,
                              const std::vector<traces::SeriesSnapshot>& phases,
                              const traces::SeriesSnapshot& final_snapshot, double clock_mhz,
                              const std::vector<std::string>& cache_names,
-                             const std::vector<double>& tile_work = {});
+                             const std::vector<double>& tile_work = {},
+                             const std::vector<double>& tile_pixels = {});
 
 /// Two-sided 95% Student t quantile for `dof` degrees of freedom (dof >= 1).
 double studentT95(uint32_t dof);

@@ -74,9 +74,11 @@ TEST(SamplePlan, SmallSamplesAndErrors) {
 /// Snapshots of a run in which chunk h's window costs cost(h) cycles (spread evenly over its
 /// tiles), reads as many node cache lines of which half hit, and moves 2 DRAM bytes per cycle;
 /// a warm-up tile costs 5 cycles and nothing else; the drain adds 10 cycles.
+/// With `pixels` (per walk position), a tile also writes 16 bytes per pixel to the DRAM.
 std::vector<traces::SeriesSnapshot> fakeRun(const SamplePlan& p,
                                             const std::function<double(size_t)>& cost,
-                                            traces::SeriesSnapshot& fin) {
+                                            traces::SeriesSnapshot& fin,
+                                            const std::vector<double>& pixels = {}) {
     std::vector<double> per_index(p.positions.size(), -1.0);
     for (size_t h = 0; h < p.chunks.size(); ++h)
         for (uint32_t i = p.chunks[h].start_index; i < p.chunks[h].end_index; ++i)
@@ -86,11 +88,12 @@ std::vector<traces::SeriesSnapshot> fakeRun(const SamplePlan& p,
     traces::SeriesSnapshot s;
     s.cache_reads = {0};
     s.cache_hits = {0};
-    double cycles = 0, reads = 0;
+    double cycles = 0, reads = 0, written = 0;
     size_t next = 0;
     for (uint32_t i = 0; i <= p.positions.size(); ++i) {
         s.cycle = uint64_t(std::llround(cycles));
         s.dram_bytes_read = uint64_t(std::llround(2 * reads));
+        s.dram_bytes_written = uint64_t(std::llround(written));
         s.cache_reads[0] = uint64_t(std::llround(reads));
         s.cache_hits[0] = uint64_t(std::llround(reads / 2));
         if (next < starts.size() && starts[next] == i) {
@@ -98,6 +101,7 @@ std::vector<traces::SeriesSnapshot> fakeRun(const SamplePlan& p,
             ++next;
         }
         if (i == p.positions.size()) break;
+        if (!pixels.empty()) written += 16.0 * pixels[p.positions[i]];
         if (per_index[i] < 0) {
             cycles += 5;
         } else {
@@ -159,6 +163,46 @@ TEST(SampleEstimate, RatioToWorkRemovesTheVarianceWorkExplains) {
     EXPECT_THROW(estimateFrame(p, snaps, fin, 100.0, {"node"}, std::vector<double>(3, 1.0)),
                  std::logic_error);
     EXPECT_THROW(estimateFrame(p, {}, fin, 100.0, {"node"}), std::logic_error);
+}
+
+// The framebuffer writes follow the pixels, not the work: against the tiles' pixels they are
+// estimated exactly even where work and pixels disagree (full tiles of little work, partial
+// tiles of much).
+TEST(SampleEstimate, WritesAreEstimatedAgainstThePixels) {
+    SampleSpec spec = parseSampleSpec("64");
+    spec.chunk = 8;
+    spec.warmup = 0;
+    const SamplePlan p = planSample(512, spec, 16);
+    std::vector<double> work(512), pixels(512);
+    for (size_t t = 0; t < 512; ++t) {
+        work[t] = double(1 + (t * 37) % 101);
+        pixels[t] = t % 64 == 63 ? 16.0 : 64.0;  // the last tile of each row is partial
+    }
+    double frame_pixels = 0;
+    for (double px : pixels) frame_pixels += px;
+    traces::SeriesSnapshot fin;
+    const auto snaps = fakeRun(p, [](size_t) { return 800.0; }, fin, pixels);
+    const SampleEstimate by_pixels = estimateFrame(p, snaps, fin, 100.0, {"node"}, work, pixels);
+    // Only the measured chunks' writes fall in windows; the estimate scales them by pixels.
+    double chunk_px = 0, chunk_w = 0, frame_w = 0;
+    for (const SampleChunk& c : p.chunks)
+        for (uint32_t t = c.first; t < c.first + c.tiles; ++t) chunk_px += pixels[t], chunk_w += work[t];
+    for (double w : work) frame_w += w;
+    double windows = 0;
+    for (const SampleChunk& c : p.chunks)
+        for (uint32_t t = c.first; t < c.first + c.tiles; ++t) windows += 16.0 * pixels[t];
+    EXPECT_NEAR(by_pixels.dram_bytes_written.value, windows / chunk_px * frame_pixels, 1e-6);
+    EXPECT_NEAR(by_pixels.dram_bytes_written.value, 16.0 * frame_pixels, 1e-6);
+    const SampleEstimate by_work = estimateFrame(p, snaps, fin, 100.0, {"node"}, work);
+    EXPECT_NEAR(by_work.dram_bytes_written.value, windows / chunk_w * frame_w, 1e-6);
+    EXPECT_GT(std::fabs(by_work.dram_bytes_written.value - 16.0 * frame_pixels), 1.0);
+    // Write GB/s: the bytes over the cycles' estimate; read + write: the sum.
+    EXPECT_NEAR(by_pixels.dram_write_gbps.value,
+                by_pixels.dram_bytes_written.value / by_pixels.cycles.value * 100e6 / 1e9, 1e-9);
+    EXPECT_NEAR(by_pixels.dram_gbps.value,
+                by_pixels.dram_read_gbps.value + by_pixels.dram_write_gbps.value, 1e-12);
+    EXPECT_THROW(estimateFrame(p, snaps, fin, 100.0, {"node"}, work, std::vector<double>(3, 1.0)),
+                 std::logic_error);
 }
 
 TEST(SampleEstimate, StudentT) {
