@@ -7,9 +7,9 @@
 // offsetRayOrigin). No scene-dependent epsilon is needed.
 //
 // In a reduced number format (intersection.format coarser than binary32) the triangle test
-// rounds in that format's step, so the float offsets are too small: the origin is moved by at
-// least kRayOffsetFormatSteps steps of the format at the point's largest coordinate (the
-// absolute step for fixed point) per unit normal component. Binary32 and finer formats keep
+// rounds in that format's step, so the float offsets are too small: each component i moves by
+// at least kRayOffsetFormatSteps x |n_i| steps of the format at the point's largest coordinate
+// (the absolute step for fixed point). Binary32 and finer formats keep
 // the float offsets bit for bit.
 #pragma once
 

@@ -3,7 +3,8 @@
 // occupancy instead of a clocked controller. Same address map (memory/dram_address_map.h) and
 // timing fields as memory/dram_ddr.h and memory/dram_simple.h.
 //
-// DDR (per request, in DRAM cycles, A = arrival): a bank serves its requests in arrival order.
+// DDR (per request, in DRAM cycles, A = arrival): a bank serves its requests in the order they
+// are made (the tlm event order: arrival order up to the few cycles a request is booked ahead).
 //   row hit:      RD at max(A, bank free)
 //   row closed:   ACT at max(A, bank free, PRE + tRP), RD at ACT + tRCD
 //   row conflict: PRE at max(A, bank free, ACT + tRAS, RD + tRTP, write data end + tWR),

@@ -479,7 +479,7 @@ void Chip::Impl::buildShadingUnit(int p) {
     rgs::ShadingUnitConfig sc = cfg.shading;
     sc.shading_line_bytes = cfg.cache(CacheKind::Shading).line_bytes;
     sc.texture_line_bytes = cfg.cache(CacheKind::Texture).line_bytes;
-    sc.framebuffer_write_bytes = std::min<uint32_t>(64, cfg.dram.interleave_bytes);
+    sc.framebuffer_write_bytes = cfg.framebufferWriteBytes();
     rgs::ShadingFrame f = frame;
     f.pipeline = uint32_t(p);
     f.pipelines = cfg.pipelines;

@@ -3,6 +3,8 @@
 // `--set` go through the registry; `rtsim config --explain` prints it.
 #pragma once
 
+#include <algorithm>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -50,6 +52,9 @@ struct ChipConfig {
 
     mem::CacheConfig& cache(CacheKind k) { return caches[int(k)]; }
     const mem::CacheConfig& cache(CacheKind k) const { return caches[int(k)]; }
+    /// Bytes of one framebuffer write of the RGS: a line of 64 bytes, or the DRAM interleave
+    /// block when it is smaller (a write must not cross one).
+    uint32_t framebufferWriteBytes() const { return std::min<uint32_t>(64, dram.interleave_bytes); }
 
     /// Declare every key to `reg`, bound to this struct's fields (which get their defaults).
     /// The struct must not move afterwards (the registry keeps references).

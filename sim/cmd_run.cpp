@@ -119,8 +119,7 @@ int runRun(const RunArgs& a) {
     FrameSetup setup = setupFrame(a.scene, a.max_depth, test);
     const PreparedScene& p = setup.prepared;
     const std::vector<uint32_t> pixel_pos = pixelTilePositions(cfg, p.camera);
-    const uint32_t frame_tiles =
-        pixel_pos.empty() ? 0 : *std::max_element(pixel_pos.begin(), pixel_pos.end()) + 1;
+    const uint32_t frame_tiles = frameTiles(pixel_pos);
     const std::optional<SamplePlan> plan =
         samplePlan({a.sample, a.seed, a.sample_chunk, a.sample_warmup}, cfg, frame_tiles);
     if (plan) trace_opts.phase_starts = plan->phaseStarts();

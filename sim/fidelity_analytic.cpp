@@ -190,7 +190,7 @@ struct PacketModel::Impl {
             rtl::LineAccess pieces[16];
             const int n = rtl::splitIntoLineAccesses(
                 pl.frame.framebuffer_base + 16ull * (uint64_t(y) * uint64_t(cam.width) + uint64_t(x0)),
-                16 * width, cfg.shading.framebuffer_write_bytes, pieces, 16);
+                16 * width, cfg.framebufferWriteBytes(), pieces, 16);
             writes.insert(writes.end(), pieces, pieces + n);
         }
         return pk;

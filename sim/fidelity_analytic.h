@@ -148,7 +148,7 @@ struct PacketWork {
     std::vector<WorkGroup> groups;      ///< its serial steps, in order
     std::vector<CacheAccess> accesses;  ///< every cache access, in issue order (by group)
     /// Primary packets: the framebuffer writes of the tile's rows once its ray trees are
-    /// shaded (shading.framebuffer_write_bytes pieces, row by row); empty otherwise.
+    /// shaded (ChipConfig::framebufferWriteBytes pieces, row by row); empty otherwise.
     std::vector<rtl::LineAccess> framebuffer_writes;
 };
 

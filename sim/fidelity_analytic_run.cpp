@@ -43,8 +43,7 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
     const std::vector<uint32_t> pixel_pos = pixelTilePositions(cfg, p.camera);
-    const uint32_t frame_tiles =
-        pixel_pos.empty() ? 0 : *std::max_element(pixel_pos.begin(), pixel_pos.end()) + 1;
+    const uint32_t frame_tiles = frameTiles(pixel_pos);
     const std::optional<SamplePlan> plan = samplePlan(a.sample, cfg, frame_tiles);
     if (plan && !tlm)
         throw std::invalid_argument("--sample samples the cycle and tlm modes; --fidelity "

@@ -300,6 +300,24 @@ private:
             at = std::max(at, cache(w.accesses[a].kind, p).acceptable(w.accesses[a].addr, t));
         return at;
     }
+    /// Read w.accesses[first, last) of pipeline p's units, sent at `t` (each arrives the next
+    /// cycle); `data` = when the last answer is visible (at least t). If some miss must wait
+    /// for an MSHR, nothing is read: the event `retry` (for `pk`, `job`) is scheduled for when
+    /// the reads can go, and false is returned.
+    bool readAll(uint32_t p, Packet* pk, size_t first, size_t last, double t, EventKind retry,
+                 uint32_t job, double& data) {
+        const PacketWork& w = pk->work;
+        const double at = acceptable(p, w, first, last, t + kChannel);
+        if (at > t + kChannel) {
+            schedule(at - kChannel, p, retry, pk, job);
+            return false;
+        }
+        data = t;
+        for (size_t a = first; a < last; ++a)
+            data = std::max(data, cache(w.accesses[a].kind, p).read(w.accesses[a].addr,
+                                                                   t + kChannel, mem_));
+        return true;
+    }
     /// One past the last access of group `g` from `first`.
     static size_t groupEnd(const PacketWork& w, size_t first, uint32_t g) {
         while (first < w.accesses.size() && w.accesses[first].group == g) ++first;
@@ -453,15 +471,10 @@ private:
         const uint32_t g = uint32_t(pk->group);
         const WorkGroup& tris = w.groups.at(g + 1);
         size_t a = firstAccess(w, g);
-        const double at = acceptable(p, w, a, groupEnd(w, a, g), t + kChannel);
-        if (at > t + kChannel) {  // a list line's miss waits for an MSHR: ask again then
-            schedule(at - kChannel, p, EventKind::LeafList, pk);
-            return;
-        }
+        const size_t end = groupEnd(w, a, g);
         double lines = t;
-        for (; a < w.accesses.size() && w.accesses[a].group == g; ++a)
-            lines = std::max(lines, cache(w.accesses[a].kind, p).read(w.accesses[a].addr,
-                                                                     t + kChannel, mem_));
+        if (!readAll(p, pk, a, end, t, EventKind::LeafList, 0, lines)) return;
+        a = end;
         // Each job's record accesses: consecutive pieces of one record.
         pk->job_access.clear();
         for (uint32_t j = 0; j < tris.jobs; ++j) {
@@ -474,7 +487,7 @@ private:
         pk->job_access.push_back(a);
         pk->jobs_emitted = 0;
         pk->jobs_left = tris.jobs;
-        pk->emitted = lines + w.groups[g].fixed - 1;
+        pk->emitted = lines + w.groups[g].fixed;  // the first job leaves the cycle after
         pk->last_result = lines;
         schedule(lines + w.groups[g].fixed, p, EventKind::LeafEmit, pk);
     }
@@ -528,15 +541,10 @@ private:
         Pipe& pl = pipes_[p];
         const PacketWork& w = pk->work;
         const WorkGroup& tris = w.groups.at(pk->group + 1);
-        const double at = acceptable(p, w, pk->job_access[j], pk->job_access[j + 1], t + kChannel);
-        if (at > t + kChannel) {  // the record's miss waits for an MSHR: ask again then
-            schedule(at - kChannel, p, EventKind::JobFetch, pk, j);
-            return;
-        }
         double data = t;
-        for (size_t a = pk->job_access[j]; a < pk->job_access[j + 1]; ++a)
-            data = std::max(data, cache(w.accesses[a].kind, p).read(w.accesses[a].addr,
-                                                                   t + kChannel, mem_));
+        if (!readAll(p, pk, pk->job_access[j], pk->job_access[j + 1], t, EventKind::JobFetch, j,
+                     data))
+            return;
         const double issue = pl.iu_issue.reserve(data, tris.beats);
         releaseIuEntry(p, issue + tris.beats);
         // Visible on the result channel `latency` after the job's last issue cycle.
@@ -559,16 +567,8 @@ private:
         double end = t;
         switch (g.kind) {
         case StepKind::Node: {
-            const double at = acceptable(p, w, a, groupEnd(w, a, gi), t + kChannel);
-            if (at > t + kChannel) {  // the node cache has no MSHR for the miss: ask again
-                schedule(at - kChannel, p, EventKind::Step, pk);
-                return;
-            }
             double data = t;
-            while (a < w.accesses.size() && w.accesses[a].group == gi) {
-                const CacheAccess& x = w.accesses[a++];
-                data = std::max(data, cache(x.kind, p).read(x.addr, t + kChannel, mem_));
-            }
+            if (!readAll(p, pk, a, groupEnd(w, a, gi), t, EventKind::Step, 0, data)) return;
             // The step starts the cycle the node is visible; its action (the next request)
             // comes step_latency - 1 cycles later.
             end = pl.step.reserve(data, 1) + cfg_.traversal.step_latency - 1;
@@ -634,9 +634,13 @@ private:
                 continue;
             }
             if (pk->access >= w.accesses.size() || w.accesses[pk->access].group != pk->group) {
-                // The stage is complete when its last read is back.
+                // The stage is complete when its last read is back: the next one's reads go
+                // then, at their own event.
                 ++pk->group;
-                t = std::max(t, pk->stage_end);
+                if (pk->stage_end > t) {
+                    schedule(pk->stage_end, p, EventKind::ShadeStep, pk);
+                    return;
+                }
                 continue;
             }
             const CacheAccess& x = w.accesses[pk->access];

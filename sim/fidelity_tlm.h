@@ -16,9 +16,10 @@
 //    take shade_latency more; the packets it spawns are ready then. A finished tree's rows are
 //    written, one write per cycle, through the memory interface.
 //  - TU: traversal.threads threads; a thread holds its packet from dispatch to the end of its
-//    traversal. A node step: the node read through the node cache (one cycle each way on the
-//    channels), one start of the step datapath (one per cycle, shared by the threads), then
-//    step_latency cycles to the next request.
+//    traversal. A node step: the node read through the node cache (the request reaches it over
+//    the channel the next cycle, the answer is visible hit_latency after the cache accepts it), one start of the
+//    step datapath (one per cycle, shared by the threads), and the next request
+//    step_latency - 1 cycles after the step starts.
 //  - LU and IU: a leaf takes one of lu.requests_in_flight entries, reads its list lines, and
 //    emits ids_per_cycle jobs per cycle; a job takes one of iu.jobs_in_flight entries, reads
 //    its triangle record, occupies the IU's issue ceil(lanes / iu.lanes) cycles, and its
@@ -30,8 +31,12 @@
 //    and the transaction-level DRAM (memory/dram_tlm.h). Hit and miss decisions are the
 //    trace-driven model's (memory/cache_model.h), in the order the events reach the cache.
 //
+// A read that finds no MSHR free stalls the cache's in-order input until one is, and its
+// requester asks again then; a read of a line being filled joins its MSHR while it has
+// mshr_targets, else it stalls the input until the fill and is then a hit.
+//
 // Not modelled (the approximation): channel depths and back-pressure between units, the
-// caches' response ports and mshr_targets, lanes entering the shading pipeline one by one
+// caches' response ports, lanes entering the shading pipeline one by one
 // (a packet's lanes enter together after its last record), row-by-row framebuffer writes (a
 // tree's rows are written when the whole tree is shaded), the DRAM's FR-FCFS reordering and
 // queue depth.
@@ -77,7 +82,8 @@ struct TlmTotals {
     uint64_t events = 0;               ///< events the loop processed
     /// One per TlmOptions::phase_starts entry reached: the chip time, the caches' reads and
     /// hits (in the order of the `kinds` run), DRAM bytes read (fills) and written
-    /// (framebuffer writes sent), rays and packets sent, pixels written.
+    /// (framebuffer writes sent), and the rays, packets and pixels of the packets whose
+    /// traversal has finished.
     std::vector<traces::SeriesSnapshot> phases;
     traces::SeriesSnapshot final_snapshot;  ///< the same at the frame's end
 };

@@ -1,6 +1,7 @@
 // The glue of a sampled run shared by the cycle and tlm modes (contract in sampled_run.h).
 #include "sim/sampled_run.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -20,6 +21,10 @@ std::vector<uint32_t> pixelTilePositions(const ChipConfig& cfg, const Camera& ca
         for (uint32_t x = 0; x < uint32_t(cam.width); ++x)
             pos[size_t(y) * cam.width + x] = position_of_tile[(y / side) * cols + x / side];
     return pos;
+}
+
+uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos) {
+    return pixel_pos.empty() ? 0 : *std::max_element(pixel_pos.begin(), pixel_pos.end()) + 1;
 }
 
 std::optional<SamplePlan> samplePlan(const SampleArgs& a, const ChipConfig& cfg, uint32_t tiles) {

@@ -29,6 +29,9 @@ struct SampleArgs {
 /// pixels to the walk that a sampled run's plan, work and image comparison all use.
 std::vector<uint32_t> pixelTilePositions(const ChipConfig& cfg, const Camera& cam);
 
+/// Tiles of the frame whose pixels are mapped by `pixel_pos` (pixelTilePositions).
+uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos);
+
 /// The sampled run's plan (none unless --sample), checked before anything is simulated;
 /// throws std::invalid_argument on bad options (chunk or warm-up without --sample, a sample
 /// larger than the frame).

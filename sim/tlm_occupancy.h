@@ -56,14 +56,7 @@ public:
     /// meanwhile); counts only the newly covered time as busy.
     void occupy(double s, double e) {
         if (e <= s) return;
-        size_t lo = head_, hi = busy_.size();
-        while (lo < hi) {  // the first interval ending at or after s
-            const size_t mid = (lo + hi) / 2;
-            if (busy_[mid].second < s)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
+        const size_t lo = firstEnding(s, true);
         double ns = s, ne = e, covered = 0;
         size_t j = lo;
         for (; j < busy_.size() && busy_[j].first <= ne; ++j) {
@@ -98,25 +91,30 @@ public:
 private:
     /// The first gap of d at or after t; i = the index of the first interval after it.
     double find(double t, double d, size_t& i) const {
-        // The first interval ending after t (bookings mostly come near the end: search back).
-        size_t lo = head_, hi = busy_.size();
-        if (hi > lo && busy_[hi - 1].second <= t) {
-            i = hi;
+        // The first interval ending after t (bookings mostly come after the last one).
+        if (busy_.size() > head_ && busy_.back().second <= t) {
+            i = busy_.size();
             return t;
         }
-        while (lo < hi) {
-            const size_t mid = (lo + hi) / 2;
-            if (busy_[mid].second <= t)
-                lo = mid + 1;
-            else
-                hi = mid;
-        }
-        i = lo;
+        i = firstEnding(t, false);
         while (i < busy_.size() && busy_[i].first < t + d) {
             t = std::max(t, busy_[i].second);
             ++i;
         }
         return t;
+    }
+
+    /// Index of the first live interval ending after t (or at t, with `at_too`).
+    size_t firstEnding(double t, bool at_too) const {
+        size_t lo = head_, hi = busy_.size();
+        while (lo < hi) {
+            const size_t mid = (lo + hi) / 2;
+            if (busy_[mid].second < t || (!at_too && busy_[mid].second == t))
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        return lo;
     }
 
     std::vector<std::pair<double, double>> busy_;  ///< [start, end), sorted, not touching

@@ -29,9 +29,14 @@ TEST(TlmOccupancy, CalendarFillsGapsWhateverTheBookingOrder) {
     EXPECT_EQ(c.busy(), 2 + 3 + 2 + 7 + 1);
     EXPECT_EQ(c.earliest(0, 1), 15);
     EXPECT_EQ(c.reserve(5, 0), 5);  // nothing to book
+    c.forget(14);                   // keeps [0, 15): it ends after 14
+    EXPECT_EQ(c.reserve(14, 1), 15);
     c.forget(100);
-    EXPECT_EQ(c.reserve(0, 1), 0);  // forgotten bookings no longer block
-    EXPECT_EQ(c.busy(), 16);        // but still count as busy time
+    EXPECT_EQ(c.reserve(100, 1), 100);  // forgotten bookings no longer block
+    EXPECT_EQ(c.busy(), 17);            // but still count as busy time
+    c.occupy(99, 103);                  // a stall over [99, 103): only the new 3 units count
+    EXPECT_EQ(c.busy(), 20);
+    EXPECT_EQ(c.reserve(100, 1), 103);
 }
 
 TEST(TlmOccupancy, PoolTakesTheServerFreeEarliest) {
