@@ -217,6 +217,20 @@ TEST(TlmModel, FrameFollowsTheLimitingParameters) {
     EXPECT_FALSE(tlm::busiestResource(base.totals).empty());
 }
 
+// Framebuffer writes are split as the chip splits them: at a DRAM interleave block smaller
+// than a line, each write is one block (and lands on that block's channel).
+TEST(TlmModel, FramebufferWritesFollowTheInterleaveBlock) {
+    const TlmRun r = tlmFrame(
+        "cornell", 16, 16,
+        {"dram.bus_bytes=4", "dram.interleave_bytes=32", "caches.node.line_bytes=32",
+         "caches.list.line_bytes=32", "caches.triangle.line_bytes=32",
+         "caches.shading.line_bytes=32", "caches.texture.line_bytes=32"});
+    EXPECT_EQ(r.totals.totals.frame.dram_bytes_written, 16u * 16u * 16u);
+    EXPECT_EQ(r.totals.dram.writes, 16u * 16u * 16u / 32u);
+    const TlmRun line = tlmFrame("cornell", 16, 16, {});
+    EXPECT_EQ(line.totals.dram.writes, 16u * 16u * 16u / 64u);
+}
+
 // In reduced formats the packet model computes as the TU and IU do: every lane's hit equals the
 // golden model's in the same formats, and the conservative fp16 traversal's extra steps make the
 // frame longer than float's, as in the cycle model (chip_formats_test).
