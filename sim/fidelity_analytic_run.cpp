@@ -13,9 +13,9 @@
 #include "datapath/chip_formats.h"
 #include "golden/tracer.h"
 #include "rtl_model/stats.h"
-#include "sim/chip_frame.h"
 #include "sim/fidelity_analytic.h"
 #include "sim/fidelity_tlm.h"
+#include "sim/model_frame.h"
 #include "sim/image_io.h"
 #include "sim/output_files.h"
 #include "sim/progress.h"
@@ -36,10 +36,11 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     const bool tlm = a.mode == "tlm";
     if (!tlm && a.mode != "analytic")
         throw std::invalid_argument("unknown packet-model fidelity mode '" + a.mode + "'");
-    ConfiguredChip cc;
-    configureChip(cc, a.config, a.sets);
+    ModelFrame mf;
+    prepareModelFrame(mf, a.scene, a.config, a.sets, a.max_depth);
+    const ConfiguredChip& cc = mf.cc;
     const ChipConfig& cfg = cc.chip;
-    FrameSetup setup = setupFrame(a.scene, a.max_depth, cfg.intersection.test);
+    FrameSetup& setup = mf.setup;
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
     const std::vector<uint32_t> pixel_pos = pixelTilePositions(cfg, p.camera);
@@ -66,34 +67,15 @@ int runModelFidelity(const AnalyticRunArgs& a) {
         bar.finish();
     }
 
-    rgs::ShadingFrame frame = makeShadingFrame(p.scene, p.camera, fx, a.max_depth, setup.image,
-                                               cfg.intersection.format);
+    rgs::ShadingFrame& frame = mf.frame;
     if (plan) frame.sample_positions = plan->positions;
-    const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
+    const std::vector<CacheKind>& kinds = mf.kinds;
 
     // The model's run, timed on its own; the hit check against the golden model beside it.
     analytic::PacketModel model(cfg, setup.image, frame);
     const GoldenTracer tracer(p.scene, setup.tree, cfg.intersection.test, formats);
-    uint64_t lanes_checked = 0, lanes_differing = 0;
-    double check_seconds = 0;
-    model.setHitObserver([&](const rtl::RayPacket& pk, const rtl::PacketResult& r) {
-        const auto t0 = std::chrono::steady_clock::now();
-        for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
-            const int l = __builtin_ctzll(m);
-            const bool hit = (r.hit_mask >> l) & 1u;
-            bool same;
-            if (pk.kind == rtl::RayKind::Shadow) {
-                same = tracer.occluded(pk.rays[size_t(l)]) == hit;
-            } else {
-                const Hit g = tracer.intersect(pk.rays[size_t(l)]);
-                same = g.valid() == hit &&
-                       (!hit || (g.t == r.hits[size_t(l)].t && g.prim == r.hits[size_t(l)].prim));
-            }
-            ++lanes_checked;
-            lanes_differing += same ? 0 : 1;
-        }
-        check_seconds += secondsSince(t0);
-    });
+    HitCheck check;
+    checkHitsAgainstGolden(model, tracer, check);
     const auto t0 = std::chrono::steady_clock::now();
     tlm::TlmTotals timed;
     analytic::AnalyticTotals totals;
@@ -113,7 +95,7 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     // bounds say how close to each limit it runs.
     const uint64_t cycles = tlm ? totals.frame.frame_cycles : uint64_t(std::ceil(best));
     totals.frame.frame_cycles = cycles;
-    const double wall = secondsSince(t0) - check_seconds;
+    const double wall = secondsSince(t0) - check.seconds;
     const std::string unit = tlm ? tlm::busiestResource(timed) : analytic::boundingUnit(bound);
 
     ensureDirectory(a.out);
@@ -135,15 +117,15 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], golden.rays);
     j["comparison"] = {{"image", "golden"},
-                       {"lanes_checked", lanes_checked},
-                       {"lanes_differing", lanes_differing},
-                       {"hits_match_golden", lanes_differing == 0}};
+                       {"lanes_checked", check.lanes},
+                       {"lanes_differing", check.differing},
+                       {"hits_match_golden", check.differing == 0}};
     const std::string mode = plan ? a.mode + "-sampled" : a.mode;
     j["fidelity"] = {{"mode", mode},
                      {"bounding_unit", unit},
                      {"bound", tlm ? "busiest resource" : bound},
                      {"wall_seconds", wall},
-                     {"hit_check_seconds", check_seconds},
+                     {"hit_check_seconds", check.seconds},
                      {"dram_latency_cycles", totals.dram_latency_cycles},
                      {"threads_in_flight", cfg.traversal.threads},
                      {"null_fields", {"units", "tiles", "simulator"}}};
@@ -174,7 +156,7 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     }
     writePng(a.out + "/golden.png", golden.width, golden.height, golden.rgb);
     writeExr(a.out + "/golden.exr", golden.width, golden.height, golden.rgb);
-    const int status = lanes_differing == 0 ? 0 : 1;
+    const int status = check.differing == 0 ? 0 : 1;
     j["stats"] = stats.toJson();
     j["files"] = {"config.toml", "golden.png", "golden.exr", "stats.json", "summary.txt"};
     j["exit_status"] = status;
@@ -198,7 +180,7 @@ int runModelFidelity(const AnalyticRunArgs& a) {
     s << line;
     std::snprintf(line, sizeof line,
                   "  hits vs golden   %llu lanes checked, %llu differ; image: the golden image\n",
-                  (unsigned long long)lanes_checked, (unsigned long long)lanes_differing);
+                  (unsigned long long)check.lanes, (unsigned long long)check.differing);
     s << line;
     writeRunResults(a.out, j, s.str());
     if (status != 0)

@@ -77,10 +77,10 @@ struct CacheTarget {
     /// MSHR is held, when one is free (the requester waits and asks again then, so that its
     /// miss reaches the DRAM at its own time rather than being booked ahead of the events).
     double acceptable(uint64_t addr, double t) {
-        if (model->holds(addr)) return t;
-        const double at = std::max(t, mshrs.earliestFree());
-        stallInput(t, at);  // in order: the requests behind it wait too
-        return at;
+        const double free = mshrs.earliestFree();
+        if (free <= t || model->holds(addr)) return t;  // the lookup only when MSHRs are full
+        stallInput(t, free);  // in order: the requests behind it wait too
+        return free;
     }
 
     /// A read arriving at `t`: when its data is at the cache's response side.

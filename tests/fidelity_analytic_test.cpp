@@ -10,8 +10,8 @@
 #include "memory/cache_model.h"
 #include "rtl_model/stats.h"
 #include "sim/chip_config.h"
-#include "sim/chip_frame.h"
 #include "sim/fidelity_analytic.h"
+#include "sim/model_frame.h"
 #include "sim/run_report.h"
 #include "sim/scene_setup.h"
 #include "test_support.h"
@@ -57,41 +57,24 @@ TEST_P(AnalyticCounters, EqualTheCycleModel) {
     ASSERT_EQ(run.status, 0) << run.output;
     const nlohmann::json chip = test::readJsonFile(dir + "/stats.json");
 
-    ConfiguredChip cc;
-    configureChip(cc, "", c.sets);
-    const ChipConfig& cfg = cc.chip;
     SceneArgs sa;
     sa.scene = c.scene;
     sa.width = c.width;
     sa.height = c.height;
-    FrameSetup setup = setupFrame(sa, 5, cfg.intersection.test);
-    const rgs::ShadingFrame frame = makeShadingFrame(setup.prepared.scene, setup.prepared.camera,
-                                                     setup.effects, 5, setup.image,
-                         cfg.intersection.format);
-    const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
-    analytic::PacketModel model(cfg, setup.image, frame);
-    const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test,
+    ModelFrame mf;
+    prepareModelFrame(mf, sa, "", c.sets, 5);
+    const ChipConfig& cfg = mf.cc.chip;
+    const std::vector<CacheKind>& kinds = mf.kinds;
+    analytic::PacketModel model(cfg, mf.setup.image, mf.frame);
+    const GoldenTracer tracer(mf.setup.prepared.scene, mf.setup.tree, cfg.intersection.test,
                               DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format));
-    uint64_t lanes = 0, differing = 0;
-    model.setHitObserver([&](const rtl::RayPacket& pk, const rtl::PacketResult& r) {
-        for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
-            const int l = __builtin_ctzll(m);
-            const bool hit = (r.hit_mask >> l) & 1u;
-            ++lanes;
-            if (pk.kind == rtl::RayKind::Shadow) {
-                differing += tracer.occluded(pk.rays[size_t(l)]) != hit;
-            } else {
-                const Hit g = tracer.intersect(pk.rays[size_t(l)]);
-                differing += g.valid() != hit || (hit && (g.t != r.hits[size_t(l)].t ||
-                                                           g.prim != r.hits[size_t(l)].prim));
-            }
-        }
-    });
+    HitCheck check;
+    checkHitsAgainstGolden(model, tracer, check);
     analytic::AnalyticTotals totals = analytic::runAnalytic(cfg, kinds, model);
     rtl::StatsRegistry reg;
     analytic::registerAnalyticStats(reg, cfg, kinds, totals);
-    EXPECT_GT(lanes, 0u);
-    EXPECT_EQ(differing, 0u) << "lanes whose hit differs from the golden model's";
+    EXPECT_GT(check.lanes, 0u);
+    EXPECT_EQ(check.differing, 0u) << "lanes whose hit differs from the golden model's";
 
     const nlohmann::json& stats = chip["stats"];
     int compared = 0;

@@ -8,8 +8,8 @@
 
 #include "memory/dram_tlm.h"
 #include "sim/chip_config.h"
-#include "sim/chip_frame.h"
 #include "sim/fidelity_tlm.h"
+#include "sim/model_frame.h"
 #include "sim/scene_setup.h"
 #include "sim/tlm_occupancy.h"
 #include "test_support.h"
@@ -131,21 +131,15 @@ struct TlmRun {
 
 /// The tlm model's frame of `scene` at w x h under `sets`.
 TlmRun tlmFrame(const std::string& scene, int w, int h, const std::vector<std::string>& sets) {
-    ConfiguredChip cc;
-    configureChip(cc, "", sets);
-    const ChipConfig& cfg = cc.chip;
     SceneArgs sa;
     sa.scene = scene;
     sa.width = w;
     sa.height = h;
-    FrameSetup setup = setupFrame(sa, 5, cfg.intersection.test);
-    const rgs::ShadingFrame frame = makeShadingFrame(setup.prepared.scene, setup.prepared.camera,
-                                                     setup.effects, 5, setup.image,
-                         cfg.intersection.format);
-    const std::vector<CacheKind> kinds = analytic::builtCacheKinds(frame);
-    analytic::PacketModel model(cfg, setup.image, frame);
+    ModelFrame m;
+    prepareModelFrame(m, sa, "", sets, 5);
+    analytic::PacketModel model(m.cc.chip, m.setup.image, m.frame);
     TlmRun r;
-    r.totals = tlm::runTlm(cfg, kinds, model);
+    r.totals = tlm::runTlm(m.cc.chip, m.kinds, model);
     r.cycles = r.totals.cycles;
     return r;
 }
