@@ -537,8 +537,19 @@ std::vector<CacheKind> builtCacheKinds(const rgs::ShadingFrame& frame) {
     return kinds;
 }
 
+CacheModels makeCacheModels(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
+                            uint32_t pipelines) {
+    const uint32_t instances = cfg.cache_sharing == CacheSharing::Shared ? 1 : pipelines;
+    CacheModels caches;
+    for (CacheKind k : kinds) {
+        caches[int(k)].reserve(instances);
+        for (uint32_t i = 0; i < instances; ++i) caches[int(k)].emplace_back(cfg.cache(k));
+    }
+    return caches;
+}
+
 void collectTotals(AnalyticTotals& t, const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
-                   const std::array<std::vector<mem::CacheModel>, kCacheKinds>& caches) {
+                   const CacheModels& caches) {
     t.chip = WorkCounters{};
     for (const WorkCounters& c : t.pipelines) t.chip += c;
     const double burst = cfg.dram.burstBytes();
@@ -575,10 +586,7 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
     AnalyticTotals t;
     const uint32_t n = model.pipelines();
     const bool shared = cfg.cache_sharing == CacheSharing::Shared;
-    const uint32_t instances = shared ? 1 : n;
-    std::array<std::vector<mem::CacheModel>, kCacheKinds> caches;
-    for (CacheKind k : kinds)
-        for (uint32_t i = 0; i < instances; ++i) caches[int(k)].emplace_back(cfg.cache(k));
+    CacheModels caches = makeCacheModels(cfg, kinds, n);
     t.pipelines.assign(n, WorkCounters{});
     t.latency.assign(n, AnalyticTotals::Latency{});
     t.packets.assign(n, 0);

@@ -37,6 +37,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "memory/cache_model.h"
 #include "memory/cache_stats.h"
 #include "rtl_model/payloads.h"
 #include "scene/memory_image.h"
@@ -47,9 +48,7 @@
 namespace rtsim::rtl {
 class StatsRegistry;
 }
-namespace rtsim::mem {
-class CacheModel;
-}
+
 
 namespace rtsim::analytic {
 
@@ -239,12 +238,18 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
 /// frame has textures.
 std::vector<CacheKind> builtCacheKinds(const rgs::ShadingFrame& frame);
 
+/// Trace-driven models of the caches in `kinds`, caches[kind][instance]: one per pipeline, or
+/// one when the configuration shares them; empty for kinds the chip does not build.
+using CacheModels = std::array<std::vector<mem::CacheModel>, kCacheKinds>;
+CacheModels makeCacheModels(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
+                            uint32_t pipelines);
+
 /// Fill the chip-wide totals of `t` from its per-pipeline counters and the cache models
 /// (caches[kind][instance], for the `kinds` the chip builds): t.chip, t.caches,
 /// t.cache_instances, t.dram (the load of the fills and framebuffer writes) and t.frame (all
 /// but frame_cycles).
 void collectTotals(AnalyticTotals& t, const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
-                   const std::array<std::vector<mem::CacheModel>, kCacheKinds>& caches);
+                   const CacheModels& caches);
 
 /// The unloaded latency of a DRAM read in chip cycles, from the memory interface's clock
 /// crossing to the data back (an assumption of the analytic mode, stated in its report).

@@ -208,12 +208,10 @@ public:
         : cfg_(cfg), kinds_(kinds), model_(m), options_(options), mem_(cfg) {
         const uint32_t n = model_.pipelines();
         shared_ = cfg.cache_sharing == CacheSharing::Shared;
-        const uint32_t instances = shared_ ? 1 : n;
+        caches_ = analytic::makeCacheModels(cfg, kinds, n);
         for (CacheKind k : kinds) {
             auto& models = caches_[int(k)];
-            models.reserve(instances);
-            for (uint32_t i = 0; i < instances; ++i) models.emplace_back(cfg.cache(k));
-            for (uint32_t i = 0; i < instances; ++i) {
+            for (uint32_t i = 0; i < models.size(); ++i) {
                 const mem::CacheConfig& c = cfg.cache(k);
                 CacheTarget t;
                 t.model = &models[i];
@@ -276,7 +274,7 @@ private:
     std::vector<traces::SeriesSnapshot> phases_;
     uint64_t fb_bytes_sent_ = 0;            ///< framebuffer bytes written so far
     bool shared_ = false;
-    std::array<std::vector<mem::CacheModel>, kCacheKinds> caches_;
+    analytic::CacheModels caches_;
     std::array<std::vector<CacheTarget>, kCacheKinds> targets_;
     std::vector<Pipe> pipes_;
     std::vector<std::unique_ptr<Packet>> store_;
