@@ -42,42 +42,76 @@ find_package(GTest REQUIRED)
 find_package(benchmark QUIET)
 find_package(Threads REQUIRED)
 
-# rtsim_unit(NAME DIR DEPS...): one static library per folder, made of the folder's
-# *.cpp files except tests; header-only folders become INTERFACE libraries.
-function(rtsim_unit name dir)
-  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
-  list(FILTER _src EXCLUDE REGEX "_test\\.cpp$")
+# The libraries and the arrows between them come from layers.json (one library per folder;
+# scripts/check_layers.py holds every #include to the same arrows). Here: what each library
+# links from outside the project.
+set(rtsim_datapath_EXTERNAL glm::glm)
+set(rtsim_scene_EXTERNAL tinygltf OpenImageIO::OpenImageIO TBB::tbb)
+set(rtsim_golden_EXTERNAL TBB::tbb Threads::Threads)
+set(rtsim_rtl_EXTERNAL PkgConfig::SYSTEMC nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+set(rtsim_util_EXTERNAL OpenImageIO::OpenImageIO glm::glm)
+set(rtsim_config_EXTERNAL nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+set(rtsim_fidelity_EXTERNAL nlohmann_json::nlohmann_json)
+set(rtsim_run_EXTERNAL nlohmann_json::nlohmann_json)
+set(rtsim_report_EXTERNAL nlohmann_json::nlohmann_json)
+set(rtsim_study_EXTERNAL nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
+set(rtsim_cli_EXTERNAL CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# rtsim_library(NAME FOLDER USES...): a static library of the folder's *.cpp files (its
+# sub-folders' too) except tests and a program's *_main.cpp; header-only folders become
+# INTERFACE libraries.
+function(rtsim_library name folder)
+  file(GLOB_RECURSE _src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${folder}/*.cpp)
+  list(FILTER _src EXCLUDE REGEX "(_test|_main)\\.cpp$")
   if(_src)
     add_library(${name} STATIC ${_src})
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} PUBLIC ${ARGN})
+    target_link_libraries(${name} PUBLIC ${ARGN} ${${name}_EXTERNAL})
   else()
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR})
-    target_link_libraries(${name} INTERFACE ${ARGN})
+    target_link_libraries(${name} INTERFACE ${ARGN} ${${name}_EXTERNAL})
   endif()
 endfunction()
 
-# Include rules of DESIGN.md: every dependency points down this list.
-rtsim_unit(rtsim_datapath datapath glm::glm)
-rtsim_unit(rtsim_scene scene rtsim_datapath tinygltf OpenImageIO::OpenImageIO TBB::tbb)
-rtsim_unit(rtsim_golden golden rtsim_datapath rtsim_scene TBB::tbb Threads::Threads)
-rtsim_unit(rtsim_rtl rtl_model rtsim_datapath PkgConfig::SYSTEMC nlohmann_json::nlohmann_json
-           tomlplusplus::tomlplusplus)
-rtsim_unit(rtsim_memory memory rtsim_rtl)
-rtsim_unit(rtsim_intersection_unit intersection_unit rtsim_rtl)
-rtsim_unit(rtsim_traversal_unit traversal_unit rtsim_rtl)
-rtsim_unit(rtsim_shading_unit shading_unit rtsim_rtl)
-rtsim_unit(rtsim_traces traces rtsim_rtl)
-rtsim_unit(rtsim_sim sim rtsim_datapath rtsim_scene rtsim_golden rtsim_rtl rtsim_memory
-           rtsim_traces rtsim_intersection_unit rtsim_traversal_unit rtsim_shading_unit
-           OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json CLI11::CLI11
-           tomlplusplus::tomlplusplus)
+file(READ ${CMAKE_SOURCE_DIR}/layers.json _layers)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/layers.json)
+string(JSON _count LENGTH "${_layers}" libraries)
+math(EXPR _last "${_count} - 1")
+foreach(i RANGE ${_last})
+  string(JSON _name GET "${_layers}" libraries ${i} name)
+  string(JSON _folder GET "${_layers}" libraries ${i} folder)
+  string(JSON _nuses LENGTH "${_layers}" libraries ${i} uses)
+  set(_uses "")
+  if(_nuses GREATER 0)
+    math(EXPR _ulast "${_nuses} - 1")
+    foreach(u RANGE ${_ulast})
+      string(JSON _use GET "${_layers}" libraries ${i} uses ${u})
+      list(APPEND _uses ${_use})
+    endforeach()
+  endif()
+  rtsim_library(${_name} ${_folder} ${_uses})
+  list(APPEND RTSIM_LIBRARIES ${_name})
+endforeach()
 
-target_compile_definitions(rtsim_sim PRIVATE RTSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
+target_compile_definitions(rtsim_report PRIVATE RTSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
+target_compile_definitions(rtsim_config PRIVATE RTSIM_CONFIG_DIR="${CMAKE_SOURCE_DIR}/configs")
 
-add_executable(rtsim sim/main/rtsim_main.cpp)
-target_link_libraries(rtsim PRIVATE rtsim_sim)
+add_executable(rtsim sim/cli/rtsim_main.cpp)
+target_link_libraries(rtsim PRIVATE rtsim_cli)
+
+# The include check: every build fails on an #include that points up the layers.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+file(GLOB_RECURSE _all_sources CONFIGURE_DEPENDS
+     ${CMAKE_SOURCE_DIR}/*.h ${CMAKE_SOURCE_DIR}/*.cpp)
+list(FILTER _all_sources EXCLUDE REGEX "^${CMAKE_SOURCE_DIR}/(build|out)/")
+add_custom_command(
+  OUTPUT ${CMAKE_BINARY_DIR}/check_layers.stamp
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_layers.py
+          --root ${CMAKE_SOURCE_DIR} --stamp ${CMAKE_BINARY_DIR}/check_layers.stamp
+  DEPENDS ${_all_sources} ${CMAKE_SOURCE_DIR}/layers.json ${CMAKE_SOURCE_DIR}/scripts/check_layers.py
+  COMMENT "Checking that every #include points down the layers (layers.json)")
+add_custom_target(check_layers ALL DEPENDS ${CMAKE_BINARY_DIR}/check_layers.stamp)
 
 enable_testing()
 add_subdirectory(tests)

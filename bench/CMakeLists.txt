@@ -8,7 +8,7 @@ target_include_directories(rtsim_embree PRIVATE ${EMBREE_INCLUDE_DIRS})
 target_link_libraries(rtsim_embree PUBLIC rtsim_scene ${EMBREE_LIBRARIES} TBB::tbb)
 
 add_executable(golden_vs_embree golden_vs_embree.cpp)
-target_link_libraries(golden_vs_embree PRIVATE rtsim_embree rtsim_sim CLI11::CLI11
+target_link_libraries(golden_vs_embree PRIVATE rtsim_embree rtsim_golden rtsim_scene CLI11::CLI11
                       nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(golden_vs_embree PRIVATE
   RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")

@@ -1,4 +1,4 @@
-// The DRAM as a transaction-level target for the tlm fidelity mode (sim/fidelity_tlm.h): each
+// The DRAM as a transaction-level target for the tlm fidelity mode (sim/fidelity/tlm/tlm_model.h): each
 // request is answered at once with the chip time of its response, computed from resource
 // occupancy instead of a clocked controller. Same address map (memory/dram_address_map.h) and
 // timing fields as memory/dram_ddr.h and memory/dram_simple.h.
@@ -24,7 +24,7 @@
 
 #include "memory/dram_address_map.h"
 #include "memory/dram_config.h"
-#include "sim/tlm_occupancy.h"
+#include "rtl_model/occupancy.h"
 
 namespace rtsim::mem {
 

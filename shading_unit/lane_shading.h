@@ -2,7 +2,7 @@
 // needs (vertex, shading, material, texture header, texels), and what shading it computes
 // from them (direct light per light with the shadow rays it needs, reflection and refraction
 // rays). The shading unit (shading_unit.h) times the reads and the pipeline around these; the
-// analytic fidelity mode (sim/fidelity_analytic.h) calls them directly. Bit-exact with
+// analytic fidelity mode (sim/fidelity/analytic/analytic_model.h) calls them directly. Bit-exact with
 // golden/render.cpp's traceRadiance. SystemC-free.
 #pragma once
 

@@ -93,7 +93,7 @@ struct ShadingFrame {
     /// order (the walk: every tile in tile_order, or sample_positions when it is not empty).
     uint32_t pipeline = 0;
     uint32_t pipelines = 1;
-    /// Sampled simulation (sim/sampling.h): the positions in the frame's tile order that the
+    /// Sampled simulation (sim/fidelity/sampling/sampling.h): the positions in the frame's tile order that the
     /// frame renders, strictly ascending (entry j is walk position j); empty: every tile.
     std::vector<uint32_t> sample_positions;
     /// The intersection unit's number format (intersection.format) when it is not the float

@@ -1,9 +1,11 @@
-# One GoogleTest binary with every *_test.cpp of this folder; ctest runs each test case in
-# its own process (gtest_discover_tests), which the SystemC tests need.
-file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(rtsim_tests ${_tests} test_support.cpp)
+# One GoogleTest binary with every *_test.cpp of the folders below (they mirror the source
+# folders: tests/<folder>/; tests that run the rtsim program are in tests/cli/; testbenches
+# and helpers in tests/support/). ctest runs each test case in its own process
+# (gtest_discover_tests), which the SystemC tests need.
+file(GLOB_RECURSE _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(rtsim_tests ${_tests} support/test_support.cpp)
 target_link_libraries(rtsim_tests PRIVATE rtsim_embree)
-target_link_libraries(rtsim_tests PRIVATE rtsim_sim GTest::gtest GTest::gtest_main)
+target_link_libraries(rtsim_tests PRIVATE ${RTSIM_LIBRARIES} GTest::gtest GTest::gtest_main)
 target_include_directories(rtsim_tests PRIVATE ${EMBREE_INCLUDE_DIRS} ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(rtsim_tests PRIVATE
   RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes"
@@ -17,3 +19,20 @@ gtest_discover_tests(rtsim_tests TEST_FILTER "-Long*:*/Long*" DISCOVERY_TIMEOUT 
                      PROPERTIES TIMEOUT 300 ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
 gtest_discover_tests(rtsim_tests TEST_FILTER "Long*:*/Long*" DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 3600 LABELS long ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
+
+# The layers (layers.json): the tree passes the include check, and the check refuses an
+# upward include planted in a copy of the tree (tests/scripts/check_layers_test.py).
+add_test(NAME Layers.TreePasses
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_layers.py
+                 --root ${CMAKE_SOURCE_DIR})
+add_test(NAME Layers.CheckRefusesUpwardIncludes
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v check_layers_test
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(Layers.CheckRefusesUpwardIncludes PROPERTIES
+                     ENVIRONMENT "RTSIM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+
+# The regression corpus (tests/regression/): every recorded figure and image unchanged.
+add_test(NAME Regression.CorpusIdentical
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/regression.py check
+                 ${CMAKE_CURRENT_SOURCE_DIR}/regression/corpus --rtsim $<TARGET_FILE:rtsim>)
+set_tests_properties(Regression.CorpusIdentical PROPERTIES TIMEOUT 900)

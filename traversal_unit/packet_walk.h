@@ -1,6 +1,6 @@
 // The function of lock-step packet traversal, without a clock: what a packet does at each node
 // it meets, at each leaf result and at each stack pop. The traversal unit (traversal_unit.h)
-// wraps these rules in its timing; the analytic fidelity mode (sim/fidelity_analytic.h) walks
+// wraps these rules in its timing; the analytic fidelity mode (sim/fidelity/analytic/analytic_model.h) walks
 // packets with them directly. Both therefore visit the same nodes with the same lanes and
 // find the same hits.
 //

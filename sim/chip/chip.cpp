@@ -1,0 +1,827 @@
+// The chip's netlist (see chip.h): building the modules and channels from the configuration,
+// the frame controller, running the frame and registering the statistics.
+#include "sim/chip/chip.h"
+
+#include <chrono>
+#include <exception>
+#include <sstream>
+
+#include <systemc>
+
+#include "intersection_unit/intersection_unit.h"
+#include "memory/cache.h"
+#include "memory/dram.h"
+#include "memory/memory_backdoor.h"
+#include "memory/memory_interface.h"
+#include "rtl_model/arbiter.h"
+#include "rtl_model/channel.h"
+#include "rtl_model/clock.h"
+#include "rtl_model/ray_buffer.h"
+#include "rtl_model/stats.h"
+#include "shading_unit/shading_unit.h"
+#include "shading_unit/tile_walk.h"
+#include "sim/config/frame_totals.h"
+#include "traversal_unit/list_unit.h"
+#include "traversal_unit/traversal_unit.h"
+#include "traces/mem_trace.h"
+#include "traces/time_series.h"
+#include "traces/vcd_trace.h"
+
+namespace rtsim {
+
+namespace {
+
+using ReqChannel = rtl::Channel<rtl::MemRequest>;
+using RespChannel = rtl::Channel<rtl::MemResponse>;
+
+/// Ends the frame: at every falling edge (after all rising-edge work and channel updates, so
+/// the answer does not depend on process order) it counts the chip cycles elapsed, calls the
+/// optional per-cycle observer with that count, and checks whether every RGS is done.
+class FrameController : public sc_core::sc_module {
+public:
+    /// Chip clock.
+    sc_core::sc_in<bool> clk;
+
+    SC_HAS_PROCESS(FrameController);
+    FrameController(sc_core::sc_module_name name, std::function<bool()> done,
+                    std::function<void(uint64_t)> on_cycle = {})
+        : sc_core::sc_module(name), clk("clk"), done_(std::move(done)),
+          on_cycle_(std::move(on_cycle)) {
+        SC_METHOD(onFallingEdge);
+        sensitive << clk.neg();
+        dont_initialize();
+    }
+    bool finished() const { return finished_; }
+    uint64_t cycles() const { return cycles_; }        ///< rising edges before the falling edge seen last
+    uint64_t frameCycles() const { return frame_cycles_; }
+
+private:
+    void onFallingEdge() {
+        ++cycles_;
+        if (on_cycle_ && !finished_) on_cycle_(cycles_);
+        if (finished_ || !done_()) return;
+        finished_ = true;
+        frame_cycles_ = cycles_;
+        sc_core::sc_stop();
+    }
+    std::function<bool()> done_;
+    std::function<void(uint64_t)> on_cycle_;
+    bool finished_ = false;
+    uint64_t cycles_ = 0;
+    uint64_t frame_cycles_ = 0;
+};
+
+/// The unit-to-cache ports of one pipeline for one cache kind.
+struct CachePort {
+    std::unique_ptr<ReqChannel> req;
+    std::unique_ptr<RespChannel> resp;
+};
+
+/// A cache with its downstream (memory interface side) channels.
+struct CacheInstance {
+    CacheKind kind = CacheKind::Node;
+    int pipeline = -1;  ///< -1: shared by all pipelines
+    std::unique_ptr<ReqChannel> req;    ///< upstream request (shared: the arbiter's output)
+    std::unique_ptr<RespChannel> resp;  ///< upstream response (shared: the router's input)
+    std::unique_ptr<ReqChannel> miss;
+    std::unique_ptr<RespChannel> fill;
+    std::unique_ptr<mem::Cache> cache;
+    std::unique_ptr<rtl::ChannelArbiter<rtl::MemRequest>> arbiter;  ///< shared only
+    std::unique_ptr<rtl::ChannelRouter<rtl::MemResponse>> router;   ///< shared only
+};
+
+struct Pipeline {
+    std::unique_ptr<rtl::RayBuffer> rays;
+    std::unique_ptr<rtl::Channel<rtl::RayPacket>> packets;
+    std::unique_ptr<rtl::Channel<rtl::PacketResult>> results;
+    std::unique_ptr<rtl::Channel<rtl::LeafRequest>> leaves;
+    std::unique_ptr<rtl::Channel<rtl::IntersectionJob>> jobs;
+    std::unique_ptr<rtl::Channel<rtl::IntersectionResult>> hits;
+    CachePort port[kCacheKinds];
+    std::unique_ptr<ReqChannel> fb_req;    ///< null in a replay
+    std::unique_ptr<RespChannel> fb_resp;  ///< null in a replay
+    std::unique_ptr<rgs::ShadingUnit> rgs;         ///< null in a replay
+    std::unique_ptr<traces::RaySource> source;     ///< a replay's ray source, else null
+    std::unique_ptr<tu::TraversalUnit> tu;
+    std::unique_ptr<tu::ListUnit> lu;
+    std::unique_ptr<iu::IntersectionUnit> iu;
+};
+
+/// Calls f on the unit that feeds pipeline `pl`'s traversal unit: its shading unit, or in a
+/// replay its ray source (both have stats() with packets, rays and results, done(),
+/// progress(), describe(), name() and registerStats()).
+template <class F>
+decltype(auto) withFront(const Pipeline& pl, F&& f) {
+    return pl.rgs ? f(*pl.rgs) : f(*pl.source);
+}
+
+/// The activity counters of the unit that feeds pipeline `pl`.
+const rtl::UnitActivity& frontActivity(const Pipeline& pl) {
+    return withFront(pl, [](const auto& u) -> const rtl::UnitActivity& { return u.stats(); });
+}
+
+/// Chip-wide sums of per-pipeline counters (filled after the run).
+struct UnitTotals {
+    rtl::UnitActivity rgs, tu, lu, iu;
+};
+
+void addActivity(rtl::UnitActivity& sum, const rtl::UnitActivity& a) {
+    sum.cycles += a.cycles;
+    sum.busy_cycles += a.busy_cycles;
+    sum.stall_memory_cycles += a.stall_memory_cycles;
+    sum.stall_output_cycles += a.stall_output_cycles;
+    sum.idle_cycles += a.idle_cycles;
+    sum.slots_full_cycles += a.slots_full_cycles;
+    sum.request_full_cycles += a.request_full_cycles;
+}
+
+void addCacheStats(mem::CacheStats& sum, const mem::CacheStats& s) {
+    sum.accesses += s.accesses;
+    sum.hits += s.hits;
+    sum.misses += s.misses;
+    sum.merged += s.merged;
+    sum.writes += s.writes;
+    sum.write_hits += s.write_hits;
+    sum.bytes_read_below += s.bytes_read_below;
+    sum.bytes_written_below += s.bytes_written_below;
+    sum.bytes_returned += s.bytes_returned;
+    sum.fills += s.fills;
+    sum.evictions += s.evictions;
+    sum.stall_mshr_full += s.stall_mshr_full;
+    sum.stall_targets_full += s.stall_targets_full;
+    sum.stall_output_full += s.stall_output_full;
+    sum.stall_downstream_full += s.stall_downstream_full;
+}
+
+/// The unit whose requests a cache of kind `k` serves ("tu", "lu", "iu", "rgs").
+const char* unitOfCache(CacheKind k) {
+    switch (k) {
+    case CacheKind::Node: return "tu";
+    case CacheKind::List: return "lu";
+    case CacheKind::Triangle: return "iu";
+    default: return "rgs";
+    }
+}
+
+/// The memory-trace record type of a cache access.
+traces::MemTraceType memTraceType(mem::CacheAccessKind k) {
+    switch (k) {
+    case mem::CacheAccessKind::ReadHit: return traces::MemTraceType::CacheHit;
+    case mem::CacheAccessKind::ReadMiss: return traces::MemTraceType::CacheMiss;
+    case mem::CacheAccessKind::ReadMerged: return traces::MemTraceType::CacheMerged;
+    case mem::CacheAccessKind::WriteHit: return traces::MemTraceType::CacheWriteHit;
+    case mem::CacheAccessKind::WriteMiss: return traces::MemTraceType::CacheWriteMiss;
+    }
+    return traces::MemTraceType::CacheHit;
+}
+
+/// occupancy, valid (an item committed) and ready (room committed) of `ch`.
+template <class T>
+void addChannelProbes(std::vector<traces::VcdProbe>& probes, const rtl::Channel<T>& ch,
+                      std::vector<std::string> tags) {
+    const std::string n = ch.name();
+    const rtl::Channel<T>* c = &ch;
+    probes.push_back({n + ".occupancy", tags, false, [c] { return int64_t(c->size()); }});
+    probes.push_back({n + ".valid", tags, true, [c] { return int64_t(!c->empty()); }});
+    probes.push_back({n + ".ready", tags, true, [c] { return int64_t(c->size() < c->depth()); }});
+}
+
+/// A unit's activity in the cycle just ended: 0 idle, 1 busy, 2 stalled on memory, 3 stalled
+/// on its output (from the change of its UnitActivity counters since the last sample).
+traces::VcdProbe unitStateProbe(const std::string& name, const std::string& tag,
+                                const rtl::UnitActivity* a) {
+    auto prev = std::make_shared<rtl::UnitActivity>(*a);
+    return {name + ".state", {tag}, false, [a, prev] {
+                int64_t state = 0;
+                if (a->busy_cycles != prev->busy_cycles) state = 1;
+                else if (a->stall_memory_cycles != prev->stall_memory_cycles) state = 2;
+                else if (a->stall_output_cycles != prev->stall_output_cycles) state = 3;
+                *prev = *a;
+                return state;
+            }};
+}
+
+}  // namespace
+
+struct Chip::Impl : FrameTotals {
+    ChipConfig cfg;
+    MemoryImage& image;
+    rgs::ShadingFrame frame;
+    ChipReplay replay;  ///< replay.trace non-null: ray sources instead of shading units
+    std::vector<CacheKind> kinds;
+    mem::MemoryBackdoor backdoor;
+    rtl::ClockDomain chip_clock;
+    rtl::ClockDomain dram_clock;
+    std::vector<Pipeline> pipes;
+    std::vector<CacheInstance> caches;
+    std::unique_ptr<mem::DramPorts> dram_ports;
+    std::unique_ptr<mem::MemoryInterface> memif;
+    std::unique_ptr<mem::Dram> dram;
+    std::unique_ptr<FrameController> controller;
+    std::unique_ptr<rtl::Watchdog> watchdog;
+    // Trace recorders (traces/), built only when requested.
+    ChipTraceOptions trace_opts;
+    std::unique_ptr<traces::TimeSeries> series;
+    std::unique_ptr<traces::TimeSeriesSampler> sampler;
+    std::unique_ptr<traces::MemTraceWriter> mem_trace;
+    std::unique_ptr<traces::VcdTracer> vcd;
+    std::unique_ptr<traces::RayTraceWriter> ray_trace;
+    size_t next_phase = 0;                           ///< next of trace_opts.phase_starts
+    std::vector<traces::SeriesSnapshot> phase_snaps;  ///< one per phase start reached
+    // Chip-wide sums, registered as statistics and filled by finishStats().
+    UnitTotals units;
+    mem::CacheStats cache_totals[kCacheKinds];
+    uint64_t dram_cycles = 0;  ///< the rest (frame cycles, rays, ...) in FrameTotals
+
+    Impl(const ChipConfig& c, MemoryImage& img, const rgs::ShadingFrame& f, const ChipReplay& r,
+         const ChipTraceOptions& t)
+        : cfg(c),
+          image(img),
+          frame(f),
+          replay(r),
+          backdoor(img.bytes),
+          chip_clock("chip_clk", c.clock_mhz),
+          dram_clock("dram_clk", c.dram.clock_mhz),
+          trace_opts(t) {
+        cfg.validate();
+        // sc_stop() ends every frame; its "simulation stopped by user" note is not news.
+        sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
+                                                sc_core::SC_DO_NOTHING);
+        kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle};
+        if (!replaying()) kinds.push_back(CacheKind::Shading);
+        if (!replaying() && frame.textures) kinds.push_back(CacheKind::Texture);
+        build();
+        buildTraces();
+    }
+
+    bool replaying() const { return replay.trace != nullptr; }
+    bool built(CacheKind k) const {
+        for (CacheKind b : kinds)
+            if (b == k) return true;
+        return false;
+    }
+
+    void build();
+    void buildPipeline(int p);
+    void buildShadingUnit(int p);
+    void buildTraversal(int p);
+    /// The name of the unit in the shading unit's place: "rgs", or "source" in a replay.
+    const char* frontUnit() const { return replaying() ? "source" : "rgs"; }
+    void buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills);
+    bool allDone() const {
+        for (const Pipeline& p : pipes)
+            if (!withFront(p, [](const auto& u) { return u.done(); })) return false;
+        return true;
+    }
+    double tileFraction() const {
+        uint64_t done = 0, total = 0;
+        for (const Pipeline& p : pipes) {
+            done += p.rgs ? p.rgs->tilesDone() : p.source->stats().results;
+            total += p.rgs ? p.rgs->tilesTotal() : p.source->packetsTotal();
+        }
+        return total ? double(done) / double(total) : 1.0;
+    }
+    void finishStats();
+    void buildTraces();
+    traces::SeriesSnapshot snapshot(uint64_t cycle) const;
+    /// Snapshot the counters for every phase start whose earlier walk positions have all
+    /// started by the end of `cycle` (ChipTraceOptions::phase_starts).
+    void checkPhases(uint64_t cycle);
+    std::vector<traces::VcdProbe> vcdProbes();
+    void finishTraces();
+};
+
+traces::SeriesSnapshot Chip::Impl::snapshot(uint64_t cycle) const {
+    traces::SeriesSnapshot s;
+    s.cycle = cycle;
+    s.unit_busy.assign(4, 0);
+    for (const Pipeline& pl : pipes) {
+        s.unit_busy[0] += frontActivity(pl).busy_cycles;
+        s.unit_busy[1] += pl.tu->stats().busy_cycles;
+        s.unit_busy[2] += pl.lu->stats().busy_cycles;
+        s.unit_busy[3] += pl.iu->stats().busy_cycles;
+        withFront(pl, [&s](const auto& u) {
+            for (int k = 0; k < rtl::kRayKinds; ++k) {
+                s.rays_issued += u.stats().rays[size_t(k)];
+                s.packets_issued += u.stats().packets[size_t(k)];
+            }
+            s.packets_finished += u.stats().results;
+        });
+        if (pl.rgs) s.pixels += pl.rgs->stats().pixels;
+    }
+    s.cache_reads.assign(kinds.size(), 0);
+    s.cache_hits.assign(kinds.size(), 0);
+    for (const CacheInstance& c : caches)
+        for (size_t k = 0; k < kinds.size(); ++k)
+            if (kinds[k] == c.kind) {
+                s.cache_reads[k] += c.cache->stats().accesses;
+                s.cache_hits[k] += c.cache->stats().hits;
+            }
+    for (uint32_t c = 0; c < cfg.dram.channels; ++c) {
+        s.dram_bytes_read += memif->channelStats(c).bytes_from_dram;
+        s.dram_bytes_written += memif->channelStats(c).bytes_to_dram;
+    }
+    return s;
+}
+
+void Chip::Impl::checkPhases(uint64_t cycle) {
+    const std::vector<uint32_t>& starts = trace_opts.phase_starts;
+    const uint64_t n = pipes.size();
+    while (next_phase < starts.size()) {
+        if (!rgs::positionsStarted(starts[next_phase], n,
+                                   [&](uint64_t p) { return pipes[p].rgs->tilesStarted(); }))
+            return;
+        phase_snaps.push_back(snapshot(cycle));
+        ++next_phase;
+    }
+}
+
+std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
+    std::vector<traces::VcdProbe> probes;
+    for (Pipeline& pl : pipes) {
+        addChannelProbes(probes, *pl.packets, {"rgs", "tu"});
+        addChannelProbes(probes, *pl.results, {"tu", "rgs"});
+        addChannelProbes(probes, *pl.leaves, {"tu", "lu"});
+        addChannelProbes(probes, *pl.jobs, {"lu", "iu"});
+        addChannelProbes(probes, *pl.hits, {"iu", "tu"});
+        for (CacheKind k : kinds) {
+            addChannelProbes(probes, *pl.port[int(k)].req, {unitOfCache(k), "cache"});
+            addChannelProbes(probes, *pl.port[int(k)].resp, {unitOfCache(k), "cache"});
+        }
+        if (pl.fb_req) {
+            addChannelProbes(probes, *pl.fb_req, {"rgs", "memif"});
+            addChannelProbes(probes, *pl.fb_resp, {"rgs", "memif"});
+        }
+        // A replay's ray source stands in the shading unit's place, under its tag.
+        probes.push_back(unitStateProbe(withFront(pl, [](const auto& u) { return std::string(u.name()); }),
+                                        "rgs", &frontActivity(pl)));
+        probes.push_back(unitStateProbe(pl.tu->name(), "tu", &pl.tu->stats()));
+        probes.push_back(unitStateProbe(pl.lu->name(), "lu", &pl.lu->stats()));
+        probes.push_back(unitStateProbe(pl.iu->name(), "iu", &pl.iu->stats()));
+    }
+    for (CacheInstance& c : caches) {
+        if (c.req) addChannelProbes(probes, *c.req, {"cache"});
+        if (c.resp) addChannelProbes(probes, *c.resp, {"cache"});
+        addChannelProbes(probes, *c.miss, {"cache", "memif"});
+        addChannelProbes(probes, *c.fill, {"cache", "memif"});
+        const mem::Cache* cache = c.cache.get();
+        probes.push_back({std::string(cache->name()) + ".outstanding_misses", {"cache"}, false,
+                          [cache] { return int64_t(cache->outstandingMisses()); }});
+    }
+    return probes;
+}
+
+void Chip::Impl::buildTraces() {
+    const ChipTraceOptions& t = trace_opts;
+    if (t.sample_every > 0) {
+        traces::TimeSeriesLayout layout;
+        layout.units = {frontUnit(), "tu", "lu", "iu"};
+        for (CacheKind k : kinds) layout.caches.push_back(cacheKindName(k));
+        layout.pipelines = cfg.pipelines;
+        layout.clock_mhz = cfg.clock_mhz;
+        series = std::make_unique<traces::TimeSeries>(layout, t.sample_every);
+        sampler = std::make_unique<traces::TimeSeriesSampler>(
+            "timeseries", chip_clock.period(), [this](uint64_t c) { return snapshot(c); },
+            *series);
+    }
+    if (!t.mem_trace.empty()) {
+        // Requester r of the memory interface: the caches in build order, then each
+        // pipeline's framebuffer port (build()).
+        std::vector<traces::MemTraceRequester> req;
+        for (const CacheInstance& c : caches)
+            req.push_back({c.cache->basename(), cacheKindName(c.kind), unitOfCache(c.kind),
+                           c.pipeline});
+        for (size_t p = 0; p < pipes.size(); ++p)
+            if (pipes[p].fb_req)
+                req.push_back({"p" + std::to_string(p) + "_framebuffer", "framebuffer", "rgs",
+                               int32_t(p)});
+        std::vector<traces::MemTraceSection> sections;
+        for (const MemorySection& s : image.sections) sections.push_back({s.name, s.base, s.size});
+        mem_trace = std::make_unique<traces::MemTraceWriter>(
+            t.mem_trace, t.mem_trace_caches, cfg.clock_mhz, cfg.dram.clock_mhz, req, sections);
+        traces::MemTraceWriter* w = mem_trace.get();
+        memif->setRequestObserver([w](uint64_t cycle, uint32_t r, const rtl::MemRequest& q) {
+            w->write({cycle, q.addr, uint16_t(r), uint16_t(q.size),
+                      q.write ? traces::MemTraceType::DramWrite : traces::MemTraceType::DramRead});
+        });
+        if (t.mem_trace_caches) {
+            for (size_t i = 0; i < caches.size(); ++i) {
+                const uint16_t r = uint16_t(i);
+                caches[i].cache->setAccessObserver(
+                    [w, r](uint64_t cycle, const rtl::MemRequest& q, mem::CacheAccessKind k) {
+                        w->write({cycle, q.addr, r, uint16_t(q.size), memTraceType(k)});
+                    });
+            }
+        }
+    }
+    if (!t.record_rays.empty()) {
+        ray_trace = std::make_unique<traces::RayTraceWriter>(t.record_rays, t.rays_identity);
+        traces::RayTraceWriter* w = ray_trace.get();
+        for (size_t p = 0; p < pipes.size(); ++p)
+            pipes[p].tu->setAcceptObserver(
+                [w, p](uint64_t cycle, const rtl::RayPacket& pk) { w->write(cycle, uint16_t(p), pk); });
+    }
+    if (!t.vcd.empty())
+        vcd = std::make_unique<traces::VcdTracer>("vcd", t.vcd, chip_clock.period(), t.vcd_start,
+                                                  t.vcd_end, t.vcd_units, vcdProbes());
+}
+
+void Chip::Impl::finishTraces() {
+    if (series) series->record(snapshot(frame_cycles));
+    if (mem_trace) mem_trace->close();
+    if (ray_trace) ray_trace->close();
+    if (vcd) vcd->close();
+}
+
+void Chip::Impl::buildPipeline(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const size_t depth = cfg.channel_depth;
+    const std::string n = "p" + std::to_string(p) + "_";
+    auto nm = [&](const char* what) { return n + what; };
+    const uint32_t lanes = cfg.shading.packet_rays;
+
+    pl.rays = std::make_unique<rtl::RayBuffer>(int(cfg.traversal.threads), int(lanes));
+    pl.packets = std::make_unique<rtl::Channel<rtl::RayPacket>>(nm("packets").c_str(), depth);
+    pl.results = std::make_unique<rtl::Channel<rtl::PacketResult>>(nm("results").c_str(), depth);
+    pl.leaves = std::make_unique<rtl::Channel<rtl::LeafRequest>>(nm("leaves").c_str(), depth);
+    // The job channel must sustain ids_per_cycle jobs per cycle (rtl_model/channel.h).
+    pl.jobs = std::make_unique<rtl::Channel<rtl::IntersectionJob>>(
+        nm("jobs").c_str(), std::max<size_t>(depth, 2 * cfg.list.ids_per_cycle));
+    pl.hits = std::make_unique<rtl::Channel<rtl::IntersectionResult>>(nm("hits").c_str(), depth);
+    for (CacheKind k : kinds) {
+        CachePort& port = pl.port[int(k)];
+        const std::string kn = n + cacheKindName(k);
+        port.req = std::make_unique<ReqChannel>((kn + "_req").c_str(), depth);
+        port.resp = std::make_unique<RespChannel>((kn + "_resp").c_str(), depth);
+    }
+    if (replaying()) {
+        std::vector<size_t> mine;
+        for (size_t i = 0; i < replay.trace->packets.size(); ++i)
+            if (replay.trace->packets[i].pipeline % cfg.pipelines == uint32_t(p)) mine.push_back(i);
+        pl.source = std::make_unique<traces::RaySource>(nm("source").c_str(), *replay.trace,
+                                                        std::move(mine), replay.pace);
+        pl.source->bind(*pl.packets, *pl.results);
+        pl.source->clk(chip_clock.clock());
+    } else {
+        buildShadingUnit(p);
+    }
+    buildTraversal(p);
+}
+
+void Chip::Impl::buildShadingUnit(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const size_t depth = cfg.channel_depth;
+    const std::string n = "p" + std::to_string(p) + "_";
+    auto nm = [&](const char* what) { return n + what; };
+    pl.fb_req = std::make_unique<ReqChannel>(nm("fb_req").c_str(), depth);
+    pl.fb_resp = std::make_unique<RespChannel>(nm("fb_resp").c_str(), depth);
+
+    rgs::ShadingUnitConfig sc = cfg.shading;
+    sc.shading_line_bytes = cfg.cache(CacheKind::Shading).line_bytes;
+    sc.texture_line_bytes = cfg.cache(CacheKind::Texture).line_bytes;
+    sc.framebuffer_write_bytes = cfg.framebufferWriteBytes();
+    rgs::ShadingFrame f = frame;
+    f.pipeline = uint32_t(p);
+    f.pipelines = cfg.pipelines;
+    pl.rgs = std::make_unique<rgs::ShadingUnit>(nm("rgs").c_str(), sc, f);
+    CachePort* tex = built(CacheKind::Texture) ? &pl.port[int(CacheKind::Texture)] : nullptr;
+    pl.rgs->bind(*pl.packets, *pl.results, *pl.port[int(CacheKind::Shading)].req,
+                 *pl.port[int(CacheKind::Shading)].resp, tex ? tex->req.get() : nullptr,
+                 tex ? tex->resp.get() : nullptr, *pl.fb_req, *pl.fb_resp);
+    pl.rgs->clk(chip_clock.clock());
+}
+
+void Chip::Impl::buildTraversal(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const std::string n = "p" + std::to_string(p) + "_";
+    auto nm = [&](const char* what) { return n + what; };
+    const uint32_t lanes = cfg.shading.packet_rays;
+    tu::TraversalUnitConfig tc = cfg.traversal;
+    tc.lanes = lanes;
+    tc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
+    tc.nodes_base = image.section("nodes").base;
+    tc.root_bounds = image.kd_bounds;
+    tc.intersection_format = cfg.intersection.format;
+    pl.tu = std::make_unique<tu::TraversalUnit>(nm("tu").c_str(), tc, *pl.rays);
+    pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
+                *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);
+    pl.tu->clk(chip_clock.clock());
+
+    tu::ListUnitConfig lc = cfg.list;
+    lc.line_bytes = cfg.cache(CacheKind::List).line_bytes;
+    lc.lists_base = image.section("lists").base;
+    pl.lu = std::make_unique<tu::ListUnit>(nm("lu").c_str(), lc);
+    pl.lu->bind(*pl.leaves, *pl.jobs, *pl.port[int(CacheKind::List)].req,
+                *pl.port[int(CacheKind::List)].resp);
+    pl.lu->clk(chip_clock.clock());
+
+    iu::IntersectionUnitConfig ic = cfg.intersection;
+    ic.line_bytes = cfg.cache(CacheKind::Triangle).line_bytes;
+    ic.triangles_base = image.section("triangles").base;
+    pl.iu = std::make_unique<iu::IntersectionUnit>(nm("iu").c_str(), ic, *pl.rays);
+    pl.iu->bind(*pl.jobs, *pl.hits, *pl.port[int(CacheKind::Triangle)].req,
+                *pl.port[int(CacheKind::Triangle)].resp);
+    pl.iu->clk(chip_clock.clock());
+}
+
+void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills) {
+    const size_t depth = cfg.channel_depth;
+    auto make = [&](CacheKind k, int pipeline) -> CacheInstance& {
+        caches.emplace_back();
+        CacheInstance& c = caches.back();
+        c.kind = k;
+        c.pipeline = pipeline;
+        const std::string n = (pipeline < 0 ? std::string("shared_")
+                                            : "p" + std::to_string(pipeline) + "_") +
+                              cacheKindName(k) + "_cache";
+        c.miss = std::make_unique<ReqChannel>((n + "_miss").c_str(), depth);
+        c.fill = std::make_unique<RespChannel>((n + "_fill").c_str(), depth);
+        c.cache = std::make_unique<mem::Cache>(n.c_str(), cfg.cache(k));
+        c.cache->bindFunctional(backdoor);
+        c.cache->clk(chip_clock.clock());
+        misses.push_back(c.miss.get());
+        fills.push_back(c.fill.get());
+        return c;
+    };
+    caches.reserve(kinds.size() * pipes.size());
+    for (CacheKind k : kinds) {
+        if (cfg.cache_sharing == CacheSharing::PerPipeline) {
+            for (size_t p = 0; p < pipes.size(); ++p) {
+                CacheInstance& c = make(k, int(p));
+                CachePort& port = pipes[p].port[int(k)];
+                c.cache->bind(*port.req, *port.resp, *c.miss, *c.fill);
+            }
+            continue;
+        }
+        CacheInstance& c = make(k, -1);
+        const std::string n = std::string("shared_") + cacheKindName(k);
+        c.req = std::make_unique<ReqChannel>((n + "_req").c_str(), depth);
+        c.resp = std::make_unique<RespChannel>((n + "_resp").c_str(), depth);
+        std::vector<ReqChannel*> ins;
+        std::vector<RespChannel*> outs;
+        for (Pipeline& pl : pipes) {
+            ins.push_back(pl.port[int(k)].req.get());
+            outs.push_back(pl.port[int(k)].resp.get());
+        }
+        c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
+            (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
+        c.arbiter->clk(chip_clock.clock());
+        c.router = std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(),
+                                                                          *c.resp, outs);
+        c.router->clk(chip_clock.clock());
+        c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
+    }
+}
+
+void Chip::Impl::build() {
+    pipes.resize(cfg.pipelines);
+    for (int p = 0; p < int(cfg.pipelines); ++p) buildPipeline(p);
+    std::vector<ReqChannel*> misses;
+    std::vector<RespChannel*> fills;
+    buildCaches(misses, fills);
+    // Framebuffer writes bypass the caches (the chip never reads the framebuffer back).
+    for (Pipeline& pl : pipes) {
+        if (!pl.fb_req) continue;
+        misses.push_back(pl.fb_req.get());
+        fills.push_back(pl.fb_resp.get());
+    }
+    dram_ports = std::make_unique<mem::DramPorts>("dram", cfg.dram.channels,
+                                                  cfg.memory_interface.cdc_depth,
+                                                  cfg.memory_interface.cdc_depth);
+    memif = std::make_unique<mem::MemoryInterface>("memif", cfg.memory_interface, cfg.dram,
+                                                   misses, fills, *dram_ports);
+    memif->clk(chip_clock.clock());
+    dram = mem::makeDram("dram", cfg.dram, backdoor, *dram_ports);
+    dram->dram_clk(dram_clock.clock());
+
+    std::function<void(uint64_t)> on_cycle;
+    if (!trace_opts.phase_starts.empty()) {
+        if (replaying()) throw std::invalid_argument("sampled phases need shading units, not a replay");
+        on_cycle = [this](uint64_t c) { checkPhases(c); };
+    }
+    controller = std::make_unique<FrameController>("frame", [this] { return allDone(); },
+                                                   std::move(on_cycle));
+    controller->clk(chip_clock.clock());
+    watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
+    watchdog->clk(chip_clock.clock());
+    for (size_t p = 0; p < pipes.size(); ++p) {
+        Pipeline& pl = pipes[p];
+        const std::string n = "pipeline" + std::to_string(p) + ".";
+        watchdog->addUnit(
+            n + frontUnit(), [&pl] { return withFront(pl, [](const auto& u) { return u.progress(); }); },
+            [&pl] { return withFront(pl, [](const auto& u) { return u.describe(); }); });
+        watchdog->addUnit(
+            n + "tu", [&pl] { return pl.tu->progress(); }, [&pl] { return pl.tu->describe(); });
+        watchdog->addUnit(
+            n + "lu",
+            [&pl] { return pl.lu->stats().leaf_requests + pl.lu->stats().ids; },
+            [&pl] {
+                return "leaf requests " + std::to_string(pl.lu->stats().leaf_requests) +
+                       ", jobs " + std::to_string(pl.lu->stats().ids) +
+                       (pl.lu->idle() ? ", idle" : ", holding leaves");
+            });
+        watchdog->addUnit(
+            n + "iu", [&pl] { return pl.iu->stats().jobs + pl.iu->stats().results; },
+            [&pl] {
+                return "jobs " + std::to_string(pl.iu->stats().jobs) + ", results " +
+                       std::to_string(pl.iu->stats().results) +
+                       (pl.iu->idle() ? ", idle" : ", holding jobs");
+            });
+    }
+    for (CacheInstance& c : caches) {
+        const mem::Cache* cache = c.cache.get();
+        watchdog->addUnit(
+            cache->name(), [cache] { return cache->stats().accesses + cache->stats().fills; },
+            [cache] {
+                return "outstanding misses " + std::to_string(cache->outstandingMisses()) +
+                       (cache->idle() ? ", idle" : "");
+            });
+    }
+}
+
+void Chip::Impl::finishStats() {
+    frame_cycles = controller->finished() ? controller->frameCycles() : controller->cycles();
+    dram_cycles = dram->cycles();
+    units = {};
+    rays_by_kind = {};
+    packets_by_kind = {};
+    pixels = traversal_steps = lane_steps = lane_tests = 0;
+    for (const Pipeline& pl : pipes) {
+        addActivity(units.rgs, frontActivity(pl));
+        addActivity(units.tu, pl.tu->stats());
+        addActivity(units.lu, pl.lu->stats());
+        addActivity(units.iu, pl.iu->stats());
+        withFront(pl, [this](const auto& u) {
+            for (int k = 0; k < rtl::kRayKinds; ++k) {
+                rays_by_kind[size_t(k)] += u.stats().rays[size_t(k)];
+                packets_by_kind[size_t(k)] += u.stats().packets[size_t(k)];
+            }
+        });
+        if (pl.rgs) pixels += pl.rgs->stats().pixels;
+        traversal_steps += pl.tu->stats().traversal_steps;
+        lane_steps += pl.tu->stats().lane_steps;
+        lane_tests += pl.iu->stats().lane_tests;
+    }
+    for (mem::CacheStats& s : cache_totals) s = {};
+    for (const CacheInstance& c : caches) addCacheStats(cache_totals[int(c.kind)], c.cache->stats());
+    dram_bytes_read = dram_bytes_written = 0;
+    for (uint32_t c = 0; c < cfg.dram.channels; ++c) {
+        dram_bytes_read += memif->channelStats(c).bytes_from_dram;
+        dram_bytes_written += memif->channelStats(c).bytes_to_dram;
+    }
+}
+
+Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const rgs::ShadingFrame& frame,
+           const ChipTraceOptions& traces)
+    : impl_(std::make_unique<Impl>(cfg, image, frame, ChipReplay{}, traces)) {}
+
+Chip::Chip(const ChipConfig& cfg, MemoryImage& image, const ChipReplay& replay,
+           const ChipTraceOptions& traces)
+    : impl_(std::make_unique<Impl>(cfg, image, rgs::ShadingFrame{}, replay, traces)) {
+    if (!replay.trace) throw std::invalid_argument("Chip: a replay needs a ray trace");
+}
+
+rgs::TileCycles Chip::tileCycles() const {
+    rgs::TileCycles t;
+    for (const Pipeline& pl : impl_->pipes) {
+        if (!pl.rgs) continue;
+        const rgs::TileCycles& mine = pl.rgs->tileCycles();
+        if (t.cycles.empty()) {
+            t = mine;
+            continue;
+        }
+        // Every tile belongs to one pipeline: the others hold 0 for it.
+        for (size_t i = 0; i < t.cycles.size(); ++i) t.cycles[i] += mine.cycles[i];
+    }
+    return t;
+}
+
+traces::RayTraceIdentity rayTraceIdentity(const ChipConfig& cfg, const MemoryImage& image,
+                                          uint32_t width, uint32_t height,
+                                          const std::string& scene) {
+    std::vector<traces::HashedSection> sections;
+    for (const char* name : {"nodes", "lists", "triangles"}) {
+        const MemorySection& s = image.section(name);
+        sections.push_back({s.base, image.bytes.data() + s.base, s.size});
+    }
+    traces::RayTraceIdentity id;
+    id.image_hash = traces::traversalImageHash(sections);
+    id.width = width;
+    id.height = height;
+    id.pipelines = cfg.pipelines;
+    id.lanes = cfg.shading.packet_rays;
+    id.triangle_test = uint32_t(cfg.intersection.test);
+    id.scene = scene;
+    return id;
+}
+
+Chip::~Chip() = default;
+
+std::vector<CacheKind> Chip::cacheKinds() const { return impl_->kinds; }
+
+const traces::TimeSeries* Chip::timeSeries() const { return impl_->series.get(); }
+
+const std::vector<traces::SeriesSnapshot>& Chip::phaseSnapshots() const {
+    return impl_->phase_snaps;
+}
+
+traces::SeriesSnapshot Chip::finalSnapshot() const { return impl_->snapshot(impl_->frame_cycles); }
+
+std::vector<std::string> Chip::hardware() const {
+    const Impl& m = *impl_;
+    std::vector<std::string> h;
+    h.push_back(std::to_string(m.cfg.pipelines) + " pipeline" + (m.cfg.pipelines > 1 ? "s" : "") +
+                (m.replaying() ? " of ray source (replay), TU (" : " of RGS, TU (") +
+                std::to_string(m.cfg.traversal.threads) + " threads of " +
+                std::to_string(m.cfg.shading.packet_rays) + " rays), LU, IU (" +
+                std::to_string(m.cfg.intersection.lanes) + " lanes, " +
+                triangleTestName(m.cfg.intersection.test) + ")");
+    std::string caches;
+    for (CacheKind k : m.kinds) caches += (caches.empty() ? "" : ", ") + std::string(cacheKindName(k));
+    h.push_back("caches (" +
+                std::string(m.cfg.cache_sharing == CacheSharing::Shared ? "shared" : "per pipeline") +
+                "): " + caches);
+    const std::string memory =
+        "memory interface -> DRAM (" +
+        std::string(m.cfg.dram.model == mem::DramModel::Ddr ? "DDR" : "simple") + ", " +
+        std::to_string(m.cfg.dram.channels) + " channels)";
+    if (m.replaying()) {
+        h.push_back("shading unit, shading and texture caches, framebuffer: not built (replay of " +
+                    std::to_string(m.replay.trace->packets.size()) + " recorded packets, pace " +
+                    traces::raySourcePaceName(m.replay.pace) + ")");
+        h.push_back(memory);
+        return h;
+    }
+    if (!m.built(CacheKind::Texture))
+        h.push_back("texture cache: not built (no textured materials)");
+    h.push_back(std::string("shadow packets: ") +
+                (m.frame.shadows ? "one per light (" + std::to_string(m.frame.lights.size()) + ")"
+                                 : m.frame.head_light ? "none (no lights: head light)" : "none"));
+    h.push_back(std::string("reflection packets: ") +
+                (m.frame.reflection ? "yes" : "none (no reflective material)"));
+    h.push_back(std::string("refraction packets: ") +
+                (m.frame.refraction ? "yes" : "none (no transmissive material)"));
+    h.push_back(memory);
+    return h;
+}
+
+ChipOutcome Chip::run(const std::function<void(double)>& progress) {
+    Impl& m = *impl_;
+    ChipOutcome out;
+    const auto start = std::chrono::steady_clock::now();
+    // Slices of simulated time between progress reports.
+    const sc_core::sc_time slice = m.chip_clock.period() * 20000.0;
+    try {
+        while (!m.controller->finished() && !m.watchdog->report().fired) {
+            sc_core::sc_start(slice);
+            if (progress) progress(m.tileFraction());
+            if (sc_core::sc_get_status() == sc_core::SC_STOPPED) break;
+        }
+    } catch (const std::exception& e) {
+        out.error = e.what();
+    }
+    out.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    m.finishStats();
+    m.finishTraces();
+    out.completed = out.error.empty() && m.controller->finished();
+    out.deadlock = m.watchdog->report().fired;
+    if (out.deadlock) out.error = m.watchdog->report().text;
+    out.cycles = m.frame_cycles;
+    out.dram_cycles = m.dram_cycles;
+    return out;
+}
+
+void Chip::registerStats(rtl::StatsRegistry& reg) {
+    Impl& m = *impl_;
+    const double mhz = m.cfg.clock_mhz;
+    registerFrameTotals(reg, m, mhz, m.cfg.shading.packet_rays, "chip cycles of the frame",
+                        "all channels");
+    reg.addCounter("chip.dram_cycles", &m.dram_cycles, "cycles", "DRAM clock cycles simulated");
+    if (m.replaying())
+        registerActivity(reg, "units.source.", m.units.rgs,
+                         "summed over pipelines: ray source (replay) sent a packet");
+    else
+        registerActivity(reg, "units.rgs.", m.units.rgs, "summed over pipelines: shading unit busy");
+    registerActivity(reg, "units.tu.", m.units.tu, "summed over pipelines: traversal unit busy");
+    registerActivity(reg, "units.lu.", m.units.lu, "summed over pipelines: list unit busy");
+    registerActivity(reg, "units.iu.", m.units.iu, "summed over pipelines: intersection unit busy");
+    for (CacheKind k : m.kinds)
+        m.cache_totals[int(k)].registerStats(reg, std::string("caches.") + cacheKindName(k));
+    for (size_t p = 0; p < m.pipes.size(); ++p) {
+        const Pipeline& pl = m.pipes[p];
+        const std::string n = "pipeline" + std::to_string(p) + ".";
+        withFront(pl, [&](const auto& u) { u.registerStats(reg, n + m.frontUnit()); });
+        pl.tu->registerStats(reg, n + "tu");
+        pl.lu->registerStats(reg, n + "lu");
+        pl.iu->registerStats(reg, n + "iu");
+    }
+    if (m.cfg.cache_sharing == CacheSharing::PerPipeline && m.pipes.size() > 1)
+        for (const CacheInstance& c : m.caches)
+            c.cache->registerStats(reg, "pipeline" + std::to_string(c.pipeline) + ".caches." +
+                                            cacheKindName(c.kind));
+    m.memif->registerStats(reg, "memory_interface");
+    m.dram->registerStats(reg, "dram");
+}
+
+}  // namespace rtsim

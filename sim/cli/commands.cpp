@@ -1,0 +1,86 @@
+#include "sim/cli/commands.h"
+
+#include <cstdio>
+#include <exception>
+
+#include <CLI/CLI.hpp>
+
+#include "scene/loader.h"
+#include "sim/cli/cli_commands.h"
+#include "sim/report/summary_text.h"
+#include "sim/util/output_files.h"
+
+namespace rtsim {
+
+void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
+    std::string builtins;
+    for (const std::string& n : builtinSceneNames()) builtins += (builtins.empty() ? "" : ", ") + n;
+    cmd.add_option("scene", args.scene,
+                   "scene file (.gltf .glb .obj .nff) or built-in name (" + builtins + ")")
+        ->capture_default_str();
+    cmd.add_option("--tessellation", args.load.tessellation,
+                   "tessellation level of NFF spheres/cones and built-in shapes (0-7)")
+        ->check(CLI::Range(0, 7))
+        ->capture_default_str();
+    cmd.add_option("--camera", args.load.camera_index,
+                   "glTF: index of the perspective camera to use (default: the first)");
+    if (with_resolution) {
+        cmd.add_option("--width", args.width, "image width in pixels (default: the scene's)")
+            ->check(CLI::Range(1, 16384));
+        cmd.add_option("--height", args.height, "image height in pixels (default: the scene's)")
+            ->check(CLI::Range(1, 16384));
+    }
+}
+
+std::vector<std::string> sceneArguments(const SceneArgs& a) {
+    std::vector<std::string> v = {a.scene, "--tessellation", std::to_string(a.load.tessellation)};
+    if (a.load.camera_index >= 0) v.insert(v.end(), {"--camera", std::to_string(a.load.camera_index)});
+    if (a.width > 0) v.insert(v.end(), {"--width", std::to_string(a.width)});
+    if (a.height > 0) v.insert(v.end(), {"--height", std::to_string(a.height)});
+    return v;
+}
+
+void addChipConfigOptions(CLI::App& cmd, std::string& config, std::vector<std::string>& sets) {
+    cmd.add_option("--config", config,
+                   "chip configuration: a TOML file or a preset (saarcor, saarcor-fpga, rpu); "
+                   "default: the built-in defaults");
+    cmd.add_option("--set", sets, "override one key, e.g. --set caches.node.size_kib=8 "
+                                  "(repeatable; see rtsim config --explain)")
+        ->allow_extra_args(false);
+}
+
+void printRunSummary(const std::string& dir, const nlohmann::json& stats) {
+    const std::string text = runSummaryText(stats);
+    writeFileAtomic(dir + "/summary.txt", text);
+    std::fputs(text.c_str(), stdout);
+}
+
+int runCommandLine(int argc, char** argv) {
+    CLI::App app{"rtsim: a cycle-level simulator of a SaarCOR-style ray tracing chip, "
+                 "with its golden reference tracer"};
+    app.require_subcommand(1);
+    int exit_status = 0;
+    registerGoldenCommand(app, exit_status);
+    registerCompareCommand(app, exit_status);
+    registerSceneInfoCommand(app, exit_status);
+    registerRunCommand(app, exit_status);
+    registerConfigCommand(app, exit_status);
+    registerSweepCommand(app, exit_status);
+    registerPlotCommand(app, exit_status);
+    registerTraceCommand(app, exit_status);
+    registerReplayCommand(app, exit_status);
+    registerReportCommand(app, exit_status);
+    registerPrecisionCommand(app, exit_status);
+    registerFidelityCommand(app, exit_status);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? 0 : 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rtsim: error: %s\n", e.what());
+        return 2;
+    }
+    return exit_status;
+}
+
+}  // namespace rtsim

@@ -1,0 +1,487 @@
+// The functional packet model shared by the tlm and analytic modes (contract in
+// packet_model.h).
+#include "sim/fidelity/packet_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <optional>
+#include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "datapath/camera.h"
+#include "datapath/chip_formats.h"
+#include "datapath/intersect_triangle_format.h"
+#include "datapath/intersect_triangle.h"
+#include "datapath/kd_node.h"
+#include "datapath/texture_sample.h"
+#include "datapath/triangle_record.h"
+#include "intersection_unit/lane_test.h"
+#include "shading_unit/lane_shading.h"
+#include "shading_unit/tile_walk.h"
+#include "traversal_unit/packet_walk.h"
+
+namespace rtsim::fidelity {
+
+namespace {
+
+uint32_t popcount(uint64_t m) {
+    return uint32_t(__builtin_popcountll(m));
+}
+
+/// Call fn(addr, size) for every piece of [addr, addr + size) split at line boundaries.
+template <class Fn>
+void forEachLinePiece(uint64_t addr, uint64_t size, uint32_t line, Fn&& fn) {
+    while (size > 0) {
+        const uint64_t room = line - (addr & (line - 1));
+        const uint64_t len = std::min(size, room);
+        fn(addr, uint32_t(len));
+        addr += len;
+        size -= len;
+    }
+}
+
+}  // namespace
+
+WorkCounters& WorkCounters::operator+=(const WorkCounters& o) {
+    for (int k = 0; k < rtl::kRayKinds; ++k) {
+        packets[size_t(k)] += o.packets[size_t(k)];
+        rays[size_t(k)] += o.rays[size_t(k)];
+    }
+    lanes_shaded += o.lanes_shaded;
+    shading_requests += o.shading_requests;
+    shading_bytes_requested += o.shading_bytes_requested;
+    texture_requests += o.texture_requests;
+    texture_bytes_requested += o.texture_bytes_requested;
+    pixels += o.pixels;
+    framebuffer_bytes += o.framebuffer_bytes;
+    tu_packets += o.tu_packets;
+    tu_rays += o.tu_rays;
+    traversal_steps += o.traversal_steps;
+    lane_steps += o.lane_steps;
+    leaves_visited += o.leaves_visited;
+    empty_leaves_visited += o.empty_leaves_visited;
+    lane_leaf_visits += o.lane_leaf_visits;
+    intersection_results += o.intersection_results;
+    node_requests += o.node_requests;
+    node_bytes_requested += o.node_bytes_requested;
+    stack_pushes += o.stack_pushes;
+    stack_pops += o.stack_pops;
+    max_stack_depth = std::max(max_stack_depth, o.max_stack_depth);
+    early_terminated_lanes += o.early_terminated_lanes;
+    leaf_requests += o.leaf_requests;
+    ids += o.ids;
+    line_requests += o.line_requests;
+    list_bytes_requested += o.list_bytes_requested;
+    jobs += o.jobs;
+    lane_tests += o.lane_tests;
+    iu_hits += o.iu_hits;
+    record_requests += o.record_requests;
+    record_bytes_requested += o.record_bytes_requested;
+    iu_issue_cycles += o.iu_issue_cycles;
+    return *this;
+}
+
+// ---- the packet model ------------------------------------------------------------------------
+
+struct PacketModel::Impl {
+    /// A packet formed, not yet traced: its rays and each lane's ray-tree depth.
+    struct Pending {
+        rtl::RayPacket packet;
+        uint32_t tree = 0;
+        uint64_t parent = UINT64_MAX;
+        std::array<uint8_t, rtl::kMaxPacketLanes> depth{};
+    };
+    /// One pipeline's shading unit: its tiles and its queued secondary packets.
+    struct Pipe {
+        rgs::ShadingFrame frame;
+        std::vector<uint32_t> walk;
+        size_t next_tile = 0;
+        uint64_t seq = 0;
+        std::deque<Pending> secondary;
+    };
+
+    const ChipConfig& cfg;
+    const MemoryImage& image;
+    CameraBasis basis;
+    uint32_t side = 1, tiles_x = 0, tiles_y = 0;
+    uint64_t nodes_base = 0, lists_base = 0, triangles_base = 0;
+    uint32_t line[kCacheKinds] = {};
+    std::vector<Pipe> pipes;
+    PacketHitObserver observer;
+
+    /// traversal.format / intersection.format: the chip's datapaths in a number format (none:
+    /// the float datapaths), computed as the TU and IU compute them.
+    std::optional<TraversalPrecision> precision;
+    std::optional<NumberFormat> test_format;
+
+    // Scratch reused for every packet.
+    tu::PacketWalk walk;
+    tu::FormatLanes format_lanes;
+    std::array<FormatPreparedRay, rtl::kMaxPacketLanes> format_prepared{};
+    std::vector<tu::PacketCell> stack;
+    std::array<PreparedRay, rtl::kMaxPacketLanes> prepared{};
+    std::array<Hit, rtl::kMaxPacketLanes> candidates{};
+    std::unordered_set<uint64_t> fetched;
+    rgs::LaneShade shaded;
+
+    Impl(const ChipConfig& c, const MemoryImage& img, const rgs::ShadingFrame& frame)
+        : cfg(c),
+          image(img),
+          precision(chipTraversalPrecision(c.traversal.format, c.intersection.format)),
+          test_format(parseChipFormat(c.intersection.format)) {
+        if (precision) format_lanes.precision = *precision;
+        basis = makeCameraBasis(frame.camera);
+        side = rgs::tileSide(cfg.shading.packet_rays);
+        const uint32_t w = uint32_t(std::max(0, frame.camera.width));
+        const uint32_t h = uint32_t(std::max(0, frame.camera.height));
+        tiles_x = (w + side - 1) / side;
+        tiles_y = (h + side - 1) / side;
+        nodes_base = image.section("nodes").base;
+        lists_base = image.section("lists").base;
+        triangles_base = image.section("triangles").base;
+        for (int k = 0; k < kCacheKinds; ++k) line[k] = cfg.caches[k].line_bytes;
+        pipes.resize(cfg.pipelines);
+        for (uint32_t p = 0; p < cfg.pipelines; ++p) {
+            Pipe& pl = pipes[p];
+            pl.frame = frame;
+            pl.frame.pipeline = p;
+            pl.frame.pipelines = cfg.pipelines;
+            pl.frame.max_depth = std::max(1, pl.frame.max_depth);
+            pl.walk = rgs::tileWalk(cfg.shading.tile_order, tiles_x, tiles_y, p, cfg.pipelines,
+                                    frame.sample_positions);
+        }
+    }
+
+    template <class Record>
+    Record read(uint64_t addr) const {
+        if (addr + sizeof(Record) > image.bytes.size())
+            throw std::out_of_range("analytic model: read beyond the memory image");
+        return decodeRecord<Record>(image.bytes.data() + addr);
+    }
+
+    /// The primary packet of walk position `k` of pipeline `pl`; its rows' framebuffer writes
+    /// go to `writes`.
+    Pending primary(const Pipe& pl, size_t k, WorkCounters& c,
+                    std::vector<rtl::LineAccess>& writes) const {
+        Pending pk;
+        const uint32_t t = pl.walk[k];
+        const int x0 = int((t % tiles_x) * side), y0 = int((t / tiles_x) * side);
+        pk.packet.kind = rtl::RayKind::Primary;
+        pk.tree = uint32_t(k);
+        const Camera& cam = pl.frame.camera;
+        for (uint32_t ly = 0; ly < side; ++ly) {
+            const int y = y0 + int(ly);
+            if (y >= cam.height) continue;
+            const uint32_t width = std::min<uint32_t>(side, uint32_t(cam.width - x0));
+            for (uint32_t lx = 0; lx < width; ++lx) {
+                const size_t lane = ly * side + lx;
+                pk.packet.rays[lane] = primaryRay(basis, x0 + int(lx), y);
+                pk.packet.lane_mask |= uint64_t(1) << lane;
+                pk.depth[lane] = 1;
+            }
+            c.pixels += width;
+            c.framebuffer_bytes += 16ull * width;
+            rtl::LineAccess pieces[16];
+            const int n = rtl::splitIntoLineAccesses(
+                pl.frame.framebuffer_base + 16ull * (uint64_t(y) * uint64_t(cam.width) + uint64_t(x0)),
+                16 * width, cfg.framebufferWriteBytes(), pieces, 16);
+            writes.insert(writes.end(), pieces, pieces + n);
+        }
+        return pk;
+    }
+
+    uint32_t newGroup(PacketWork& w, StepKind kind, uint32_t fixed, uint32_t busy = 0,
+                      Resource resource = Resource::None, bool traversal = true) {
+        WorkGroup g;
+        g.fixed = fixed;
+        g.busy = busy;
+        g.resource = resource;
+        g.traversal = traversal;
+        g.kind = kind;
+        w.groups.push_back(g);
+        return uint32_t(w.groups.size() - 1);
+    }
+    void access(PacketWork& w, CacheKind kind, uint64_t addr, uint32_t size, uint32_t group) {
+        w.accesses.push_back({kind, addr, size, group});
+    }
+
+    /// The leaf `n` at the packet's current cell: the list unit's reads, the intersection
+    /// unit's record reads and tests, and the traversal unit's taking of the results.
+    void leaf(const KdNode& n, PacketWork& w) {
+        WorkCounters& c = w.counters;
+        const uint64_t mask = walk.at.mask;
+        const uint32_t count = n.triangleCount(), first = n.firstTriangle();
+        ++c.leaves_visited;
+        c.lane_leaf_visits += popcount(mask);
+        ++c.leaf_requests;
+        const uint32_t ids_per_cycle = cfg.list.ids_per_cycle;
+        const uint32_t list_group = newGroup(w, StepKind::List, 1);
+        forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
+                         [&](uint64_t a, uint32_t s) {
+                             access(w, CacheKind::List, a, s, list_group);
+                             ++c.line_requests;
+                             c.list_bytes_requested += s;
+                         });
+        const uint32_t lanes = popcount(mask);
+        const uint32_t beats = (lanes + cfg.intersection.lanes - 1) / cfg.intersection.lanes;
+        const uint32_t emit = (count + ids_per_cycle - 1) / ids_per_cycle;
+        const uint32_t tri_group =
+            newGroup(w, StepKind::Triangles, cfg.intersection.latency,
+                     std::max(emit, count * beats), Resource::Intersection);
+        w.groups[tri_group].jobs = count;
+        w.groups[tri_group].beats = beats;
+        for (uint32_t i = 0; i < count; ++i) {
+            const uint32_t tri = read<uint32_t>(lists_base + 4ull * (first + i));
+            const uint64_t rec = triangles_base + uint64_t(kTriangleRecordBytes) * tri;
+            forEachLinePiece(rec, kTriangleRecordBytes, line[int(CacheKind::Triangle)],
+                             [&](uint64_t a, uint32_t s) {
+                                 access(w, CacheKind::Triangle, a, s, tri_group);
+                                 ++c.record_requests;
+                                 c.record_bytes_requested += s;
+                             });
+            if (rec + kTriangleRecordBytes > image.bytes.size())
+                throw std::out_of_range("analytic model: triangle record beyond the image");
+            const uint8_t* bytes = image.bytes.data() + rec;
+            uint64_t hit_mask = 0;
+            for (uint64_t m = mask; m; m &= m - 1) {
+                const size_t l = size_t(__builtin_ctzll(m));
+                Hit h;
+                const bool crossed =
+                    test_format ? iu::testTriangleLaneInFormat(cfg.intersection.test,
+                                                               format_prepared[l], bytes, tri, h)
+                                : iu::testTriangleLane(cfg.intersection.test, prepared[l], bytes,
+                                                       tri, h);
+                if (crossed) {
+                    hit_mask |= uint64_t(1) << l;
+                    candidates[l] = h;
+                }
+            }
+            ++c.ids;
+            ++c.jobs;
+            c.lane_tests += lanes;
+            c.iu_hits += popcount(hit_mask);
+            c.iu_issue_cycles += beats;
+            ++c.intersection_results;
+            walk.takeResult(hit_mask, candidates);
+        }
+    }
+
+    /// Walk the packet through the tree (the traversal unit's rules) and return its result.
+    rtl::PacketResult traverse(const Pending& pk, PacketWork& w) {
+        WorkCounters& c = w.counters;
+        const uint64_t traceable =
+            precision ? walk.beginInFormat(pk.packet, image.kd_bounds, format_lanes)
+                      : walk.begin(pk.packet, image.kd_bounds);
+        for (uint64_t m = traceable; m; m &= m - 1) {
+            const size_t l = size_t(__builtin_ctzll(m));
+            prepared[l] = prepareRay(pk.packet.rays[l]);
+            if (test_format) format_prepared[l] = prepareRayInFormat(prepared[l].ray, *test_format);
+        }
+        stack.clear();
+        if (!walk.active) newGroup(w, StepKind::Start, 1);  // no lane enters the tree: done at once
+        if (walk.active) {
+            for (;;) {
+                const uint32_t g =
+                    newGroup(w, StepKind::Node, cfg.traversal.step_latency - 1, 1,
+                             Resource::StepDatapath);
+                const uint64_t addr = nodes_base + 8ull * walk.at.node;
+                access(w, CacheKind::Node, addr, 8, g);
+                ++c.node_requests;
+                c.node_bytes_requested += 8;
+                if (addr + 8 > image.bytes.size())
+                    throw std::out_of_range("analytic model: node beyond the memory image");
+                const KdNode n = decodeKdNode(image.bytes.data() + addr);
+                bool descend = false;
+                if (!n.isLeaf()) {
+                    ++c.traversal_steps;
+                    c.lane_steps += popcount(walk.at.mask);
+                    const tu::PacketStep s =
+                        precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
+                    if (s.push) {
+                        if (stack.size() >= cfg.traversal.stack_depth)
+                            throw std::length_error("analytic model: traversal stack overflow");
+                        stack.push_back(s.deferred);
+                        ++c.stack_pushes;
+                        c.max_stack_depth = std::max<uint64_t>(c.max_stack_depth, stack.size());
+                    }
+                    descend = s.descend;
+                } else if (n.triangleCount() == 0) {
+                    ++c.empty_leaves_visited;
+                } else {
+                    leaf(n, w);
+                }
+                if (descend) continue;
+                const bool more = walk.pop([&] { return !stack.empty(); },
+                                           [&] {
+                                               const tu::PacketCell e = stack.back();
+                                               stack.pop_back();
+                                               ++c.stack_pops;
+                                               return e;
+                                           },
+                                           c.early_terminated_lanes,
+                                           precision ? &format_lanes : nullptr);
+                if (!more) break;
+            }
+        }
+        return walk.result(0, pk.packet.kind);
+    }
+
+    /// Read a record through the shading (port 0) or texture (port 1) cache once per packet.
+    void fetch(PacketWork& w, bool texture, uint64_t addr, uint32_t size, uint32_t group) {
+        if (!fetched.insert((uint64_t(texture) << 63) | addr).second) return;
+        WorkCounters& c = w.counters;
+        const CacheKind kind = texture ? CacheKind::Texture : CacheKind::Shading;
+        forEachLinePiece(addr, size, line[int(kind)], [&](uint64_t a, uint32_t s) {
+            access(w, kind, a, s, group);
+            ++(texture ? c.texture_requests : c.shading_requests);
+            (texture ? c.texture_bytes_requested : c.shading_bytes_requested) += s;
+        });
+    }
+
+    /// The shading unit's work on a closest-hit result: record reads and shading of every
+    /// hit lane; the spawned packets are queued on the pipeline.
+    void shade(Pipe& pl, const Pending& pk, const rtl::PacketResult& r, PacketWork& w) {
+        const uint64_t hits = r.hit_mask & r.lane_mask;
+        if (!hits) return;
+        const rgs::ShadingFrame& f = pl.frame;
+        w.counters.lanes_shaded += popcount(hits);
+        fetched.clear();
+        const size_t first_access = w.accesses.size();
+        const uint32_t g_rec = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t g_mat = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t g_hdr = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t g_tex = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+        const uint32_t rate = cfg.shading.shade_lanes_per_cycle;
+        newGroup(w, StepKind::Shade, cfg.shading.shade_latency,
+                 (popcount(hits) + rate - 1) / rate, Resource::Shading, false);
+        const size_t n_lights = f.lights.size();
+        std::vector<Pending> shadow(n_lights);
+        Pending refl, refr;
+        for (uint64_t m = hits; m; m &= m - 1) {
+            const size_t lane = size_t(__builtin_ctzll(m));
+            const Hit& hit = r.hits[lane];
+            const uint64_t va = rgs::vertexRecordAddr(f, hit.prim);
+            const uint64_t sa = rgs::shadingRecordAddr(f, hit.prim);
+            fetch(w, false, va, rgs::kVertexRecordBytes, g_rec);
+            fetch(w, false, sa, rgs::kShadingRecordBytes, g_rec);
+            const TriangleRecord vert = read<TriangleRecord>(va);
+            const ShadingRecord sh = read<ShadingRecord>(sa);
+            MaterialRecord mat = rgs::defaultMaterialRecord();
+            if (rgs::readsMaterial(f, sh)) {
+                const uint64_t ma = rgs::materialRecordAddr(f, sh.material);
+                fetch(w, false, ma, rgs::kMaterialRecordBytes, g_mat);
+                mat = read<MaterialRecord>(ma);
+            }
+            glm::vec3 albedo = mat.diffuse;
+            if (rgs::readsTexture(f, mat)) {
+                const uint64_t ha = rgs::textureHeaderAddr(f, mat);
+                fetch(w, true, ha, rgs::kTextureHeaderBytes, g_hdr);
+                const TextureRecord hdr = read<TextureRecord>(ha);
+                if (rgs::samplesTexels(hdr)) {
+                    const glm::vec4 texel = sampleBilinear(
+                        int(hdr.width), int(hdr.height), rgs::hitUv(sh, hit), [&](int x, int y) {
+                            const uint64_t ta = rgs::texelAddr(f, hdr, x, y);
+                            fetch(w, true, ta, rgs::kTexelBytes, g_tex);
+                            const uint32_t v = read<uint32_t>(ta);
+                            std::array<uint8_t, 4> b;
+                            std::memcpy(b.data(), &v, 4);
+                            return b;
+                        });
+                    albedo = mat.diffuse * glm::vec3(texel);
+                }
+            }
+            const int depth = pk.depth[lane];
+            rgs::shadeLane(f, vert, sh, mat, albedo, hit, pk.packet.rays[lane].dir, depth, shaded);
+            const uint64_t bit = uint64_t(1) << lane;
+            for (size_t l = 0; l < shaded.light_state.size(); ++l) {
+                if (shaded.light_state[l] != rgs::LightState::Pending) continue;
+                shadow[l].packet.rays[lane] = shaded.shadow[l];
+                shadow[l].packet.lane_mask |= bit;
+            }
+            if (shaded.reflect) {
+                refl.packet.rays[lane] = shaded.reflection;
+                refl.packet.lane_mask |= bit;
+                refl.depth[lane] = uint8_t(depth + 1);
+            }
+            if (shaded.refract) {
+                refr.packet.rays[lane] = shaded.refraction;
+                refr.packet.lane_mask |= bit;
+                refr.depth[lane] = uint8_t(depth + 1);
+            }
+        }
+        auto queue = [&](Pending& s, rtl::RayKind kind) {
+            if (!s.packet.lane_mask) return;
+            s.packet.kind = kind;
+            s.tree = pk.tree;
+            s.parent = w.seq;
+            pl.secondary.push_back(std::move(s));
+        };
+        // Issue order: every lane's records of one stage before the next stage's.
+        std::stable_sort(w.accesses.begin() + std::ptrdiff_t(first_access), w.accesses.end(),
+                         [](const CacheAccess& x, const CacheAccess& y) { return x.group < y.group; });
+        for (Pending& s : shadow) queue(s, rtl::RayKind::Shadow);
+        queue(refl, rtl::RayKind::Reflection);
+        queue(refr, rtl::RayKind::Refraction);
+    }
+
+    bool next(uint32_t p, PacketWork& w) {
+        Pipe& pl = pipes.at(p);
+        w.pipeline = p;
+        w.counters = WorkCounters{};
+        w.groups.clear();
+        w.accesses.clear();
+        w.framebuffer_writes.clear();
+        Pending pk;
+        if (!pl.secondary.empty()) {
+            pk = std::move(pl.secondary.front());
+            pl.secondary.pop_front();
+        } else if (pl.next_tile < pl.walk.size()) {
+            pk = primary(pl, pl.next_tile++, w.counters, w.framebuffer_writes);
+        } else {
+            return false;
+        }
+        w.seq = pl.seq++;
+        w.tree = pk.tree;
+        w.parent = pk.parent;
+        w.kind = pk.packet.kind;
+        w.lane_mask = pk.packet.lane_mask;
+        WorkCounters& c = w.counters;
+        const size_t kind = size_t(pk.packet.kind);
+        ++c.packets[kind];
+        c.rays[kind] += popcount(pk.packet.lane_mask);
+        ++c.tu_packets;
+        c.tu_rays += popcount(pk.packet.lane_mask);
+        pk.packet.id = uint32_t(w.seq);
+        const rtl::PacketResult r = traverse(pk, w);
+        if (observer) observer(pk.packet, r);
+        if (pk.packet.kind != rtl::RayKind::Shadow) shade(pl, pk, r, w);
+        return true;
+    }
+};
+
+PacketModel::PacketModel(const ChipConfig& cfg, const MemoryImage& image,
+                         const rgs::ShadingFrame& frame)
+    : impl_(std::make_unique<Impl>(cfg, image, frame)) {}
+
+PacketModel::~PacketModel() = default;
+
+uint32_t PacketModel::pipelines() const {
+    return uint32_t(impl_->pipes.size());
+}
+
+bool PacketModel::next(uint32_t p, PacketWork& work) {
+    return impl_->next(p, work);
+}
+
+size_t PacketModel::queuedSecondary(uint32_t p) const {
+    return impl_->pipes.at(p).secondary.size();
+}
+
+void PacketModel::setHitObserver(PacketHitObserver observer) {
+    impl_->observer = std::move(observer);
+}
+
+}  // namespace rtsim::fidelity

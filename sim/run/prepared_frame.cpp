@@ -1,0 +1,43 @@
+// A frame made ready for any mode, and the hit check (contract in prepared_frame.h).
+#include "sim/run/prepared_frame.h"
+
+#include <chrono>
+
+#include "sim/config/chip_frame.h"
+
+namespace rtsim {
+
+void prepareFrame(PreparedFrame& m, const SceneArgs& scene, const std::string& config,
+                       const std::vector<std::string>& sets, int max_depth) {
+    configureChip(m.cc, config, sets);
+    const ChipConfig& cfg = m.cc.chip;
+    m.setup = setupFrame(scene, max_depth, cfg.intersection.test);
+    const PreparedScene& p = m.setup.prepared;
+    m.frame = makeShadingFrame(p.scene, p.camera, m.setup.effects, max_depth, m.setup.image,
+                               cfg.intersection.format);
+    m.kinds = analytic::builtCacheKinds(m.frame);
+}
+
+void checkHitsAgainstGolden(fidelity::PacketModel& model, const GoldenTracer& tracer,
+                            HitCheck& check) {
+    model.setHitObserver([&tracer, &check](const rtl::RayPacket& pk, const rtl::PacketResult& r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
+            const size_t l = size_t(__builtin_ctzll(m));
+            const bool hit = (r.hit_mask >> l) & 1u;
+            bool same;
+            if (pk.kind == rtl::RayKind::Shadow) {
+                same = tracer.occluded(pk.rays[l]) == hit;
+            } else {
+                const Hit g = tracer.intersect(pk.rays[l]);
+                same = g.valid() == hit && (!hit || (g.t == r.hits[l].t && g.prim == r.hits[l].prim));
+            }
+            ++check.lanes;
+            check.differing += same ? 0 : 1;
+        }
+        check.seconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    });
+}
+
+}  // namespace rtsim

@@ -1,0 +1,405 @@
+// One frame end to end in every mode (contract in run_frame.h).
+#include "sim/run/run_frame.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <optional>
+#include <stdexcept>
+
+#include "datapath/chip_formats.h"
+#include "golden/tracer.h"
+#include "rtl_model/stats.h"
+#include "sim/fidelity/analytic/analytic_model.h"
+#include "sim/fidelity/frame_bounds.h"
+#include "sim/fidelity/tlm/tlm_model.h"
+#include "sim/run/prepared_frame.h"
+#include "sim/run/scene_json.h"
+#include "sim/run/stats_json.h"
+#include "sim/util/image_compare.h"
+#include "sim/util/image_io.h"
+#include "sim/util/output_files.h"
+#include "sim/util/progress.h"
+#include "traces/ray_source.h"
+#include "traces/ray_trace.h"
+#include "traces/time_series.h"
+
+namespace rtsim {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// Everything every mode of a frame starts from: the prepared frame, the sample plan, the
+/// golden render and the memory image's figures before the frame writes the framebuffer.
+struct Frame {
+    PreparedFrame pf;
+    std::vector<uint32_t> pixel_pos;  ///< each pixel's tile position in the walk
+    uint32_t frame_tiles = 0;
+    std::optional<SamplePlan> plan;   ///< --sample
+    GoldenImage golden;
+    nlohmann::json image_json;        ///< toJson(memory image), before the frame runs
+};
+
+/// Prepare the frame, plan the sample and render the golden model in the chip's formats.
+void startFrame(Frame& f, const RunRequest& r) {
+    prepareFrame(f.pf, r.scene, r.config, r.sets, r.max_depth);
+    const ChipConfig& cfg = f.pf.cc.chip;
+    const PreparedScene& p = f.pf.setup.prepared;
+    f.pixel_pos = pixelTilePositions(cfg, p.camera);
+    f.frame_tiles = frameTiles(f.pixel_pos);
+    f.plan = samplePlan(r.sample, cfg, f.frame_tiles);
+    if (f.plan) f.pf.frame.sample_positions = f.plan->positions;
+    f.image_json = toJson(f.pf.setup.image);
+
+    // The golden model first: its image is the reference and its time the host's figure.
+    GoldenOptions opt;
+    opt.threads = r.golden_threads;
+    opt.max_depth = r.max_depth;
+    opt.test = cfg.intersection.test;
+    opt.work = f.plan.has_value();  // the sampled estimate's auxiliary variable
+    // The chip's datapath formats, emulated by the golden model too (none: the float path).
+    opt.formats = DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format);
+    ProgressBar bar("golden " + p.scene.name);
+    opt.progress = [&](double x) { bar.update(x); };
+    f.golden = renderGolden(p.scene, f.pf.setup.tree, p.camera, f.pf.setup.effects, opt);
+    bar.finish();
+}
+
+/// The first sections of a frame's stats.json, common to every mode.
+nlohmann::json frameHeader(const Frame& f) {
+    const FrameSetup& s = f.pf.setup;
+    nlohmann::json j = runHeaderJson("run", s.prepared, s.effects, s.tree, f.image_json, f.pf.cc);
+    j["golden"] = goldenJson(f.golden);
+    return j;
+}
+
+/// A sampled run's headline figures become the frame's extrapolation (sim/run/sampled_run.h).
+void applySampleEstimate(nlohmann::json& j, const Frame& f,
+                         const std::vector<traces::SeriesSnapshot>& phases,
+                         const traces::SeriesSnapshot& final_snapshot,
+                         const std::vector<CacheKind>& kinds) {
+    j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
+    applyEstimate(j,
+                  estimateFrame(*f.plan, phases, final_snapshot, f.pf.cc.chip.clock_mhz,
+                                cacheNames(kinds),
+                                tileWork(f.golden.work, f.pixel_pos, f.frame_tiles),
+                                tilePixels(f.pixel_pos, f.frame_tiles)),
+                  *f.plan);
+}
+
+/// The framebuffer section decoded as linear RGB (alpha dropped).
+std::vector<glm::vec3> readFramebuffer(const MemoryImage& image, int width, int height) {
+    const MemorySection& fb = image.section("framebuffer");
+    std::vector<glm::vec3> rgb(size_t(width) * size_t(height));
+    for (size_t i = 0; i < rgb.size(); ++i) {
+        float px[4];
+        std::memcpy(px, &image.bytes[fb.base + 16 * i], sizeof px);
+        rgb[i] = glm::vec3(px[0], px[1], px[2]);
+    }
+    return rgb;
+}
+
+LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
+    LoadedImage img;
+    img.width = width;
+    img.height = height;
+    img.channels = 3;
+    img.channel_names = {"R", "G", "B"};
+    img.format = "float";
+    img.pixels.reserve(rgb.size() * 3);
+    for (const glm::vec3& c : rgb) {
+        img.pixels.push_back(c.x);
+        img.pixels.push_back(c.y);
+        img.pixels.push_back(c.z);
+    }
+    return img;
+}
+
+nlohmann::json outcomeJson(const ChipOutcome& o) {
+    return {{"completed", o.completed}, {"deadlock", o.deadlock}, {"error", o.error}};
+}
+
+/// The clocked chip: simulate, compare the framebuffer with the golden image, write the images.
+RunResult runCycle(const RunRequest& r) {
+    Frame f;
+    ChipTraceOptions trace_opts = r.traces;
+    startFrame(f, r);
+    const ChipConfig& cfg = f.pf.cc.chip;
+    const PreparedScene& p = f.pf.setup.prepared;
+    MemoryImage& image = f.pf.setup.image;
+    if (f.plan) trace_opts.phase_starts = f.plan->phaseStarts();
+    trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
+                                                uint32_t(p.camera.height), p.scene.name);
+
+    ensureDirectory(r.out);
+    writeFileAtomic(r.out + "/config.toml", f.pf.cc.registry.resolvedToml());
+    Chip chip(cfg, image, f.pf.frame, trace_opts);
+    ChipOutcome outcome;
+    {
+        ProgressBar bar("chip " + p.scene.name);
+        outcome = chip.run([&](double x) { bar.update(x); });
+        bar.finish();
+    }
+    rtl::StatsRegistry stats;
+    chip.registerStats(stats);
+
+    nlohmann::json j = frameHeader(f);
+    j["hardware"] = chip.hardware();
+    j["outcome"] = outcomeJson(outcome);
+    std::vector<std::string> files = {"config.toml"};
+    RunResult res;
+    res.status = 3;
+    if (outcome.completed) {
+        j.update(headlineJson(stats, cfg, chip.cacheKinds()));
+        j["simulator"] = simulatorJson(outcome.wall_seconds, outcome.cycles,
+                                       j["rays"]["total"].get<uint64_t>(), f.golden.seconds);
+        j["fidelity"] = {{"mode", f.plan ? "cycle-sampled" : "cycle"},
+                         {"wall_seconds", outcome.wall_seconds}};
+        j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
+        std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
+        // A sampled frame is compared on the tiles it rendered: both images are zeroed
+        // elsewhere (in a copy of the golden one; golden.png keeps the whole frame).
+        std::vector<glm::vec3> masked_golden;
+        if (f.plan) {
+            masked_golden = f.golden.rgb;
+            std::vector<char> rendered(f.frame_tiles, 0);
+            for (uint32_t k : f.plan->positions) rendered[k] = 1;
+            for (size_t i = 0; i < f.pixel_pos.size(); ++i)
+                if (!rendered[f.pixel_pos[i]]) chip_rgb[i] = masked_golden[i] = glm::vec3(0.0f);
+            applySampleEstimate(j, f, chip.phaseSnapshots(), chip.finalSnapshot(),
+                                chip.cacheKinds());
+        }
+        const GoldenImage& g = f.golden;
+        ImageComparison cmp =
+            compareImages(asLoaded(g.width, g.height, f.plan ? masked_golden : g.rgb),
+                          asLoaded(p.camera.width, p.camera.height, chip_rgb), 0.0);
+        j["comparison"] = {{"bit_exact", cmp.bit_exact},
+                           {"differing_pixels", cmp.differing_pixels},
+                           {"rmse", cmp.rmse},
+                           {"psnr_db", std::isfinite(cmp.psnr_db) ? nlohmann::json(cmp.psnr_db)
+                                                                   : nlohmann::json()},
+                           {"max_abs_diff", cmp.max_abs_diff}};
+        writePng(r.out + "/chip.png", p.camera.width, p.camera.height, chip_rgb);
+        writeExr(r.out + "/chip.exr", p.camera.width, p.camera.height, chip_rgb);
+        writePng(r.out + "/golden.png", g.width, g.height, g.rgb);
+        writeExr(r.out + "/golden.exr", g.width, g.height, g.rgb);
+        writePng8(r.out + "/diff.png", cmp.width, cmp.height, cmp.diff_map);
+        for (const char* name : {"chip.png", "chip.exr", "golden.png", "golden.exr", "diff.png"})
+            files.push_back(name);
+        res.status = cmp.bit_exact ? 0 : 1;
+        const rgs::TileCycles tiles = chip.tileCycles();
+        j["tiles"] = {{"tile_size", tiles.tile_size},
+                      {"columns", tiles.columns},
+                      {"rows", tiles.rows},
+                      {"cycles", tiles.cycles}};
+    }
+    addRunResults(j, r.out, chip.timeSeries(), stats, files, res.status);
+    writeRunResults(r.out, j);
+    if (!outcome.completed) res.error = outcome.error;
+    res.stats = std::move(j);
+    return res;
+}
+
+/// The tlm and analytic modes: the packet model, timed (tlm) or bounded (analytic), its every
+/// lane checked against the golden model; the image is the golden one.
+RunResult runModel(const RunRequest& r) {
+    const bool tlm = r.fidelity == "tlm";
+    Frame f;
+    startFrame(f, r);
+    const ChipConfig& cfg = f.pf.cc.chip;
+    const std::vector<CacheKind>& kinds = f.pf.kinds;
+    const FrameSetup& setup = f.pf.setup;
+
+    // The model's run, timed on its own; the hit check against the golden model beside it.
+    fidelity::PacketModel model(cfg, setup.image, f.pf.frame);
+    const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test,
+                              DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format));
+    HitCheck check;
+    checkHitsAgainstGolden(model, tracer, check);
+    const auto t0 = std::chrono::steady_clock::now();
+    tlm::TlmTotals timed;
+    analytic::AnalyticTotals totals;
+    if (tlm) {
+        tlm::TlmOptions topt;
+        if (f.plan) topt.phase_starts = f.plan->phaseStarts();
+        timed = tlm::runTlm(cfg, kinds, model, topt);
+        totals = std::move(timed.totals);
+    } else {
+        totals = analytic::runAnalytic(cfg, kinds, model);
+    }
+    rtl::StatsRegistry stats;
+    analytic::registerAnalyticStats(stats, cfg, kinds, totals);
+    const nlohmann::json bounds = analytic::analyticBounds(stats, cfg, totals);
+    const auto [bound, best] = tightestBound(bounds);
+    // analytic: the tightest bound is the estimate; tlm: the simulated frame, beside which the
+    // bounds say how close to each limit it runs.
+    const uint64_t cycles = tlm ? totals.frame.frame_cycles : uint64_t(std::ceil(best));
+    totals.frame.frame_cycles = cycles;
+    const double wall = secondsSince(t0) - check.seconds;
+    const std::string unit = tlm ? tlm::busiestResource(timed) : analytic::boundingUnit(bound);
+
+    ensureDirectory(r.out);
+    writeFileAtomic(r.out + "/config.toml", f.pf.cc.registry.resolvedToml());
+    nlohmann::json j = frameHeader(f);
+    j["hardware"] = nlohmann::json::array(
+        {std::string(tlm ? "tlm model of " : "analytic estimate of ") +
+         std::to_string(cfg.pipelines) + " pipeline(s)"});
+    j["outcome"] = {{"completed", true}, {"deadlock", false}, {"error", ""}};
+    j.update(headlineJson(stats, cfg, kinds));
+    j["bounds"] = boundsJson(bounds, double(cycles));
+    j["bounds"]["bounding_unit"] = analytic::boundingUnit(bound);
+    j["units"] = nullptr;  // not known without timing
+    j["tiles"] = nullptr;
+    j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
+    j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
+    j["comparison"] = {{"image", "golden"},
+                       {"lanes_checked", check.lanes},
+                       {"lanes_differing", check.differing},
+                       {"hits_match_golden", check.differing == 0}};
+    const std::string mode = f.plan ? r.fidelity + "-sampled" : r.fidelity;
+    j["fidelity"] = {{"mode", mode},
+                     {"bounding_unit", unit},
+                     {"bound", tlm ? "busiest resource" : bound},
+                     {"wall_seconds", wall},
+                     {"hit_check_seconds", check.seconds},
+                     {"dram_latency_cycles", totals.dram_latency_cycles},
+                     {"threads_in_flight", cfg.traversal.threads},
+                     {"null_fields", {"units", "tiles", "simulator"}}};
+    if (tlm) {
+        nlohmann::json occ = nlohmann::json::object();
+        for (const tlm::Occupancy& o : timed.occupancy)
+            occ[o.unit] = {{"busy_cycles", o.busy},
+                           {"servers", o.servers},
+                           {"utilisation", o.utilisation(timed.cycles)}};
+        const mem::DramTlmStats& d = timed.dram;
+        j["fidelity"]["occupancy"] = occ;
+        j["fidelity"]["events"] = timed.events;
+        j["fidelity"]["dram"] = {
+            {"reads", d.reads},
+            {"writes", d.writes},
+            {"row_hits", d.row_hits},
+            {"row_misses", d.row_misses},
+            {"row_conflicts", d.row_conflicts},
+            {"mean_read_latency_cycles", d.reads ? d.read_latency / double(d.reads) : 0.0}};
+    }
+    if (f.plan) applySampleEstimate(j, f, timed.phases, timed.final_snapshot, kinds);
+    const GoldenImage& g = f.golden;
+    writePng(r.out + "/golden.png", g.width, g.height, g.rgb);
+    writeExr(r.out + "/golden.exr", g.width, g.height, g.rgb);
+    RunResult res;
+    res.status = check.differing == 0 ? 0 : 1;
+    addRunResults(j, r.out, nullptr, stats, {"config.toml", "golden.png", "golden.exr"},
+                  res.status);
+    writeRunResults(r.out, j);
+    res.stats = std::move(j);
+    return res;
+}
+
+std::string hex(uint64_t v) {
+    char b[19];
+    std::snprintf(b, sizeof b, "0x%016llx", (unsigned long long)v);
+    return b;
+}
+
+/// Throws std::invalid_argument unless the trace was recorded against this memory image and
+/// its packets fit the configuration.
+void checkReplayMatches(const std::string& file, const traces::RayTraceIdentity& rec,
+                        const traces::RayTraceIdentity& here, const ChipConfig& cfg) {
+    if (rec.image_hash != here.image_hash)
+        throw std::invalid_argument(
+            file + ": recorded against another kd-tree or triangle records (scene '" + rec.scene +
+            "', " + triangleTestName(TriangleTestKind(rec.triangle_test)) +
+            " test, traversal image hash " + hex(rec.image_hash) + "); scene '" + here.scene +
+            "' with intersection.test = " + triangleTestName(cfg.intersection.test) +
+            " hashes to " + hex(here.image_hash));
+    if (rec.lanes > cfg.shading.packet_rays)
+        throw std::invalid_argument(file + ": packets of " + std::to_string(rec.lanes) +
+                                    " rays do not fit packet.rays = " +
+                                    std::to_string(cfg.shading.packet_rays));
+}
+
+/// A replay: the recorded packets through the chip's traversal side.
+RunResult runReplay(const RunRequest& r) {
+    const traces::RaySourcePace pace = traces::parseRaySourcePace(r.replay_pace);
+    const traces::RayTrace trace = traces::readRayTrace(r.replay_file);
+    const traces::RayTraceIdentity& rec = trace.identity;
+    // The recording's resolution, so that the memory image is laid out as it was.
+    RunRequest req = r;
+    req.scene.width = int(rec.width);
+    req.scene.height = int(rec.height);
+    PreparedFrame pf;
+    prepareFrame(pf, req.scene, req.config, req.sets, 1);
+    const ChipConfig& cfg = pf.cc.chip;
+    MemoryImage& image = pf.setup.image;
+    const PreparedScene& p = pf.setup.prepared;
+    checkReplayMatches(r.replay_file, rec,
+                       rayTraceIdentity(cfg, image, rec.width, rec.height, p.scene.name), cfg);
+    const nlohmann::json image_json = toJson(image);
+
+    ensureDirectory(r.out);
+    writeFileAtomic(r.out + "/config.toml", pf.cc.registry.resolvedToml());
+    ChipTraceOptions trace_opts;
+    trace_opts.sample_every = r.traces.sample_every;
+    Chip chip(cfg, image, ChipReplay{&trace, pace}, trace_opts);
+    ChipOutcome outcome;
+    {
+        ProgressBar bar("replay " + p.scene.name);
+        outcome = chip.run([&](double x) { bar.update(x); });
+        bar.finish();
+    }
+    rtl::StatsRegistry stats;
+    chip.registerStats(stats);
+
+    nlohmann::json j =
+        runHeaderJson("replay", p, pf.setup.effects, pf.setup.tree, image_json, pf.cc);
+    j["ray_trace"] = {{"file", r.replay_file},
+                      {"packets", trace.packets.size()},
+                      {"rays", trace.rays.size()},
+                      {"pace", traces::raySourcePaceName(pace)},
+                      {"recorded",
+                       {{"scene", rec.scene},
+                        {"width", rec.width},
+                        {"height", rec.height},
+                        {"pipelines", rec.pipelines},
+                        {"lanes", rec.lanes},
+                        {"triangle_test", triangleTestName(TriangleTestKind(rec.triangle_test))},
+                        {"traversal_image_hash", hex(rec.image_hash)}}}};
+    j["hardware"] = chip.hardware();
+    j["outcome"] = outcomeJson(outcome);
+    RunResult res;
+    res.status = outcome.completed ? 0 : 3;
+    if (outcome.completed) {
+        j.update(headlineJson(stats, cfg, chip.cacheKinds()));
+        j["simulator"] = simulatorJson(outcome.wall_seconds, outcome.cycles,
+                                       j["rays"]["total"].get<uint64_t>(), -1.0);
+    }
+    addRunResults(j, r.out, chip.timeSeries(), stats, {"config.toml"}, res.status);
+    writeRunResults(r.out, j);
+    if (!outcome.completed) res.error = outcome.error;
+    res.stats = std::move(j);
+    return res;
+}
+
+}  // namespace
+
+RunResult runFrame(const RunRequest& r) {
+    if (!r.replay_file.empty()) return runReplay(r);
+    if (r.fidelity == "cycle") return runCycle(r);
+    if (r.fidelity == "tlm" || r.fidelity == "analytic") {
+        if (r.fidelity == "analytic" && !r.sample.sample.empty())
+            throw std::invalid_argument("--sample samples the cycle and tlm modes; --fidelity "
+                                        "analytic estimates the whole frame");
+        const ChipTraceOptions& t = r.traces;
+        if (!t.mem_trace.empty() || !t.vcd.empty() || !t.record_rays.empty())
+            throw std::invalid_argument("--mem-trace, --vcd and --record-rays need --fidelity cycle");
+        return runModel(r);
+    }
+    throw std::invalid_argument("unknown fidelity mode '" + r.fidelity +
+                                "' (expected cycle, tlm or analytic)");
+}
+
+}  // namespace rtsim

@@ -1,0 +1,54 @@
+// The glue of a sampled run (`rtsim run --sample`) shared by the modes that sample, cycle and
+// tlm: the plan from the command line, the pixel-to-walk-position map, the golden model's
+// work per tile (the estimator's auxiliary variable) and the rewrite of stats.json's
+// headline figures by the frame's extrapolation (sim/fidelity/sampling/sampling.h).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "datapath/camera.h"
+#include "sim/config/chip_config.h"
+#include "sim/fidelity/sampling/sampling.h"
+
+namespace rtsim {
+
+/// The --sample options of `rtsim run`.
+struct SampleArgs {
+    std::string sample;          ///< --sample (empty: the whole frame)
+    uint64_t seed = 1;           ///< --seed
+    uint32_t chunk = 0;          ///< --sample-chunk (0: automatic)
+    int32_t warmup = -1;         ///< --sample-warmup (-1: automatic)
+};
+
+/// The position in the frame's tile order of every pixel's tile (row-major), the one map from
+/// pixels to the walk that a sampled run's plan, work and image comparison all use.
+std::vector<uint32_t> pixelTilePositions(const ChipConfig& cfg, const Camera& cam);
+
+/// Tiles of the frame whose pixels are mapped by `pixel_pos` (pixelTilePositions).
+uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos);
+
+/// The sampled run's plan (none unless --sample), checked before anything is simulated;
+/// throws std::invalid_argument on bad options (chunk or warm-up without --sample, a sample
+/// larger than the frame).
+std::optional<SamplePlan> samplePlan(const SampleArgs& a, const ChipConfig& cfg, uint32_t tiles);
+
+/// The golden model's work (GoldenImage::work) of each tile, by position in the tile order.
+std::vector<double> tileWork(const std::vector<uint32_t>& work,
+                             const std::vector<uint32_t>& pixel_pos, uint32_t tiles);
+
+/// The pixels of each tile, by position in the tile order (the framebuffer writes' auxiliary).
+std::vector<double> tilePixels(const std::vector<uint32_t>& pixel_pos, uint32_t tiles);
+
+/// The names of `kinds` (the snapshots' cache layout).
+std::vector<std::string> cacheNames(const std::vector<CacheKind>& kinds);
+
+/// Replace the headline figures of a sampled run (those of the tiles simulated) by the
+/// frame's extrapolation, keeping the simulated ones under "sampling.simulated".
+void applyEstimate(nlohmann::json& j, const SampleEstimate& e, const SamplePlan& plan);
+
+}  // namespace rtsim

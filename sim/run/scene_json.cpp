@@ -1,0 +1,114 @@
+#include "sim/run/scene_json.h"
+
+#include <cmath>
+
+namespace rtsim {
+
+namespace {
+nlohmann::json vec(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+const char* lightTypeName(LightType t) {
+    switch (t) {
+        case LightType::Point: return "point";
+        case LightType::Spot: return "spot";
+        case LightType::Directional: return "directional";
+    }
+    return "?";
+}
+}  // namespace
+
+nlohmann::json toJson(const Camera& c) {
+    return {{"from", vec(c.from)}, {"at", vec(c.at)},        {"up", vec(c.up)},
+            {"fov_y", c.fov_y_deg}, {"width", c.width}, {"height", c.height}};
+}
+
+nlohmann::json toJson(const Effects& e) {
+    return {{"list", e.names()},         {"primary", e.primary},       {"shadows", e.shadows},
+            {"reflection", e.reflection}, {"refraction", e.refraction}, {"textures", e.textures},
+            {"emission", e.emission},     {"head_light", e.head_light}, {"max_depth", e.max_depth}};
+}
+
+nlohmann::json toJson(const KdBuildStats& s) {
+    return {{"triangles", s.triangles},
+            {"nodes", s.nodes},
+            {"inner_nodes", s.inner_nodes},
+            {"leaves", s.leaves},
+            {"empty_leaves", s.empty_leaves},
+            {"max_depth", s.max_depth},
+            {"depth_limit", s.depth_limit},
+            {"references", s.references},
+            {"avg_triangles_per_leaf", s.avg_triangles_per_leaf},
+            {"references_per_triangle", s.references_per_triangle},
+            {"sah_cost", s.sah_cost},
+            {"build_seconds", s.build_seconds}};
+}
+
+nlohmann::json toJson(const LoadStats& s) {
+    return {{"degenerate_dropped", s.degenerate_dropped}, {"primitives_skipped", s.primitives_skipped},
+            {"spheres", s.spheres}, {"cones", s.cones}, {"polygons", s.polygons}};
+}
+
+nlohmann::json toJson(const RayCounts& r) {
+    return {{"primary", r.primary}, {"shadow", r.shadow}, {"reflection", r.reflection},
+            {"refraction", r.refraction}, {"total", r.total()}};
+}
+
+nlohmann::json toJson(const TraceCounters& t) {
+    return {{"traversal_steps", t.traversal_steps}, {"leaves_visited", t.leaves_visited},
+            {"intersection_tests", t.intersection_tests}};
+}
+
+nlohmann::json toJson(const MemoryImage& image) {
+    nlohmann::json sections = nlohmann::json::array();
+    for (const MemorySection& sec : image.sections)
+        sections.push_back({{"name", sec.name}, {"base", sec.base}, {"bytes", sec.size},
+                            {"record_bytes", sec.record_bytes}});
+    return {{"sections", sections}, {"total_bytes", image.bytes.size()},
+            {"triangle_records", image.triangle_kind == TriangleRecordKind::UnitTriangle
+                                     ? "unit-triangle" : "vertices"}};
+}
+
+nlohmann::json sceneSummaryJson(const Scene& scene) {
+    nlohmann::json j;
+    j["name"] = scene.name;
+    j["source"] = scene.source;
+    j["triangles"] = scene.triangles.size();
+    Aabb b = scene.bounds();
+    j["bounds"] = b.empty() ? nlohmann::json(nullptr) : nlohmann::json{{"lo", vec(b.lo)}, {"hi", vec(b.hi)}};
+    nlohmann::json mats = nlohmann::json::array();
+    std::vector<uint64_t> use(scene.materials.size(), 0);
+    for (const Triangle& t : scene.triangles)
+        if (t.material < use.size()) ++use[t.material];
+    for (size_t i = 0; i < scene.materials.size(); ++i) {
+        const Material& m = scene.materials[i];
+        mats.push_back({{"name", m.name},
+                        {"triangles", use[i]},
+                        {"diffuse", vec(m.diffuse)},
+                        {"specular", vec(m.specular)},
+                        {"shininess", m.shininess},
+                        {"emission", vec(m.emission)},
+                        {"reflectivity", m.reflectivity},
+                        {"transmission", m.transmission},
+                        {"ior", m.ior},
+                        {"diffuse_texture", m.diffuse_texture}});
+    }
+    j["materials"] = mats;
+    nlohmann::json texs = nlohmann::json::array();
+    for (const Texture& t : scene.textures)
+        texs.push_back({{"name", t.name}, {"width", t.width}, {"height", t.height}});
+    j["textures"] = texs;
+    nlohmann::json lights = nlohmann::json::array();
+    for (const Light& l : scene.lights)
+        lights.push_back({{"type", lightTypeName(l.type)},
+                          {"position", vec(l.position)},
+                          {"direction", vec(l.direction)},
+                          {"intensity", vec(l.intensity)},
+                          {"inverse_square", l.inverse_square}});
+    j["lights"] = lights;
+    j["camera"] = scene.camera ? toJson(*scene.camera) : nlohmann::json(nullptr);
+    j["background"] = vec(scene.background);
+    j["load_stats"] = toJson(scene.stats);
+    j["warnings"] = scene.warnings;
+    return j;
+}
+
+}  // namespace rtsim

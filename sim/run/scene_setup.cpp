@@ -1,0 +1,66 @@
+#include "sim/run/scene_setup.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/util/progress.h"
+
+namespace rtsim {
+
+PreparedScene prepareScene(const SceneArgs& args) {
+    if (args.width < 0 || args.height < 0 || args.width > 16384 || args.height > 16384)
+        throw std::runtime_error("--width/--height: expected 1 to 16384 pixels");
+    auto t0 = std::chrono::steady_clock::now();
+    PreparedScene p;
+    p.scene = loadScene(args.scene, args.load);
+    p.load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    int w = 512, h = 384;
+    if (p.scene.camera) {
+        w = p.scene.camera->width;
+        h = p.scene.camera->height;
+    }
+    double aspect = double(w) / double(h);
+    if (args.width && args.height) {
+        w = args.width;
+        h = args.height;
+    } else if (args.width) {
+        w = args.width;
+        h = std::max(1, int(std::lround(w / aspect)));
+    } else if (args.height) {
+        h = args.height;
+        w = std::max(1, int(std::lround(h * aspect)));
+    }
+    if (p.scene.camera) {
+        p.camera = *p.scene.camera;
+        p.camera.width = w;
+        p.camera.height = h;
+        p.camera_origin = "scene";
+    } else {
+        p.camera = frameBounds(p.scene.bounds(), w, h);
+        p.camera_origin = "framed";
+    }
+    return p;
+}
+
+FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test) {
+    FrameSetup f;
+    stageNote("loading " + args.scene + " ...");
+    f.prepared = prepareScene(args);
+    f.effects = analyzeEffects(f.prepared.scene, max_depth);
+    stageNote("building the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +
+              " triangles ...");
+    f.tree = buildKdTree(f.prepared.scene.triangles);
+    const auto start = std::chrono::steady_clock::now();
+    f.image = buildMemoryImage(f.prepared.scene, f.tree,
+                               test == TriangleTestKind::UnitTriangle
+                                   ? TriangleRecordKind::UnitTriangle
+                                   : TriangleRecordKind::Vertices,
+                               f.prepared.camera.width, f.prepared.camera.height);
+    f.image_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return f;
+}
+
+}  // namespace rtsim

@@ -1,0 +1,159 @@
+// The stats.json schema of every run (contract in stats_json.h).
+#include "sim/run/stats_json.h"
+
+#include <algorithm>
+#include <optional>
+
+#include "datapath/chip_formats.h"
+#include "golden/tracer.h"
+#include "rtl_model/payloads.h"
+#include "rtl_model/stats.h"
+#include "sim/util/output_files.h"
+#include "sim/fidelity/frame_bounds.h"
+#include "sim/run/scene_json.h"
+#include "traces/time_series.h"
+
+namespace rtsim {
+
+void addRunResults(nlohmann::json& j, const std::string& dir, const traces::TimeSeries* ts,
+                   const rtl::StatsRegistry& stats, std::vector<std::string> files, int status) {
+    if (ts) {
+        j["timeseries"] = ts->toJson();
+        writeFileAtomic(dir + "/timeseries.csv", ts->toCsv());
+        files.push_back("timeseries.csv");
+    }
+    j["stats"] = stats.toJson();
+    files.push_back("stats.json");
+    files.push_back("summary.txt");
+    j["files"] = files;
+    j["exit_status"] = status;
+}
+
+void writeRunResults(const std::string& dir, const nlohmann::json& j) {
+    writeFileAtomic(dir + "/stats.json", j.dump(2) + "\n");
+}
+
+nlohmann::json goldenJson(const GoldenImage& g) {
+    const double s = g.seconds;
+    return {{"wall_seconds", s},
+            {"threads", g.threads_used},
+            {"rays", toJson(g.rays)},
+            {"rays_per_second", s > 0 ? double(g.rays.total()) / s : 0.0},
+            {"fps", s > 0 ? 1.0 / s : 0.0}};
+}
+
+nlohmann::json simulatorJson(double wall_seconds, uint64_t cycles, uint64_t rays,
+                             double golden_seconds) {
+    const double w = wall_seconds;
+    nlohmann::json j = {{"wall_seconds", w},
+                        {"cycles_per_second", w > 0 ? double(cycles) / w : 0.0},
+                        {"rays_per_second", w > 0 ? double(rays) / w : 0.0}};
+    if (golden_seconds >= 0)
+        j["wall_over_golden"] = golden_seconds > 0 ? w / golden_seconds : 0.0;
+    return j;
+}
+
+nlohmann::json runHeaderJson(const std::string& command, const PreparedScene& p,
+                             const Effects& fx, const KdTree& tree,
+                             const nlohmann::json& image_json, const ConfiguredChip& cc) {
+    nlohmann::json j;
+    j["command"] = command;
+    j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
+                  {"triangles", p.scene.triangles.size()}};
+    j["camera"] = toJson(p.camera);
+    j["camera_origin"] = p.camera_origin;
+    j["effects"] = toJson(fx);
+    j["kdtree"] = toJson(tree.stats);
+    j["memory_image"] = image_json;
+    j["config"] = cc.registry.resolvedJson();
+    j["config_sources"] = cc.sources;
+    j["formats"] = formatsJson(cc.chip);
+    return j;
+}
+
+nlohmann::json formatsJson(const ChipConfig& cfg) {
+    const std::optional<TraversalPrecision> t =
+        chipTraversalPrecision(cfg.traversal.format, cfg.intersection.format);
+    nlohmann::json j = {{"traversal", cfg.traversal.format},
+                        {"intersection", cfg.intersection.format},
+                        {"traversal_conservative", t.has_value()},
+                        {"traversal_slack", t ? t->slack : double(kTraversalSlack)}};
+    return j;
+}
+
+bool raysMatchGolden(const nlohmann::json& rays, const RayCounts& golden) {
+    return rays["primary"] == golden.primary && rays["shadow"] == golden.shadow &&
+           rays["reflection"] == golden.reflection && rays["refraction"] == golden.refraction;
+}
+
+nlohmann::json boundsJson(const nlohmann::json& bounds, double cycles) {
+    const auto [bound, best] = tightestBound(bounds);
+    return {{"cycles", bounds}, {"tightest", bound}, {"tightest_cycles", best},
+            {"frame_over_bound", best > 0 ? cycles / best : 0.0}};
+}
+
+nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
+                            const std::vector<CacheKind>& caches) {
+    auto v = [&](const std::string& name) { return s.value(name); };
+    auto u = [&](const std::string& name) { return uint64_t(s.value(name)); };
+    nlohmann::json j;
+    const double cycles = v("chip.cycles");
+    j["frame"] = {{"cycles", u("chip.cycles")},
+                  {"clock_mhz", cfg.clock_mhz},
+                  {"seconds", v("chip.frame_seconds")},
+                  {"fps", v("chip.fps")},
+                  {"pixels", u("chip.pixels")}};
+    const double peak = dramPeakBytesPerSecond(cfg.dram);
+    j["dram"] = {{"bytes_read", u("dram.bytes_read")},
+                 {"bytes_written", u("dram.bytes_written")},
+                 {"read_gbps", v("dram.read_gbps")},
+                 {"write_gbps", v("dram.write_gbps")},
+                 {"peak_gbps", peak / 1e9},
+                 {"utilisation",
+                  peak > 0 ? (v("dram.read_gbps") + v("dram.write_gbps")) * 1e9 / peak : 0.0}};
+    for (CacheKind k : caches) {
+        const std::string p = std::string("caches.") + cacheKindName(k) + ".";
+        j["caches"][cacheKindName(k)] = {{"accesses", u(p + "accesses")},
+                                         {"hits", u(p + "hits")},
+                                         {"misses", u(p + "misses")},
+                                         {"merged", u(p + "merged")},
+                                         {"hit_rate", v(p + "hit_rate")},
+                                         {"bytes_from_below", u(p + "bytes_read_below")},
+                                         {"size_kib", cfg.cache(k).size_kib},
+                                         {"instances", cfg.cache_sharing == CacheSharing::Shared
+                                                           ? 1u
+                                                           : cfg.pipelines}};
+    }
+    auto registered = [&](const std::string& name) {
+        for (const rtl::StatInfo& i : s.stats())
+            if (i.name == name) return true;
+        return false;
+    };
+    // The unit in the shading unit's place is "rgs", or "source" in a replay.
+    for (const char* unit : {"rgs", "source", "tu", "lu", "iu"}) {
+        const std::string p = std::string("units.") + unit + ".";
+        if (!registered(p + "cycles")) continue;
+        j["units"][unit] = {{"cycles", u(p + "cycles")},
+                            {"busy", u(p + "busy_cycles")},
+                            {"stall_memory", u(p + "stall_memory_cycles")},
+                            {"stall_output", u(p + "stall_output_cycles")},
+                            {"idle", u(p + "idle_cycles")},
+                            {"utilisation", v(p + "utilisation")}};
+    }
+    uint64_t rays = 0;
+    for (int k = 0; k < rtl::kRayKinds; ++k) {
+        const std::string kind = rtl::rayKindName(rtl::RayKind(k));
+        j["rays"][kind] = u("rays." + kind);
+        j["packets"][kind] = u("packets." + kind);
+        rays += u("rays." + kind);
+    }
+    j["rays"]["total"] = rays;
+    j["traversal"] = {{"steps_per_ray", v("traversal.steps_per_ray")},
+                      {"tests_per_ray", v("intersection.tests_per_ray")},
+                      {"packet_occupancy", v("traversal.packet_occupancy")}};
+
+    j["bounds"] = boundsJson(frameCycleBounds(s, cfg), cycles);
+    return j;
+}
+
+}  // namespace rtsim

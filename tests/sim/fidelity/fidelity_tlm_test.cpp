@@ -1,0 +1,322 @@
+// The tlm fidelity mode: the occupancy calendars, the transaction-level DRAM against its
+// closed-form timing, the event model's frame against the clocked chip's (run by the rtsim
+// binary in a child process), its response to the parameters that set the frame time, and
+// the CLI.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "memory/dram_tlm.h"
+#include "sim/config/chip_config.h"
+#include "sim/fidelity/tlm/tlm_model.h"
+#include "sim/run/prepared_frame.h"
+#include "sim/run/scene_setup.h"
+#include "rtl_model/occupancy.h"
+#include "support/test_support.h"
+
+namespace rtsim {
+namespace {
+
+// ---- occupancy ----------------------------------------------------------------------------
+
+TEST(TlmOccupancy, CalendarFillsGapsWhateverTheBookingOrder) {
+    tlm::Calendar c;
+    EXPECT_EQ(c.reserve(10, 2), 10);  // [10, 12)
+    EXPECT_EQ(c.reserve(0, 3), 0);    // before it: the gap is free
+    EXPECT_EQ(c.reserve(9, 2), 12);   // [9, 11) overlaps: the next gap of 2 is at 12
+    EXPECT_EQ(c.reserve(3, 7), 3);    // [3, 10) fits exactly between
+    EXPECT_EQ(c.reserve(0, 1), 14);   // everything up to 14 is now booked
+    EXPECT_EQ(c.busy(), 2 + 3 + 2 + 7 + 1);
+    EXPECT_EQ(c.earliest(0, 1), 15);
+    EXPECT_EQ(c.reserve(5, 0), 5);  // nothing to book
+    c.forget(14);                   // keeps [0, 15): it ends after 14
+    EXPECT_EQ(c.reserve(14, 1), 15);
+    c.forget(100);
+    EXPECT_EQ(c.reserve(100, 1), 100);  // forgotten bookings no longer block
+    EXPECT_EQ(c.busy(), 17);            // but still count as busy time
+    c.occupy(99, 103);                  // a stall over [99, 103): only the new 3 units count
+    EXPECT_EQ(c.busy(), 20);
+    EXPECT_EQ(c.reserve(100, 1), 103);
+}
+
+TEST(TlmOccupancy, PoolTakesTheServerFreeEarliest) {
+    tlm::Pool p(2);
+    EXPECT_EQ(p.reserve(0, 4), 0);
+    EXPECT_EQ(p.reserve(0, 4), 0);  // the second server
+    EXPECT_EQ(p.reserve(1, 1), 4);  // both busy until 4
+    EXPECT_EQ(p.servers(), 2u);
+    EXPECT_EQ(p.busy(), 9);
+}
+
+TEST(TlmOccupancy, SlotsHandOutTheTokenFreeEarliest) {
+    tlm::Slots s(2);
+    EXPECT_EQ(s.acquire(5), 5);
+    s.release(20);
+    EXPECT_EQ(s.acquire(6), 6);
+    s.release(9);
+    EXPECT_EQ(s.acquire(7), 9);  // both held: the one free at 9
+    s.release(30);
+    EXPECT_EQ(s.acquire(0), 20);
+    s.release(21);
+}
+
+// ---- the DRAM -----------------------------------------------------------------------------
+
+mem::DramConfig ddr() {
+    mem::DramConfig d;  // defaults: 800 MHz, 2 channels, 8 banks, 2 KiB rows, BL8 of 8 bytes
+    d.validate();
+    return d;
+}
+
+TEST(TlmDram, DdrRowMissHitAndConflictTakeTheirCommandTimes) {
+    const mem::DramConfig d = ddr();
+    mem::DramTlm m(d, d.clock_mhz);  // chip clock = DRAM clock: cycles are DRAM cycles
+    const double bl2 = d.burstCycles();
+    // Pushed at t, seen at the DRAM edge after (t + 1). A precharged bank: ACT, tRCD, RD, tCL,
+    // the burst.
+    EXPECT_EQ(m.access(0, 64, false, 0), 1 + d.tRCD + d.tCL + bl2);
+    // The same row, long after: RD, tCL, the burst.
+    EXPECT_EQ(m.access(0, 64, false, 1000), 1001 + d.tCL + bl2);
+    // Another row of the same bank (row_bytes * banks * channels further): PRE, ACT, RD.
+    const uint64_t other = uint64_t(d.row_bytes) * d.banks * d.channels;
+    EXPECT_EQ(m.access(other, 64, false, 2000), 2001 + d.tRP + d.tRCD + d.tCL + bl2);
+    EXPECT_EQ(m.stats().row_misses, 1u);
+    EXPECT_EQ(m.stats().row_hits, 1u);
+    EXPECT_EQ(m.stats().row_conflicts, 1u);
+}
+
+TEST(TlmDram, AStreamOfRowHitsRunsAtTheBusRate) {
+    const mem::DramConfig d = ddr();
+    mem::DramTlm m(d, d.clock_mhz);
+    // 64 bursts to one row of channel 0 (every other 64-byte block), all at once: after the
+    // first, one burst per max(tCCD, BL/2) cycles.
+    double last = 0;
+    for (int i = 0; i < 32; ++i) last = m.access(uint64_t(i) * 128, 64, false, 0);
+    const double gap = std::max<double>(d.tCCD, d.burstCycles());
+    EXPECT_EQ(last, 1 + d.tRCD + d.tCL + d.burstCycles() + 31 * gap);
+    EXPECT_EQ(m.busBusyChipCycles()[0], 32 * d.burstCycles());
+    EXPECT_EQ(m.busBusyChipCycles()[1], 0);
+}
+
+TEST(TlmDram, ActivatesOfOneRankAreTrrdApart) {
+    const mem::DramConfig d = ddr();
+    mem::DramTlm m(d, d.clock_mhz);
+    // Bank 0 and bank 1 of channel 0 (one row of a channel further): two ACTs tRRD apart.
+    const uint64_t bank1 = uint64_t(d.row_bytes) * d.channels;
+    EXPECT_EQ(m.access(0, 64, false, 0), 1 + d.tRCD + d.tCL + d.burstCycles());
+    EXPECT_EQ(m.access(bank1, 64, false, 0), 1 + d.tRRD + d.tRCD + d.tCL + d.burstCycles());
+}
+
+TEST(TlmDram, SimpleModelIsLatencyPlusTransferInOrder) {
+    mem::DramConfig d;
+    d.model = mem::DramModel::Simple;
+    d.channels = 1;
+    d.validate();
+    mem::DramTlm m(d, d.clock_mhz);
+    const double per_byte = d.clock_mhz / (d.bandwidth_gbps * 1000.0);  // cycles per byte
+    const double lat = d.latency_ns * d.clock_mhz / 1000.0;
+    const double first = m.access(0, 64, false, 0);
+    EXPECT_NEAR(first, 1 + std::ceil(64 * per_byte + lat - 1e-6), 1e-9);
+    double last = first;
+    for (int i = 1; i < 100; ++i) last = m.access(uint64_t(i) * 64, 64, false, 0);
+    EXPECT_NEAR(last, 1 + std::ceil(100 * 64 * per_byte + lat - 1e-6), 1e-9);
+}
+
+// ---- the model against the chip -----------------------------------------------------------
+
+struct TlmRun {
+    double cycles = 0;
+    tlm::TlmTotals totals;
+};
+
+/// The tlm model's frame of `scene` at w x h under `sets`.
+TlmRun tlmFrame(const std::string& scene, int w, int h, const std::vector<std::string>& sets) {
+    SceneArgs sa;
+    sa.scene = scene;
+    sa.width = w;
+    sa.height = h;
+    PreparedFrame m;
+    prepareFrame(m, sa, "", sets, 5);
+    fidelity::PacketModel model(m.cc.chip, m.setup.image, m.frame);
+    TlmRun r;
+    r.totals = tlm::runTlm(m.cc.chip, m.kinds, model);
+    r.cycles = r.totals.cycles;
+    return r;
+}
+
+/// The clocked chip's frame cycles (rtsim run in a child process).
+double chipCycles(const std::string& tag, const std::string& scene, int w, int h,
+                  const std::vector<std::string>& sets) {
+    const std::string dir = test::makeTempDir("tlm_chip_" + tag);
+    std::string args = "run " + scene + " --width " + std::to_string(w) + " --height " +
+                       std::to_string(h) + " --out " + dir + " --sample-every 0";
+    for (const std::string& s : sets) args += " --set " + s;
+    const test::RunResult run = test::runRtsim(args);
+    EXPECT_EQ(run.status, 0) << run.output;
+    return test::readJsonFile(dir + "/stats.json")["frame"]["cycles"].get<double>();
+}
+
+struct AccuracyCase {
+    std::string name;
+    std::string scene;
+    int width = 64, height = 64;
+    std::vector<std::string> sets;
+};
+
+std::ostream& operator<<(std::ostream& os, const AccuracyCase& c) {
+    return os << c.name;
+}
+
+class TlmAccuracy : public ::testing::TestWithParam<AccuracyCase> {};
+
+// The documented accuracy of the mode (README, "Fidelity modes"): the frame within 8% of the
+// clocked chip's, on a compute-bound and a memory-bound configuration, one and two pipelines.
+TEST_P(TlmAccuracy, FrameWithinEightPercentOfTheCycleModel) {
+    const AccuracyCase& c = GetParam();
+    const double chip = chipCycles(c.name, c.scene, c.width, c.height, c.sets);
+    const TlmRun t = tlmFrame(c.scene, c.width, c.height, c.sets);
+    ASSERT_GT(chip, 0);
+    EXPECT_NEAR(t.cycles / chip, 1.0, 0.08) << "tlm " << t.cycles << " vs cycle " << chip;
+    EXPECT_GT(t.totals.events, t.totals.totals.chip.tu_packets);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Configs, TlmAccuracy,
+    ::testing::Values(
+        AccuracyCase{"cornell_default", "cornell", 64, 64, {}},
+        AccuracyCase{"cornell_slow_dram", "cornell", 64, 64,
+                     {"dram.model=simple", "dram.bandwidth_gbps=1.0", "dram.latency_ns=200"}},
+        AccuracyCase{"balls_two_pipelines", test::sharedScene("nff/balls.nff"), 48, 32,
+                     {"pipelines=2", "packet.rays=16"}}),
+    [](const ::testing::TestParamInfo<AccuracyCase>& i) { return i.param.name; });
+
+// The frame follows the parameters that limit it: a slower DRAM, fewer threads and a longer
+// step each make it longer; the work counters do not move.
+TEST(TlmModel, FrameFollowsTheLimitingParameters) {
+    const TlmRun base = tlmFrame("cornell", 32, 32, {});
+    const TlmRun slow_dram = tlmFrame(
+        "cornell", 32, 32, {"dram.model=simple", "dram.bandwidth_gbps=0.5", "dram.latency_ns=400"});
+    const TlmRun one_thread = tlmFrame("cornell", 32, 32, {"traversal.threads=1"});
+    const TlmRun slow_step = tlmFrame("cornell", 32, 32, {"traversal.step_latency=8"});
+    EXPECT_GT(slow_dram.cycles, 1.2 * base.cycles);
+    EXPECT_GT(one_thread.cycles, 1.5 * base.cycles);
+    EXPECT_GT(slow_step.cycles, 1.2 * base.cycles);
+    EXPECT_EQ(one_thread.totals.totals.chip.traversal_steps,
+              base.totals.totals.chip.traversal_steps);
+    // Every resource's busy time fits in the frame.
+    for (const tlm::Occupancy& o : base.totals.occupancy) {
+        EXPECT_GE(o.busy, 0) << o.unit;
+        EXPECT_LE(o.utilisation(base.cycles), 1.0 + 1e-9) << o.unit;
+    }
+    EXPECT_FALSE(tlm::busiestResource(base.totals).empty());
+}
+
+// Framebuffer writes are split as the chip splits them: at a DRAM interleave block smaller
+// than a line, each write is one block (and lands on that block's channel).
+TEST(TlmModel, FramebufferWritesFollowTheInterleaveBlock) {
+    const TlmRun r = tlmFrame(
+        "cornell", 16, 16,
+        {"dram.bus_bytes=4", "dram.interleave_bytes=32", "caches.node.line_bytes=32",
+         "caches.list.line_bytes=32", "caches.triangle.line_bytes=32",
+         "caches.shading.line_bytes=32", "caches.texture.line_bytes=32"});
+    EXPECT_EQ(r.totals.totals.frame.dram_bytes_written, 16u * 16u * 16u);
+    EXPECT_EQ(r.totals.dram.writes, 16u * 16u * 16u / 32u);
+    const TlmRun line = tlmFrame("cornell", 16, 16, {});
+    EXPECT_EQ(line.totals.dram.writes, 16u * 16u * 16u / 64u);
+}
+
+// In reduced formats the packet model computes as the TU and IU do: every lane's hit equals the
+// golden model's in the same formats, and the conservative fp16 traversal's extra steps make the
+// frame longer than float's, as in the cycle model (chip_formats_test).
+TEST(TlmModel, ReducedFormatsWalkAsTheChipDoes) {
+    const std::string fl = test::makeTempDir("tlm_fmt_float");
+    const std::string f16 = test::makeTempDir("tlm_fmt_fp16");
+    const std::string base = "run cornell --width 32 --height 32 --fidelity tlm ";
+    ASSERT_EQ(test::runRtsim(base + "--out " + fl).status, 0);
+    const test::RunResult r = test::runRtsim(
+        base + "--set traversal.format=fp16 --set intersection.format=fp16 --out " + f16);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json a = test::readJsonFile(fl + "/stats.json");
+    const nlohmann::json b = test::readJsonFile(f16 + "/stats.json");
+    EXPECT_TRUE(b["comparison"]["hits_match_golden"].get<bool>());
+    EXPECT_GT(b["comparison"]["lanes_checked"].get<uint64_t>(), 0u);
+    EXPECT_GT(b["traversal"]["steps_per_ray"].get<double>(),
+              a["traversal"]["steps_per_ray"].get<double>());
+    EXPECT_GT(b["frame"]["cycles"].get<uint64_t>(), a["frame"]["cycles"].get<uint64_t>());
+}
+
+// ---- the CLI ------------------------------------------------------------------------------
+
+TEST(TlmCli, RunWritesTheSharedSchemaWithOccupancy) {
+    const std::string dir = test::makeTempDir("tlm_cli");
+    const test::RunResult r =
+        test::runRtsim("run cornell --width 32 --height 32 --fidelity tlm --out " + dir);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = test::readJsonFile(dir + "/stats.json");
+    EXPECT_EQ(j["fidelity"]["mode"], "tlm");
+    EXPECT_TRUE(j["fidelity"]["occupancy"].is_object());
+    const std::string busiest = j["fidelity"]["bounding_unit"].get<std::string>();
+    EXPECT_TRUE(j["fidelity"]["occupancy"].contains(busiest)) << busiest;
+    EXPECT_GT(j["fidelity"]["events"].get<uint64_t>(), 0u);
+    EXPECT_GT(j["fidelity"]["dram"]["reads"].get<uint64_t>(), 0u);
+    EXPECT_GT(j["frame"]["cycles"].get<uint64_t>(), 0u);
+    // The simulated frame is no faster than any bound.
+    EXPECT_GE(double(j["frame"]["cycles"].get<uint64_t>()) + 1,
+              j["bounds"]["tightest_cycles"].get<double>());
+    EXPECT_EQ(j["dram"]["bytes_written"].get<uint64_t>(), 32u * 32u * 16u);
+    EXPECT_TRUE(j["comparison"]["hits_match_golden"].get<bool>());
+    EXPECT_TRUE(j["units"].is_null());
+    EXPECT_NE(r.output.find("tlm event model"), std::string::npos) << r.output;
+}
+
+TEST(TlmCli, SampledAnalyticAndBadSampleOptionsAreRefusedWithTheReason) {
+    const std::string dir = test::makeTempDir("tlm_cli_bad");
+    const test::RunResult sampled = test::runRtsim(
+        "run cornell --width 32 --height 32 --fidelity analytic --sample 1/4 --out " + dir);
+    EXPECT_EQ(sampled.status, 2) << sampled.output;
+    EXPECT_NE(sampled.output.find("--sample"), std::string::npos) << sampled.output;
+    const test::RunResult chunk = test::runRtsim(
+        "run cornell --width 32 --height 32 --fidelity tlm --sample-chunk 4 --out " + dir);
+    EXPECT_EQ(chunk.status, 2) << chunk.output;
+}
+
+// Sampling the tlm mode: sampling every tile reproduces the full tlm frame exactly (cycles,
+// DRAM bytes, hit rates), and a 1/4 sample estimates it with intervals, in the sampling
+// schema of the cycle mode.
+TEST(TlmSampled, EveryTileReproducesTheFrameAndAQuarterEstimatesIt) {
+    const std::string full = test::makeTempDir("tlm_sampled_full");
+    const std::string all = test::makeTempDir("tlm_sampled_all");
+    const std::string quarter = test::makeTempDir("tlm_sampled_quarter");
+    const std::string common =
+        "run cornell --width 64 --height 64 --fidelity tlm --set shading.packets_in_flight=2 ";
+    ASSERT_EQ(test::runRtsim(common + "--out " + full).status, 0);
+    const test::RunResult r1 = test::runRtsim(common + "--sample 1/1 --out " + all);
+    ASSERT_EQ(r1.status, 0) << r1.output;
+    const test::RunResult r4 =
+        test::runRtsim(common + "--sample 1/4 --seed 3 --out " + quarter);
+    ASSERT_EQ(r4.status, 0) << r4.output;
+    const nlohmann::json f = test::readJsonFile(full + "/stats.json");
+    const nlohmann::json a = test::readJsonFile(all + "/stats.json");
+    const nlohmann::json q = test::readJsonFile(quarter + "/stats.json");
+    EXPECT_EQ(a["fidelity"]["mode"], "tlm-sampled");
+    EXPECT_EQ(a["frame"]["cycles"], f["frame"]["cycles"]);
+    EXPECT_EQ(a["dram"]["bytes_read"], f["dram"]["bytes_read"]);
+    EXPECT_EQ(a["dram"]["bytes_written"], f["dram"]["bytes_written"]);
+    for (const char* k : {"node", "list", "triangle", "shading"})
+        EXPECT_NEAR(a["caches"][k]["hit_rate"].get<double>(),
+                    f["caches"][k]["hit_rate"].get<double>(), 1e-12)
+            << k;
+    // The quarter: an estimate with an interval, the simulated run smaller than the frame.
+    ASSERT_TRUE(q.contains("sampling")) << q.dump();
+    const nlohmann::json& est = q["sampling"]["estimates"]["cycles"];
+    EXPECT_LE(est["ci95_low"].get<double>(), est["value"].get<double>());
+    EXPECT_GE(est["ci95_high"].get<double>(), est["value"].get<double>());
+    EXPECT_LT(q["sampling"]["simulated"]["frame"]["cycles"].get<double>(),
+              f["frame"]["cycles"].get<double>());
+    EXPECT_NEAR(q["frame"]["cycles"].get<double>() / f["frame"]["cycles"].get<double>(), 1.0,
+                0.5);
+    EXPECT_TRUE(q["comparison"]["hits_match_golden"].get<bool>());
+}
+
+}  // namespace
+}  // namespace rtsim
