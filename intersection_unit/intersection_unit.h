@@ -42,27 +42,18 @@
 
 #include "datapath/number_format.h"
 #include "datapath/triangle_record.h"
+#include "intersection_unit/intersection_unit_stats.h"
 #include "intersection_unit/iu_config.h"
 #include "rtl_model/channel.h"
-#include "rtl_model/unit_activity.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
+#include "rtl_model/unit_activity.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
 }
 
 namespace rtsim::iu {
-
-/// The unit's counters; every one is registered by IntersectionUnit::registerStats.
-struct IntersectionUnitStats : rtl::UnitActivity {
-    uint64_t jobs = 0;                    ///< jobs accepted
-    uint64_t results = 0;                 ///< results pushed to result_out
-    uint64_t lane_tests = 0;              ///< ray-triangle tests performed
-    uint64_t hits = 0;                    ///< tests whose ray crossed the triangle in its interval
-    uint64_t record_requests = 0;         ///< memory requests sent (record pieces)
-    uint64_t record_bytes_requested = 0;  ///< bytes requested from the triangle cache
-};
 
 class IntersectionUnit : public sc_core::sc_module {
 public:

@@ -4,6 +4,25 @@
 
 namespace rtsim::mem {
 
+CacheStats& CacheStats::operator+=(const CacheStats& o) {
+    accesses += o.accesses;
+    hits += o.hits;
+    misses += o.misses;
+    merged += o.merged;
+    writes += o.writes;
+    write_hits += o.write_hits;
+    bytes_read_below += o.bytes_read_below;
+    bytes_written_below += o.bytes_written_below;
+    bytes_returned += o.bytes_returned;
+    fills += o.fills;
+    evictions += o.evictions;
+    stall_mshr_full += o.stall_mshr_full;
+    stall_targets_full += o.stall_targets_full;
+    stall_output_full += o.stall_output_full;
+    stall_downstream_full += o.stall_downstream_full;
+    return *this;
+}
+
 void CacheStats::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
     const std::string p = prefix + ".";
     reg.addCounter(p + "accesses", &accesses, "requests", "read requests accepted");

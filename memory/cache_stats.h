@@ -46,6 +46,9 @@ struct CacheStats {
     /// Cycles the input stalled because the downstream request channel was full (cycles).
     uint64_t stall_downstream_full = 0;
 
+    /// Add every counter of `o` (sums over instances and pipelines).
+    CacheStats& operator+=(const CacheStats& o);
+
     /// hits / accesses (0 without accesses).
     double hitRate() const { return accesses ? double(hits) / double(accesses) : 0.0; }
 

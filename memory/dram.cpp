@@ -37,6 +37,20 @@ DramPorts::DramPorts(const std::string& name, uint32_t channels, size_t request_
     }
 }
 
+void declareDramStats(rtl::StatsRegistry& stats, const std::string& prefix, const DramConfig& cfg) {
+    rtl::StatsRegistry::MeasuredScope none(stats, rtl::Measured::None);
+    const uint64_t cycles = 0;
+    if (cfg.model == DramModel::Simple) {
+        const SimpleChannelStats zero;
+        registerSimpleDramStats(stats, prefix, cfg, &cycles,
+                                std::vector<const SimpleChannelStats*>(cfg.channels, &zero));
+    } else {
+        const DdrChannelStats zero;
+        registerDdrStats(stats, prefix, cfg, &cycles,
+                         std::vector<const DdrChannelStats*>(cfg.channels, &zero));
+    }
+}
+
 std::unique_ptr<Dram> makeDram(const char* name, const DramConfig& cfg, MemoryBackdoor& memory,
                                DramPorts& ports) {
     cfg.validate();

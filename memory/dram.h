@@ -74,6 +74,10 @@ class Dram : public sc_core::sc_module {
         : sc_core::sc_module(name), dram_clk("dram_clk") {}
 };
 
+/// Declare, unmeasured, every statistic the DRAM model of `cfg` registers under `prefix` (the
+/// stats.json schema of the modes that do not simulate the DRAM).
+void declareDramStats(rtl::StatsRegistry& stats, const std::string& prefix, const DramConfig& cfg);
+
 /// The model named by cfg.model (validated first), bound to `ports` and `memory`; both must
 /// outlive it. Its dram_clk is left for the caller to bind.
 std::unique_ptr<Dram> makeDram(const char* name, const DramConfig& cfg, MemoryBackdoor& memory,

@@ -210,13 +210,14 @@ void DramDdr::schedule(uint32_t c) {
     }
 }
 
-void DramDdr::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
-    stats.addCounter(prefix + ".cycles", &cycle_, "cycles", "DRAM clock cycles simulated");
-    double period_ns = 1000.0 / cfg_.clock_mhz;
-    for (uint32_t c = 0; c < cfg_.channels; ++c) {
-        const DdrChannelStats& s = channels_[c].stats;
+void registerDdrStats(rtl::StatsRegistry& stats, const std::string& prefix, const DramConfig& cfg,
+                      const uint64_t* cycles, const std::vector<const DdrChannelStats*>& channels) {
+    stats.addCounter(prefix + ".cycles", cycles, "cycles", "DRAM clock cycles simulated");
+    double period_ns = 1000.0 / cfg.clock_mhz;
+    for (uint32_t c = 0; c < uint32_t(channels.size()); ++c) {
+        const DdrChannelStats& s = *channels[c];
         std::string p = prefix + ".channel" + std::to_string(c) + ".";
-        const uint64_t* cyc = &cycle_;
+        const uint64_t* cyc = cycles;
         registerTrafficStats(stats, p, s, cyc, period_ns);
         stats.addCounter(p + "row_hits", &s.row_hits, "requests",
                          "requests served from an open row");
@@ -242,6 +243,12 @@ void DramDdr::registerStats(rtl::StatsRegistry& stats, const std::string& prefix
             [&s, cyc]() { return *cyc ? double(s.data_bus_busy_cycles) / double(*cyc) : 0.0; },
             "ratio", "data_bus_busy_cycles / cycles");
     }
+}
+
+void DramDdr::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
+    std::vector<const DdrChannelStats*> channels;
+    for (const ChannelState& c : channels_) channels.push_back(&c.stats);
+    registerDdrStats(stats, prefix, cfg_, &cycle_, channels);
 }
 
 }  // namespace rtsim::mem

@@ -50,6 +50,13 @@ struct DdrChannelStats : DramTrafficStats {
     uint64_t data_bus_busy_cycles = 0;  ///< DRAM cycles the data bus carried a burst
 };
 
+/// Register the model's counters as "<prefix>.cycles" and "<prefix>.channel<c>.<counter>"
+/// (with the derived figures): the one declaration, used by DramDdr and by the schema of the
+/// modes that do not simulate the DRAM (declareDramStats). The counters must outlive the
+/// registry's use.
+void registerDdrStats(rtl::StatsRegistry& stats, const std::string& prefix, const DramConfig& cfg,
+                      const uint64_t* cycles, const std::vector<const DdrChannelStats*>& channels);
+
 class DramDdr : public Dram {
   public:
     SC_HAS_PROCESS(DramDdr);

@@ -72,12 +72,14 @@ void DramSimple::tick() {
     ++cycle_;
 }
 
-void DramSimple::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
-    stats.addCounter(prefix + ".cycles", &cycle_, "cycles", "DRAM clock cycles simulated");
-    double period_ns = 1000.0 / cfg_.clock_mhz;
-    const uint64_t* cyc = &cycle_;
-    for (uint32_t c = 0; c < cfg_.channels; ++c) {
-        const SimpleChannelStats& s = channels_[c].stats;
+void registerSimpleDramStats(rtl::StatsRegistry& stats, const std::string& prefix,
+                             const DramConfig& cfg, const uint64_t* cycles,
+                             const std::vector<const SimpleChannelStats*>& channels) {
+    stats.addCounter(prefix + ".cycles", cycles, "cycles", "DRAM clock cycles simulated");
+    double period_ns = 1000.0 / cfg.clock_mhz;
+    const uint64_t* cyc = cycles;
+    for (uint32_t c = 0; c < uint32_t(channels.size()); ++c) {
+        const SimpleChannelStats& s = *channels[c];
         std::string p = prefix + ".channel" + std::to_string(c) + ".";
         registerTrafficStats(stats, p, s, cyc, period_ns);
         stats.addCounter(p + "bus_busy_ps", &s.bus_busy_ps, "ps",
@@ -89,6 +91,12 @@ void DramSimple::registerStats(rtl::StatsRegistry& stats, const std::string& pre
             },
             "ratio", "bus_busy_ps / simulated time");
     }
+}
+
+void DramSimple::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
+    std::vector<const SimpleChannelStats*> channels;
+    for (const ChannelState& c : channels_) channels.push_back(&c.stats);
+    registerSimpleDramStats(stats, prefix, cfg_, &cycle_, channels);
 }
 
 }  // namespace rtsim::mem

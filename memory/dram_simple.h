@@ -27,6 +27,14 @@ struct SimpleChannelStats : DramTrafficStats {
     uint64_t bus_busy_ps = 0;  ///< time the bus spent transferring (picoseconds, rounded)
 };
 
+/// Register the model's counters as "<prefix>.cycles" and "<prefix>.channel<c>.<counter>"
+/// (with the derived figures): the one declaration, used by DramSimple and by the schema of the
+/// modes that do not simulate the DRAM (declareDramStats). The counters must outlive the
+/// registry's use.
+void registerSimpleDramStats(rtl::StatsRegistry& stats, const std::string& prefix,
+                             const DramConfig& cfg, const uint64_t* cycles,
+                             const std::vector<const SimpleChannelStats*>& channels);
+
 class DramSimple : public Dram {
   public:
     SC_HAS_PROCESS(DramSimple);

@@ -120,10 +120,13 @@ void MemoryInterface::returnResponses() {
     }
 }
 
-void MemoryInterface::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
-    stats.addCounter(prefix + ".cycles", &cycle_, "cycles", "chip cycles simulated");
-    for (uint32_t c = 0; c < channel_stats_.size(); ++c) {
-        const MemIfChannelStats& s = channel_stats_[c];
+void registerMemoryInterfaceStats(rtl::StatsRegistry& stats, const std::string& prefix,
+                                  const uint64_t* cycles,
+                                  const std::vector<MemIfChannelStats>& channels,
+                                  const std::vector<MemIfRequesterStats>& requesters) {
+    stats.addCounter(prefix + ".cycles", cycles, "cycles", "chip cycles simulated");
+    for (uint32_t c = 0; c < channels.size(); ++c) {
+        const MemIfChannelStats& s = channels[c];
         std::string p = prefix + ".channel" + std::to_string(c) + ".";
         stats.addCounter(p + "read_requests", &s.read_requests, "requests",
                          "read requests sent to this DRAM channel");
@@ -138,14 +141,18 @@ void MemoryInterface::registerStats(rtl::StatsRegistry& stats, const std::string
         stats.addCounter(p + "full_cycles", &s.full_cycles, "cycles",
                          "chip cycles a request waited for this channel's full crossing FIFO");
     }
-    for (uint32_t r = 0; r < requester_stats_.size(); ++r) {
-        const MemIfRequesterStats& s = requester_stats_[r];
+    for (uint32_t r = 0; r < requesters.size(); ++r) {
+        const MemIfRequesterStats& s = requesters[r];
         std::string p = prefix + ".requester" + std::to_string(r) + ".";
         stats.addCounter(p + "requests", &s.requests, "requests", "requests granted");
         stats.addCounter(p + "responses", &s.responses, "responses", "responses delivered");
         stats.addCounter(p + "stall_cycles", &s.stall_cycles, "cycles",
                          "chip cycles with a request waiting and not granted");
     }
+}
+
+void MemoryInterface::registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const {
+    registerMemoryInterfaceStats(stats, prefix, &cycle_, channel_stats_, requester_stats_);
 }
 
 }  // namespace rtsim::mem

@@ -73,6 +73,14 @@ struct MemIfRequesterStats {
     uint64_t stall_cycles = 0;  ///< chip cycles with a request waiting but not granted
 };
 
+/// Register the interface's counters: "<prefix>.cycles", "<prefix>.channel<c>.<counter>" and
+/// "<prefix>.requester<r>.<counter>" (the one declaration, used by MemoryInterface and by the
+/// fidelity modes, which declare them unmeasured). The counters must outlive the registry's use.
+void registerMemoryInterfaceStats(rtl::StatsRegistry& stats, const std::string& prefix,
+                                  const uint64_t* cycles,
+                                  const std::vector<MemIfChannelStats>& channels,
+                                  const std::vector<MemIfRequesterStats>& requesters);
+
 // Contract:
 //  - requests[r] / responses[r] are requester r's miss and fill channels (chip clock); the
 //    interface pops requests[r] and pushes responses[r], at most one of each per chip cycle.

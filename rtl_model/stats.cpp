@@ -25,8 +25,8 @@ void checkName(const std::vector<StatInfo>& infos, const std::string& name) {
 }
 
 std::string valueText(double v, bool derived) {
-    if (!derived) return std::to_string(static_cast<uint64_t>(v));
     if (std::isnan(v)) return "n/a";
+    if (!derived) return std::to_string(static_cast<uint64_t>(v));
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.6g", v);
     return buf;
@@ -35,19 +35,29 @@ std::string valueText(double v, bool derived) {
 }  // namespace
 
 void StatsRegistry::addCounter(const std::string& name, const uint64_t* value,
-                               const std::string& unit, const std::string& description) {
+                               const std::string& unit, const std::string& description,
+                               bool clocked) {
     if (!value) throw std::logic_error("statistic '" + name + "': null counter");
     checkName(infos_, name);
-    infos_.push_back({name, unit, description, false});
-    readers_.push_back([value]() { return static_cast<double>(*value); });
+    const bool m = measuring(clocked);
+    infos_.push_back({name, unit, description, false, clocked, m});
+    if (m)
+        readers_.push_back([value]() { return static_cast<double>(*value); });
+    else
+        readers_.push_back([] { return std::nan(""); });
 }
 
 void StatsRegistry::addFormula(const std::string& name, std::function<double()> formula,
-                               const std::string& unit, const std::string& description) {
+                               const std::string& unit, const std::string& description,
+                               bool clocked) {
     if (!formula) throw std::logic_error("statistic '" + name + "': empty formula");
     checkName(infos_, name);
-    infos_.push_back({name, unit, description, true});
-    readers_.push_back(std::move(formula));
+    const bool m = measuring(clocked);
+    infos_.push_back({name, unit, description, true, clocked, m});
+    if (m)
+        readers_.push_back(std::move(formula));
+    else
+        readers_.push_back([] { return std::nan(""); });
 }
 
 nlohmann::json StatsRegistry::toJson() const {
@@ -60,7 +70,9 @@ nlohmann::json StatsRegistry::toJson() const {
             node = &(*node)[name.substr(start, dot - start)];
         double v = readers_[i]();
         nlohmann::json value;
-        if (!infos_[i].derived) {
+        if (!infos_[i].measured) {
+            // declared only: null
+        } else if (!infos_[i].derived) {
             // Counters are integers; a double holds them exactly below 2^53.
             value = static_cast<uint64_t>(v);
         } else if (std::isfinite(v)) {
@@ -103,6 +115,12 @@ std::string StatsRegistry::explain() const {
            << (s.derived ? " (derived)" : "") << "\n";
     }
     return os.str();
+}
+
+bool StatsRegistry::has(const std::string& name) const {
+    for (const StatInfo& s : infos_)
+        if (s.name == name) return true;
+    return false;
 }
 
 double StatsRegistry::value(const std::string& name) const {

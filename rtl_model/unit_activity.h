@@ -19,27 +19,40 @@ struct UnitActivity {
     uint64_t idle_cycles = 0;          ///< not busy: nothing held (input empty)
     uint64_t slots_full_cycles = 0;    ///< input waiting, but every work slot was taken
     uint64_t request_full_cycles = 0;  ///< a memory request waited, the request channel was full
+
+    /// Add `o`'s cycles (sums over units or pipelines).
+    UnitActivity& operator+=(const UnitActivity& o) {
+        cycles += o.cycles;
+        busy_cycles += o.busy_cycles;
+        stall_memory_cycles += o.stall_memory_cycles;
+        stall_output_cycles += o.stall_output_cycles;
+        idle_cycles += o.idle_cycles;
+        slots_full_cycles += o.slots_full_cycles;
+        request_full_cycles += o.request_full_cycles;
+        return *this;
+    }
 };
 
 /// Register the activity counters under `p` (ending in '.') with the formula utilisation =
-/// busy_cycles / cycles; `busy_means` says what a busy cycle is for this unit.
+/// busy_cycles / cycles; `busy_means` says what a busy cycle is for this unit. Every one is
+/// clocked (only a clocked simulation measures it).
 inline void registerActivity(StatsRegistry& reg, const std::string& p, const UnitActivity& a,
                              const std::string& busy_means) {
-    reg.addCounter(p + "cycles", &a.cycles, "cycles", "clock cycles observed");
-    reg.addCounter(p + "busy_cycles", &a.busy_cycles, "cycles", busy_means);
+    reg.addCounter(p + "cycles", &a.cycles, "cycles", "clock cycles observed", true);
+    reg.addCounter(p + "busy_cycles", &a.busy_cycles, "cycles", busy_means, true);
     reg.addCounter(p + "stall_memory_cycles", &a.stall_memory_cycles, "cycles",
-                   "not busy: work held, waiting on memory");
+                   "not busy: work held, waiting on memory", true);
     reg.addCounter(p + "stall_output_cycles", &a.stall_output_cycles, "cycles",
-                   "not busy: work ready, the output channel was full");
-    reg.addCounter(p + "idle_cycles", &a.idle_cycles, "cycles", "not busy: nothing held");
+                   "not busy: work ready, the output channel was full", true);
+    reg.addCounter(p + "idle_cycles", &a.idle_cycles, "cycles", "not busy: nothing held", true);
     reg.addCounter(p + "slots_full_cycles", &a.slots_full_cycles, "cycles",
-                   "input waiting, but every work slot was taken");
+                   "input waiting, but every work slot was taken", true);
     reg.addCounter(p + "request_full_cycles", &a.request_full_cycles, "cycles",
-                   "a memory request waited, the request channel was full");
+                   "a memory request waited, the request channel was full", true);
     reg.addFormula(
         p + "utilisation",
         [&a]() { return a.cycles ? double(a.busy_cycles) / double(a.cycles) : 0.0; }, "ratio",
-        "busy_cycles / cycles");
+        "busy_cycles / cycles", true);
 }
 
 }  // namespace rtsim::rtl

@@ -782,33 +782,7 @@ std::string ShadingUnit::describe() const {
 }
 
 void ShadingUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
-    const std::string p = prefix + ".";
-    for (int k = 0; k < rtl::kRayKinds; ++k) {
-        const std::string kind = rtl::rayKindName(rtl::RayKind(k));
-        reg.addCounter(p + "packets." + kind, &stats_.packets[size_t(k)], "packets",
-                       kind + " packets sent to traversal");
-        reg.addCounter(p + "rays." + kind, &stats_.rays[size_t(k)], "rays",
-                       kind + " rays sent to traversal");
-    }
-    reg.addCounter(p + "results", &stats_.results, "packets", "packet results taken");
-    reg.addCounter(p + "lanes_shaded", &stats_.lanes_shaded, "lanes",
-                   "hit lanes shaded (closest-hit packets)");
-    reg.addCounter(p + "pixels", &stats_.pixels, "pixels",
-                   "pixels written to the framebuffer and acknowledged");
-    reg.addCounter(p + "framebuffer_bytes", &stats_.framebuffer_bytes, "bytes",
-                   "bytes written to the framebuffer");
-    reg.addCounter(p + "shading_requests", &stats_.shading_requests, "requests",
-                   "reads sent to the shading cache");
-    reg.addCounter(p + "shading_bytes_requested", &stats_.shading_bytes_requested, "bytes",
-                   "bytes requested from the shading cache");
-    reg.addCounter(p + "texture_requests", &stats_.texture_requests, "requests",
-                   "reads sent to the texture cache");
-    reg.addCounter(p + "texture_bytes_requested", &stats_.texture_bytes_requested, "bytes",
-                   "bytes requested from the texture cache");
-    reg.addCounter(p + "max_trees_in_flight", &stats_.max_trees_in_flight, "packets",
-                   "most primary packets (ray trees) held at once");
-    rtl::registerActivity(reg, p, stats_,
-                          "generated rays, shaded lanes, or sent a packet or a write");
+    registerShadingUnitStats(reg, prefix, stats_);
 }
 
 }  // namespace rtsim::rgs

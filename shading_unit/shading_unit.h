@@ -80,27 +80,13 @@
 #include "rtl_model/payloads.h"
 #include "rtl_model/unit_activity.h"
 #include "shading_unit/shading_unit_config.h"
+#include "shading_unit/shading_unit_stats.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
 }
 
 namespace rtsim::rgs {
-
-/// The unit's counters; every one is registered by ShadingUnit::registerStats.
-struct ShadingUnitStats : rtl::UnitActivity {
-    std::array<uint64_t, rtl::kRayKinds> packets{};  ///< packets sent, by rtl::RayKind
-    std::array<uint64_t, rtl::kRayKinds> rays{};     ///< rays sent, by rtl::RayKind
-    uint64_t results = 0;                ///< packet results taken
-    uint64_t lanes_shaded = 0;           ///< hit lanes shaded (closest-hit packets)
-    uint64_t pixels = 0;                 ///< pixels written to the framebuffer
-    uint64_t framebuffer_bytes = 0;      ///< bytes written to the framebuffer
-    uint64_t shading_requests = 0;       ///< reads sent to the shading cache
-    uint64_t shading_bytes_requested = 0;  ///< bytes requested from the shading cache
-    uint64_t texture_requests = 0;       ///< reads sent to the texture cache
-    uint64_t texture_bytes_requested = 0;  ///< bytes requested from the texture cache
-    uint64_t max_trees_in_flight = 0;    ///< most primary packets (ray trees) held at once
-};
 
 /// The cycles each tile of the frame took: from the cycle its primary packet was pushed to the
 /// cycle the last write acknowledgement of its pixels was taken (the difference of the two).

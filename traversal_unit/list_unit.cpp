@@ -147,19 +147,7 @@ void ListUnit::sendRequests() {
 }
 
 void ListUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
-    const std::string p = prefix + ".";
-    rtl::registerActivity(reg, p, stats_, "cycles in which at least one job was pushed");
-    const ListUnitStats& s = stats_;
-    reg.addCounter(p + "leaf_requests", &s.leaf_requests, "leaves", "leaf requests accepted");
-    reg.addCounter(p + "ids", &s.ids, "jobs", "intersection jobs pushed (list entries)");
-    reg.addCounter(p + "line_requests", &s.line_requests, "requests",
-                   "list pieces requested from the list cache (one per line touched)");
-    reg.addCounter(p + "list_bytes_requested", &s.list_bytes_requested, "bytes",
-                   "bytes requested from the list cache");
-    reg.addFormula(
-        p + "ids_per_busy_cycle",
-        [&s]() { return s.busy_cycles == 0 ? 0.0 : double(s.ids) / double(s.busy_cycles); },
-        "jobs/cycle", "ids / busy_cycles");
+    registerListUnitStats(reg, prefix, stats_);
 }
 
 }  // namespace rtsim::tu

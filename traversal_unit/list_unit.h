@@ -40,24 +40,16 @@
 #include <systemc>
 
 #include "rtl_model/channel.h"
-#include "rtl_model/unit_activity.h"
 #include "rtl_model/payloads.h"
+#include "rtl_model/unit_activity.h"
 #include "traversal_unit/list_unit_config.h"
+#include "traversal_unit/list_unit_stats.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
 }
 
 namespace rtsim::tu {
-
-/// The unit's counters; every one is registered by ListUnit::registerStats. Every cycle is
-/// exactly one of busy, stall_memory, stall_output or idle.
-struct ListUnitStats : rtl::UnitActivity {
-    uint64_t leaf_requests = 0;         ///< leaf requests accepted
-    uint64_t ids = 0;                   ///< intersection jobs pushed (one per list entry)
-    uint64_t line_requests = 0;         ///< memory requests sent (one per list line touched)
-    uint64_t list_bytes_requested = 0;  ///< bytes requested from the list cache (4 per id)
-};
 
 class ListUnit : public sc_core::sc_module {
 public:

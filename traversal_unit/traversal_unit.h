@@ -103,31 +103,13 @@
 #include "rtl_model/unit_activity.h"
 #include "traversal_unit/packet_walk.h"
 #include "traversal_unit/traversal_unit_config.h"
+#include "traversal_unit/traversal_unit_stats.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
 }
 
 namespace rtsim::tu {
-
-/// The unit's counters; every one is registered by TraversalUnit::registerStats.
-struct TraversalUnitStats : rtl::UnitActivity {
-    uint64_t packets = 0;                 ///< packets accepted
-    uint64_t results = 0;                 ///< packet results pushed
-    uint64_t rays = 0;                    ///< lanes holding a ray, over accepted packets
-    uint64_t traversal_steps = 0;         ///< packet steps at inner nodes
-    uint64_t lane_steps = 0;              ///< active lanes summed over packet steps
-    uint64_t leaves_visited = 0;          ///< packet visits of non-empty leaves
-    uint64_t empty_leaves_visited = 0;    ///< packet visits of empty leaves
-    uint64_t lane_leaf_visits = 0;        ///< active lanes summed over non-empty leaf visits
-    uint64_t intersection_results = 0;    ///< IntersectionResults taken
-    uint64_t node_requests = 0;           ///< node reads sent to the node cache
-    uint64_t node_bytes_requested = 0;    ///< bytes requested from the node cache (8 per node)
-    uint64_t stack_pushes = 0;            ///< stack entries pushed
-    uint64_t stack_pops = 0;              ///< stack entries popped (skipped ones included)
-    uint64_t max_stack_depth = 0;         ///< deepest stack of any thread, in entries
-    uint64_t early_terminated_lanes = 0;  ///< lane entries dropped at a pop by the hit rule
-};
 
 class TraversalUnit : public sc_core::sc_module {
   public:

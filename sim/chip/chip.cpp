@@ -20,12 +20,13 @@
 #include "rtl_model/stats.h"
 #include "shading_unit/shading_unit.h"
 #include "shading_unit/tile_walk.h"
+#include "sim/config/chip_stats.h"
 #include "sim/config/frame_totals.h"
-#include "traversal_unit/list_unit.h"
-#include "traversal_unit/traversal_unit.h"
 #include "traces/mem_trace.h"
 #include "traces/time_series.h"
 #include "traces/vcd_trace.h"
+#include "traversal_unit/list_unit.h"
+#include "traversal_unit/traversal_unit.h"
 
 namespace rtsim {
 
@@ -124,34 +125,6 @@ const rtl::UnitActivity& frontActivity(const Pipeline& pl) {
 struct UnitTotals {
     rtl::UnitActivity rgs, tu, lu, iu;
 };
-
-void addActivity(rtl::UnitActivity& sum, const rtl::UnitActivity& a) {
-    sum.cycles += a.cycles;
-    sum.busy_cycles += a.busy_cycles;
-    sum.stall_memory_cycles += a.stall_memory_cycles;
-    sum.stall_output_cycles += a.stall_output_cycles;
-    sum.idle_cycles += a.idle_cycles;
-    sum.slots_full_cycles += a.slots_full_cycles;
-    sum.request_full_cycles += a.request_full_cycles;
-}
-
-void addCacheStats(mem::CacheStats& sum, const mem::CacheStats& s) {
-    sum.accesses += s.accesses;
-    sum.hits += s.hits;
-    sum.misses += s.misses;
-    sum.merged += s.merged;
-    sum.writes += s.writes;
-    sum.write_hits += s.write_hits;
-    sum.bytes_read_below += s.bytes_read_below;
-    sum.bytes_written_below += s.bytes_written_below;
-    sum.bytes_returned += s.bytes_returned;
-    sum.fills += s.fills;
-    sum.evictions += s.evictions;
-    sum.stall_mshr_full += s.stall_mshr_full;
-    sum.stall_targets_full += s.stall_targets_full;
-    sum.stall_output_full += s.stall_output_full;
-    sum.stall_downstream_full += s.stall_downstream_full;
-}
 
 /// The unit whose requests a cache of kind `k` serves ("tu", "lu", "iu", "rgs").
 const char* unitOfCache(CacheKind k) {
@@ -588,6 +561,9 @@ void Chip::Impl::build() {
     dram_ports = std::make_unique<mem::DramPorts>("dram", cfg.dram.channels,
                                                   cfg.memory_interface.cdc_depth,
                                                   cfg.memory_interface.cdc_depth);
+    // The requester list the fidelity modes' schema declares (memoryRequesters) is this one.
+    if (misses.size() != memoryRequesters(cfg, kinds.size(), !replaying()))
+        throw std::logic_error("memory interface requesters differ from memoryRequesters()");
     memif = std::make_unique<mem::MemoryInterface>("memif", cfg.memory_interface, cfg.dram,
                                                    misses, fills, *dram_ports);
     memif->clk(chip_clock.clock());
@@ -647,10 +623,10 @@ void Chip::Impl::finishStats() {
     packets_by_kind = {};
     pixels = traversal_steps = lane_steps = lane_tests = 0;
     for (const Pipeline& pl : pipes) {
-        addActivity(units.rgs, frontActivity(pl));
-        addActivity(units.tu, pl.tu->stats());
-        addActivity(units.lu, pl.lu->stats());
-        addActivity(units.iu, pl.iu->stats());
+        units.rgs += frontActivity(pl);
+        units.tu += pl.tu->stats();
+        units.lu += pl.lu->stats();
+        units.iu += pl.iu->stats();
         withFront(pl, [this](const auto& u) {
             for (int k = 0; k < rtl::kRayKinds; ++k) {
                 rays_by_kind[size_t(k)] += u.stats().rays[size_t(k)];
@@ -663,7 +639,7 @@ void Chip::Impl::finishStats() {
         lane_tests += pl.iu->stats().lane_tests;
     }
     for (mem::CacheStats& s : cache_totals) s = {};
-    for (const CacheInstance& c : caches) addCacheStats(cache_totals[int(c.kind)], c.cache->stats());
+    for (const CacheInstance& c : caches) cache_totals[int(c.kind)] += c.cache->stats();
     dram_bytes_read = dram_bytes_written = 0;
     for (uint32_t c = 0; c < cfg.dram.channels; ++c) {
         dram_bytes_read += memif->channelStats(c).bytes_from_dram;
@@ -794,34 +770,31 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
 
 void Chip::registerStats(rtl::StatsRegistry& reg) {
     Impl& m = *impl_;
-    const double mhz = m.cfg.clock_mhz;
-    registerFrameTotals(reg, m, mhz, m.cfg.shading.packet_rays, "chip cycles of the frame",
-                        "all channels");
-    reg.addCounter("chip.dram_cycles", &m.dram_cycles, "cycles", "DRAM clock cycles simulated");
-    if (m.replaying())
-        registerActivity(reg, "units.source.", m.units.rgs,
-                         "summed over pipelines: ray source (replay) sent a packet");
-    else
-        registerActivity(reg, "units.rgs.", m.units.rgs, "summed over pipelines: shading unit busy");
-    registerActivity(reg, "units.tu.", m.units.tu, "summed over pipelines: traversal unit busy");
-    registerActivity(reg, "units.lu.", m.units.lu, "summed over pipelines: list unit busy");
-    registerActivity(reg, "units.iu.", m.units.iu, "summed over pipelines: intersection unit busy");
-    for (CacheKind k : m.kinds)
-        m.cache_totals[int(k)].registerStats(reg, std::string("caches.") + cacheKindName(k));
-    for (size_t p = 0; p < m.pipes.size(); ++p) {
-        const Pipeline& pl = m.pipes[p];
-        const std::string n = "pipeline" + std::to_string(p) + ".";
-        withFront(pl, [&](const auto& u) { u.registerStats(reg, n + m.frontUnit()); });
-        pl.tu->registerStats(reg, n + "tu");
-        pl.lu->registerStats(reg, n + "lu");
-        pl.iu->registerStats(reg, n + "iu");
-    }
-    if (m.cfg.cache_sharing == CacheSharing::PerPipeline && m.pipes.size() > 1)
-        for (const CacheInstance& c : m.caches)
-            c.cache->registerStats(reg, "pipeline" + std::to_string(c.pipeline) + ".caches." +
-                                            cacheKindName(c.kind));
-    m.memif->registerStats(reg, "memory_interface");
-    m.dram->registerStats(reg, "dram");
+    ChipCounters c;
+    c.frame = &m;
+    c.cycles_description = "chip cycles of the frame";
+    c.dram_description = "all channels";
+    c.dram_cycles = &m.dram_cycles;
+    c.front = m.frontUnit();
+    c.front_busy = m.replaying() ? "summed over pipelines: ray source (replay) sent a packet"
+                                 : "summed over pipelines: shading unit busy";
+    c.activity = {&m.units.rgs, &m.units.tu, &m.units.lu, &m.units.iu};
+    for (CacheKind k : m.kinds) c.caches[size_t(k)] = &m.cache_totals[int(k)];
+    c.pipeline_caches.resize(m.pipes.size());
+    for (const CacheInstance& ci : m.caches)
+        if (ci.pipeline >= 0)
+            c.pipeline_caches[size_t(ci.pipeline)][size_t(ci.kind)] = &ci.cache->stats();
+    for (const Pipeline& pl : m.pipes)
+        c.pipelines.push_back({pl.rgs ? &pl.rgs->stats() : nullptr, &pl.tu->stats(),
+                               &pl.lu->stats(), &pl.iu->stats()});
+    c.front_stats = [&m](rtl::StatsRegistry& r, uint32_t p, const std::string& prefix) {
+        m.pipes[p].source->registerStats(r, prefix);
+    };
+    c.memory = [&m](rtl::StatsRegistry& r) {
+        m.memif->registerStats(r, "memory_interface");
+        m.dram->registerStats(r, "dram");
+    };
+    registerChipStats(reg, m.cfg, m.kinds, c);
 }
 
 }  // namespace rtsim

@@ -24,8 +24,8 @@ nlohmann::json frameCycleBounds(const rtl::StatsRegistry& s, const ChipConfig& c
     const double n = cfg.pipelines;
     const double peak = dramPeakBytesPerSecond(cfg.dram);
     nlohmann::json b;
-    b["dram_bandwidth"] = (v("dram.bytes_read") + v("dram.bytes_written")) /
-                          (peak / (cfg.clock_mhz * 1e6));
+    b["dram_bandwidth"] =
+        (v("dram.bytes_read") + v("dram.bytes_written")) / (peak / (cfg.clock_mhz * 1e6));
     b["traversal_steps"] = steps / n;
     b["intersection_tests"] = tests / (n * cfg.intersection.lanes);
     b["ray_generation"] = v("rays.primary") / (n * cfg.shading.rays_per_cycle);

@@ -45,45 +45,6 @@ void forEachLinePiece(uint64_t addr, uint64_t size, uint32_t line, Fn&& fn) {
 
 }  // namespace
 
-WorkCounters& WorkCounters::operator+=(const WorkCounters& o) {
-    for (int k = 0; k < rtl::kRayKinds; ++k) {
-        packets[size_t(k)] += o.packets[size_t(k)];
-        rays[size_t(k)] += o.rays[size_t(k)];
-    }
-    lanes_shaded += o.lanes_shaded;
-    shading_requests += o.shading_requests;
-    shading_bytes_requested += o.shading_bytes_requested;
-    texture_requests += o.texture_requests;
-    texture_bytes_requested += o.texture_bytes_requested;
-    pixels += o.pixels;
-    framebuffer_bytes += o.framebuffer_bytes;
-    tu_packets += o.tu_packets;
-    tu_rays += o.tu_rays;
-    traversal_steps += o.traversal_steps;
-    lane_steps += o.lane_steps;
-    leaves_visited += o.leaves_visited;
-    empty_leaves_visited += o.empty_leaves_visited;
-    lane_leaf_visits += o.lane_leaf_visits;
-    intersection_results += o.intersection_results;
-    node_requests += o.node_requests;
-    node_bytes_requested += o.node_bytes_requested;
-    stack_pushes += o.stack_pushes;
-    stack_pops += o.stack_pops;
-    max_stack_depth = std::max(max_stack_depth, o.max_stack_depth);
-    early_terminated_lanes += o.early_terminated_lanes;
-    leaf_requests += o.leaf_requests;
-    ids += o.ids;
-    line_requests += o.line_requests;
-    list_bytes_requested += o.list_bytes_requested;
-    jobs += o.jobs;
-    lane_tests += o.lane_tests;
-    iu_hits += o.iu_hits;
-    record_requests += o.record_requests;
-    record_bytes_requested += o.record_bytes_requested;
-    iu_issue_cycles += o.iu_issue_cycles;
-    return *this;
-}
-
 // ---- the packet model ------------------------------------------------------------------------
 
 struct PacketModel::Impl {
@@ -182,8 +143,8 @@ struct PacketModel::Impl {
                 pk.packet.lane_mask |= uint64_t(1) << lane;
                 pk.depth[lane] = 1;
             }
-            c.pixels += width;
-            c.framebuffer_bytes += 16ull * width;
+            c.rgs.pixels += width;
+            c.rgs.framebuffer_bytes += 16ull * width;
             rtl::LineAccess pieces[16];
             const int n = rtl::splitIntoLineAccesses(
                 pl.frame.framebuffer_base + 16ull * (uint64_t(y) * uint64_t(cam.width) + uint64_t(x0)),
@@ -214,16 +175,16 @@ struct PacketModel::Impl {
         WorkCounters& c = w.counters;
         const uint64_t mask = walk.at.mask;
         const uint32_t count = n.triangleCount(), first = n.firstTriangle();
-        ++c.leaves_visited;
-        c.lane_leaf_visits += popcount(mask);
-        ++c.leaf_requests;
+        ++c.tu.leaves_visited;
+        c.tu.lane_leaf_visits += popcount(mask);
+        ++c.lu.leaf_requests;
         const uint32_t ids_per_cycle = cfg.list.ids_per_cycle;
         const uint32_t list_group = newGroup(w, StepKind::List, 1);
         forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
                          [&](uint64_t a, uint32_t s) {
                              access(w, CacheKind::List, a, s, list_group);
-                             ++c.line_requests;
-                             c.list_bytes_requested += s;
+                             ++c.lu.line_requests;
+                             c.lu.list_bytes_requested += s;
                          });
         const uint32_t lanes = popcount(mask);
         const uint32_t beats = (lanes + cfg.intersection.lanes - 1) / cfg.intersection.lanes;
@@ -239,8 +200,8 @@ struct PacketModel::Impl {
             forEachLinePiece(rec, kTriangleRecordBytes, line[int(CacheKind::Triangle)],
                              [&](uint64_t a, uint32_t s) {
                                  access(w, CacheKind::Triangle, a, s, tri_group);
-                                 ++c.record_requests;
-                                 c.record_bytes_requested += s;
+                                 ++c.iu.record_requests;
+                                 c.iu.record_bytes_requested += s;
                              });
             if (rec + kTriangleRecordBytes > image.bytes.size())
                 throw std::out_of_range("analytic model: triangle record beyond the image");
@@ -259,12 +220,13 @@ struct PacketModel::Impl {
                     candidates[l] = h;
                 }
             }
-            ++c.ids;
-            ++c.jobs;
-            c.lane_tests += lanes;
-            c.iu_hits += popcount(hit_mask);
+            ++c.lu.ids;
+            ++c.iu.jobs;
+            ++c.iu.results;  // every job's result goes back to the TU
+            c.iu.lane_tests += lanes;
+            c.iu.hits += popcount(hit_mask);
             c.iu_issue_cycles += beats;
-            ++c.intersection_results;
+            ++c.tu.intersection_results;
             walk.takeResult(hit_mask, candidates);
         }
     }
@@ -289,40 +251,41 @@ struct PacketModel::Impl {
                              Resource::StepDatapath);
                 const uint64_t addr = nodes_base + 8ull * walk.at.node;
                 access(w, CacheKind::Node, addr, 8, g);
-                ++c.node_requests;
-                c.node_bytes_requested += 8;
+                ++c.tu.node_requests;
+                c.tu.node_bytes_requested += 8;
                 if (addr + 8 > image.bytes.size())
                     throw std::out_of_range("analytic model: node beyond the memory image");
                 const KdNode n = decodeKdNode(image.bytes.data() + addr);
                 bool descend = false;
                 if (!n.isLeaf()) {
-                    ++c.traversal_steps;
-                    c.lane_steps += popcount(walk.at.mask);
+                    ++c.tu.traversal_steps;
+                    c.tu.lane_steps += popcount(walk.at.mask);
                     const tu::PacketStep s =
                         precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
                     if (s.push) {
                         if (stack.size() >= cfg.traversal.stack_depth)
                             throw std::length_error("analytic model: traversal stack overflow");
                         stack.push_back(s.deferred);
-                        ++c.stack_pushes;
-                        c.max_stack_depth = std::max<uint64_t>(c.max_stack_depth, stack.size());
+                        ++c.tu.stack_pushes;
+                        c.tu.max_stack_depth =
+                            std::max<uint64_t>(c.tu.max_stack_depth, stack.size());
                     }
                     descend = s.descend;
                 } else if (n.triangleCount() == 0) {
-                    ++c.empty_leaves_visited;
+                    ++c.tu.empty_leaves_visited;
                 } else {
                     leaf(n, w);
                 }
                 if (descend) continue;
-                const bool more = walk.pop([&] { return !stack.empty(); },
-                                           [&] {
-                                               const tu::PacketCell e = stack.back();
-                                               stack.pop_back();
-                                               ++c.stack_pops;
-                                               return e;
-                                           },
-                                           c.early_terminated_lanes,
-                                           precision ? &format_lanes : nullptr);
+                const bool more =
+                    walk.pop([&] { return !stack.empty(); },
+                             [&] {
+                                 const tu::PacketCell e = stack.back();
+                                 stack.pop_back();
+                                 ++c.tu.stack_pops;
+                                 return e;
+                             },
+                             c.tu.early_terminated_lanes, precision ? &format_lanes : nullptr);
                 if (!more) break;
             }
         }
@@ -336,8 +299,8 @@ struct PacketModel::Impl {
         const CacheKind kind = texture ? CacheKind::Texture : CacheKind::Shading;
         forEachLinePiece(addr, size, line[int(kind)], [&](uint64_t a, uint32_t s) {
             access(w, kind, a, s, group);
-            ++(texture ? c.texture_requests : c.shading_requests);
-            (texture ? c.texture_bytes_requested : c.shading_bytes_requested) += s;
+            ++(texture ? c.rgs.texture_requests : c.rgs.shading_requests);
+            (texture ? c.rgs.texture_bytes_requested : c.rgs.shading_bytes_requested) += s;
         });
     }
 
@@ -347,7 +310,7 @@ struct PacketModel::Impl {
         const uint64_t hits = r.hit_mask & r.lane_mask;
         if (!hits) return;
         const rgs::ShadingFrame& f = pl.frame;
-        w.counters.lanes_shaded += popcount(hits);
+        w.counters.rgs.lanes_shaded += popcount(hits);
         fetched.clear();
         const size_t first_access = w.accesses.size();
         const uint32_t g_rec = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
@@ -450,10 +413,12 @@ struct PacketModel::Impl {
         w.lane_mask = pk.packet.lane_mask;
         WorkCounters& c = w.counters;
         const size_t kind = size_t(pk.packet.kind);
-        ++c.packets[kind];
-        c.rays[kind] += popcount(pk.packet.lane_mask);
-        ++c.tu_packets;
-        c.tu_rays += popcount(pk.packet.lane_mask);
+        ++c.rgs.packets[kind];
+        c.rgs.rays[kind] += popcount(pk.packet.lane_mask);
+        ++c.rgs.results;  // every packet sent comes back with its result
+        ++c.tu.packets;
+        ++c.tu.results;
+        c.tu.rays += popcount(pk.packet.lane_mask);
         pk.packet.id = uint32_t(w.seq);
         const rtl::PacketResult r = traverse(pk, w);
         if (observer) observer(pk.packet, r);

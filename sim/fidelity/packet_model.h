@@ -17,10 +17,14 @@
 #include <memory>
 #include <vector>
 
+#include "intersection_unit/intersection_unit_stats.h"
 #include "rtl_model/payloads.h"
 #include "scene/memory_image.h"
 #include "shading_unit/shading_unit_config.h"
+#include "shading_unit/shading_unit_stats.h"
 #include "sim/config/chip_config.h"
+#include "traversal_unit/list_unit_stats.h"
+#include "traversal_unit/traversal_unit_stats.h"
 
 namespace rtsim::fidelity {
 
@@ -66,45 +70,26 @@ struct WorkGroup {
     uint32_t beats = 0;  ///< Triangles: IU issue cycles of each job (ceil(lanes / iu lanes))
 };
 
-/// The work counters of one packet (or, summed, of a pipeline), named as the chip's
-/// statistics ("pipeline<p>.<unit>.<name>").
+/// The work counters of one packet (or, summed, of a pipeline): the units' own counter
+/// structs, declared once beside each unit (traversal_unit/traversal_unit_stats.h, ...), so
+/// that every mode reports them under the chip's names ("pipeline<p>.<unit>.<name>"); the
+/// units' activity counters stay zero (a packet model has no clock).
 struct WorkCounters {
-    std::array<uint64_t, rtl::kRayKinds> packets{};  ///< rgs.packets.<kind>: packets sent
-    std::array<uint64_t, rtl::kRayKinds> rays{};     ///< rgs.rays.<kind>: rays sent
-    uint64_t lanes_shaded = 0;            ///< rgs.lanes_shaded: hit lanes shaded
-    uint64_t shading_requests = 0;        ///< rgs.shading_requests: reads to the shading cache
-    uint64_t shading_bytes_requested = 0;  ///< rgs.shading_bytes_requested (bytes)
-    uint64_t texture_requests = 0;        ///< rgs.texture_requests: reads to the texture cache
-    uint64_t texture_bytes_requested = 0;  ///< rgs.texture_bytes_requested (bytes)
-    uint64_t pixels = 0;                  ///< rgs.pixels: pixels written
-    uint64_t framebuffer_bytes = 0;       ///< rgs.framebuffer_bytes: bytes written (bytes)
-    uint64_t tu_packets = 0;              ///< tu.packets: packets traversed
-    uint64_t tu_rays = 0;                 ///< tu.rays: lanes holding a ray
-    uint64_t traversal_steps = 0;         ///< tu.traversal_steps: packet steps at inner nodes
-    uint64_t lane_steps = 0;              ///< tu.lane_steps: active lanes summed over steps
-    uint64_t leaves_visited = 0;          ///< tu.leaves_visited: non-empty leaf visits
-    uint64_t empty_leaves_visited = 0;    ///< tu.empty_leaves_visited: empty leaf visits
-    uint64_t lane_leaf_visits = 0;        ///< tu.lane_leaf_visits: lanes over leaf visits
-    uint64_t intersection_results = 0;    ///< tu.intersection_results: IU results taken
-    uint64_t node_requests = 0;           ///< tu.node_requests: node reads
-    uint64_t node_bytes_requested = 0;    ///< tu.node_bytes_requested (bytes)
-    uint64_t stack_pushes = 0;            ///< tu.stack_pushes: stack entries pushed
-    uint64_t stack_pops = 0;              ///< tu.stack_pops: stack entries popped
-    uint64_t max_stack_depth = 0;         ///< tu.max_stack_depth: deepest stack (entries)
-    uint64_t early_terminated_lanes = 0;  ///< tu.early_terminated_lanes: lanes dropped at pops
-    uint64_t leaf_requests = 0;           ///< lu.leaf_requests: leaves the LU took
-    uint64_t ids = 0;                     ///< lu.ids: intersection jobs (list entries)
-    uint64_t line_requests = 0;           ///< lu.line_requests: list reads (one per line)
-    uint64_t list_bytes_requested = 0;    ///< lu.list_bytes_requested (bytes)
-    uint64_t jobs = 0;                    ///< iu.jobs: jobs (triangles) taken
-    uint64_t lane_tests = 0;              ///< iu.lane_tests: ray-triangle tests
-    uint64_t iu_hits = 0;                 ///< iu.hits: tests that crossed
-    uint64_t record_requests = 0;         ///< iu.record_requests: triangle record reads
-    uint64_t record_bytes_requested = 0;  ///< iu.record_bytes_requested (bytes)
-    uint64_t iu_issue_cycles = 0;         ///< IU beats: sum over jobs of ceil(lanes / iu lanes)
+    rgs::ShadingUnitStats rgs;     ///< the shading unit's counters (its work: packets, rays, ...)
+    tu::TraversalUnitStats tu;     ///< the traversal unit's
+    tu::ListUnitStats lu;          ///< the list unit's
+    iu::IntersectionUnitStats iu;  ///< the intersection unit's
+    uint64_t iu_issue_cycles = 0;  ///< IU beats: sum over jobs of ceil(lanes / iu lanes)
 
-    /// Add `o` (max_stack_depth: the larger).
-    WorkCounters& operator+=(const WorkCounters& o);
+    /// Add `o` (the units' own sums).
+    WorkCounters& operator+=(const WorkCounters& o) {
+        rgs += o.rgs;
+        tu += o.tu;
+        lu += o.lu;
+        iu += o.iu;
+        iu_issue_cycles += o.iu_issue_cycles;
+        return *this;
+    }
 };
 
 /// The work of one packet: what it is, its counters, its accesses in issue order, grouped.

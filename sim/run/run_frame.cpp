@@ -39,9 +39,9 @@ struct Frame {
     PreparedFrame pf;
     std::vector<uint32_t> pixel_pos;  ///< each pixel's tile position in the walk
     uint32_t frame_tiles = 0;
-    std::optional<SamplePlan> plan;   ///< --sample
+    std::optional<SamplePlan> plan;  ///< --sample
     GoldenImage golden;
-    nlohmann::json image_json;        ///< toJson(memory image), before the frame runs
+    nlohmann::json image_json;  ///< toJson(memory image), before the frame runs
 };
 
 /// Prepare the frame, plan the sample and render the golden model in the chip's formats.
@@ -83,12 +83,12 @@ void applySampleEstimate(nlohmann::json& j, const Frame& f,
                          const traces::SeriesSnapshot& final_snapshot,
                          const std::vector<CacheKind>& kinds) {
     j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
-    applyEstimate(j,
-                  estimateFrame(*f.plan, phases, final_snapshot, f.pf.cc.chip.clock_mhz,
-                                cacheNames(kinds),
-                                tileWork(f.golden.work, f.pixel_pos, f.frame_tiles),
-                                tilePixels(f.pixel_pos, f.frame_tiles)),
-                  *f.plan);
+    applyEstimate(
+        j,
+        estimateFrame(*f.plan, phases, final_snapshot, f.pf.cc.chip.clock_mhz, cacheNames(kinds),
+                      tileWork(f.golden.work, f.pixel_pos, f.frame_tiles),
+                      tilePixels(f.pixel_pos, f.frame_tiles)),
+        *f.plan);
 }
 
 /// The framebuffer section decoded as linear RGB (alpha dropped).
@@ -181,7 +181,7 @@ RunResult runCycle(const RunRequest& r) {
                            {"differing_pixels", cmp.differing_pixels},
                            {"rmse", cmp.rmse},
                            {"psnr_db", std::isfinite(cmp.psnr_db) ? nlohmann::json(cmp.psnr_db)
-                                                                   : nlohmann::json()},
+                                                                  : nlohmann::json()},
                            {"max_abs_diff", cmp.max_abs_diff}};
         writePng(r.out + "/chip.png", p.camera.width, p.camera.height, chip_rgb);
         writeExr(r.out + "/chip.exr", p.camera.width, p.camera.height, chip_rgb);
@@ -245,15 +245,14 @@ RunResult runModel(const RunRequest& r) {
     ensureDirectory(r.out);
     writeFileAtomic(r.out + "/config.toml", f.pf.cc.registry.resolvedToml());
     nlohmann::json j = frameHeader(f);
-    j["hardware"] = nlohmann::json::array(
-        {std::string(tlm ? "tlm model of " : "analytic estimate of ") +
-         std::to_string(cfg.pipelines) + " pipeline(s)"});
+    j["hardware"] =
+        nlohmann::json::array({std::string(tlm ? "tlm model of " : "analytic estimate of ") +
+                               std::to_string(cfg.pipelines) + " pipeline(s)"});
     j["outcome"] = {{"completed", true}, {"deadlock", false}, {"error", ""}};
     j.update(headlineJson(stats, cfg, kinds));
     j["bounds"] = boundsJson(bounds, double(cycles));
     j["bounds"]["bounding_unit"] = analytic::boundingUnit(bound);
-    j["units"] = nullptr;  // not known without timing
-    j["tiles"] = nullptr;
+    j["tiles"] = nullptr;      // the units' activity and the tiles' cycles need a clock
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
     j["comparison"] = {{"image", "golden"},
@@ -268,7 +267,7 @@ RunResult runModel(const RunRequest& r) {
                      {"hit_check_seconds", check.seconds},
                      {"dram_latency_cycles", totals.dram_latency_cycles},
                      {"threads_in_flight", cfg.traversal.threads},
-                     {"null_fields", {"units", "tiles", "simulator"}}};
+                     {"null_fields", {"units.*", "tiles", "simulator"}}};
     if (tlm) {
         nlohmann::json occ = nlohmann::json::object();
         for (const tlm::Occupancy& o : timed.occupancy)
@@ -317,9 +316,9 @@ void checkReplayMatches(const std::string& file, const traces::RayTraceIdentity&
             "' with intersection.test = " + triangleTestName(cfg.intersection.test) +
             " hashes to " + hex(here.image_hash));
     if (rec.lanes > cfg.shading.packet_rays)
-        throw std::invalid_argument(file + ": packets of " + std::to_string(rec.lanes) +
-                                    " rays do not fit packet.rays = " +
-                                    std::to_string(cfg.shading.packet_rays));
+        throw std::invalid_argument(
+            file + ": packets of " + std::to_string(rec.lanes) +
+            " rays do not fit packet.rays = " + std::to_string(cfg.shading.packet_rays));
 }
 
 /// A replay: the recorded packets through the chip's traversal side.
@@ -391,11 +390,13 @@ RunResult runFrame(const RunRequest& r) {
     if (r.fidelity == "cycle") return runCycle(r);
     if (r.fidelity == "tlm" || r.fidelity == "analytic") {
         if (r.fidelity == "analytic" && !r.sample.sample.empty())
-            throw std::invalid_argument("--sample samples the cycle and tlm modes; --fidelity "
-                                        "analytic estimates the whole frame");
+            throw std::invalid_argument(
+                "--sample samples the cycle and tlm modes; --fidelity "
+                "analytic estimates the whole frame");
         const ChipTraceOptions& t = r.traces;
         if (!t.mem_trace.empty() || !t.vcd.empty() || !t.record_rays.empty())
-            throw std::invalid_argument("--mem-trace, --vcd and --record-rays need --fidelity cycle");
+            throw std::invalid_argument(
+                "--mem-trace, --vcd and --record-rays need --fidelity cycle");
         return runModel(r);
     }
     throw std::invalid_argument("unknown fidelity mode '" + r.fidelity +

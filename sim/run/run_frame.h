@@ -28,14 +28,14 @@ namespace rtsim {
 
 /// What to run.
 struct RunRequest {
-    SceneArgs scene;                ///< scene and resolution (a replay takes the recording's)
-    std::string config;             ///< --config FILE|PRESET ("" = built-in defaults)
-    std::vector<std::string> sets;  ///< --set key=value, in order
-    std::string out;                ///< output directory
-    int max_depth = 5;              ///< ray tree depth bound
-    int golden_threads = 1;         ///< threads of the golden render
-    std::string fidelity = "cycle"; ///< cycle | tlm | analytic
-    SampleArgs sample;              ///< --sample (cycle and tlm)
+    SceneArgs scene;                 ///< scene and resolution (a replay takes the recording's)
+    std::string config;              ///< --config FILE|PRESET ("" = built-in defaults)
+    std::vector<std::string> sets;   ///< --set key=value, in order
+    std::string out;                 ///< output directory
+    int max_depth = 5;               ///< ray tree depth bound
+    int golden_threads = 1;          ///< threads of the golden render
+    std::string fidelity = "cycle";  ///< cycle | tlm | analytic
+    SampleArgs sample;               ///< --sample (cycle and tlm)
     /// The cycle model's traces (time series, memory trace, VCD, ray recording); the other
     /// modes take none but the time series' default, which they ignore.
     ChipTraceOptions traces;
@@ -50,8 +50,8 @@ struct RunResult {
     /// hit equals the golden model's; replay: completed); 1: they differ; 3: the simulation
     /// failed (deadlock, unit error).
     int status = 0;
-    nlohmann::json stats;   ///< the stats.json document (written as OUT/stats.json)
-    std::string error;      ///< why the simulation failed (status 3), or ""
+    nlohmann::json stats;  ///< the stats.json document (written as OUT/stats.json)
+    std::string error;     ///< why the simulation failed (status 3), or ""
 };
 
 /// Run the frame (or the replay) of `request`. Throws std::invalid_argument,

@@ -2,6 +2,7 @@
 #include "sim/run/stats_json.h"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 
 #include "datapath/chip_formats.h"
@@ -124,21 +125,23 @@ nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
                                                            ? 1u
                                                            : cfg.pipelines}};
     }
-    auto registered = [&](const std::string& name) {
-        for (const rtl::StatInfo& i : s.stats())
-            if (i.name == name) return true;
-        return false;
-    };
-    // The unit in the shading unit's place is "rgs", or "source" in a replay.
+    // The unit in the shading unit's place is "rgs", or "source" in a replay. A mode that does
+    // not clock the units declares their activity unmeasured: its figures are null.
     for (const char* unit : {"rgs", "source", "tu", "lu", "iu"}) {
         const std::string p = std::string("units.") + unit + ".";
-        if (!registered(p + "cycles")) continue;
-        j["units"][unit] = {{"cycles", u(p + "cycles")},
-                            {"busy", u(p + "busy_cycles")},
-                            {"stall_memory", u(p + "stall_memory_cycles")},
-                            {"stall_output", u(p + "stall_output_cycles")},
-                            {"idle", u(p + "idle_cycles")},
-                            {"utilisation", v(p + "utilisation")}};
+        if (!s.has(p + "cycles")) continue;
+        auto count = [&](const std::string& name) {
+            const double x = v(p + name);
+            return std::isnan(x) ? nlohmann::json() : nlohmann::json(uint64_t(x));
+        };
+        const double util = v(p + "utilisation");
+        j["units"][unit] = {
+            {"cycles", count("cycles")},
+            {"busy", count("busy_cycles")},
+            {"stall_memory", count("stall_memory_cycles")},
+            {"stall_output", count("stall_output_cycles")},
+            {"idle", count("idle_cycles")},
+            {"utilisation", std::isnan(util) ? nlohmann::json() : nlohmann::json(util)}};
     }
     uint64_t rays = 0;
     for (int k = 0; k < rtl::kRayKinds; ++k) {

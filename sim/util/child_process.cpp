@@ -58,7 +58,8 @@ int childExitStatus(int wstatus) {
 int waitChild(pid_t pid) {
     int wstatus = 0;
     while (waitpid(pid, &wstatus, 0) < 0)
-        if (errno != EINTR) throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
+        if (errno != EINTR)
+            throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
     return childExitStatus(wstatus);
 }
 

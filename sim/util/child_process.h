@@ -14,12 +14,12 @@ namespace rtsim {
 
 /// How a child is started.
 struct ChildOptions {
-    std::string log;             ///< stdout and stderr to this file (""; inherit the parent's)
+    std::string log;                 ///< stdout and stderr to this file (""; inherit the parent's)
     bool own_process_group = false;  ///< its own process group: a terminal's Ctrl-C reaches
                                      ///< only the parent, and kill(-pid) reaches its children
     bool default_signals = false;    ///< SIGINT and SIGTERM reset to their default action
     std::vector<std::pair<std::string, std::string>> env;  ///< variables set in the child
-    std::string who;             ///< prefix of the message printed if exec fails (exit 127)
+    std::string who;  ///< prefix of the message printed if exec fails (exit 127)
 };
 
 /// fork + exec argv[0] (a path) with `argv`; stdout is flushed first. Throws

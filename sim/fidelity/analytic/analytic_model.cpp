@@ -13,16 +13,19 @@
 
 #include "datapath/camera.h"
 #include "datapath/chip_formats.h"
-#include "datapath/intersect_triangle_format.h"
 #include "datapath/intersect_triangle.h"
+#include "datapath/intersect_triangle_format.h"
 #include "datapath/kd_node.h"
 #include "datapath/texture_sample.h"
 #include "datapath/triangle_record.h"
 #include "intersection_unit/lane_test.h"
 #include "memory/cache_model.h"
+#include "memory/dram.h"
+#include "memory/memory_interface.h"
 #include "rtl_model/stats.h"
 #include "shading_unit/lane_shading.h"
 #include "shading_unit/tile_walk.h"
+#include "sim/config/chip_stats.h"
 #include "sim/fidelity/frame_bounds.h"
 #include "traversal_unit/packet_walk.h"
 
@@ -100,26 +103,20 @@ void collectTotals(AnalyticTotals& t, const ChipConfig& cfg, const std::vector<C
         for (const mem::CacheModel& c : caches[int(k)]) {
             const mem::CacheStats& s = c.stats();
             t.cache_instances[int(k)].push_back(s);
-            sum.accesses += s.accesses;
-            sum.hits += s.hits;
-            sum.misses += s.misses;
-            sum.merged += s.merged;
-            sum.fills += s.fills;
-            sum.evictions += s.evictions;
-            sum.bytes_read_below += s.bytes_read_below;
+            sum += s;
         }
         t.frame.dram_bytes_read += sum.bytes_read_below;
         read_bursts += double(sum.fills) * std::ceil(double(cfg.cache(k).line_bytes) / burst);
     }
-    t.dram = dramLoad(cfg, read_bursts, std::ceil(double(t.chip.framebuffer_bytes) / burst));
+    t.dram = dramLoad(cfg, read_bursts, std::ceil(double(t.chip.rgs.framebuffer_bytes) / burst));
     FrameTotals& f = t.frame;
-    f.dram_bytes_written = t.chip.framebuffer_bytes;
-    f.pixels = t.chip.pixels;
-    f.rays_by_kind = t.chip.rays;
-    f.packets_by_kind = t.chip.packets;
-    f.traversal_steps = t.chip.traversal_steps;
-    f.lane_steps = t.chip.lane_steps;
-    f.lane_tests = t.chip.lane_tests;
+    f.dram_bytes_written = t.chip.rgs.framebuffer_bytes;
+    f.pixels = t.chip.rgs.pixels;
+    f.rays_by_kind = t.chip.rgs.rays;
+    f.packets_by_kind = t.chip.rgs.packets;
+    f.traversal_steps = t.chip.tu.traversal_steps;
+    f.lane_steps = t.chip.tu.lane_steps;
+    f.lane_tests = t.chip.iu.lane_tests;
 }
 
 AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& kinds,
@@ -225,70 +222,33 @@ AnalyticTotals runAnalytic(const ChipConfig& cfg, const std::vector<CacheKind>& 
 
 void registerAnalyticStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
                            const std::vector<CacheKind>& kinds, const AnalyticTotals& t) {
-    registerFrameTotals(reg, t.frame, cfg.clock_mhz, cfg.shading.packet_rays,
-                        "estimated chip cycles of the frame (analytic: the tightest bound)",
-                        "analytic: cache-model line fills, framebuffer writes");
+    // The packet model knows the units' work, not their cycles: the clocked statistics are
+    // declared unmeasured, and so is the memory system below the caches.
+    rtl::StatsRegistry::MeasuredScope unclocked(reg, rtl::Measured::Unclocked);
+    static const rtl::UnitActivity no_activity;
+    ChipCounters c;
+    c.frame = &t.frame;
+    c.cycles_description = "estimated chip cycles of the frame (analytic: the tightest bound)";
+    c.dram_description = "analytic: cache-model line fills, framebuffer writes";
+    c.front_busy = "summed over pipelines: shading unit busy";
+    c.activity = {&no_activity, &no_activity, &no_activity, &no_activity};
+    for (CacheKind k : kinds) c.caches[size_t(k)] = &t.caches[int(k)];
+    c.pipeline_caches.resize(t.pipelines.size());
     for (CacheKind k : kinds)
-        t.caches[int(k)].registerStats(reg, std::string("caches.") + cacheKindName(k));
-    for (size_t p = 0; p < t.pipelines.size(); ++p) {
-        const fidelity::WorkCounters& w = t.pipelines[p];
-        const std::string n = "pipeline" + std::to_string(p) + ".";
-        for (int k = 0; k < rtl::kRayKinds; ++k) {
-            const std::string kind = rtl::rayKindName(rtl::RayKind(k));
-            reg.addCounter(n + "rgs.packets." + kind, &w.packets[size_t(k)], "packets",
-                           kind + " packets sent to traversal");
-            reg.addCounter(n + "rgs.rays." + kind, &w.rays[size_t(k)], "rays",
-                           kind + " rays sent to traversal");
-        }
-        struct Named {
-            const char* name;
-            const uint64_t* value;
-            const char* unit;
-            const char* description;
-        };
-        const Named named[] = {
-            {"rgs.lanes_shaded", &w.lanes_shaded, "lanes", "hit lanes shaded"},
-            {"rgs.pixels", &w.pixels, "pixels", "pixels written to the framebuffer"},
-            {"rgs.framebuffer_bytes", &w.framebuffer_bytes, "bytes", "framebuffer bytes"},
-            {"rgs.shading_requests", &w.shading_requests, "requests", "shading cache reads"},
-            {"rgs.shading_bytes_requested", &w.shading_bytes_requested, "bytes",
-             "bytes requested from the shading cache"},
-            {"rgs.texture_requests", &w.texture_requests, "requests", "texture cache reads"},
-            {"rgs.texture_bytes_requested", &w.texture_bytes_requested, "bytes",
-             "bytes requested from the texture cache"},
-            {"tu.packets", &w.tu_packets, "packets", "packets traversed"},
-            {"tu.rays", &w.tu_rays, "rays", "lanes holding a ray"},
-            {"tu.traversal_steps", &w.traversal_steps, "steps", "packet steps at inner nodes"},
-            {"tu.lane_steps", &w.lane_steps, "steps", "active lanes summed over steps"},
-            {"tu.leaves_visited", &w.leaves_visited, "leaves", "non-empty leaf visits"},
-            {"tu.empty_leaves_visited", &w.empty_leaves_visited, "leaves", "empty leaf visits"},
-            {"tu.lane_leaf_visits", &w.lane_leaf_visits, "visits", "lanes over leaf visits"},
-            {"tu.intersection_results", &w.intersection_results, "results", "IU results"},
-            {"tu.node_requests", &w.node_requests, "requests", "node reads"},
-            {"tu.node_bytes_requested", &w.node_bytes_requested, "bytes", "node bytes"},
-            {"tu.stack_pushes", &w.stack_pushes, "entries", "stack entries pushed"},
-            {"tu.stack_pops", &w.stack_pops, "entries", "stack entries popped"},
-            {"tu.max_stack_depth", &w.max_stack_depth, "entries", "deepest stack"},
-            {"tu.early_terminated_lanes", &w.early_terminated_lanes, "lanes",
-             "lane entries dropped at a pop by the hit rule"},
-            {"lu.leaf_requests", &w.leaf_requests, "leaves", "leaf requests"},
-            {"lu.ids", &w.ids, "jobs", "intersection jobs (list entries)"},
-            {"lu.line_requests", &w.line_requests, "requests", "list reads (one per line)"},
-            {"lu.list_bytes_requested", &w.list_bytes_requested, "bytes", "list bytes"},
-            {"iu.jobs", &w.jobs, "jobs", "jobs taken"},
-            {"iu.lane_tests", &w.lane_tests, "tests", "ray-triangle tests"},
-            {"iu.hits", &w.iu_hits, "tests", "tests that crossed"},
-            {"iu.record_requests", &w.record_requests, "requests", "triangle record reads"},
-            {"iu.record_bytes_requested", &w.record_bytes_requested, "bytes",
-             "triangle record bytes"},
-        };
-        for (const Named& s : named) reg.addCounter(n + s.name, s.value, s.unit, s.description);
-    }
-    if (cfg.cache_sharing == CacheSharing::PerPipeline && t.pipelines.size() > 1)
-        for (CacheKind k : kinds)
-            for (size_t p = 0; p < t.cache_instances[int(k)].size(); ++p)
-                t.cache_instances[int(k)][p].registerStats(
-                    reg, "pipeline" + std::to_string(p) + ".caches." + cacheKindName(k));
+        for (size_t p = 0; p < t.cache_instances[int(k)].size() && p < t.pipelines.size(); ++p)
+            c.pipeline_caches[p][size_t(k)] = &t.cache_instances[int(k)][p];
+    for (const fidelity::WorkCounters& w : t.pipelines)
+        c.pipelines.push_back({&w.rgs, &w.tu, &w.lu, &w.iu});
+    const uint32_t requesters = memoryRequesters(cfg, kinds.size(), true);
+    c.memory = [&cfg, requesters](rtl::StatsRegistry& r) {
+        rtl::StatsRegistry::MeasuredScope none(r, rtl::Measured::None);
+        const uint64_t cycles = 0;
+        mem::registerMemoryInterfaceStats(r, "memory_interface", &cycles,
+                                          std::vector<mem::MemIfChannelStats>(cfg.dram.channels),
+                                          std::vector<mem::MemIfRequesterStats>(requesters));
+        mem::declareDramStats(r, "dram", cfg.dram);
+    };
+    registerChipStats(reg, cfg, kinds, c);
 }
 
 namespace {
@@ -332,9 +292,9 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
     const double threads = cfg.traversal.threads;
     for (size_t p = 0; p < t.pipelines.size(); ++p) {
         const fidelity::WorkCounters& w = t.pipelines[p];
-        steps = std::max(steps, double(w.node_requests));
+        steps = std::max(steps, double(w.tu.node_requests));
         issue = std::max(issue, double(w.iu_issue_cycles));
-        ids = std::max(ids, double(w.ids) / cfg.list.ids_per_cycle);
+        ids = std::max(ids, double(w.lu.ids) / cfg.list.ids_per_cycle);
         if (p < t.latency.size()) {
             const AnalyticTotals::Latency& l = t.latency[p];
             unloaded = std::max(unloaded, l.unloaded / threads);

@@ -350,10 +350,10 @@ private:
         s.dram_bytes_written = fb_bytes_sent_;
         for (const fidelity::WorkCounters& w : totals_->pipelines) {
             for (int k = 0; k < rtl::kRayKinds; ++k) {
-                s.rays_issued += w.rays[size_t(k)];
-                s.packets_issued += w.packets[size_t(k)];
+                s.rays_issued += w.rgs.rays[size_t(k)];
+                s.packets_issued += w.rgs.packets[size_t(k)];
             }
-            s.pixels += w.pixels;
+            s.pixels += w.rgs.pixels;
         }
         s.packets_finished = s.packets_issued;
         return s;

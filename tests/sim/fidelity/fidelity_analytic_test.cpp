@@ -87,6 +87,12 @@ TEST_P(AnalyticCounters, EqualTheCycleModel) {
                                     n.size() > 9 && n.substr(n.size() - 9) == ".accesses";
         if (!work && !kinds_total && !cache_accesses) continue;
         const nlohmann::json v = statAt(stats, n);
+        if (!info.measured) {
+            // Declared for the schema (a clocked statistic): null here, a number in the chip.
+            EXPECT_TRUE(info.clocked) << n;
+            EXPECT_TRUE(std::isnan(reg.value(n))) << n;
+            continue;
+        }
         ASSERT_FALSE(v.is_null()) << n << " is not a statistic of the chip";
         EXPECT_EQ(uint64_t(reg.value(n)), v.get<uint64_t>()) << n;
         ++compared;
@@ -183,13 +189,13 @@ TEST(AnalyticBounds, EveryBoundFromTheTotalsAndTheTightestNamed) {
     const ChipConfig& cfg = cc.chip;
     analytic::AnalyticTotals t;
     t.pipelines.resize(2);
-    t.pipelines[0].traversal_steps = 1000;
-    t.pipelines[0].node_requests = 1500;
-    t.pipelines[1].traversal_steps = 3000;
-    t.pipelines[1].node_requests = 4000;
-    t.pipelines[0].lane_tests = 8000;
+    t.pipelines[0].tu.traversal_steps = 1000;
+    t.pipelines[0].tu.node_requests = 1500;
+    t.pipelines[1].tu.traversal_steps = 3000;
+    t.pipelines[1].tu.node_requests = 4000;
+    t.pipelines[0].iu.lane_tests = 8000;
     t.pipelines[0].iu_issue_cycles = 2500;
-    t.pipelines[1].ids = 1000;
+    t.pipelines[1].lu.ids = 1000;
     t.latency.resize(2);
     t.latency[0].unloaded = 8000;
     t.latency[1].unloaded = 80000;
@@ -252,7 +258,8 @@ TEST(AnalyticCli, RunWritesTheSharedSchemaWithTheEstimate) {
     EXPECT_EQ(j["frame"]["cycles"].get<uint64_t>(),
               uint64_t(std::ceil(j["bounds"]["tightest_cycles"].get<double>())));
     EXPECT_GT(j["frame"]["fps"].get<double>(), 0.0);
-    EXPECT_TRUE(j["units"].is_null());
+    // The units' activity needs a clock: the keys are there, their figures null.
+    EXPECT_TRUE(j["units"]["tu"]["busy"].is_null()) << j["units"].dump();
     for (const char* k : {"node", "list", "triangle", "shading"})
         EXPECT_GT(j["caches"][k]["accesses"].get<uint64_t>(), 0u) << k;
     EXPECT_EQ(j["dram"]["bytes_written"].get<uint64_t>(), 32u * 32u * 16u);

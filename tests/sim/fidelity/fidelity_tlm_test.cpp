@@ -177,7 +177,7 @@ TEST_P(TlmAccuracy, FrameWithinEightPercentOfTheCycleModel) {
     const TlmRun t = tlmFrame(c.scene, c.width, c.height, c.sets);
     ASSERT_GT(chip, 0);
     EXPECT_NEAR(t.cycles / chip, 1.0, 0.08) << "tlm " << t.cycles << " vs cycle " << chip;
-    EXPECT_GT(t.totals.events, t.totals.totals.chip.tu_packets);
+    EXPECT_GT(t.totals.events, t.totals.totals.chip.tu.packets);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -201,8 +201,8 @@ TEST(TlmModel, FrameFollowsTheLimitingParameters) {
     EXPECT_GT(slow_dram.cycles, 1.2 * base.cycles);
     EXPECT_GT(one_thread.cycles, 1.5 * base.cycles);
     EXPECT_GT(slow_step.cycles, 1.2 * base.cycles);
-    EXPECT_EQ(one_thread.totals.totals.chip.traversal_steps,
-              base.totals.totals.chip.traversal_steps);
+    EXPECT_EQ(one_thread.totals.totals.chip.tu.traversal_steps,
+              base.totals.totals.chip.tu.traversal_steps);
     // Every resource's busy time fits in the frame.
     for (const tlm::Occupancy& o : base.totals.occupancy) {
         EXPECT_GE(o.busy, 0) << o.unit;
@@ -265,7 +265,7 @@ TEST(TlmCli, RunWritesTheSharedSchemaWithOccupancy) {
               j["bounds"]["tightest_cycles"].get<double>());
     EXPECT_EQ(j["dram"]["bytes_written"].get<uint64_t>(), 32u * 32u * 16u);
     EXPECT_TRUE(j["comparison"]["hits_match_golden"].get<bool>());
-    EXPECT_TRUE(j["units"].is_null());
+    EXPECT_TRUE(j["units"]["tu"]["busy"].is_null()) << j["units"].dump();
     EXPECT_NE(r.output.find("tlm event model"), std::string::npos) << r.output;
 }
 

@@ -1,0 +1,49 @@
+// The chip's statistics, declared once (contract in chip_stats.h).
+#include "sim/config/chip_stats.h"
+
+namespace rtsim {
+
+void registerChipStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
+                       const std::vector<CacheKind>& kinds, const ChipCounters& c) {
+    registerFrameTotals(reg, *c.frame, cfg.clock_mhz, cfg.shading.packet_rays, c.cycles_description,
+                        c.dram_description);
+    {
+        static const uint64_t unmeasured = 0;
+        rtl::StatsRegistry::MeasuredScope scope(
+            reg, c.dram_cycles ? reg.measured() : rtl::Measured::None);
+        reg.addCounter("chip.dram_cycles", c.dram_cycles ? c.dram_cycles : &unmeasured, "cycles",
+                       "DRAM clock cycles simulated", true);
+    }
+    const std::string busy[4] = {c.front_busy, "summed over pipelines: traversal unit busy",
+                                 "summed over pipelines: list unit busy",
+                                 "summed over pipelines: intersection unit busy"};
+    const std::string names[4] = {c.front, "tu", "lu", "iu"};
+    for (int u = 0; u < 4; ++u)
+        rtl::registerActivity(reg, "units." + names[u] + ".", *c.activity[size_t(u)], busy[u]);
+    for (CacheKind k : kinds)
+        c.caches[size_t(k)]->registerStats(reg, std::string("caches.") + cacheKindName(k));
+    for (size_t p = 0; p < c.pipelines.size(); ++p) {
+        const PipelineCounters& pl = c.pipelines[p];
+        const std::string n = "pipeline" + std::to_string(p) + ".";
+        if (pl.rgs)
+            rgs::registerShadingUnitStats(reg, n + c.front, *pl.rgs);
+        else
+            c.front_stats(reg, uint32_t(p), n + c.front);
+        tu::registerTraversalUnitStats(reg, n + "tu", *pl.tu, cfg.shading.packet_rays);
+        tu::registerListUnitStats(reg, n + "lu", *pl.lu);
+        iu::registerIntersectionUnitStats(reg, n + "iu", *pl.iu, cfg.intersection.lanes);
+    }
+    if (cfg.cache_sharing == CacheSharing::PerPipeline && c.pipelines.size() > 1)
+        for (CacheKind k : kinds)
+            for (size_t p = 0; p < c.pipeline_caches.size(); ++p)
+                c.pipeline_caches[p][size_t(k)]->registerStats(
+                    reg, "pipeline" + std::to_string(p) + ".caches." + cacheKindName(k));
+    c.memory(reg);
+}
+
+uint32_t memoryRequesters(const ChipConfig& cfg, size_t cache_kinds, bool framebuffer) {
+    const uint32_t instances = cfg.cache_sharing == CacheSharing::Shared ? 1 : cfg.pipelines;
+    return uint32_t(cache_kinds) * instances + (framebuffer ? cfg.pipelines : 0);
+}
+
+}  // namespace rtsim
