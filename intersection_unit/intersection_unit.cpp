@@ -1,5 +1,6 @@
 // The intersection unit's clocked behaviour (see the contract in intersection_unit.h).
 #include "intersection_unit/intersection_unit.h"
+#include "intersection_unit/intersection_timing.h"
 
 #include <algorithm>
 #include <cstring>
@@ -96,8 +97,8 @@ bool IntersectionUnit::issue() {
     }
     Slot& s = slots_[complete_order_.front()];
     int left = __builtin_popcountll(s.remaining);
-    int count = std::min<int>(left, int(cfg_.lanes));
-    bool last = left <= int(cfg_.lanes);
+    int count = std::min<int>(left, int(testsPerBeat(cfg_)));
+    bool last = left <= int(testsPerBeat(cfg_));
     // With latency 1 the result is pushed in its last issue cycle: hold the beat if it cannot.
     if (last && cfg_.latency == 1 && !result_out->canPush()) return false;
     runTests(s, count);

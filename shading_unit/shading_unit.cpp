@@ -2,6 +2,7 @@
 // shading_unit.h). Function: golden/render.cpp's traceRadiance, computed from memory-image
 // bytes, node by node of each pixel's ray tree.
 #include "shading_unit/shading_unit.h"
+#include "shading_unit/shading_timing.h"
 
 #include <algorithm>
 #include <cstring>
@@ -583,7 +584,7 @@ struct ShadingUnit::Impl {
             }
         }
         gen_held = true;
-        gen_cycles_left = (rays + cfg.rays_per_cycle - 1) / cfg.rays_per_cycle;
+        gen_cycles_left = generationCycles(cfg, rays);
         st.max_trees_in_flight = std::max<uint64_t>(st.max_trees_in_flight, trees.size());
     }
 
@@ -618,7 +619,7 @@ struct ShadingUnit::Impl {
             shade(x.job, x.lane);
         }
         // 3. Lanes with complete data enter it.
-        for (uint32_t k = 0; k < cfg.shade_lanes_per_cycle && !ready.empty(); ++k) {
+        for (uint32_t k = 0; k < lanesEnteringPerCycle(cfg) && !ready.empty(); ++k) {
             pipe.push_back({cycle + cfg.shade_latency, ready.front().first, ready.front().second});
             ready.pop_front();
             busy = true;

@@ -1,5 +1,6 @@
 // The list unit's clocked behaviour (see the contract in list_unit.h).
 #include "traversal_unit/list_unit.h"
+#include "traversal_unit/traversal_timing.h"
 
 #include <cstring>
 #include <stdexcept>
@@ -61,7 +62,7 @@ void ListUnit::emit() {
     }
     uint32_t pushed = 0;
     bool blocked_by_output = false;
-    while (pushed < cfg_.ids_per_cycle && !order_.empty()) {
+    while (pushed < jobsPerCycle(cfg_) && !order_.empty()) {
         Slot& s = slots_[order_.front()];
         uint32_t piece = (s.first_offset + 4 * s.emitted) / cfg_.line_bytes;
         if (!s.arrived[piece]) break;

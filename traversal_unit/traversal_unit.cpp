@@ -1,5 +1,6 @@
 // The traversal unit's clocked behaviour (see the contract in traversal_unit.h).
 #include "traversal_unit/traversal_unit.h"
+#include "traversal_unit/traversal_timing.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -133,7 +134,7 @@ void TraversalUnit::step(int t) {
     Thread& th = threads_[size_t(t)];
     const KdNode& n = th.node_data;
     th.state = State::Stepping;
-    th.action_cycle = cycle_ + cfg_.step_latency - 1;
+    th.action_cycle = cycle_ + stepToAction(cfg_);
     if (n.isLeaf()) {
         if (n.triangleCount() == 0) {
             ++stats_.empty_leaves_visited;

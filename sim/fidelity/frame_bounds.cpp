@@ -1,6 +1,7 @@
 // The frame's cycle bounds (contract in frame_bounds.h).
 #include "sim/fidelity/frame_bounds.h"
 
+#include "intersection_unit/intersection_timing.h"
 #include "rtl_model/stats.h"
 
 namespace rtsim {
@@ -27,7 +28,7 @@ nlohmann::json frameCycleBounds(const rtl::StatsRegistry& s, const ChipConfig& c
     b["dram_bandwidth"] =
         (v("dram.bytes_read") + v("dram.bytes_written")) / (peak / (cfg.clock_mhz * 1e6));
     b["traversal_steps"] = steps / n;
-    b["intersection_tests"] = tests / (n * cfg.intersection.lanes);
+    b["intersection_tests"] = tests / (n * iu::testsPerBeat(cfg.intersection));
     b["ray_generation"] = v("rays.primary") / (n * cfg.shading.rays_per_cycle);
     return b;
 }

@@ -18,10 +18,13 @@
 #include "datapath/kd_node.h"
 #include "datapath/texture_sample.h"
 #include "datapath/triangle_record.h"
+#include "intersection_unit/intersection_timing.h"
 #include "intersection_unit/lane_test.h"
 #include "shading_unit/lane_shading.h"
+#include "shading_unit/shading_timing.h"
 #include "shading_unit/tile_walk.h"
 #include "traversal_unit/packet_walk.h"
+#include "traversal_unit/traversal_timing.h"
 
 namespace rtsim::fidelity {
 
@@ -178,7 +181,6 @@ struct PacketModel::Impl {
         ++c.tu.leaves_visited;
         c.tu.lane_leaf_visits += popcount(mask);
         ++c.lu.leaf_requests;
-        const uint32_t ids_per_cycle = cfg.list.ids_per_cycle;
         const uint32_t list_group = newGroup(w, StepKind::List, 1);
         forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
                          [&](uint64_t a, uint32_t s) {
@@ -187,8 +189,8 @@ struct PacketModel::Impl {
                              c.lu.list_bytes_requested += s;
                          });
         const uint32_t lanes = popcount(mask);
-        const uint32_t beats = (lanes + cfg.intersection.lanes - 1) / cfg.intersection.lanes;
-        const uint32_t emit = (count + ids_per_cycle - 1) / ids_per_cycle;
+        const uint32_t beats = iu::issueBeats(cfg.intersection, lanes);
+        const uint32_t emit = tu::emitCycles(cfg.list, count);
         const uint32_t tri_group =
             newGroup(w, StepKind::Triangles, cfg.intersection.latency,
                      std::max(emit, count * beats), Resource::Intersection);
@@ -247,7 +249,7 @@ struct PacketModel::Impl {
         if (walk.active) {
             for (;;) {
                 const uint32_t g =
-                    newGroup(w, StepKind::Node, cfg.traversal.step_latency - 1, 1,
+                    newGroup(w, StepKind::Node, tu::stepToAction(cfg.traversal), 1,
                              Resource::StepDatapath);
                 const uint64_t addr = nodes_base + 8ull * walk.at.node;
                 access(w, CacheKind::Node, addr, 8, g);
@@ -317,9 +319,8 @@ struct PacketModel::Impl {
         const uint32_t g_mat = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
         const uint32_t g_hdr = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
         const uint32_t g_tex = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
-        const uint32_t rate = cfg.shading.shade_lanes_per_cycle;
         newGroup(w, StepKind::Shade, cfg.shading.shade_latency,
-                 (popcount(hits) + rate - 1) / rate, Resource::Shading, false);
+                 rgs::shadeEntryCycles(cfg.shading, popcount(hits)), Resource::Shading, false);
         const size_t n_lights = f.lights.size();
         std::vector<Pending> shadow(n_lights);
         Pending refl, refr;

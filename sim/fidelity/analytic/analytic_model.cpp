@@ -28,6 +28,7 @@
 #include "sim/config/chip_stats.h"
 #include "sim/fidelity/frame_bounds.h"
 #include "traversal_unit/packet_walk.h"
+#include "traversal_unit/traversal_timing.h"
 
 namespace rtsim::analytic {
 
@@ -294,7 +295,7 @@ nlohmann::json analyticBounds(const rtl::StatsRegistry& reg, const ChipConfig& c
         const fidelity::WorkCounters& w = t.pipelines[p];
         steps = std::max(steps, double(w.tu.node_requests));
         issue = std::max(issue, double(w.iu_issue_cycles));
-        ids = std::max(ids, double(w.lu.ids) / cfg.list.ids_per_cycle);
+        ids = std::max(ids, double(w.lu.ids) / tu::jobsPerCycle(cfg.list));
         if (p < t.latency.size()) {
             const AnalyticTotals::Latency& l = t.latency[p];
             unloaded = std::max(unloaded, l.unloaded / threads);

@@ -12,7 +12,9 @@
 #include "datapath/triangle_record.h"
 #include "memory/cache_model.h"
 #include "memory/dram_address_map.h"
+#include "shading_unit/shading_timing.h"
 #include "shading_unit/tile_walk.h"
+#include "traversal_unit/traversal_timing.h"
 #include "rtl_model/occupancy.h"
 
 namespace rtsim::tlm {
@@ -227,7 +229,7 @@ public:
         for (Pipe& p : pipes_) {
             p.free_threads = std::max<uint32_t>(1, cfg.traversal.threads);
             p.lu_entries = Slots(cfg.list.requests_in_flight);
-            p.emit = Pool(cfg.list.ids_per_cycle);
+            p.emit = Pool(tu::jobsPerCycle(cfg.list));
             p.iu_entries = Slots(cfg.intersection.jobs_in_flight);
             p.outstanding[0] = Slots(cfg.shading.requests_in_flight);
             p.outstanding[1] = Slots(cfg.shading.requests_in_flight);
@@ -432,8 +434,7 @@ private:
         pl.generating = true;
         checkPhases(t);
         const uint32_t rays = uint32_t(__builtin_popcountll(root->work.lane_mask));
-        const double cycles = std::max<uint32_t>(
-            1, (rays + cfg_.shading.rays_per_cycle - 1) / cfg_.shading.rays_per_cycle);
+        const double cycles = std::max<uint32_t>(1, rgs::generationCycles(cfg_.shading, rays));
         pl.generator_busy += cycles;
         schedule(t + cycles, p, EventKind::Generated, root);
     }
@@ -569,7 +570,7 @@ private:
             if (!readAll(p, pk, a, groupEnd(w, a, gi), t, EventKind::Step, 0, data)) return;
             // The step starts the cycle the node is visible; its action (the next request)
             // comes step_latency - 1 cycles later.
-            end = pl.step.reserve(data, 1) + cfg_.traversal.step_latency - 1;
+            end = pl.step.reserve(data, 1) + tu::stepToAction(cfg_.traversal);
             ++pk->group;
             break;
         }
