@@ -119,6 +119,19 @@ LoadedImage asLoaded(int width, int height, const std::vector<glm::vec3>& rgb) {
     return img;
 }
 
+/// Simulate the frame on `chip` with a progress bar labelled `label`; its statistics into
+/// `stats` (valid whether or not the frame completed).
+ChipOutcome simulate(Chip& chip, const std::string& label, rtl::StatsRegistry& stats) {
+    ChipOutcome outcome;
+    {
+        ProgressBar bar(label);
+        outcome = chip.run([&](double x) { bar.update(x); });
+        bar.finish();
+    }
+    chip.registerStats(stats);
+    return outcome;
+}
+
 nlohmann::json outcomeJson(const ChipOutcome& o) {
     return {{"completed", o.completed}, {"deadlock", o.deadlock}, {"error", o.error}};
 }
@@ -138,14 +151,8 @@ RunResult runCycle(const RunRequest& r) {
     ensureDirectory(r.out);
     writeFileAtomic(r.out + "/config.toml", f.pf.cc.registry.resolvedToml());
     Chip chip(cfg, image, f.pf.frame, trace_opts);
-    ChipOutcome outcome;
-    {
-        ProgressBar bar("chip " + p.scene.name);
-        outcome = chip.run([&](double x) { bar.update(x); });
-        bar.finish();
-    }
     rtl::StatsRegistry stats;
-    chip.registerStats(stats);
+    const ChipOutcome outcome = simulate(chip, "chip " + p.scene.name, stats);
 
     nlohmann::json j = frameHeader(f);
     j["hardware"] = chip.hardware();
@@ -344,14 +351,8 @@ RunResult runReplay(const RunRequest& r) {
     ChipTraceOptions trace_opts;
     trace_opts.sample_every = r.traces.sample_every;
     Chip chip(cfg, image, ChipReplay{&trace, pace}, trace_opts);
-    ChipOutcome outcome;
-    {
-        ProgressBar bar("replay " + p.scene.name);
-        outcome = chip.run([&](double x) { bar.update(x); });
-        bar.finish();
-    }
     rtl::StatsRegistry stats;
-    chip.registerStats(stats);
+    const ChipOutcome outcome = simulate(chip, "replay " + p.scene.name, stats);
 
     nlohmann::json j =
         runHeaderJson("replay", p, pf.setup.effects, pf.setup.tree, image_json, pf.cc);
