@@ -3,48 +3,50 @@
 namespace rtsim::mem {
 
 void DramConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix, DramConfig& c) {
+    const DramConfig def;
     const std::string p = prefix + ".";
-    reg.addEnum<DramModel>(p + "model", c.model, DramModel::Ddr,
+    reg.addEnum<DramModel>(p + "model", c.model, def.model,
                            {{"ddr", DramModel::Ddr}, {"simple", DramModel::Simple}},
                            "DRAM model: ddr (banks, rows, DDR timing) or simple (fixed latency "
                            "and bandwidth)");
-    reg.addFloat(p + "clock_mhz", c.clock_mhz, 800.0, 1.0, 10000.0, "MHz",
+    reg.addFloat(p + "clock_mhz", c.clock_mhz, def.clock_mhz, 1.0, 10000.0, "MHz",
                  "DRAM command clock (data moves on both edges)");
-    reg.addUInt(p + "channels", c.channels, 2, 1, 64, "channels",
+    reg.addUInt(p + "channels", c.channels, def.channels, 1, 64, "channels",
                 "independent DRAM channels (own command and data bus each)");
-    reg.addUInt(p + "ranks", c.ranks, 1, 1, 16, "ranks", "ranks per channel (ddr)");
-    reg.addUInt(p + "banks", c.banks, 8, 1, 64, "banks", "banks per rank (ddr)");
-    reg.addUInt(p + "row_bytes", c.row_bytes, 2048, 64, 65536, "bytes",
+    reg.addUInt(p + "ranks", c.ranks, def.ranks, 1, 16, "ranks", "ranks per channel (ddr)");
+    reg.addUInt(p + "banks", c.banks, def.banks, 1, 64, "banks", "banks per rank (ddr)");
+    reg.addUInt(p + "row_bytes", c.row_bytes, def.row_bytes, 64, 65536, "bytes",
                 "bytes of one row of one bank, a power of two (ddr)");
-    reg.addUInt(p + "bus_bytes", c.bus_bytes, 8, 1, 64, "bytes",
+    reg.addUInt(p + "bus_bytes", c.bus_bytes, def.bus_bytes, 1, 64, "bytes",
                 "data bus width of one channel, a power of two (two transfers per clock)");
-    reg.addUInt(p + "burst_length", c.burst_length, 8, 2, 32, "transfers",
+    reg.addUInt(p + "burst_length", c.burst_length, def.burst_length, 2, 32, "transfers",
                 "transfers per burst (BL), a power of two; a burst holds the bus BL/2 clocks");
-    reg.addUInt(p + "interleave_bytes", c.interleave_bytes, 64, 8, 65536, "bytes",
+    reg.addUInt(p + "interleave_bytes", c.interleave_bytes, def.interleave_bytes, 8, 65536, "bytes",
                 "channel interleaving granularity, a power of two, >= one burst, <= row_bytes");
-    reg.addUInt(p + "tRCD", c.tRCD, 11, 1, 200, "DRAM cycles", "ACT to RD/WR, same bank");
-    reg.addUInt(p + "tCL", c.tCL, 11, 1, 200, "DRAM cycles", "CAS latency: RD to first data");
-    reg.addUInt(p + "tCWL", c.tCWL, 8, 1, 200, "DRAM cycles", "CAS write latency: WR to data");
-    reg.addUInt(p + "tRP", c.tRP, 11, 1, 200, "DRAM cycles", "PRE to ACT, same bank");
-    reg.addUInt(p + "tRAS", c.tRAS, 28, 1, 400, "DRAM cycles", "ACT to PRE, same bank");
-    reg.addUInt(p + "tCCD", c.tCCD, 4, 1, 64, "DRAM cycles",
+    reg.addUInt(p + "tRCD", c.tRCD, def.tRCD, 1, 200, "DRAM cycles", "ACT to RD/WR, same bank");
+    reg.addUInt(p + "tCL", c.tCL, def.tCL, 1, 200, "DRAM cycles", "CAS latency: RD to first data");
+    reg.addUInt(p + "tCWL", c.tCWL, def.tCWL, 1, 200, "DRAM cycles",
+                "CAS write latency: WR to data");
+    reg.addUInt(p + "tRP", c.tRP, def.tRP, 1, 200, "DRAM cycles", "PRE to ACT, same bank");
+    reg.addUInt(p + "tRAS", c.tRAS, def.tRAS, 1, 400, "DRAM cycles", "ACT to PRE, same bank");
+    reg.addUInt(p + "tCCD", c.tCCD, def.tCCD, 1, 64, "DRAM cycles",
                 "column command to column command, same channel");
-    reg.addUInt(p + "tRRD", c.tRRD, 5, 1, 64, "DRAM cycles", "ACT to ACT, same rank");
-    reg.addUInt(p + "tRTP", c.tRTP, 6, 1, 64, "DRAM cycles", "RD to PRE, same bank");
-    reg.addUInt(p + "tWR", c.tWR, 12, 1, 64, "DRAM cycles",
+    reg.addUInt(p + "tRRD", c.tRRD, def.tRRD, 1, 64, "DRAM cycles", "ACT to ACT, same rank");
+    reg.addUInt(p + "tRTP", c.tRTP, def.tRTP, 1, 64, "DRAM cycles", "RD to PRE, same bank");
+    reg.addUInt(p + "tWR", c.tWR, def.tWR, 1, 64, "DRAM cycles",
                 "write recovery: end of write data to PRE, same bank");
-    reg.addUInt(p + "queue_depth", c.queue_depth, 32, 1, 1024, "requests",
+    reg.addUInt(p + "queue_depth", c.queue_depth, def.queue_depth, 1, 1024, "requests",
                 "requests one channel's controller holds (queued, in service, returning)");
-    reg.addEnum<DramScheduler>(p + "scheduler", c.scheduler, DramScheduler::Fcfs,
+    reg.addEnum<DramScheduler>(p + "scheduler", c.scheduler, def.scheduler,
                                {{"fcfs", DramScheduler::Fcfs}, {"fr-fcfs", DramScheduler::FrFcfs}},
                                "request scheduling per channel (ddr): fcfs or fr-fcfs (row hits "
                                "first)");
-    reg.addEnum<DramRowPolicy>(p + "row_policy", c.row_policy, DramRowPolicy::Open,
+    reg.addEnum<DramRowPolicy>(p + "row_policy", c.row_policy, def.row_policy,
                                {{"open", DramRowPolicy::Open}, {"closed", DramRowPolicy::Closed}},
                                "row buffer policy (ddr): open page or closed page");
-    reg.addFloat(p + "latency_ns", c.latency_ns, 50.0, 0.0, 100000.0, "ns",
+    reg.addFloat(p + "latency_ns", c.latency_ns, def.latency_ns, 0.0, 100000.0, "ns",
                  "simple model: latency of a request beside its transfer time");
-    reg.addFloat(p + "bandwidth_gbps", c.bandwidth_gbps, 12.8, 0.001, 10000.0, "GB/s",
+    reg.addFloat(p + "bandwidth_gbps", c.bandwidth_gbps, def.bandwidth_gbps, 0.001, 10000.0, "GB/s",
                  "simple model: bandwidth of one channel (1 GB = 1e9 bytes)");
 }
 

@@ -6,13 +6,14 @@ namespace rtsim::mem {
 
 void MemoryInterfaceConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
                                           MemoryInterfaceConfig& c) {
+    const MemoryInterfaceConfig def;
     const std::string p = prefix + ".";
     reg.addEnum<rtl::ArbiterPolicy>(
-        p + "arbitration", c.arbitration, rtl::ArbiterPolicy::RoundRobin,
+        p + "arbitration", c.arbitration, def.arbitration,
         {{"round_robin", rtl::ArbiterPolicy::RoundRobin},
          {"fixed_priority", rtl::ArbiterPolicy::FixedPriority}},
         "grant order among caches competing for a DRAM channel (fixed: lowest index first)");
-    reg.addUInt(p + "cdc_depth", c.cdc_depth, 4, 1, 256, "items",
+    reg.addUInt(p + "cdc_depth", c.cdc_depth, def.cdc_depth, 1, 256, "items",
                 "depth of each clock-crossing FIFO between the interface and a DRAM channel");
 }
 

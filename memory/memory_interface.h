@@ -51,7 +51,8 @@ struct MemoryInterfaceConfig {
     /// whoever builds the DramPorts passes it as both depths.
     uint32_t cdc_depth = 4;
 
-    /// Declare every field as "<prefix>.<field>" (e.g. prefix "memory_interface").
+    /// Declare every field of `c` as "<prefix>.<field>" to `reg` (e.g. prefix
+    /// "memory_interface"); the fields receive their defaults (the initialisers above) now.
     static void declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
                               MemoryInterfaceConfig& c);
 };

@@ -18,21 +18,23 @@ const char* cacheKindName(CacheKind k) {
 }
 
 void ChipConfig::declare(rtl::ParamRegistry& reg) {
-    reg.addUInt("pipelines", pipelines, 1, 1, 64, "pipelines",
+    const ChipConfig def;
+    reg.addUInt("pipelines", pipelines, def.pipelines, 1, 64, "pipelines",
                 "ray tracing pipelines (RGS, TU, LU, IU) sharing the memory interface");
-    reg.addFloat("chip.clock_mhz", clock_mhz, 400.0, 1.0, 10000.0, "MHz", "chip clock");
-    reg.addUInt("chip.channel_depth", channel_depth, 4, 2, 64, "items",
+    reg.addFloat("chip.clock_mhz", clock_mhz, def.clock_mhz, 1.0, 10000.0, "MHz", "chip clock");
+    reg.addUInt("chip.channel_depth", channel_depth, def.channel_depth, 2, 64, "items",
                 "depth of every inter-unit channel (2 sustains one item per cycle)");
-    reg.addInt("chip.watchdog_idle_cycles", watchdog_idle_cycles, 200000, 100, int64_t(1) << 40,
-               "cycles", "cycles without progress of any unit after which the run stops as a deadlock");
+    reg.addInt("chip.watchdog_idle_cycles", watchdog_idle_cycles, def.watchdog_idle_cycles, 100,
+               int64_t(1) << 40, "cycles",
+               "cycles without progress of any unit after which the run stops as a deadlock");
     rgs::ShadingUnitConfig::declareParams(reg, "shading", shading);
     tu::TraversalUnitConfig::declareParams(reg, "traversal", traversal);
     tu::ListUnitConfig::declareParams(reg, "list", list);
     iu::IntersectionUnitConfig::declareParams(reg, "intersection", intersection);
-    reg.addEnum<CacheSharing>("caches.sharing", cache_sharing, CacheSharing::PerPipeline,
-                              {{"per_pipeline", CacheSharing::PerPipeline},
-                               {"shared", CacheSharing::Shared}},
-                              "one cache of each kind per pipeline, or one shared by all");
+    reg.addEnum<CacheSharing>(
+        "caches.sharing", cache_sharing, def.cache_sharing,
+        {{"per_pipeline", CacheSharing::PerPipeline}, {"shared", CacheSharing::Shared}},
+        "one cache of each kind per pipeline, or one shared by all");
     for (int k = 0; k < kCacheKinds; ++k)
         mem::CacheConfig::declareParams(reg, std::string("caches.") + cacheKindName(CacheKind(k)),
                                         caches[k]);
