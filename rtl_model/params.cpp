@@ -15,6 +15,8 @@
 
 #include <toml++/toml.h>
 
+#include "rtl_model/payloads.h"
+
 namespace rtsim::rtl {
 namespace {
 
@@ -128,6 +130,45 @@ const char* typeName(ParamType t) {
 
 }  // namespace
 
+// ---- rules and field errors ----
+
+IntRule powerOfTwo() {
+    return {"a power of two", [](int64_t v) { return v > 0 && (v & (v - 1)) == 0; }};
+}
+
+IntRule oneOf(const std::vector<int64_t>& values) {
+    std::string text;
+    for (size_t i = 0; i < values.size(); ++i) {
+        if (i > 0) text += i + 1 == values.size() ? " or " : ", ";
+        text += std::to_string(values[i]);
+    }
+    return {text, [values](int64_t v) {
+                return std::find(values.begin(), values.end(), v) != values.end();
+            }};
+}
+
+std::string intRangeText(int64_t lo, int64_t hi, const IntRule& rule) {
+    std::string text = std::to_string(lo) + ".." + std::to_string(hi);
+    if (!rule.text.empty()) text += " (" + rule.text + ")";
+    return text;
+}
+
+void throwFieldError(const std::string& prefix, const std::string& field, const std::string& what) {
+    throw ConfigError(prefix + "." + field + ": " + what);
+}
+
+void checkField(const std::string& prefix, const std::string& field, int64_t value, int64_t lo,
+                int64_t hi, const IntRule& rule) {
+    if (value < lo || value > hi || (rule.accepts && !rule.accepts(value)))
+        throwFieldError(
+            prefix, field,
+            "expected " + intRangeText(lo, hi, rule) + ", got " + std::to_string(value));
+}
+
+void checkLineBytesField(const std::string& prefix, const std::string& field, int64_t value) {
+    checkField(prefix, field, value, kMinLineBytes, kMaxLineBytes, powerOfTwo());
+}
+
 // ---- declaration ----
 
 void ParamRegistry::declare(ParamInfo info, Entry entry) {
@@ -149,26 +190,31 @@ void ParamRegistry::declare(ParamInfo info, Entry entry) {
 
 template <class T>
 void ParamRegistry::addInteger(const std::string& key, T& field, int64_t def, int64_t lo,
-                               int64_t hi, const std::string& unit,
-                               const std::string& description) {
+                               int64_t hi, const std::string& unit, const std::string& description,
+                               const IntRule& rule) {
     if (lo > hi || def < lo || def > hi)
         throw std::logic_error("parameter '" + key + "': default outside its range");
+    if (rule.accepts && !rule.accepts(def))
+        throw std::logic_error("parameter '" + key + "': default refused by its rule");
     field = T(def);
     ParamInfo info;
     info.key = key;
     info.type = ParamType::Int;
     info.default_value = std::to_string(def);
     info.unit = unit;
-    info.range = std::to_string(lo) + ".." + std::to_string(hi);
+    info.range = intRangeText(lo, hi, rule);
     info.description = description;
+    info.int_lo = lo;
+    info.int_hi = hi;
+    info.int_rule = rule;
     Entry e;
-    e.assign = [&field, key, lo, hi, range = info.range](const std::string& text,
-                                                         const std::string& where) {
+    e.assign = [&field, key, lo, hi, accepts = rule.accepts, range = info.range](
+                   const std::string& text, const std::string& where) {
         auto t = parseValueText(text);
         const toml::node* n = t ? t->get("v") : nullptr;
         if (n && n->is_integer()) {
             int64_t v = n->as_integer()->get();
-            if (v >= lo && v <= hi) {
+            if (v >= lo && v <= hi && (!accepts || accepts(v))) {
                 field = T(v);
                 return;
             }
@@ -181,13 +227,15 @@ void ParamRegistry::addInteger(const std::string& key, T& field, int64_t def, in
 }
 
 void ParamRegistry::addInt(const std::string& key, int64_t& field, int64_t def, int64_t lo,
-                           int64_t hi, const std::string& unit, const std::string& description) {
-    addInteger(key, field, def, lo, hi, unit, description);
+                           int64_t hi, const std::string& unit, const std::string& description,
+                           const IntRule& rule) {
+    addInteger(key, field, def, lo, hi, unit, description, rule);
 }
 
 void ParamRegistry::addUInt(const std::string& key, uint32_t& field, uint32_t def, uint32_t lo,
-                            uint32_t hi, const std::string& unit, const std::string& description) {
-    addInteger(key, field, int64_t(def), int64_t(lo), int64_t(hi), unit, description);
+                            uint32_t hi, const std::string& unit, const std::string& description,
+                            const IntRule& rule) {
+    addInteger(key, field, int64_t(def), int64_t(lo), int64_t(hi), unit, description, rule);
 }
 
 void ParamRegistry::addFloat(const std::string& key, double& field, double def, double lo,
@@ -202,6 +250,8 @@ void ParamRegistry::addFloat(const std::string& key, double& field, double def, 
     info.unit = unit;
     info.range = floatText(lo) + ".." + floatText(hi);
     info.description = description;
+    info.float_lo = lo;
+    info.float_hi = hi;
     Entry e;
     e.assign = [&field, key, lo, hi, range = info.range](const std::string& text,
                                                          const std::string& where) {

@@ -13,6 +13,8 @@ namespace rtsim::rtl {
 
 /// Largest cache line / memory burst the model supports, in bytes.
 inline constexpr uint32_t kMaxLineBytes = 256;
+/// Smallest cache line the model supports, in bytes.
+inline constexpr uint32_t kMinLineBytes = 16;
 
 /// A read or write of `size` bytes at byte address `addr` of the memory image. A request never
 /// crosses a line boundary of the cache it is sent to (requesters split records with

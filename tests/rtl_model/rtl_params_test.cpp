@@ -270,6 +270,90 @@ TEST(RtlParams, ExplainIsAnAlignedTable) {
     EXPECT_NE(line.find(" 1..4096 "), std::string::npos) << line;
 }
 
+TEST(RtlParams, IntegerRulesAreDeclaredWithTheKey) {
+    ParamRegistry reg;
+    uint32_t line = 0, rays = 0;
+    int64_t step = 0;
+    reg.addUInt("cache.line_bytes", line, 64, 16, 256, "bytes", "line size", powerOfTwo());
+    reg.addUInt("packet.rays", rays, 64, 1, 64, "rays", "rays per packet", oneOf({1, 4, 16, 64}));
+    reg.addInt("step", step, 2, -8, 8, "", "a step",
+               {"even", [](int64_t v) { return v % 2 == 0; }});
+    EXPECT_EQ(line, 64u);
+    reg.set("cache.line_bytes=16");
+    reg.set("packet.rays=4");
+    reg.set("step=-8");
+    EXPECT_EQ(line, 16u);
+    EXPECT_EQ(rays, 4u);
+    EXPECT_EQ(step, -8);
+    EXPECT_EQ(errorOf([&] { reg.set("cache.line_bytes=48"); }),
+              "--set: cache.line_bytes: expected an integer in 16..256 (a power of two), got 48");
+    EXPECT_EQ(errorOf([&] { reg.set("cache.line_bytes=512"); }),
+              "--set: cache.line_bytes: expected an integer in 16..256 (a power of two), got 512");
+    EXPECT_EQ(errorOf([&] { reg.set("packet.rays=8"); }),
+              "--set: packet.rays: expected an integer in 1..64 (1, 4, 16 or 64), got 8");
+    EXPECT_EQ(errorOf([&] { reg.loadTomlText("step = 3\n", "s.toml"); }),
+              "s.toml:1: step: expected an integer in -8..8 (even), got 3");
+    EXPECT_EQ(line, 16u);
+    EXPECT_EQ(rays, 4u);
+    EXPECT_EQ(step, -8);
+    // The rule is part of the key's range, in --explain and in ParamInfo.
+    EXPECT_NE(reg.explain().find(" 16..256 (a power of two) "), std::string::npos) << reg.explain();
+    const ParamInfo& info = reg.params().at(0);
+    EXPECT_EQ(info.range, "16..256 (a power of two)");
+    EXPECT_EQ(info.int_lo, 16);
+    EXPECT_EQ(info.int_hi, 256);
+    ASSERT_TRUE(info.int_rule.accepts);
+    EXPECT_TRUE(info.int_rule.accepts(128));
+    EXPECT_FALSE(info.int_rule.accepts(96));
+    // A default the rule refuses is a declaration bug.
+    uint32_t bad = 0;
+    EXPECT_THROW(reg.addUInt("bad", bad, 48, 16, 256, "", "x", powerOfTwo()), std::logic_error);
+}
+
+TEST(RtlParams, RuleTexts) {
+    EXPECT_EQ(powerOfTwo().text, "a power of two");
+    EXPECT_FALSE(powerOfTwo().accepts(0));
+    EXPECT_TRUE(powerOfTwo().accepts(1));
+    EXPECT_FALSE(powerOfTwo().accepts(-4));
+    EXPECT_TRUE(powerOfTwo().accepts(int64_t(1) << 40));
+    EXPECT_EQ(oneOf({1, 4, 16, 64}).text, "1, 4, 16 or 64");
+    EXPECT_EQ(oneOf({2, 3}).text, "2 or 3");
+    EXPECT_EQ(oneOf({7}).text, "7");
+    EXPECT_EQ(intRangeText(1, 64), "1..64");
+    EXPECT_EQ(intRangeText(-3, 3, powerOfTwo()), "-3..3 (a power of two)");
+}
+
+TEST(RtlParams, BoundsAreInTheInfo) {
+    Config c;
+    const std::vector<ParamInfo>& params = c.reg.params();
+    auto info = [&params](const std::string& key) {
+        for (const ParamInfo& p : params)
+            if (p.key == key) return p;
+        ADD_FAILURE() << key << " not declared";
+        return ParamInfo{};
+    };
+    EXPECT_EQ(info("dram.latency_ns").float_lo, 0.0);
+    EXPECT_EQ(info("dram.latency_ns").float_hi, 1000.0);
+    EXPECT_EQ(info("dram.offset").int_lo, -100);
+    EXPECT_EQ(info("dram.offset").int_hi, 100);
+    EXPECT_FALSE(info("dram.offset").int_rule.accepts);
+    EXPECT_EQ(info("dram.offset").range, "-100..100");
+}
+
+TEST(RtlParams, FieldErrorsNamePrefixAndField) {
+    EXPECT_EQ(
+        errorOf([] { throwFieldError("traversal", "nodes_base", "expected a multiple of 8"); }),
+        "traversal.nodes_base: expected a multiple of 8");
+    EXPECT_EQ(errorOf([] { checkField("tu", "lanes", 65, 1, 64); }),
+              "tu.lanes: expected 1..64, got 65");
+    EXPECT_EQ(errorOf([] { checkField("tu", "lanes", 64, 1, 64); }), "(no error)");
+    EXPECT_EQ(errorOf([] { checkLineBytesField("iu", "line_bytes", 48); }),
+              "iu.line_bytes: expected 16..256 (a power of two), got 48");
+    EXPECT_EQ(errorOf([] { checkLineBytesField("iu", "line_bytes", 8); }),
+              "iu.line_bytes: expected 16..256 (a power of two), got 8");
+    EXPECT_EQ(errorOf([] { checkLineBytesField("iu", "line_bytes", 256); }), "(no error)");
+}
+
 TEST(RtlParams, DeclarationMistakesAreCaught) {
     ParamRegistry reg;
     uint32_t a = 0, b = 0;
