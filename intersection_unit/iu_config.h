@@ -1,7 +1,8 @@
 // The configuration of the intersection unit: how many ray-triangle tests it starts per cycle,
 // how deep its test pipeline is, how many jobs may wait for their triangle records, which test
 // it applies, and where the triangle records lie. Fields with a parameter key are declared to
-// the registry by IntersectionUnitConfig::declareParams.
+// the registry by IntersectionUnitConfig::declareParams, the one place of their range, unit and
+// description; their defaults are the initialisers here.
 #pragma once
 
 #include <cstdint>
@@ -16,12 +17,12 @@ class ParamRegistry;
 namespace rtsim::iu {
 
 struct IntersectionUnitConfig {
-    /// Ray-triangle tests started per cycle (the test pipelines); 1 .. 64.
+    /// Ray-triangle tests started per cycle (the test pipelines).
     uint32_t lanes = 4;
     /// Cycles of the test pipeline, from a job's last issue cycle to its result being visible
-    /// on the result channel; 1 .. 64.
+    /// on the result channel.
     uint32_t latency = 8;
-    /// Jobs held while they wait for their triangle record (and while they issue); 1 .. 64.
+    /// Jobs held while they wait for their triangle record (and while they issue).
     uint32_t jobs_in_flight = 8;
     /// Ray-triangle test: watertight | moller-trumbore | unit-triangle. The record kind of the
     /// triangle section follows: TriangleRecord (vertices) for the first two,
@@ -41,8 +42,8 @@ struct IntersectionUnitConfig {
     /// memory image's "triangles" section.
     uint64_t triangles_base = 0;
 
-    /// Throws rtl::ConfigError naming `prefix` and the offending field if a field is out of
-    /// range.
+    /// Checks the field that is not a key of its own (line_bytes; the registry checks the
+    /// keys): throws rtl::ConfigError naming `prefix` and the field.
     void validate(const std::string& prefix) const;
 
     /// Declare lanes, latency, jobs_in_flight, test and format under `prefix` (e.g. "iu") to the

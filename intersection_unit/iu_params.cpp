@@ -1,5 +1,5 @@
-// IntersectionUnitConfig: range checks and the declaration to the parameter registry.
-#include <stdexcept>
+// IntersectionUnitConfig: the declaration of its keys to the parameter registry (type, default,
+// unit, range, description) and the check of the field the builder copies.
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,22 +11,9 @@
 namespace rtsim::iu {
 
 void IntersectionUnitConfig::validate(const std::string& prefix) const {
-    auto fail = [&](const std::string& field, const std::string& what) {
-        throw rtl::ConfigError(prefix + "." + field + ": " + what);
-    };
-    if (lanes < 1 || lanes > 64) fail("lanes", "expected 1..64, got " + std::to_string(lanes));
-    if (latency < 1 || latency > 64)
-        fail("latency", "expected 1..64, got " + std::to_string(latency));
-    if (jobs_in_flight < 1 || jobs_in_flight > 64)
-        fail("jobs_in_flight", "expected 1..64, got " + std::to_string(jobs_in_flight));
-    if (line_bytes < 16 || line_bytes > 256 || (line_bytes & (line_bytes - 1)) != 0)
-        fail("line_bytes", "expected a power of two in 16..256, got " + std::to_string(line_bytes));
-    try {
-        parseChipFormat(format);
-    } catch (const std::invalid_argument& e) {
-        fail("format", "'" + format + "' is not accepted (" + e.what() + "); expected " +
-                           kChipFormatNames);
-    }
+    // The keys (lanes, latency, jobs_in_flight, test, format) are checked by the registry; here
+    // only the field the builder copies.
+    rtl::checkLineBytesField(prefix, "line_bytes", line_bytes);
 }
 
 void IntersectionUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,

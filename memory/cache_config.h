@@ -1,6 +1,7 @@
 // The configuration of one cache (node, list, triangle or shading cache, or a shared level):
 // geometry, replacement policy, latency, miss handling and write policy. Every field is
-// declared to the parameter registry by CacheConfig::declareParams with its unit and range.
+// declared to the parameter registry by CacheConfig::declareParams, the one place of its range,
+// unit and description; the defaults are the initialisers here.
 #pragma once
 
 #include <cstdint>
@@ -29,27 +30,27 @@ enum class WritePolicy {
 };
 
 struct CacheConfig {
-    /// Capacity in KiB (1 KiB = 1024 bytes); 1 .. 65536. size / line_bytes / ways must be a
-    /// power-of-two number of sets.
+    /// Capacity in KiB (1 KiB = 1024 bytes). size / line_bytes / ways must be a power-of-two
+    /// number of sets.
     uint32_t size_kib = 16;
-    /// Line (block) size in bytes; a power of two, 16 .. 256. Fills are one line, line-aligned.
+    /// Line (block) size in bytes, a power of two. Fills are one line, line-aligned.
     uint32_t line_bytes = 64;
-    /// Associativity (ways per set); 1 (direct mapped) .. 64.
+    /// Associativity (ways per set); 1 = direct mapped.
     uint32_t ways = 4;
-    /// Replacement policy of a full set: lru | fifo | random.
+    /// Replacement policy of a full set.
     ReplacementKind replacement = ReplacementKind::Lru;
-    /// Seed of the random replacement generator; any 32-bit value (used only by random).
+    /// Seed of the random replacement generator (used only by random).
     uint32_t random_seed = 1;
     /// Cycles from accepting a request to its response being visible on the response channel
-    /// when it hits; 1 .. 64. A fill's waiting requests take the same latency after the fill.
+    /// when it hits. A fill's waiting requests take the same latency after the fill.
     uint32_t hit_latency = 2;
-    /// Miss status holding registers: distinct lines that may be outstanding; 0 .. 64.
+    /// Miss status holding registers: distinct lines that may be outstanding.
     /// 0 = blocking cache: one miss at a time and no request accepted while it is outstanding.
     uint32_t mshrs = 4;
-    /// Requests one MSHR holds, the primary miss included (so 1 = no merging); 1 .. 64.
+    /// Requests one MSHR holds, the primary miss included (so 1 = no merging).
     /// A blocking cache holds exactly one.
     uint32_t mshr_targets = 4;
-    /// Requests accepted (looked up) per cycle, and responses delivered per cycle; 1 .. 8.
+    /// Requests accepted (looked up) per cycle, and responses delivered per cycle.
     uint32_t ports = 1;
     /// Write policy; only write_through (no write allocation) exists, see WritePolicy.
     WritePolicy write_policy = WritePolicy::WriteThroughNoAllocate;
@@ -62,8 +63,9 @@ struct CacheConfig {
         return ports * hit_latency + (mshr_targets > 0 ? mshr_targets : 1);
     }
 
-    /// Throws rtl::ConfigError naming `prefix` and the offending fields if the configuration is
-    /// out of range or gives a set count that is not a power of two.
+    /// The cross-key check (the registry checks each key's range): throws rtl::ConfigError
+    /// naming `prefix` and the fields if size_kib, line_bytes and ways give a set count that is
+    /// not a power of two.
     void validate(const std::string& prefix) const;
 
     /// Declare every field above under `prefix` (e.g. "caches.node") to the registry, bound to

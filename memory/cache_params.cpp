@@ -6,6 +6,7 @@
 
 #include "memory/cache_config.h"
 #include "rtl_model/params.h"
+#include "rtl_model/payloads.h"
 
 namespace rtsim::mem {
 
@@ -15,8 +16,9 @@ void CacheConfig::declareParams(rtl::ParamRegistry& reg, const std::string& pref
     const std::string p = prefix + ".";
     reg.addUInt(p + "size_kib", cfg.size_kib, def.size_kib, 1, 65536, "KiB",
                 "capacity; size / line_bytes / ways must be a power-of-two set count");
-    reg.addUInt(p + "line_bytes", cfg.line_bytes, def.line_bytes, 16, 256, "bytes",
-                "line size, a power of two; fills are one aligned line");
+    reg.addUInt(p + "line_bytes", cfg.line_bytes, def.line_bytes, rtl::kMinLineBytes,
+                rtl::kMaxLineBytes, "bytes",
+                "line size, a power of two; fills are one aligned line", rtl::powerOfTwo());
     reg.addUInt(p + "ways", cfg.ways, def.ways, 1, 64, "",
                 "associativity (1 = direct mapped)");
     reg.addEnum<ReplacementKind>(p + "replacement", cfg.replacement, def.replacement,

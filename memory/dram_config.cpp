@@ -1,3 +1,5 @@
+// DramConfig: the declaration of every key to the parameter registry (type, default, unit,
+// range, description) and the rules that relate keys.
 #include "memory/dram_config.h"
 
 namespace rtsim::mem {
@@ -16,13 +18,16 @@ void DramConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefi
     reg.addUInt(p + "ranks", c.ranks, def.ranks, 1, 16, "ranks", "ranks per channel (ddr)");
     reg.addUInt(p + "banks", c.banks, def.banks, 1, 64, "banks", "banks per rank (ddr)");
     reg.addUInt(p + "row_bytes", c.row_bytes, def.row_bytes, 64, 65536, "bytes",
-                "bytes of one row of one bank, a power of two (ddr)");
+                "bytes of one row of one bank, a power of two (ddr)", rtl::powerOfTwo());
     reg.addUInt(p + "bus_bytes", c.bus_bytes, def.bus_bytes, 1, 64, "bytes",
-                "data bus width of one channel, a power of two (two transfers per clock)");
+                "data bus width of one channel, a power of two (two transfers per clock)",
+                rtl::powerOfTwo());
     reg.addUInt(p + "burst_length", c.burst_length, def.burst_length, 2, 32, "transfers",
-                "transfers per burst (BL), a power of two; a burst holds the bus BL/2 clocks");
+                "transfers per burst (BL), a power of two; a burst holds the bus BL/2 clocks",
+                rtl::powerOfTwo());
     reg.addUInt(p + "interleave_bytes", c.interleave_bytes, def.interleave_bytes, 8, 65536, "bytes",
-                "channel interleaving granularity, a power of two, >= one burst, <= row_bytes");
+                "channel interleaving granularity, a power of two, >= one burst, <= row_bytes",
+                rtl::powerOfTwo());
     reg.addUInt(p + "tRCD", c.tRCD, def.tRCD, 1, 200, "DRAM cycles", "ACT to RD/WR, same bank");
     reg.addUInt(p + "tCL", c.tCL, def.tCL, 1, 200, "DRAM cycles", "CAS latency: RD to first data");
     reg.addUInt(p + "tCWL", c.tCWL, def.tCWL, 1, 200, "DRAM cycles",
@@ -50,34 +55,19 @@ void DramConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefi
                  "simple model: bandwidth of one channel (1 GB = 1e9 bytes)");
 }
 
-static bool isPow2(uint64_t v) {
-    return v != 0 && (v & (v - 1)) == 0;
-}
-
 void DramConfig::validate(const std::string& prefix) const {
+    // Each key's own range (and the powers of two) is checked by the registry; here only the
+    // rules that relate keys.
     const std::string p = prefix + ".";
-    auto fail = [](const std::string& m) { throw rtl::ConfigError(m); };
-    if (channels == 0 || ranks == 0 || banks == 0 || queue_depth == 0)
-        fail(p + "channels, " + p + "ranks, " + p + "banks and " + p + "queue_depth must be >= 1");
-    if (!isPow2(bus_bytes))
-        fail(p + "bus_bytes: " + std::to_string(bus_bytes) + " is not a power of two");
-    if (!isPow2(burst_length) || burst_length < 2)
-        fail(p + "burst_length: " + std::to_string(burst_length) + " is not a power of two >= 2");
-    if (!isPow2(row_bytes))
-        fail(p + "row_bytes: " + std::to_string(row_bytes) + " is not a power of two");
-    if (!isPow2(interleave_bytes))
-        fail(p + "interleave_bytes: " + std::to_string(interleave_bytes) +
-             " is not a power of two");
     if (interleave_bytes < burstBytes())
-        fail(p + "interleave_bytes: " + std::to_string(interleave_bytes) +
-             " is smaller than one burst (" + p + "bus_bytes * " + p +
-             "burst_length = " + std::to_string(burstBytes()) + ")");
+        rtl::throwFieldError(prefix, "interleave_bytes",
+                             std::to_string(interleave_bytes) + " is smaller than one burst (" + p +
+                                 "bus_bytes * " + p +
+                                 "burst_length = " + std::to_string(burstBytes()) + ")");
     if (interleave_bytes > row_bytes)
-        fail(p + "interleave_bytes: " + std::to_string(interleave_bytes) + " exceeds " + p +
-             "row_bytes (" + std::to_string(row_bytes) + ")");
-    if (!(clock_mhz > 0.0)) fail(p + "clock_mhz must be > 0");
-    if (!(bandwidth_gbps > 0.0)) fail(p + "bandwidth_gbps must be > 0");
-    if (!(latency_ns >= 0.0)) fail(p + "latency_ns must be >= 0");
+        rtl::throwFieldError(prefix, "interleave_bytes",
+                             std::to_string(interleave_bytes) + " exceeds " + p + "row_bytes (" +
+                                 std::to_string(row_bytes) + ")");
 }
 
 }  // namespace rtsim::mem

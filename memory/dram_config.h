@@ -1,7 +1,8 @@
 // Configuration of the DRAM: which model (cycle-level DDR or fixed latency/bandwidth), its
 // organisation, its timing in DRAM clock cycles and the controller's policies. Every field is
 // declared in the parameter registry by DramConfig::declareParams (keys "<prefix>.<field>",
-// normally prefix "dram": dram.model, dram.clock_mhz, dram.tRCD, ...).
+// normally prefix "dram": dram.model, dram.clock_mhz, dram.tRCD, ...), the one place of its
+// range, unit and description; the defaults are the initialisers here.
 #pragma once
 
 #include <cstdint>
@@ -85,10 +86,12 @@ struct DramConfig {
     /// Clock period in picoseconds (rounded to the nearest ps).
     uint64_t periodPs() const { return uint64_t(1.0e6 / clock_mhz + 0.5); }
 
-    /// Declare every field as "<prefix>.<field>" (see the field comments for meaning).
+    /// Declare every field of `c` as "<prefix>.<field>" to `reg` (see the field comments for
+    /// meaning); the fields receive their defaults now.
     static void declareParams(rtl::ParamRegistry& reg, const std::string& prefix, DramConfig& c);
-    /// Cross-field checks (powers of two, interleaving vs row and burst size, BL even); throws
-    /// rtl::ConfigError naming the keys under `prefix`.
+    /// The cross-key checks (interleave_bytes against one burst and row_bytes; the registry
+    /// checks each key's range and powers of two): throws rtl::ConfigError naming the keys
+    /// under `prefix`.
     void validate(const std::string& prefix = "dram") const;
 };
 

@@ -1,6 +1,7 @@
 // The configuration of the ray generation and shading unit (RGS), and the frame "registers"
 // the host loads into it before a frame (camera, lights, section addresses). Fields with a
-// parameter key are declared to the registry by ShadingUnitConfig::declareParams.
+// parameter key are declared to the registry by ShadingUnitConfig::declareParams, the one place
+// of their range, unit and description; their defaults are the initialisers here.
 #pragma once
 
 #include <cstdint>
@@ -27,26 +28,25 @@ enum class TileOrder {
 };
 
 struct ShadingUnitConfig {
-    /// Rays per packet P: 1, 4, 16 or 64 (square tiles of 1x1, 2x2, 4x4, 8x8 pixels).
-    /// Key "packet.rays" (the traversal unit's lanes follow).
+    /// Rays per packet P, a square tile of pixels (1x1, 2x2, 4x4 or 8x8). Key "packet.rays"
+    /// (the traversal unit's lanes follow).
     uint32_t packet_rays = 64;
-    /// Tile order; key "packet.tile_order": scanline | morton.
+    /// Tile order; key "packet.tile_order".
     TileOrder tile_order = TileOrder::Scanline;
     /// Primary rays generated per cycle (a packet of n rays, its lanes inside the image,
-    /// takes ceil(n / rate) cycles); 1 .. 64.
+    /// takes ceil(n / rate) cycles).
     uint32_t rays_per_cycle = 4;
-    /// Lanes shaded per cycle (hit points, light samples and secondary rays computed);
-    /// 1 .. 64.
+    /// Lanes shaded per cycle (hit points, light samples and secondary rays computed).
     uint32_t shade_lanes_per_cycle = 4;
     /// Cycles of the shading pipeline, from a lane's data being complete to its results
-    /// (spawned rays, pixel colour) being available; 1 .. 256.
+    /// (spawned rays, pixel colour) being available.
     uint32_t shade_latency = 16;
     /// Primary packets in flight at once, each with the secondary packets of its ray trees
     /// (the RGS's ray-tree storage): a tree holds its slot from the start of its generation
-    /// until its last pixel write is acknowledged; 1 .. 256.
+    /// until its last pixel write is acknowledged.
     uint32_t packets_in_flight = 16;
     /// Read requests the RGS keeps outstanding to its shading cache, and separately to its
-    /// texture cache (one line piece each); 1 .. 256.
+    /// texture cache (one line piece each).
     uint32_t requests_in_flight = 16;
 
     /// Line sizes of the shading and texture caches and the framebuffer write granule, in
@@ -55,7 +55,8 @@ struct ShadingUnitConfig {
     uint32_t texture_line_bytes = 64;
     uint32_t framebuffer_write_bytes = 64;
 
-    /// Throws rtl::ConfigError naming `prefix` and the offending field if out of range.
+    /// Checks the fields that are not keys of their own (the line sizes; the registry checks
+    /// the keys): throws rtl::ConfigError naming `prefix` and the field.
     void validate(const std::string& prefix) const;
 
     /// Declare rays_per_cycle, shade_lanes_per_cycle, shade_latency, packets_in_flight and

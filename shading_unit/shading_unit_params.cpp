@@ -1,4 +1,5 @@
-// ShadingUnitConfig: range checks and the declaration to the parameter registry.
+// ShadingUnitConfig: the declaration of its keys to the parameter registry (type, default, unit,
+// range, description) and the checks of the fields the builder copies.
 #include <string>
 
 #include "rtl_model/params.h"
@@ -6,48 +7,20 @@
 
 namespace rtsim::rgs {
 
-namespace {
-
-bool isPowerOfTwo(uint32_t v) {
-    return v != 0 && (v & (v - 1)) == 0;
-}
-
-}  // namespace
-
 void ShadingUnitConfig::validate(const std::string& prefix) const {
-    auto fail = [&](const std::string& field, const std::string& what) {
-        throw rtl::ConfigError(field + ": " + what);
-    };
-    const std::string p = prefix + ".";
-    if (packet_rays != 1 && packet_rays != 4 && packet_rays != 16 && packet_rays != 64)
-        fail("packet.rays",
-             "expected 1, 4, 16 or 64 (square tiles), got " + std::to_string(packet_rays));
-    if (tile_order != TileOrder::Scanline && tile_order != TileOrder::Morton)
-        fail("packet.tile_order", "expected scanline or morton");
-    auto range = [&](const char* field, uint32_t v, uint32_t lo, uint32_t hi) {
-        if (v < lo || v > hi)
-            fail(p + field, "expected " + std::to_string(lo) + ".." + std::to_string(hi) +
-                                ", got " + std::to_string(v));
-    };
-    range("rays_per_cycle", rays_per_cycle, 1, 64);
-    range("shade_lanes_per_cycle", shade_lanes_per_cycle, 1, 64);
-    range("shade_latency", shade_latency, 1, 256);
-    range("packets_in_flight", packets_in_flight, 1, 256);
-    range("requests_in_flight", requests_in_flight, 1, 256);
-    auto line = [&](const char* field, uint32_t v) {
-        if (v < 16 || v > 256 || !isPowerOfTwo(v))
-            fail(p + field, "expected a power of two in 16..256, got " + std::to_string(v));
-    };
-    line("shading_line_bytes", shading_line_bytes);
-    line("texture_line_bytes", texture_line_bytes);
-    line("framebuffer_write_bytes", framebuffer_write_bytes);
+    // The keys (packet.*, rays_per_cycle, ...) are checked by the registry; here only the
+    // fields the builder copies.
+    rtl::checkLineBytesField(prefix, "shading_line_bytes", shading_line_bytes);
+    rtl::checkLineBytesField(prefix, "texture_line_bytes", texture_line_bytes);
+    rtl::checkLineBytesField(prefix, "framebuffer_write_bytes", framebuffer_write_bytes);
 }
 
 void ShadingUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,
                                       ShadingUnitConfig& cfg) {
     const ShadingUnitConfig def;
     reg.addUInt("packet.rays", cfg.packet_rays, def.packet_rays, 1, 64, "rays",
-                "rays per packet: 1, 4, 16 or 64 (square tiles of 1, 2, 4 or 8 pixels a side)");
+                "rays per packet: 1, 4, 16 or 64 (square tiles of 1, 2, 4 or 8 pixels a side)",
+                rtl::oneOf({1, 4, 16, 64}));
     reg.addEnum("packet.tile_order", cfg.tile_order, def.tile_order,
                 {{"scanline", TileOrder::Scanline}, {"morton", TileOrder::Morton}},
                 "order in which a pipeline walks its tiles (primary packets)");

@@ -1,4 +1,5 @@
-// ListUnitConfig: range checks and the declaration to the parameter registry.
+// ListUnitConfig: the declaration of its keys to the parameter registry (type, default, unit,
+// range, description) and the checks of the fields the builder copies.
 #include <string>
 
 #include "rtl_model/params.h"
@@ -7,17 +8,12 @@
 namespace rtsim::tu {
 
 void ListUnitConfig::validate(const std::string& prefix) const {
-    auto fail = [&](const std::string& field, const std::string& what) {
-        throw rtl::ConfigError(prefix + "." + field + ": " + what);
-    };
-    if (requests_in_flight < 1 || requests_in_flight > 64)
-        fail("requests_in_flight", "expected 1..64, got " + std::to_string(requests_in_flight));
-    if (ids_per_cycle < 1 || ids_per_cycle > 16)
-        fail("ids_per_cycle", "expected 1..16, got " + std::to_string(ids_per_cycle));
-    if (line_bytes < 16 || line_bytes > 256 || (line_bytes & (line_bytes - 1)) != 0)
-        fail("line_bytes", "expected a power of two in 16..256, got " + std::to_string(line_bytes));
+    // The keys (requests_in_flight, ids_per_cycle) are checked by the registry; here only the
+    // fields the builder copies.
+    rtl::checkLineBytesField(prefix, "line_bytes", line_bytes);
     if (lists_base % 4 != 0)
-        fail("lists_base", "expected a multiple of 4, got " + std::to_string(lists_base));
+        rtl::throwFieldError(prefix, "lists_base",
+                             "expected a multiple of 4, got " + std::to_string(lists_base));
 }
 
 void ListUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,

@@ -1,6 +1,7 @@
 // The configuration of the traversal unit: packets in flight (threads), stack depth, the
 // timing of a traversal step, and where the kd-tree lies. Fields with a parameter key are
-// declared to the registry by TraversalUnitConfig::declareParams.
+// declared to the registry by TraversalUnitConfig::declareParams, the one place of their range,
+// unit and description (`rtsim config --explain`); their defaults are the initialisers here.
 #pragma once
 
 #include <cstdint>
@@ -16,15 +17,15 @@ namespace rtsim::tu {
 
 struct TraversalUnitConfig {
     /// Packets traversed at once (threads, interleaved so that one thread's node miss does not
-    /// stall the others); 1 .. 64.
+    /// stall the others).
     uint32_t threads = 8;
     /// Entries of each thread's traversal stack (one entry = a deferred node with its lane
-    /// mask and the lanes' intervals); 1 .. 256. A push onto a full stack ends the run with a
-    /// reported rtl::StackOverflow, never silently.
+    /// mask and the lanes' intervals). A push onto a full stack ends the run with a reported
+    /// rtl::StackOverflow, never silently.
     uint32_t stack_depth = 32;
     /// Cycles of one traversal step: from the cycle a thread's node is available to the cycle
-    /// its next node request (or leaf request, or stack pop) is issued; 1 .. 64. The step
-    /// datapath is pipelined: it starts one thread's step per cycle.
+    /// its next node request (or leaf request, or stack pop) is issued. The step datapath is
+    /// pipelined: it starts one thread's step per cycle.
     uint32_t step_latency = 2;
     /// Rays per packet (lanes); 1 .. 64. Not a parameter of its own: the builder copies
     /// packet.rays.
@@ -49,7 +50,8 @@ struct TraversalUnitConfig {
     /// intersection.format.
     std::string intersection_format = "float";
 
-    /// Throws rtl::ConfigError naming `prefix` and the offending field if out of range.
+    /// Checks the fields that are not keys of their own (lanes, line_bytes, nodes_base; the
+    /// registry checks the keys): throws rtl::ConfigError naming `prefix` and the field.
     void validate(const std::string& prefix) const;
 
     /// Declare threads, stack_depth, step_latency and format under `prefix` (e.g. "traversal"),

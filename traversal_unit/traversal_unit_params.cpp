@@ -1,5 +1,5 @@
-// TraversalUnitConfig: range checks and the declaration to the parameter registry.
-#include <stdexcept>
+// TraversalUnitConfig: the declaration of its keys to the parameter registry (type, default,
+// unit, range, description) and the checks of the fields the builder copies.
 #include <string>
 
 #include "datapath/chip_formats.h"
@@ -20,28 +20,13 @@ const char* const kTraversalFormatNames =
 }  // namespace
 
 void TraversalUnitConfig::validate(const std::string& prefix) const {
-    auto fail = [&](const std::string& field, const std::string& what) {
-        throw rtl::ConfigError(prefix + "." + field + ": " + what);
-    };
-    auto range = [&](const std::string& field, uint32_t v, uint32_t lo, uint32_t hi) {
-        if (v < lo || v > hi)
-            fail(field, "expected " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " +
-                            std::to_string(v));
-    };
-    range("threads", threads, 1, 64);
-    range("stack_depth", stack_depth, 1, 256);
-    range("step_latency", step_latency, 1, 64);
-    range("lanes", lanes, 1, 64);
-    if (line_bytes < 16 || line_bytes > 256 || (line_bytes & (line_bytes - 1)) != 0)
-        fail("line_bytes", "expected a power of two in 16..256, got " + std::to_string(line_bytes));
+    // The keys (threads, stack_depth, step_latency, format) are checked by the registry; here
+    // only the fields the builder copies.
+    rtl::checkField(prefix, "lanes", lanes, 1, 64);
+    rtl::checkLineBytesField(prefix, "line_bytes", line_bytes);
     if (nodes_base % 8 != 0)
-        fail("nodes_base", "expected a multiple of 8, got " + std::to_string(nodes_base));
-    try {
-        checkChipTraversalFormat(format);
-    } catch (const std::invalid_argument& e) {
-        fail("format", "'" + format + "' is not accepted (" + e.what() + "); expected " +
-                           kTraversalFormatNames);
-    }
+        rtl::throwFieldError(prefix, "nodes_base",
+                             "expected a multiple of 8, got " + std::to_string(nodes_base));
 }
 
 void TraversalUnitConfig::declareParams(rtl::ParamRegistry& reg, const std::string& prefix,

@@ -43,6 +43,8 @@ void ChipConfig::declare(rtl::ParamRegistry& reg) {
 }
 
 void ChipConfig::validate() const {
+    // Every key's own range is checked by the registry as it is set; here the rules that relate
+    // keys (each unit's, and a cache line against the DRAM's interleaving).
     shading.validate("shading");
     traversal.validate("traversal");
     list.validate("list");
@@ -51,10 +53,11 @@ void ChipConfig::validate() const {
         const std::string key = std::string("caches.") + cacheKindName(CacheKind(k));
         caches[k].validate(key);
         if (caches[k].line_bytes > dram.interleave_bytes)
-            throw rtl::ConfigError(key + ".line_bytes: " + std::to_string(caches[k].line_bytes) +
-                                   " exceeds dram.interleave_bytes (" +
-                                   std::to_string(dram.interleave_bytes) +
-                                   "): a line fill must not span two DRAM channels");
+            rtl::throwFieldError(key, "line_bytes",
+                                 std::to_string(caches[k].line_bytes) +
+                                     " exceeds dram.interleave_bytes (" +
+                                     std::to_string(dram.interleave_bytes) +
+                                     "): a line fill must not span two DRAM channels");
     }
     dram.validate("dram");
 }

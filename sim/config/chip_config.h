@@ -1,6 +1,9 @@
 // The whole chip's configuration: one struct holding every unit's configuration, declared to
 // one ParamRegistry under keys that mirror the module hierarchy (DESIGN.md). Presets and
-// `--set` go through the registry; `rtsim config --explain` prints it.
+// `--set` go through the registry; `rtsim config --explain` prints it. A key's default is its
+// member initialiser (here or in its unit's config struct); its type, unit, range and
+// description are its declaration (declare(), the units' declareParams), and the registry
+// refuses a value outside the range; validate() holds only the rules that relate keys.
 #pragma once
 
 #include <algorithm>
@@ -32,11 +35,11 @@ inline constexpr int kCacheKinds = 5;
 const char* cacheKindName(CacheKind k);  ///< "node", "list", "triangle", "shading", "texture"
 
 struct ChipConfig {
-    /// Ray tracing pipelines (RGS + TU + LU + IU each) sharing the memory interface; 1 .. 64.
+    /// Ray tracing pipelines (RGS + TU + LU + IU each) sharing the memory interface.
     uint32_t pipelines = 1;
     /// Chip clock (MHz).
     double clock_mhz = 400.0;
-    /// Depth of every inter-unit channel (items); 2 .. 64 (2 sustains one item per cycle).
+    /// Depth of every inter-unit channel (items; 2 sustains one item per cycle).
     uint32_t channel_depth = 4;
     /// Cycles without progress of any unit after which the run is stopped as a deadlock.
     int64_t watchdog_idle_cycles = 200000;
@@ -56,11 +59,13 @@ struct ChipConfig {
     /// block when it is smaller (a write must not cross one).
     uint32_t framebufferWriteBytes() const { return std::min<uint32_t>(64, dram.interleave_bytes); }
 
-    /// Declare every key to `reg`, bound to this struct's fields (which get their defaults).
-    /// The struct must not move afterwards (the registry keeps references).
+    /// Declare every key to `reg`, bound to this struct's fields (which get their defaults, the
+    /// member initialisers). The struct must not move afterwards (the registry keeps
+    /// references).
     void declare(rtl::ParamRegistry& reg);
-    /// Cross-unit checks (each unit's validate, cache lines vs DRAM interleaving, P vs IU
-    /// lanes); throws rtl::ConfigError naming the keys.
+    /// The rules that relate keys (each unit's validate, cache lines vs DRAM interleaving; the
+    /// registry checks each key's own range as it is set); throws rtl::ConfigError naming the
+    /// keys.
     void validate() const;
 };
 

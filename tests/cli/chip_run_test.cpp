@@ -188,14 +188,18 @@ TEST(ChipRunErrors, OutOfRangeValueNamesKeyAndRange) {
     auto r = runRtsim("run cornell" + kSmall + " --set traversal.threads=0 --out " +
                       makeTempDir("err_range"));
     EXPECT_EQ(r.status, 2) << r.output;
-    EXPECT_NE(r.output.find("traversal.threads"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("traversal.threads: expected an integer in 1..64, got 0"),
+              std::string::npos)
+        << r.output;
 }
 
 TEST(ChipRunErrors, PacketSizeMustBeASquareTile) {
     auto r = runRtsim("run cornell" + kSmall + " --set packet.rays=8 --out " +
                       makeTempDir("err_packet"));
     EXPECT_EQ(r.status, 2) << r.output;
-    EXPECT_NE(r.output.find("packet.rays"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("packet.rays: expected an integer in 1..64 (1, 4, 16 or 64), got 8"),
+              std::string::npos)
+        << r.output;
 }
 
 TEST(ChipRunErrors, UnknownPresetIsAnError) {

@@ -432,15 +432,12 @@ TEST(IuBackpressure, LatencyOneTwoSlots) { checkRandomBackpressure(2, 1, 2, 17);
 TEST(IuBackpressure, WideDeepManySlots) { checkRandomBackpressure(16, 20, 32, 23); }
 
 TEST(IuConfig, RejectsOutOfRange) {
+    // The field the builder copies: validate().
     IntersectionUnitConfig c;
     EXPECT_NO_THROW(c.validate("iu"));
-    c.lanes = 0;
-    EXPECT_THROW(c.validate("iu"), rtl::ConfigError);
-    c.lanes = 65;
-    EXPECT_THROW(c.validate("iu"), rtl::ConfigError);
-    c = {};
     c.line_bytes = 48;
     EXPECT_THROW(c.validate("iu"), rtl::ConfigError);
+    // The keys: the registry.
     rtl::ParamRegistry reg;
     IntersectionUnitConfig d;
     IntersectionUnitConfig::declareParams(reg, "iu", d);
@@ -448,7 +445,11 @@ TEST(IuConfig, RejectsOutOfRange) {
     reg.set("iu.lanes=16");
     EXPECT_EQ(d.test, TriangleTestKind::UnitTriangle);
     EXPECT_EQ(d.lanes, 16u);
+    EXPECT_THROW(reg.set("iu.lanes=0"), rtl::ConfigError);
+    EXPECT_THROW(reg.set("iu.lanes=65"), rtl::ConfigError);
     EXPECT_THROW(reg.set("iu.latency=0"), rtl::ConfigError);
+    EXPECT_THROW(reg.set("iu.format=nope"), rtl::ConfigError);
+    EXPECT_EQ(d.lanes, 16u);
 }
 
 }  // namespace

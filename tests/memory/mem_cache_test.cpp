@@ -45,22 +45,25 @@ TEST(CacheConfig, DefaultsAreValid) {
 }
 
 TEST(CacheConfig, RejectsBadFieldsByName) {
-    CacheConfig c;
-    c.line_bytes = 48;
-    EXPECT_NE(configError(c).find("caches.node.line_bytes"), std::string::npos) << configError(c);
-    c = CacheConfig();
-    c.line_bytes = 512;
-    EXPECT_NE(configError(c).find("line_bytes"), std::string::npos);
-    c = CacheConfig();
-    c.ways = 0;
-    EXPECT_NE(configError(c).find("caches.node.ways"), std::string::npos);
-    c = CacheConfig();
-    c.hit_latency = 0;
-    EXPECT_NE(configError(c).find("hit_latency"), std::string::npos);
-    c = CacheConfig();
-    c.mshr_targets = 0;
-    EXPECT_NE(configError(c).find("mshr_targets"), std::string::npos);
+    // One key's bad value: refused by the registry, naming the key.
+    rtl::ParamRegistry reg;
+    CacheConfig declared;
+    CacheConfig::declareParams(reg, "caches.node", declared);
+    for (const char* set :
+         {"caches.node.line_bytes=48", "caches.node.line_bytes=512", "caches.node.ways=0",
+          "caches.node.hit_latency=0", "caches.node.mshr_targets=0"}) {
+        try {
+            reg.set(set);
+            ADD_FAILURE() << set << " accepted";
+        } catch (const rtl::ConfigError& e) {
+            const std::string key = std::string(set).substr(0, std::string(set).find('='));
+            EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_NE(reg.explain().find("16..256 (a power of two)"), std::string::npos);
+    // Keys that are fine alone but not together: refused by validate().
     // 16 KiB / 64 B / 3 ways is not a whole number of sets; 12 KiB / 64 B / 4 ways = 48 sets.
+    CacheConfig c;
     for (auto [kib, ways] : {std::pair<uint32_t, uint32_t>{16, 3}, {12, 4}}) {
         c = CacheConfig();
         c.size_kib = kib;

@@ -213,9 +213,29 @@ TEST(MemDramConfig, ParamsDeclaredWithRangesAndValidated) {
     } catch (const rtsim::rtl::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("dram.interleave_bytes"), std::string::npos);
     }
-    c.interleave_bytes = 64;
-    c.bus_bytes = 6;
-    EXPECT_THROW(c.validate(), rtsim::rtl::ConfigError);
+    c.interleave_bytes = 128;
+    c.row_bytes = 64;  // an interleave block larger than a row
+    try {
+        c.validate();
+        ADD_FAILURE() << "interleave above a row accepted";
+    } catch (const rtsim::rtl::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("dram.row_bytes"), std::string::npos);
+    }
+    // A power-of-two key's other values: refused by the registry, naming the key.
+    for (const char* set : {"dram.bus_bytes=6", "dram.burst_length=6", "dram.row_bytes=3000",
+                            "dram.interleave_bytes=96"}) {
+        try {
+            reg.set(set);
+            ADD_FAILURE() << set << " accepted";
+        } catch (const rtsim::rtl::ConfigError& e) {
+            const std::string key = std::string(set).substr(0, std::string(set).find('='));
+            EXPECT_NE(std::string(e.what()).find(key + ": expected an integer in"),
+                      std::string::npos)
+                << e.what();
+            EXPECT_NE(std::string(e.what()).find("(a power of two)"), std::string::npos)
+                << e.what();
+        }
+    }
 }
 
 // ---- DDR timing ----

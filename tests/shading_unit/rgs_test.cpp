@@ -214,28 +214,36 @@ Case cornellCase(uint32_t rays, TileOrder order, uint32_t seed) {
 
 // ---- configuration --------------------------------------------------------------------------
 
-TEST(RgsConfig, ValidateNamesTheKey) {
+TEST(RgsConfig, RefusesBadValuesNamingTheKey) {
     ShadingUnitConfig c;
     EXPECT_NO_THROW(c.validate("shading"));
-    auto message = [](const ShadingUnitConfig& cfg) {
+    // The keys: refused by the registry as they are set.
+    rtl::ParamRegistry reg;
+    ShadingUnitConfig::declareParams(reg, "shading", c);
+    auto refused = [&reg](const std::string& set) {
         try {
-            cfg.validate("shading");
+            reg.set(set);
         } catch (const rtl::ConfigError& e) {
             return std::string(e.what());
         }
         return std::string();
     };
-    c.packet_rays = 8;
-    EXPECT_NE(message(c).find("packet.rays"), std::string::npos) << message(c);
-    c = ShadingUnitConfig{};
-    c.shade_latency = 0;
-    EXPECT_NE(message(c).find("shading.shade_latency"), std::string::npos);
-    c = ShadingUnitConfig{};
-    c.requests_in_flight = 257;
-    EXPECT_NE(message(c).find("shading.requests_in_flight"), std::string::npos);
+    EXPECT_NE(refused("packet.rays=8").find("packet.rays"), std::string::npos);
+    EXPECT_NE(refused("packet.rays=8").find("1, 4, 16 or 64"), std::string::npos);
+    EXPECT_NE(refused("shading.shade_latency=0").find("shading.shade_latency"), std::string::npos);
+    EXPECT_NE(refused("shading.requests_in_flight=257").find("shading.requests_in_flight"),
+              std::string::npos);
+    EXPECT_EQ(c.packet_rays, ShadingUnitConfig{}.packet_rays) << "a refused value is not applied";
+    // A field the builder copies: refused by validate().
     c = ShadingUnitConfig{};
     c.framebuffer_write_bytes = 48;
-    EXPECT_NE(message(c).find("framebuffer_write_bytes"), std::string::npos);
+    try {
+        c.validate("shading");
+        ADD_FAILURE() << "framebuffer_write_bytes = 48 accepted";
+    } catch (const rtl::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("shading.framebuffer_write_bytes"), std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(RgsConfig, DeclaresParams) {

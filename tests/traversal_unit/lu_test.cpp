@@ -358,16 +358,9 @@ TEST(LuBackpressure, OneSlotLine16) { checkRandomBackpressure(1, 1, 16, 17); }
 TEST(LuBackpressure, WideManySlots) { checkRandomBackpressure(16, 64, 32, 23); }
 
 TEST(LuConfig, RejectsOutOfRange) {
+    // The fields the builder copies: validate().
     ListUnitConfig c;
     EXPECT_NO_THROW(c.validate("lu"));
-    c.requests_in_flight = 0;
-    EXPECT_THROW(c.validate("lu"), rtl::ConfigError);
-    c.requests_in_flight = 65;
-    EXPECT_THROW(c.validate("lu"), rtl::ConfigError);
-    c = {};
-    c.ids_per_cycle = 17;
-    EXPECT_THROW(c.validate("lu"), rtl::ConfigError);
-    c = {};
     c.line_bytes = 48;
     EXPECT_THROW(c.validate("lu"), rtl::ConfigError);
     c = {};
@@ -380,7 +373,12 @@ TEST(LuConfig, RejectsOutOfRange) {
     reg.set("lu.requests_in_flight=32");
     EXPECT_EQ(d.ids_per_cycle, 4u);
     EXPECT_EQ(d.requests_in_flight, 32u);
+    // The keys: the registry.
     EXPECT_THROW(reg.set("lu.ids_per_cycle=0"), rtl::ConfigError);
+    EXPECT_THROW(reg.set("lu.ids_per_cycle=17"), rtl::ConfigError);
+    EXPECT_THROW(reg.set("lu.requests_in_flight=0"), rtl::ConfigError);
+    EXPECT_THROW(reg.set("lu.requests_in_flight=65"), rtl::ConfigError);
+    EXPECT_EQ(d.ids_per_cycle, 4u);
 }
 
 }  // namespace

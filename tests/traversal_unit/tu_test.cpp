@@ -764,7 +764,9 @@ TEST(TraversalUnit, DescribeNamesWhatEachThreadWaitsFor) {
 
 // ---- configuration -----------------------------------------------------------------------------
 
-TEST(TraversalUnitConfig, ValidateRejectsOutOfRange) {
+TEST(TraversalUnitConfig, ValidateRejectsCopiedFieldsOutOfRange) {
+    // The keys (threads, stack_depth, step_latency, format) are refused by the registry
+    // (DeclaresItsParameters); validate() checks the fields the builder copies.
     TraversalUnitConfig ok;
     EXPECT_NO_THROW(ok.validate("traversal"));
     auto bad = [](auto change) {
@@ -772,12 +774,6 @@ TEST(TraversalUnitConfig, ValidateRejectsOutOfRange) {
         change(c);
         EXPECT_THROW(c.validate("traversal"), rtl::ConfigError);
     };
-    bad([](TraversalUnitConfig& c) { c.threads = 0; });
-    bad([](TraversalUnitConfig& c) { c.threads = 65; });
-    bad([](TraversalUnitConfig& c) { c.stack_depth = 0; });
-    bad([](TraversalUnitConfig& c) { c.stack_depth = 257; });
-    bad([](TraversalUnitConfig& c) { c.step_latency = 0; });
-    bad([](TraversalUnitConfig& c) { c.step_latency = 65; });
     bad([](TraversalUnitConfig& c) { c.lanes = 0; });
     bad([](TraversalUnitConfig& c) { c.lanes = 65; });
     bad([](TraversalUnitConfig& c) { c.line_bytes = 8; });
@@ -786,10 +782,11 @@ TEST(TraversalUnitConfig, ValidateRejectsOutOfRange) {
     bad([](TraversalUnitConfig& c) { c.nodes_base = 4; });
     try {
         TraversalUnitConfig c;
-        c.stack_depth = 0;
+        c.line_bytes = 48;
         c.validate("traversal");
+        ADD_FAILURE() << "line_bytes = 48 accepted";
     } catch (const rtl::ConfigError& e) {
-        EXPECT_NE(std::string(e.what()).find("traversal.stack_depth"), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find("traversal.line_bytes"), std::string::npos);
     }
 }
 
@@ -805,8 +802,19 @@ TEST(TraversalUnitConfig, DeclaresItsParameters) {
     EXPECT_FALSE(reg.has("traversal.lanes"));
     reg.set("traversal.stack_depth=12");
     EXPECT_EQ(c.stack_depth, 12u);
-    EXPECT_THROW(reg.set("traversal.threads=0"), rtl::ConfigError);
-    EXPECT_THROW(reg.set("traversal.step_latency=65"), rtl::ConfigError);
+    for (const char* set :
+         {"traversal.threads=0", "traversal.threads=65", "traversal.stack_depth=0",
+          "traversal.stack_depth=257", "traversal.step_latency=0", "traversal.step_latency=65",
+          "traversal.format=fp64"}) {
+        try {
+            reg.set(set);
+            ADD_FAILURE() << set << " accepted";
+        } catch (const rtl::ConfigError& e) {
+            const std::string key = std::string(set).substr(0, std::string(set).find('='));
+            EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(c.stack_depth, 12u) << "a refused value is not applied";
 }
 
 }  // namespace

@@ -231,7 +231,7 @@ TEST(SweepSpec, RejectsBadDeltasZipsAndScenes) {
     EXPECT_NE(e.find("'tiny' is not a delta"), std::string::npos) << e;
     e = errorOf("scenes = [\"cornell\"]\n[deltas.tiny]\n\"caches.nod.size_kib\" = 1\n");
     EXPECT_NE(e.find("caches.nod.size_kib"), std::string::npos) << e;
-    e = errorOf("scenes = [\"cornell\"]\n[[zip]]\npipelines = [1, 2]\n\"packet.rays\" = [8]\n");
+    e = errorOf("scenes = [\"cornell\"]\n[[zip]]\npipelines = [1, 2]\n\"packet.rays\" = [16]\n");
     EXPECT_NE(e.find("pipelines: zip of 2 values, but the zip's first key has 1"), std::string::npos) << e;
     e = errorOf("scenes = [\"cornell\"]\n[axes]\npipelines = [1]\n[[zip]]\npipelines = [1, 2]\n");
     EXPECT_NE(e.find("pipelines: swept by more than one"), std::string::npos) << e;
