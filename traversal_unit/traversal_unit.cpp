@@ -19,7 +19,8 @@ int lowestLane(uint64_t m) {
     return __builtin_ctzll(m);
 }
 
-/// The configuration after its range checks (so that members built from it see valid values).
+/// The configuration after validate() (its cross-key and builder-copied fields; each key's own
+/// range is the registry's), so that members built from it see valid values.
 const TraversalUnitConfig& checked(const TraversalUnitConfig& cfg, const std::string& prefix) {
     cfg.validate(prefix);
     return cfg;
