@@ -148,8 +148,7 @@ RunResult runCycle(const RunRequest& r) {
     trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
                                                 uint32_t(p.camera.height), p.scene.name);
 
-    ensureDirectory(r.out);
-    writeFileAtomic(r.out + "/config.toml", f.pf.cc.registry.resolvedToml());
+    startRunResults(r.out, f.pf.cc);
     Chip chip(cfg, image, f.pf.frame, trace_opts);
     rtl::StatsRegistry stats;
     const ChipOutcome outcome = simulate(chip, "chip " + p.scene.name, stats);
@@ -204,8 +203,7 @@ RunResult runCycle(const RunRequest& r) {
                       {"rows", tiles.rows},
                       {"cycles", tiles.cycles}};
     }
-    addRunResults(j, r.out, chip.timeSeries(), stats, files, res.status);
-    writeRunResults(r.out, j);
+    writeRunResults(j, r.out, chip.timeSeries(), stats, files, res.status);
     if (!outcome.completed) res.error = outcome.error;
     res.stats = std::move(j);
     return res;
@@ -249,8 +247,7 @@ RunResult runModel(const RunRequest& r) {
     const double wall = secondsSince(t0) - check.seconds;
     const std::string unit = tlm ? tlm::busiestResource(timed) : analytic::boundingUnit(bound);
 
-    ensureDirectory(r.out);
-    writeFileAtomic(r.out + "/config.toml", f.pf.cc.registry.resolvedToml());
+    startRunResults(r.out, f.pf.cc);
     nlohmann::json j = frameHeader(f);
     j["hardware"] =
         nlohmann::json::array({std::string(tlm ? "tlm model of " : "analytic estimate of ") +
@@ -298,9 +295,8 @@ RunResult runModel(const RunRequest& r) {
     writeExr(r.out + "/golden.exr", g.width, g.height, g.rgb);
     RunResult res;
     res.status = check.differing == 0 ? 0 : 1;
-    addRunResults(j, r.out, nullptr, stats, {"config.toml", "golden.png", "golden.exr"},
-                  res.status);
-    writeRunResults(r.out, j);
+    writeRunResults(j, r.out, nullptr, stats, {"config.toml", "golden.png", "golden.exr"},
+                    res.status);
     res.stats = std::move(j);
     return res;
 }
@@ -346,8 +342,7 @@ RunResult runReplay(const RunRequest& r) {
                        rayTraceIdentity(cfg, image, rec.width, rec.height, p.scene.name), cfg);
     const nlohmann::json image_json = toJson(image);
 
-    ensureDirectory(r.out);
-    writeFileAtomic(r.out + "/config.toml", pf.cc.registry.resolvedToml());
+    startRunResults(r.out, pf.cc);
     ChipTraceOptions trace_opts;
     trace_opts.sample_every = r.traces.sample_every;
     Chip chip(cfg, image, ChipReplay{&trace, pace}, trace_opts);
@@ -377,8 +372,7 @@ RunResult runReplay(const RunRequest& r) {
         j["simulator"] = simulatorJson(outcome.wall_seconds, outcome.cycles,
                                        j["rays"]["total"].get<uint64_t>(), -1.0);
     }
-    addRunResults(j, r.out, chip.timeSeries(), stats, {"config.toml"}, res.status);
-    writeRunResults(r.out, j);
+    writeRunResults(j, r.out, chip.timeSeries(), stats, {"config.toml"}, res.status);
     if (!outcome.completed) res.error = outcome.error;
     res.stats = std::move(j);
     return res;

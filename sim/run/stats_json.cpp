@@ -16,8 +16,14 @@
 
 namespace rtsim {
 
-void addRunResults(nlohmann::json& j, const std::string& dir, const traces::TimeSeries* ts,
-                   const rtl::StatsRegistry& stats, std::vector<std::string> files, int status) {
+void startRunResults(const std::string& dir, const ConfiguredChip& chip) {
+    ensureDirectory(dir);
+    writeFileAtomic(dir + "/config.toml", chip.registry.resolvedToml());
+}
+
+void writeRunResults(nlohmann::json& j, const std::string& dir, const traces::TimeSeries* ts,
+                     const rtl::StatsRegistry& stats, std::vector<std::string> files,
+                     int status) {
     if (ts) {
         j["timeseries"] = ts->toJson();
         writeFileAtomic(dir + "/timeseries.csv", ts->toCsv());
@@ -28,9 +34,6 @@ void addRunResults(nlohmann::json& j, const std::string& dir, const traces::Time
     files.push_back("summary.txt");
     j["files"] = files;
     j["exit_status"] = status;
-}
-
-void writeRunResults(const std::string& dir, const nlohmann::json& j) {
     writeFileAtomic(dir + "/stats.json", j.dump(2) + "\n");
 }
 

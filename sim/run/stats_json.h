@@ -54,14 +54,16 @@ nlohmann::json simulatorJson(double wall_seconds, uint64_t cycles, uint64_t rays
 /// equals the golden model's ray counts.
 bool raysMatchGolden(const nlohmann::json& rays, const RayCounts& golden);
 
-/// The last parts of a run's stats.json: "timeseries" (and DIR/timeseries.csv) when `series`
-/// is not null, "stats", "files" (`files`, then timeseries.csv, stats.json, summary.txt) and
-/// "exit_status".
-void addRunResults(nlohmann::json& j, const std::string& dir, const traces::TimeSeries* series,
-                   const rtl::StatsRegistry& stats, std::vector<std::string> files, int status);
+/// Write DIR/config.toml (the resolved configuration of `chip`), creating DIR: the first
+/// file of every run's results.
+void startRunResults(const std::string& dir, const ConfiguredChip& chip);
 
-/// Write DIR/stats.json (j) atomically.
-void writeRunResults(const std::string& dir, const nlohmann::json& j);
+/// Finish a run's stats.json and write it as DIR/stats.json (atomically): "timeseries" (and
+/// DIR/timeseries.csv) when `series` is not null, "stats", "files" (`files`, then
+/// timeseries.csv, stats.json, summary.txt) and "exit_status".
+void writeRunResults(nlohmann::json& j, const std::string& dir,
+                     const traces::TimeSeries* series, const rtl::StatsRegistry& stats,
+                     std::vector<std::string> files, int status);
 
 /// The headline section of stats.json, derived from the registry's counters only: frame
 /// (cycles, fps), dram (bytes, GB/s, peak), caches (per kind), units (activity per unit),
