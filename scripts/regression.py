@@ -40,6 +40,8 @@ WALL_CLOCK = [
     ("kdtree", "build_seconds"),
 ]
 IMAGES = ("chip.png", "chip.exr", "golden.png", "golden.exr", "diff.png")
+# Trace files a run writes into its folder (by suffix): hashed like the images.
+TRACE_SUFFIXES = (".vcd", ".rtmem", ".rtrays")
 
 
 def read_corpus(path=CORPUS):
@@ -89,6 +91,8 @@ def relative_paths(value, roots):
 # OpenEXR files carry the time they were written (attribute capDate, "YYYY:MM:DD hh:mm:ss");
 # it is blanked before hashing so that the hash is the pixels' and the other attributes'.
 CAPDATE = re.compile(rb"(capDate\x00string\x00.{4})\d{4}:\d\d:\d\d \d\d:\d\d:\d\d", re.S)
+# A VCD's header names the day it was written ($date ... $end): blanked the same way.
+VCD_DATE = re.compile(rb"\$date.*?\$end", re.S)
 
 
 def sha256(path):
@@ -96,6 +100,8 @@ def sha256(path):
         data = f.read()
     if path.endswith(".exr"):
         data = CAPDATE.sub(lambda m: m.group(1) + b"0000:00:00 00:00:00", data, count=1)
+    if path.endswith(".vcd"):
+        data = VCD_DATE.sub(b"$date $end", data, count=1)
     return hashlib.sha256(data).hexdigest()
 
 
@@ -121,6 +127,8 @@ def run_corpus(rtsim, shared, runs_dir, only=None, progress=True):
                 stats = relative_paths(drop_wall_clock(json.load(f)), roots)
         images = {n: sha256(os.path.join(out, n)) for n in IMAGES
                   if os.path.exists(os.path.join(out, n))}
+        images.update({n: sha256(os.path.join(out, n)) for n in sorted(os.listdir(out))
+                       if n.endswith(TRACE_SUFFIXES)})
         records[name] = {"args": args, "exit_status": p.returncode, "stats": stats,
                          "images": images}
         if stats is None:
