@@ -20,6 +20,7 @@ IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name,
     cfg_.validate(std::string(basename()));
     format_ = parseChipFormat(cfg_.format);
     slots_.resize(cfg_.jobs_in_flight);
+    rtl::perCycleActivity(*this, stats_);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -46,6 +47,7 @@ void IntersectionUnit::tick() {
     if (!job_in || !result_out || !mem_req_out || !mem_resp_in)
         throw std::logic_error(std::string(name()) + ": channels not bound");
     ++stats_.cycles;
+    acted_ = false;
     takeResponses();
     // The result due this cycle (pushed now, visible next cycle) leaves, or the pipe freezes.
     bool stalled = false;
@@ -61,6 +63,7 @@ void IntersectionUnit::tick() {
     if (stalled) {
         ++stats_.stall_output_cycles;
     } else {
+        if (!pipe_.empty()) acted_ = true;
         for (InFlight& f : pipe_) --f.remaining;
         if (!issue()) ++stats_.stall_output_cycles;
     }
@@ -102,6 +105,7 @@ bool IntersectionUnit::issue() {
     // With latency 1 the result is pushed in its last issue cycle: hold the beat if it cannot.
     if (last && cfg_.latency == 1 && !result_out->canPush()) return false;
     runTests(s, count);
+    acted_ = true;
     ++stats_.busy_cycles;
     if (last) {
         pipe_.push_back({cfg_.latency - 1, s.result});
@@ -184,6 +188,13 @@ void IntersectionUnit::accept() {
         stats_.record_bytes_requested += pieces[i].size;
     }
     ++stats_.jobs;
+}
+
+uint64_t IntersectionUnit::quietCycles() const {
+    // Besides channel operations only the pipe's advance and the tests change state, and no
+    // condition depends on the cycle number: an edge without them repeats until a channel
+    // changes.
+    return acted_ ? 0 : rtl::Clocked::kForever;
 }
 
 void IntersectionUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {

@@ -45,6 +45,7 @@
 #include "intersection_unit/intersection_unit_stats.h"
 #include "intersection_unit/iu_config.h"
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/unit_activity.h"
@@ -55,8 +56,14 @@ class StatsRegistry;
 
 namespace rtsim::iu {
 
-class IntersectionUnit : public sc_core::sc_module {
+class IntersectionUnit : public sc_core::sc_module, public rtl::Clocked {
 public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (IntersectionUnit::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
 
@@ -120,6 +127,7 @@ private:
     std::deque<int> complete_order_;  ///< slots with complete records, oldest first
     std::deque<InFlight> pipe_;       ///< results in the test pipeline, oldest first
     IntersectionUnitStats stats_;
+    bool acted_ = false;  ///< this cycle: the pipe advanced or tests ran
 };
 
 }  // namespace rtsim::iu

@@ -17,6 +17,10 @@ Cache::Cache(sc_core::sc_module_name name, const CacheConfig& cfg)
     lines_.resize(line_count);
     data_.assign(line_count * cfg_.line_bytes, 0);
     mshrs_.resize(blocking_ ? 1 : cfg_.mshrs);
+    perCycle(&cycle_);
+    for (uint64_t* c : {&stats_.stall_mshr_full, &stats_.stall_targets_full,
+                        &stats_.stall_output_full, &stats_.stall_downstream_full})
+        perCycle(c);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -236,6 +240,15 @@ void Cache::deliverResponses() {
         if (!p.resp.write) stats_.bytes_returned += p.resp.size;
         responses_.pop_front();
     }
+}
+
+uint64_t Cache::quietCycles() const {
+    // Every change of state comes with a channel operation (fills and requests taken,
+    // responses pushed); the one condition on the cycle number is the oldest pending
+    // response's ready cycle (delivered once ready <= cycle_).
+    if (!responses_.empty() && responses_.front().ready >= cycle_)
+        return responses_.front().ready - cycle_;
+    return rtl::Clocked::kForever;
 }
 
 void Cache::readBelow(uint64_t addr, uint32_t size, uint8_t* out) const {

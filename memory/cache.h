@@ -57,6 +57,7 @@
 #include "memory/memory_backdoor.h"
 #include "memory/replacement.h"
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 
 namespace rtsim::rtl {
@@ -74,8 +75,14 @@ enum class CacheAccessKind {
     WriteMiss,   ///< a write whose line was absent (written through only)
 };
 
-class Cache : public sc_core::sc_module {
+class Cache : public sc_core::sc_module, public rtl::Clocked {
 public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (Cache::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Called for every request the cache accepts: (cycle from 0, the request, how it was
     /// taken). Unset (the default) costs one test per accepted request.
     using AccessObserver = std::function<void(uint64_t cycle, const rtl::MemRequest& request,

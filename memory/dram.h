@@ -13,6 +13,7 @@
 #include "memory/dram_config.h"
 #include "memory/memory_backdoor.h"
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/stats.h"
 
@@ -59,7 +60,7 @@ struct DramPorts {
 //    effect in the backdoor when the DRAM performs them).
 //  - Responses of one channel may return out of order (tag identifies them); two requests to
 //    overlapping bytes are performed in arrival order.
-class Dram : public sc_core::sc_module {
+class Dram : public sc_core::sc_module, public rtl::Clocked {
   public:
     /// DRAM command clock (rising edge = one DRAM cycle).
     sc_core::sc_in<bool> dram_clk;
@@ -68,6 +69,7 @@ class Dram : public sc_core::sc_module {
     virtual void registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const = 0;
     /// DRAM cycles elapsed (rising edges seen).
     virtual uint64_t cycles() const = 0;
+    const char* processName() const override { return name(); }
 
   protected:
     explicit Dram(const sc_core::sc_module_name& name)

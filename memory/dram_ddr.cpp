@@ -5,6 +5,12 @@
 
 namespace rtsim::mem {
 
+namespace {
+bool overlaps(const rtl::MemRequest& a, const rtl::MemRequest& b) {
+    return a.addr < b.addr + b.size && b.addr < a.addr + a.size;
+}
+}  // namespace
+
 DramDdr::DramDdr(const sc_core::sc_module_name& name, const DramConfig& cfg, MemoryBackdoor& memory,
                  DramPorts& ports)
     : Dram(name), cfg_(cfg), map_(cfg), memory_(memory), ports_(ports) {
@@ -17,13 +23,17 @@ DramDdr::DramDdr(const sc_core::sc_module_name& name, const DramConfig& cfg, Mem
     for (ChannelState& ch : channels_) {
         ch.banks.resize(size_t(cfg_.ranks) * cfg_.banks);
         ch.next_act_rank.assign(cfg_.ranks, 0);
+        ch.bank_pending.resize(ch.banks.size());
     }
+    perCycle(&cycle_);
+    for (ChannelState& ch : channels_) perCycle(&ch.stats.queue_occupancy_sum);
     SC_METHOD(tick);
     sensitive << dram_clk.pos();
     dont_initialize();
 }
 
 void DramDdr::tick() {
+    acted_ = false;
     for (uint32_t c = 0; c < cfg_.channels; ++c) {
         accept(c);
         respond(c);
@@ -60,6 +70,9 @@ void DramDdr::accept(uint32_t c) {
     r.resp.tag = req.tag;
     r.resp.source = req.source;
     r.resp.write = req.write;
+    for (const Request& o : ch.queue)
+        if (!o.performed && overlaps(o.req, r.req)) ++r.blockers;
+    ch.bank_pending[r.bank].push_back(r.seq);
     ch.queue.push_back(r);
 }
 
@@ -86,20 +99,13 @@ void DramDdr::respond(uint32_t c) {
     ch.queue.erase(ch.queue.begin() + std::ptrdiff_t(best));
 }
 
-static bool overlaps(const rtl::MemRequest& a, const rtl::MemRequest& b) {
-    return a.addr < b.addr + b.size && b.addr < a.addr + a.size;
-}
-
 bool DramDdr::blockedByOlder(const ChannelState& ch, size_t i) const {
-    for (size_t j = 0; j < i; ++j)
-        if (!ch.queue[j].performed && overlaps(ch.queue[j].req, ch.queue[i].req)) return true;
-    return false;
+    return ch.queue[i].blockers > 0;
 }
 
 bool DramDdr::oldestOfBank(const ChannelState& ch, size_t i) const {
-    for (size_t j = 0; j < i; ++j)
-        if (ch.queue[j].bursts_left != 0 && ch.queue[j].bank == ch.queue[i].bank) return false;
-    return true;
+    const Request& r = ch.queue[i];
+    return ch.bank_pending[r.bank].front() == r.seq;
 }
 
 bool DramDdr::rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const {
@@ -120,6 +126,7 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
     bool write = r.req.write;
     uint64_t start = cycle_ + (write ? cfg_.tCWL : cfg_.tCL);
     uint64_t end = start + cfg_.burstCycles();
+    acted_ = true;
     ch.data_bus_free = end;
     ch.next_col_cmd = cycle_ + cfg_.tCCD;
     b.next_pre = std::max(b.next_pre, write ? end + cfg_.tWR : cycle_ + cfg_.tRTP);
@@ -134,17 +141,24 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
     }
     if (!r.performed) {
         r.performed = true;
+        for (Request& y : ch.queue)
+            if (y.seq > r.seq && overlaps(r.req, y.req)) --y.blockers;
         if (write)
             memory_.write(r.req.addr, r.req.size, r.req.data.data());
         else
             memory_.read(r.req.addr, r.req.size, r.resp.data.data());
     }
     r.next_burst_addr += cfg_.burstBytes();
-    if (--r.bursts_left == 0) r.done = end;
+    if (--r.bursts_left == 0) {
+        r.done = end;
+        std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
+        pending.erase(std::find(pending.begin(), pending.end(), r.seq));
+    }
 }
 
 void DramDdr::issueAct(ChannelState& ch, Request& r) {
     Bank& b = ch.banks[r.bank];
+    acted_ = true;
     b.open = true;
     b.row = r.row;
     b.next_col = cycle_ + cfg_.tRCD;
@@ -159,6 +173,7 @@ void DramDdr::issueAct(ChannelState& ch, Request& r) {
 
 void DramDdr::issuePre(ChannelState& ch, uint32_t bank) {
     Bank& b = ch.banks[bank];
+    acted_ = true;
     b.open = false;
     b.next_act = cycle_ + cfg_.tRP;
     ++ch.stats.precharges;
@@ -208,6 +223,35 @@ void DramDdr::schedule(uint32_t c) {
             }
         }
     }
+}
+
+uint64_t DramDdr::quietCycles() const {
+    // Requests taken and responses pushed are channel operations; commands are the other
+    // changes. Every other condition is "cycle_ >= a timing threshold" (a bank's next ACT,
+    // column command or PRE, a rank's tRRD, the channel's tCCD and data bus, a request's data
+    // end): after an edge that issued nothing, the next edges repeat it until the first
+    // threshold still ahead.
+    if (acted_) return 0;
+    uint64_t wake = rtl::Clocked::kForever;
+    auto flips = [&](uint64_t t) {
+        if (t >= cycle_) wake = std::min(wake, t);
+    };
+    auto minus = [](uint64_t a, uint64_t b) { return a > b ? a - b : 0; };
+    for (const ChannelState& ch : channels_) {
+        if (ch.queue.empty() && cfg_.row_policy != DramRowPolicy::Closed) continue;
+        for (const Bank& b : ch.banks) {
+            flips(b.next_act);
+            flips(b.next_col);
+            flips(b.next_pre);
+        }
+        for (uint64_t t : ch.next_act_rank) flips(t);
+        flips(ch.next_col_cmd);
+        flips(minus(ch.data_bus_free, cfg_.tCL));   // cycle_ + tCL >= data_bus_free
+        flips(minus(ch.data_bus_free, cfg_.tCWL));  // cycle_ + tCWL >= data_bus_free
+        for (const Request& r : ch.queue)
+            if (r.bursts_left == 0) flips(r.done);  // answered once done <= cycle_
+    }
+    return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
 }
 
 void registerDdrStats(rtl::StatsRegistry& stats, const std::string& prefix, const DramConfig& cfg,

@@ -65,6 +65,9 @@ class DramDdr : public Dram {
 
     void registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const override;
     uint64_t cycles() const override { return cycle_; }
+    // Under the activity-driven scheduler (rtl_model/clocked.h).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
     const DdrChannelStats& channelStats(uint32_t c) const { return channels_.at(c).stats; }
     const DramConfig& config() const { return cfg_; }
 
@@ -87,12 +90,16 @@ class DramDdr : public Dram {
         bool served = false;           ///< first command issued (row hit/miss/conflict counted)
         bool performed = false;        ///< bytes read from / written to the backdoor (first RD/WR)
         uint64_t done = 0;  ///< cycle its last burst's data ends (valid when bursts_left 0)
+        uint32_t blockers = 0;  ///< older queued requests to overlapping bytes not performed yet
         rtl::MemResponse resp;
     };
     struct ChannelState {
         std::vector<Bank> banks;
         std::vector<uint64_t> next_act_rank;  ///< tRRD per rank
         std::deque<Request> queue;            ///< oldest first
+        /// Per bank: the seq of its queued requests with bursts left, oldest first (the index
+        /// behind oldestOfBank).
+        std::vector<std::deque<uint64_t>> bank_pending;
         uint64_t next_col_cmd = 0;            ///< tCCD
         uint64_t data_bus_free = 0;           ///< first cycle the data bus is free
         DdrChannelStats stats;
@@ -117,6 +124,7 @@ class DramDdr : public Dram {
     std::vector<ChannelState> channels_;
     uint64_t cycle_ = 0;
     uint64_t next_seq_ = 0;
+    bool acted_ = false;  ///< this cycle: a command issued
 };
 
 }  // namespace rtsim::mem

@@ -17,6 +17,8 @@ DramSimple::DramSimple(const sc_core::sc_module_name& name, const DramConfig& cf
     channels_.resize(cfg_.channels);
     bytes_per_cycle_ = cfg_.bandwidth_gbps * 1000.0 / cfg_.clock_mhz;
     latency_cycles_ = cfg_.latency_ns * cfg_.clock_mhz / 1000.0;
+    perCycle(&cycle_);
+    for (ChannelState& ch : channels_) perCycle(&ch.stats.queue_occupancy_sum);
     SC_METHOD(tick);
     sensitive << dram_clk.pos();
     dont_initialize();
@@ -70,6 +72,16 @@ void DramSimple::tick() {
         ch.stats.queue_occupancy_sum += ch.queue.size();
     }
     ++cycle_;
+}
+
+uint64_t DramSimple::quietCycles() const {
+    // Requests taken and responses pushed are channel operations; the one condition on the
+    // cycle number is each queue's oldest request's ready cycle (answered once ready <= cycle_).
+    uint64_t wake = rtl::Clocked::kForever;
+    for (const ChannelState& ch : channels_)
+        if (!ch.queue.empty() && ch.queue.front().ready >= cycle_)
+            wake = std::min(wake, ch.queue.front().ready);
+    return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
 }
 
 void registerSimpleDramStats(rtl::StatsRegistry& stats, const std::string& prefix,

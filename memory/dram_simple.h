@@ -43,6 +43,9 @@ class DramSimple : public Dram {
 
     void registerStats(rtl::StatsRegistry& stats, const std::string& prefix) const override;
     uint64_t cycles() const override { return cycle_; }
+    // Under the activity-driven scheduler (rtl_model/clocked.h).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
     const SimpleChannelStats& channelStats(uint32_t c) const { return channels_.at(c).stats; }
 
   private:

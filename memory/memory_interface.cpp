@@ -45,6 +45,9 @@ MemoryInterface::MemoryInterface(const sc_core::sc_module_name& name,
         response_arbiters_.emplace_back(dram_.channels(), rtl::ArbiterPolicy::RoundRobin);
     channel_stats_.resize(dram_.channels());
     requester_stats_.resize(requests_.size());
+    perCycle(&cycle_);
+    for (MemIfChannelStats& s : channel_stats_) perCycle(&s.full_cycles);
+    for (MemIfRequesterStats& s : requester_stats_) perCycle(&s.stall_cycles);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -58,7 +61,8 @@ void MemoryInterface::tick() {
 
 void MemoryInterface::forwardRequests() {
     const uint32_t n = uint32_t(requests_.size());
-    std::vector<uint64_t> want(dram_.channels(), 0);  // per DRAM channel: requesters' bits
+    std::vector<uint64_t>& want = want_;  // per DRAM channel: requesters' bits
+    want.assign(dram_.channels(), 0);
     uint64_t waiting = 0;
     for (uint32_t r = 0; r < n; ++r) {
         if (!requests_[r]->canPop()) continue;
@@ -99,7 +103,8 @@ void MemoryInterface::forwardRequests() {
 
 void MemoryInterface::returnResponses() {
     const uint32_t n = uint32_t(responses_.size());
-    std::vector<uint64_t> offers(n, 0);  // per requester: DRAM channels with a response for it
+    std::vector<uint64_t>& offers = offers_;  // per requester: DRAM channels with a response for it
+    offers.assign(n, 0);
     for (uint32_t c = 0; c < dram_.channels(); ++c) {
         if (!dram_.responses[c]->canPop()) continue;
         uint32_t s = dram_.responses[c]->front().source;
@@ -119,6 +124,12 @@ void MemoryInterface::returnResponses() {
         ++s.responses;
         if (!resp.write) s.bytes_from_dram += resp.size;
     }
+}
+
+uint64_t MemoryInterface::quietCycles() const {
+    // Every change of state comes with a channel operation, and no condition depends on the
+    // cycle number.
+    return rtl::Clocked::kForever;
 }
 
 void registerMemoryInterfaceStats(rtl::StatsRegistry& stats, const std::string& prefix,

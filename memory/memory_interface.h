@@ -38,6 +38,7 @@
 #include "memory/dram_config.h"
 #include "rtl_model/arbiter.h"
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/params.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/stats.h"
@@ -91,8 +92,14 @@ void registerMemoryInterfaceStats(rtl::StatsRegistry& stats, const std::string& 
 //  - A request must not cross an interleave block of the DRAM (a cache line never does when
 //    dram.interleave_bytes >= the line size); one that does is a std::logic_error.
 //  - Requests of one requester reach each DRAM channel in the order the requester sent them.
-class MemoryInterface : public sc_core::sc_module {
+class MemoryInterface : public sc_core::sc_module, public rtl::Clocked {
   public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (MemoryInterface::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Chip clock (the caches' clock).
     sc_core::sc_in<bool> clk;
 
@@ -130,6 +137,7 @@ class MemoryInterface : public sc_core::sc_module {
     std::vector<MemIfChannelStats> channel_stats_;
     std::vector<MemIfRequesterStats> requester_stats_;
     uint64_t cycle_ = 0;
+    std::vector<uint64_t> want_, offers_;  ///< scratch of forwardRequests / returnResponses
     RequestObserver observer_;
 };
 

@@ -13,6 +13,7 @@
 #include <systemc>
 
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 
 namespace rtsim::rtl {
 
@@ -90,7 +91,7 @@ inline constexpr bool kHasSourceField = detail::HasSource<T>::value;
 // channel latency on each side (rtl_model/channel.h semantics). Inputs are not considered in a
 // cycle where `out` is full, so no input is counted as waiting then.
 template <class T>
-class ChannelArbiter : public sc_core::sc_module {
+class ChannelArbiter : public sc_core::sc_module, public Clocked {
   public:
     /// Clock input.
     sc_core::sc_in<bool> clk;
@@ -109,6 +110,12 @@ class ChannelArbiter : public sc_core::sc_module {
         sensitive << clk.pos();
         dont_initialize();
     }
+
+    // Under the activity-driven scheduler (rtl_model/clocked.h): every change is a channel
+    // operation, and nothing depends on the cycle number.
+    void clockEdge() override { onEdge(); }
+    uint64_t quietCycles() const override { return kForever; }
+    const char* processName() const override { return name(); }
 
     const Arbiter& arbiter() const { return arbiter_; }
     /// Grants per input and cycles each input waited while another one was granted.
@@ -143,7 +150,7 @@ struct RouterCounters {
 // blocking, one item per cycle, order kept per output). A `source` outside the outputs is a
 // std::logic_error. T must have a `source` field.
 template <class T>
-class ChannelRouter : public sc_core::sc_module {
+class ChannelRouter : public sc_core::sc_module, public Clocked {
     static_assert(kHasSourceField<T>, "ChannelRouter routes by the item's `source` field");
 
   public:
@@ -158,10 +165,17 @@ class ChannelRouter : public sc_core::sc_module {
         for (Channel<T>* c : outputs_)
             if (!c) throw std::invalid_argument(std::string(this->name()) + ": null output");
         counters_.routed.assign(outputs_.size(), 0);
+        perCycle(&counters_.blocked_cycles);
         SC_METHOD(onEdge);
         sensitive << clk.pos();
         dont_initialize();
     }
+
+    // Under the activity-driven scheduler (rtl_model/clocked.h): every change is a channel
+    // operation, and nothing depends on the cycle number.
+    void clockEdge() override { onEdge(); }
+    uint64_t quietCycles() const override { return kForever; }
+    const char* processName() const override { return name(); }
 
     const RouterCounters& counters() const { return counters_; }
 

@@ -9,6 +9,11 @@
 //    cycle; an item pushed this cycle is visible from the next cycle on (one cycle of latency).
 //  - Pushes and pops take effect in the SystemC update phase after the edge.
 // So a channel of depth d sustains one item per cycle when d >= 2, and its latency is one cycle.
+//
+// Under the activity-driven Scheduler (rtl_model/scheduler.h) the same commit happens after
+// every process of the edge has run, by the scheduler instead of SystemC's update phase, and
+// each commit wakes the processes that use the channel (its ends: every process that touched
+// it) for their next edge; nothing else changes.
 #pragma once
 
 #include <cstddef>
@@ -32,21 +37,77 @@ struct ChannelCounters {
     size_t max_occupancy = 0;     ///< highest committed occupancy seen
 };
 
+class Clocked;
+
+/// What every channel shares with the Scheduler, whatever its payload: the processes that use
+/// it and the commit the scheduler performs.
+class ChannelBase : public sc_core::sc_prim_channel {
+  public:
+    /// The process whose edge is running under a Scheduler (null otherwise): every channel it
+    /// touches counts it among its ends.
+    static inline Clocked* current = nullptr;
+    /// Where commits go when a Scheduler drives the design (null: SystemC's update phase).
+    struct CommitSink {
+        virtual void channelChanged(ChannelBase& ch) = 0;
+        virtual ~CommitSink() = default;
+    };
+    static inline CommitSink* sink = nullptr;
+
+    /// The processes that touched this channel, in order of first touch.
+    const std::vector<Clocked*>& ends() const { return ends_; }
+    /// Commits this cycle's pushes and pops (the scheduler's update phase).
+    void commit() { update(); }
+
+  protected:
+    explicit ChannelBase(const char* name) : sc_core::sc_prim_channel(name) {}
+    void touch() const {
+        if (current && current != last_toucher_) noteEnd();
+    }
+    void requestUpdate() {
+        if (update_requested_) return;
+        update_requested_ = true;
+        if (sink)
+            sink->channelChanged(*this);
+        else
+            request_update();
+    }
+    bool update_requested_ = false;
+
+  private:
+    void noteEnd() const {
+        last_toucher_ = current;
+        for (Clocked* e : ends_)
+            if (e == current) return;
+        ends_.push_back(current);
+    }
+    mutable std::vector<Clocked*> ends_;
+    mutable Clocked* last_toucher_ = nullptr;
+};
+
 template <class T>
-class Channel : public sc_core::sc_prim_channel {
+class Channel : public ChannelBase {
 public:
     /// `depth` >= 1 items.
-    Channel(const char* name, size_t depth) : sc_core::sc_prim_channel(name), depth_(depth) {
+    Channel(const char* name, size_t depth) : ChannelBase(name), depth_(depth) {
         if (depth == 0) throw std::invalid_argument(std::string(name) + ": channel depth must be >= 1");
     }
 
     size_t depth() const { return depth_; }
     /// Committed items (what every unit sees this cycle).
-    size_t size() const { return items_.size(); }
-    bool empty() const { return items_.empty(); }
+    size_t size() const {
+        touch();
+        return items_.size();
+    }
+    bool empty() const {
+        touch();
+        return items_.empty();
+    }
 
     // ---- producer side ----
-    bool canPush() const { return items_.size() + staged_.size() < depth_; }
+    bool canPush() const {
+        touch();
+        return items_.size() + staged_.size() < depth_;
+    }
     void push(const T& item) {
         if (!canPush()) throw std::logic_error(std::string(name()) + ": push to a full channel");
         staged_.push_back(item);
@@ -54,7 +115,10 @@ public:
     }
 
     // ---- consumer side ----
-    bool canPop() const { return pops_ < items_.size(); }
+    bool canPop() const {
+        touch();
+        return pops_ < items_.size();
+    }
     /// The oldest item not yet popped this cycle.
     const T& front() const {
         if (!canPop()) throw std::logic_error(std::string(name()) + ": front of an empty channel");
@@ -93,18 +157,10 @@ protected:
     }
 
 private:
-    void requestUpdate() {
-        if (!update_requested_) {
-            update_requested_ = true;
-            request_update();
-        }
-    }
-
     size_t depth_;
     std::deque<T> items_;    ///< committed, oldest first
     std::vector<T> staged_;  ///< pushed this cycle
     size_t pops_ = 0;        ///< popped this cycle
-    bool update_requested_ = false;
     ChannelCounters counters_;
 };
 

@@ -125,6 +125,21 @@ class Watchdog : public sc_core::sc_module {
     uint64_t idleCycles() const { return idle_; }
     const DeadlockReport& report() const { return report_; }
 
+    // ---- driven by the activity-driven Scheduler instead of `clk` (rtl_model/scheduler.h) ----
+    /// One falling edge, as onFallingEdge() but without calling sc_stop(); true if it fired.
+    bool observeCycle() { return check(); }
+    /// `n` cycles in which no unit ran (so no counter changed), seen at once; n must be less
+    /// than idleLeft() (the cycle it fires in is seen with observeCycle()).
+    void skipIdle(uint64_t n) {
+        if (report_.fired || n == 0) return;
+        if (n >= idleLeft())
+            throw std::logic_error("watchdog: skipped past the cycle it fires in");
+        cycle_ += n;
+        idle_ += n;
+    }
+    /// Idle cycles from the next one on until it fires (>= 1).
+    uint64_t idleLeft() const { return idle_limit_ - idle_; }
+
   protected:
     void start_of_simulation() override {
         for (Unit& u : units_) u.last = u.progress();
@@ -139,8 +154,12 @@ class Watchdog : public sc_core::sc_module {
     };
 
     void onFallingEdge() {
+        if (check()) sc_core::sc_stop();
+    }
+
+    bool check() {
         uint64_t cycle = cycle_++;
-        if (report_.fired) return;
+        if (report_.fired) return false;
         bool moved = false;
         for (Unit& u : units_) {
             uint64_t v = u.progress();
@@ -148,7 +167,7 @@ class Watchdog : public sc_core::sc_module {
             u.last = v;
         }
         idle_ = moved ? 0 : idle_ + 1;
-        if (idle_ < idle_limit_) return;
+        if (idle_ < idle_limit_) return false;
         report_.fired = true;
         report_.cycle = cycle;
         report_.idle_cycles = idle_limit_;
@@ -163,7 +182,7 @@ class Watchdog : public sc_core::sc_module {
             }
         }
         report_.text = os.str();
-        sc_core::sc_stop();
+        return true;
     }
 
     uint64_t idle_limit_;

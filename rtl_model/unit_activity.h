@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <string>
 
+#include "rtl_model/clocked.h"
 #include "rtl_model/stats.h"
 
 namespace rtsim::rtl {
@@ -32,6 +33,14 @@ struct UnitActivity {
         return *this;
     }
 };
+
+/// Declares every counter of `a` a per-cycle counter of `process` (rtl_model/clocked.h): a
+/// quiet cycle counts in one of them exactly as the edge before it did.
+inline void perCycleActivity(Clocked& process, UnitActivity& a) {
+    for (uint64_t* c : {&a.cycles, &a.busy_cycles, &a.stall_memory_cycles, &a.stall_output_cycles,
+                        &a.idle_cycles, &a.slots_full_cycles, &a.request_full_cycles})
+        process.perCycle(c);
+}
 
 /// Register the activity counters under `p` (ending in '.') with the formula utilisation =
 /// busy_cycles / cycles; `busy_means` says what a busy cycle is for this unit. Every one is

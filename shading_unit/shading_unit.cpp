@@ -154,6 +154,7 @@ struct ShadingUnit::Impl {
     std::unordered_map<uint32_t, WriteTag> write_tags;
     uint32_t next_packet_id = 0, next_tree_id = 0, next_job_id = 0, next_fetch_id = 0;
     uint32_t next_tag = 0;
+    bool acted = false;  ///< this cycle: a change of state other than a channel operation
 
     Impl(ShadingUnit& unit) : u(unit), cfg(unit.cfg_), frame(unit.frame_), st(unit.stats_) {
         basis = makeCameraBasis(frame.camera);
@@ -604,6 +605,7 @@ struct ShadingUnit::Impl {
 
     void tick() {
         ++st.cycles;
+        acted = false;
         bool busy = false, out_blocked = false, req_blocked = false;
 
         // 1. Results, read data and write acknowledgements: all that is visible.
@@ -614,6 +616,7 @@ struct ShadingUnit::Impl {
 
         // 2. Lanes leaving the shading pipeline.
         while (!pipe.empty() && pipe.front().exit <= cycle) {
+            acted = true;
             const InPipe x = pipe.front();
             pipe.pop_front();
             shade(x.job, x.lane);
@@ -655,10 +658,12 @@ struct ShadingUnit::Impl {
         // 5. Primary generation: start a packet when a tree slot is free, rays_per_cycle rays
         //    a cycle.
         if (!gen_held && next_tile < walk.size()) {
-            if (trees.size() < cfg.packets_in_flight)
+            if (trees.size() < cfg.packets_in_flight) {
                 startPrimary();
-            else
+                acted = true;
+            } else {
                 ++st.slots_full_cycles;
+            }
         }
         if (gen_held && gen_cycles_left > 0) {
             --gen_cycles_left;
@@ -697,6 +702,7 @@ struct ShadingUnit::Impl {
         if (req_blocked) ++st.request_full_cycles;
         const bool wait_memory =
             !issue[0].empty() || !issue[1].empty() || outstanding[0] + outstanding[1] > 0;
+        if (busy) acted = true;
         if (busy)
             ++st.busy_cycles;
         else if (wait_memory)
@@ -721,6 +727,8 @@ ShadingUnit::ShadingUnit(sc_core::sc_module_name name, const ShadingUnitConfig& 
         throw rtl::ConfigError(std::string(basename()) + ": negative image size");
     if (frame_.max_depth < 1) frame_.max_depth = 1;
     impl_ = new Impl(*this);
+    rtl::perCycleActivity(*this, stats_);
+    perCycle(&impl_->cycle);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -750,6 +758,17 @@ void ShadingUnit::tick() {
         !fb_resp_in || (frame_.textures && (!tex_req_out || !tex_resp_in)))
         throw std::logic_error(std::string(name()) + ": channels not bound");
     impl_->tick();
+}
+
+uint64_t ShadingUnit::quietCycles() const {
+    // Results, reads and acknowledgements taken and packets, reads and writes sent are channel
+    // operations; lanes leaving or entering the shading pipeline, a primary packet started or
+    // generated are the other changes. The one condition on the cycle number is the oldest
+    // lane's exit from the shading pipeline (shaded once exit <= cycle).
+    const Impl& m = *impl_;
+    if (m.acted) return 0;
+    if (!m.pipe.empty() && m.pipe.front().exit >= m.cycle) return m.pipe.front().exit - m.cycle;
+    return rtl::Clocked::kForever;
 }
 
 bool ShadingUnit::done() const {

@@ -77,6 +77,7 @@
 #include <systemc>
 
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/unit_activity.h"
 #include "shading_unit/shading_unit_config.h"
@@ -98,8 +99,14 @@ struct TileCycles {
     std::vector<uint64_t> cycles;
 };
 
-class ShadingUnit : public sc_core::sc_module {
+class ShadingUnit : public sc_core::sc_module, public rtl::Clocked {
 public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (ShadingUnit::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
 

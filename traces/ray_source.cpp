@@ -25,6 +25,8 @@ RaySource::RaySource(sc_core::sc_module_name name, const RayTrace& trace,
         if (i >= trace_.packets.size())
             throw std::invalid_argument(std::string(this->name()) + ": packet " +
                                         std::to_string(i) + " is not in the trace");
+    rtl::perCycleActivity(*this, stats_);
+    perCycle(&cycle_);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -77,6 +79,15 @@ void RaySource::tick() {
     else
         ++stats_.idle_cycles;
     ++cycle_;
+}
+
+uint64_t RaySource::quietCycles() const {
+    // Packets sent and results taken are channel operations; the recorded pace waits for the
+    // edge at which cycle_ + 1 reaches the next packet's recorded cycle.
+    if (next_ >= packets_.size() || pace_ != RaySourcePace::Recorded) return rtl::Clocked::kForever;
+    const uint64_t due = trace_.packets[packets_[next_]].cycle;  // sent once cycle_ + 1 >= due
+    const uint64_t at = due > 0 ? due - 1 : 0;
+    return at >= cycle_ ? at - cycle_ : rtl::Clocked::kForever;
 }
 
 std::string RaySource::describe() const {

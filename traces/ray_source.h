@@ -30,6 +30,7 @@
 #include <systemc>
 
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/unit_activity.h"
 #include "traces/ray_trace.h"
@@ -56,8 +57,14 @@ struct RaySourceStats : rtl::UnitActivity {
     uint64_t results = 0;                            ///< packet results taken
 };
 
-class RaySource : public sc_core::sc_module {
+class RaySource : public sc_core::sc_module, public rtl::Clocked {
 public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (RaySource::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
     /// Ray packets to the traversal unit.

@@ -13,6 +13,7 @@ ListUnit::ListUnit(sc_core::sc_module_name name, const ListUnitConfig& cfg)
     : sc_core::sc_module(name), clk("clk"), cfg_(cfg) {
     cfg_.validate(std::string(basename()));
     slots_.resize(cfg_.requests_in_flight);
+    rtl::perCycleActivity(*this, stats_);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -145,6 +146,12 @@ void ListUnit::sendRequests() {
             stats_.list_bytes_requested += a.size;
         }
     }
+}
+
+uint64_t ListUnit::quietCycles() const {
+    // Every change of state comes with a channel operation (responses and leaves taken, jobs
+    // and requests pushed), and no condition depends on the cycle number.
+    return rtl::Clocked::kForever;
 }
 
 void ListUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {

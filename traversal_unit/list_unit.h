@@ -40,6 +40,7 @@
 #include <systemc>
 
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/unit_activity.h"
 #include "traversal_unit/list_unit_config.h"
@@ -51,8 +52,14 @@ class StatsRegistry;
 
 namespace rtsim::tu {
 
-class ListUnit : public sc_core::sc_module {
+class ListUnit : public sc_core::sc_module, public rtl::Clocked {
 public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (ListUnit::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
 

@@ -44,6 +44,8 @@ TraversalUnit::TraversalUnit(sc_core::sc_module_name name, const TraversalUnitCo
     if (rays_.threads() < int(cfg_.threads) || rays_.lanes() < int(cfg_.lanes))
         throw std::invalid_argument(std::string(this->name()) +
                                     ": the ray buffer is smaller than threads x lanes");
+    rtl::perCycleActivity(*this, stats_);
+    perCycle(&cycle_);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -74,6 +76,7 @@ void TraversalUnit::tick() {
         throw std::logic_error(std::string(name()) + ": channels not bound");
     ++stats_.cycles;
     busy_ = false;
+    acted_ = false;
     output_blocked_ = false;
     takeNodeResponses();
     takeResults();
@@ -127,6 +130,7 @@ void TraversalUnit::startStep() {
     step_queue_.pop_front();
     step(t);
     busy_ = true;
+    acted_ = true;
     ++progress_;
     step_busy_until_ = std::max(step_busy_until_, cycle_ + cfg_.step_latency);
 }
@@ -163,8 +167,10 @@ void TraversalUnit::doActions() {
         Thread& th = threads_[i];
         const int t = int(i);
         if (th.state == State::PopDue && th.action_cycle <= cycle_) {
+            acted_ = true;
             pop(t);
         } else if (th.state == State::Stepping && th.action_cycle <= cycle_) {
+            acted_ = true;
             switch (th.action) {
                 case Action::NodeRequest:
                     requestNode(t);
@@ -318,6 +324,27 @@ void TraversalUnit::account() {
         ++stats_.stall_memory_cycles;
     else
         ++stats_.idle_cycles;
+}
+
+uint64_t TraversalUnit::quietCycles() const {
+    // Every change but a thread's due action and a step is a channel operation (which wakes
+    // the unit); so after an edge without either, the next edges repeat it until one of the
+    // cycles the threads wait for, or the end of the step datapath's busy time.
+    if (acted_ || !step_queue_.empty()) return 0;
+    // A condition that flips at cycle T (the first edge it holds or stops holding in) matters
+    // if T is the next edge or later (cycle_ is the next edge's cycle).
+    uint64_t wake = rtl::Clocked::kForever;
+    auto flips = [&](uint64_t t) {
+        if (t >= cycle_) wake = std::min(wake, t);
+    };
+    flips(step_busy_until_);  // busy while cycle_ < step_busy_until_
+    for (const Thread& th : threads_) {
+        if (th.state == State::Stepping || th.state == State::PopDue)
+            flips(th.action_cycle);  // acts once action_cycle <= cycle_
+        else if (th.state == State::Done)
+            flips(th.action_cycle + 1);  // leaves once action_cycle < cycle_
+    }
+    return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
 }
 
 void TraversalUnit::syncStackStats() {

@@ -97,6 +97,7 @@
 #include "datapath/ray.h"
 #include "datapath/ray_box.h"
 #include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/stack_memory.h"
@@ -111,8 +112,14 @@ class StatsRegistry;
 
 namespace rtsim::tu {
 
-class TraversalUnit : public sc_core::sc_module {
+class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
   public:
+    // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
+    // quiet cycles after it (TraversalUnit::quietCycles() says which state it waits on).
+    void clockEdge() override { tick(); }
+    uint64_t quietCycles() const override;
+    const char* processName() const override { return name(); }
+
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
 
@@ -218,6 +225,7 @@ class TraversalUnit : public sc_core::sc_module {
     std::deque<rtl::LeafRequest> leaf_queue_;  ///< leaf requests waiting to be sent
     uint64_t step_busy_until_ = 0;             ///< a step is in the datapath while cycle_ < this
     bool busy_ = false;            ///< this cycle: a step started or a result was pushed
+    bool acted_ = false;           ///< this cycle: a step started or a thread's action ran
     bool output_blocked_ = false;  ///< this cycle: a finished packet met a full result_out
     AcceptObserver accept_observer_;
 };

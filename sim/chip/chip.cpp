@@ -1,5 +1,6 @@
 // The chip's netlist (see chip.h): building the modules and channels from the configuration,
-// the frame controller, running the frame and registering the statistics.
+// the frame controller (the scheduler's observer of the chip clock), running the frame and
+// registering the statistics.
 #include "sim/chip/chip.h"
 
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "rtl_model/channel.h"
 #include "rtl_model/clock.h"
 #include "rtl_model/ray_buffer.h"
+#include "rtl_model/scheduler.h"
 #include "rtl_model/stats.h"
 #include "shading_unit/shading_unit.h"
 #include "shading_unit/tile_walk.h"
@@ -34,43 +36,6 @@ namespace {
 
 using ReqChannel = rtl::Channel<rtl::MemRequest>;
 using RespChannel = rtl::Channel<rtl::MemResponse>;
-
-/// Ends the frame: at every falling edge (after all rising-edge work and channel updates, so
-/// the answer does not depend on process order) it counts the chip cycles elapsed, calls the
-/// optional per-cycle observer with that count, and checks whether every RGS is done.
-class FrameController : public sc_core::sc_module {
-public:
-    /// Chip clock.
-    sc_core::sc_in<bool> clk;
-
-    SC_HAS_PROCESS(FrameController);
-    FrameController(sc_core::sc_module_name name, std::function<bool()> done,
-                    std::function<void(uint64_t)> on_cycle = {})
-        : sc_core::sc_module(name), clk("clk"), done_(std::move(done)),
-          on_cycle_(std::move(on_cycle)) {
-        SC_METHOD(onFallingEdge);
-        sensitive << clk.neg();
-        dont_initialize();
-    }
-    bool finished() const { return finished_; }
-    uint64_t cycles() const { return cycles_; }        ///< rising edges before the falling edge seen last
-    uint64_t frameCycles() const { return frame_cycles_; }
-
-private:
-    void onFallingEdge() {
-        ++cycles_;
-        if (on_cycle_ && !finished_) on_cycle_(cycles_);
-        if (finished_ || !done_()) return;
-        finished_ = true;
-        frame_cycles_ = cycles_;
-        sc_core::sc_stop();
-    }
-    std::function<bool()> done_;
-    std::function<void(uint64_t)> on_cycle_;
-    bool finished_ = false;
-    uint64_t cycles_ = 0;
-    uint64_t frame_cycles_ = 0;
-};
 
 /// The unit-to-cache ports of one pipeline for one cache kind.
 struct CachePort {
@@ -176,21 +141,28 @@ traces::VcdProbe unitStateProbe(const std::string& name, const std::string& tag,
 
 }  // namespace
 
-struct Chip::Impl : FrameTotals {
+struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     ChipConfig cfg;
     MemoryImage& image;
     rgs::ShadingFrame frame;
     ChipReplay replay;  ///< replay.trace non-null: ray sources instead of shading units
     std::vector<CacheKind> kinds;
     mem::MemoryBackdoor backdoor;
-    rtl::ClockDomain chip_clock;
-    rtl::ClockDomain dram_clock;
+    sc_core::sc_time chip_period;  ///< the chip clock (rtl::ClockDomain::period)
+    sc_core::sc_time dram_period;  ///< the DRAM clock
+    /// Every unit's `clk` port is bound to this never-changing signal: the scheduler runs
+    /// their edges instead (rtl_model/scheduler.h), so their SC_METHODs never run.
+    sc_core::sc_signal<bool> no_clock{"no_clock"};
+    std::unique_ptr<rtl::Scheduler> scheduler;
+    int chip_domain = 0, dram_domain = 0;
     std::vector<Pipeline> pipes;
     std::vector<CacheInstance> caches;
     std::unique_ptr<mem::DramPorts> dram_ports;
     std::unique_ptr<mem::MemoryInterface> memif;
     std::unique_ptr<mem::Dram> dram;
-    std::unique_ptr<FrameController> controller;
+    // The frame controller: the scheduler shows it the chip clock's falling edges.
+    bool finished = false;        ///< every RGS done
+    uint64_t cycles_seen = 0;     ///< chip cycles whose falling edge has passed
     std::unique_ptr<rtl::Watchdog> watchdog;
     // Trace recorders (traces/), built only when requested.
     ChipTraceOptions trace_opts;
@@ -213,8 +185,8 @@ struct Chip::Impl : FrameTotals {
           frame(f),
           replay(r),
           backdoor(img.bytes),
-          chip_clock("chip_clk", c.clock_mhz),
-          dram_clock("dram_clk", c.dram.clock_mhz),
+          chip_period(rtl::ClockDomain::period(c.clock_mhz)),
+          dram_period(rtl::ClockDomain::period(c.dram.clock_mhz)),
           trace_opts(t) {
         cfg.validate();
         // sc_stop() ends every frame; its "simulation stopped by user" note is not news.
@@ -223,6 +195,9 @@ struct Chip::Impl : FrameTotals {
         kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle};
         if (!replaying()) kinds.push_back(CacheKind::Shading);
         if (!replaying() && frame.textures) kinds.push_back(CacheKind::Texture);
+        scheduler = std::make_unique<rtl::Scheduler>("scheduler");
+        chip_domain = scheduler->addDomain(chip_period);
+        dram_domain = scheduler->addDomain(dram_period);
         build();
         buildTraces();
     }
@@ -255,6 +230,11 @@ struct Chip::Impl : FrameTotals {
         return total ? double(done) / double(total) : 1.0;
     }
     void finishStats();
+    // rtl::CycleObserver: the frame controller and the watchdog at the chip clock's falling
+    // edges (the scheduler shows every edge after which a unit ran, and the watchdog's).
+    bool fallingEdge(uint64_t cycle, uint64_t idle_before) override;
+    uint64_t mustSee(uint64_t from) const override;
+    uint64_t syncCycle(uint64_t from) const override;
     void buildTraces();
     traces::SeriesSnapshot snapshot(uint64_t cycle) const;
     /// Snapshot the counters for every phase start whose earlier walk positions have all
@@ -304,6 +284,7 @@ void Chip::Impl::checkPhases(uint64_t cycle) {
         if (!rgs::positionsStarted(starts[next_phase], n,
                                    [&](uint64_t p) { return pipes[p].rgs->tilesStarted(); }))
             return;
+        scheduler->catchUp(cycle - 1);  // the snapshot reads every unit's counters
         phase_snaps.push_back(snapshot(cycle));
         ++next_phase;
     }
@@ -354,7 +335,7 @@ void Chip::Impl::buildTraces() {
         layout.clock_mhz = cfg.clock_mhz;
         series = std::make_unique<traces::TimeSeries>(layout, t.sample_every);
         sampler = std::make_unique<traces::TimeSeriesSampler>(
-            "timeseries", chip_clock.period(), [this](uint64_t c) { return snapshot(c); },
+            "timeseries", chip_period, [this](uint64_t c) { return snapshot(c); },
             *series);
     }
     if (!t.mem_trace.empty()) {
@@ -395,7 +376,7 @@ void Chip::Impl::buildTraces() {
                 [w, p](uint64_t cycle, const rtl::RayPacket& pk) { w->write(cycle, uint16_t(p), pk); });
     }
     if (!t.vcd.empty())
-        vcd = std::make_unique<traces::VcdTracer>("vcd", t.vcd, chip_clock.period(), t.vcd_start,
+        vcd = std::make_unique<traces::VcdTracer>("vcd", t.vcd, chip_period, t.vcd_start,
                                                   t.vcd_end, t.vcd_units, vcdProbes());
 }
 
@@ -434,7 +415,8 @@ void Chip::Impl::buildPipeline(int p) {
         pl.source = std::make_unique<traces::RaySource>(nm("source").c_str(), *replay.trace,
                                                         std::move(mine), replay.pace);
         pl.source->bind(*pl.packets, *pl.results);
-        pl.source->clk(chip_clock.clock());
+        pl.source->clk(no_clock);
+    scheduler->add(*pl.source, chip_domain);
     } else {
         buildShadingUnit(p);
     }
@@ -461,7 +443,8 @@ void Chip::Impl::buildShadingUnit(int p) {
     pl.rgs->bind(*pl.packets, *pl.results, *pl.port[int(CacheKind::Shading)].req,
                  *pl.port[int(CacheKind::Shading)].resp, tex ? tex->req.get() : nullptr,
                  tex ? tex->resp.get() : nullptr, *pl.fb_req, *pl.fb_resp);
-    pl.rgs->clk(chip_clock.clock());
+    pl.rgs->clk(no_clock);
+    scheduler->add(*pl.rgs, chip_domain);
 }
 
 void Chip::Impl::buildTraversal(int p) {
@@ -478,7 +461,8 @@ void Chip::Impl::buildTraversal(int p) {
     pl.tu = std::make_unique<tu::TraversalUnit>(nm("tu").c_str(), tc, *pl.rays);
     pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
                 *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);
-    pl.tu->clk(chip_clock.clock());
+    pl.tu->clk(no_clock);
+    scheduler->add(*pl.tu, chip_domain);
 
     tu::ListUnitConfig lc = cfg.list;
     lc.line_bytes = cfg.cache(CacheKind::List).line_bytes;
@@ -486,7 +470,8 @@ void Chip::Impl::buildTraversal(int p) {
     pl.lu = std::make_unique<tu::ListUnit>(nm("lu").c_str(), lc);
     pl.lu->bind(*pl.leaves, *pl.jobs, *pl.port[int(CacheKind::List)].req,
                 *pl.port[int(CacheKind::List)].resp);
-    pl.lu->clk(chip_clock.clock());
+    pl.lu->clk(no_clock);
+    scheduler->add(*pl.lu, chip_domain);
 
     iu::IntersectionUnitConfig ic = cfg.intersection;
     ic.line_bytes = cfg.cache(CacheKind::Triangle).line_bytes;
@@ -494,7 +479,8 @@ void Chip::Impl::buildTraversal(int p) {
     pl.iu = std::make_unique<iu::IntersectionUnit>(nm("iu").c_str(), ic, *pl.rays);
     pl.iu->bind(*pl.jobs, *pl.hits, *pl.port[int(CacheKind::Triangle)].req,
                 *pl.port[int(CacheKind::Triangle)].resp);
-    pl.iu->clk(chip_clock.clock());
+    pl.iu->clk(no_clock);
+    scheduler->add(*pl.iu, chip_domain);
 }
 
 void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills) {
@@ -511,7 +497,8 @@ void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespC
         c.fill = std::make_unique<RespChannel>((n + "_fill").c_str(), depth);
         c.cache = std::make_unique<mem::Cache>(n.c_str(), cfg.cache(k));
         c.cache->bindFunctional(backdoor);
-        c.cache->clk(chip_clock.clock());
+        c.cache->clk(no_clock);
+    scheduler->add(*c.cache, chip_domain);
         misses.push_back(c.miss.get());
         fills.push_back(c.fill.get());
         return c;
@@ -538,10 +525,12 @@ void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespC
         }
         c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
             (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
-        c.arbiter->clk(chip_clock.clock());
+        c.arbiter->clk(no_clock);
+    scheduler->add(*c.arbiter, chip_domain);
         c.router = std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(),
                                                                           *c.resp, outs);
-        c.router->clk(chip_clock.clock());
+        c.router->clk(no_clock);
+    scheduler->add(*c.router, chip_domain);
         c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
     }
 }
@@ -566,20 +555,17 @@ void Chip::Impl::build() {
         throw std::logic_error("memory interface requesters differ from memoryRequesters()");
     memif = std::make_unique<mem::MemoryInterface>("memif", cfg.memory_interface, cfg.dram,
                                                    misses, fills, *dram_ports);
-    memif->clk(chip_clock.clock());
+    memif->clk(no_clock);
+    scheduler->add(*memif, chip_domain);
     dram = mem::makeDram("dram", cfg.dram, backdoor, *dram_ports);
-    dram->dram_clk(dram_clock.clock());
+    dram->dram_clk(no_clock);
+    scheduler->add(*dram, dram_domain);
 
-    std::function<void(uint64_t)> on_cycle;
-    if (!trace_opts.phase_starts.empty()) {
-        if (replaying()) throw std::invalid_argument("sampled phases need shading units, not a replay");
-        on_cycle = [this](uint64_t c) { checkPhases(c); };
-    }
-    controller = std::make_unique<FrameController>("frame", [this] { return allDone(); },
-                                                   std::move(on_cycle));
-    controller->clk(chip_clock.clock());
+    if (!trace_opts.phase_starts.empty() && replaying())
+        throw std::invalid_argument("sampled phases need shading units, not a replay");
     watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
-    watchdog->clk(chip_clock.clock());
+    watchdog->clk(no_clock);
+    scheduler->observe(chip_domain, *this);
     for (size_t p = 0; p < pipes.size(); ++p) {
         Pipeline& pl = pipes[p];
         const std::string n = "pipeline" + std::to_string(p) + ".";
@@ -615,8 +601,45 @@ void Chip::Impl::build() {
     }
 }
 
+bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before) {
+    // No unit ran in the `idle_before` cycles before: no counter moved, no RGS finished.
+    watchdog->skipIdle(idle_before);
+    cycles_seen = cycle + 1;
+    if (!finished && !trace_opts.phase_starts.empty()) checkPhases(cycles_seen);
+    bool stop = false;
+    if (!finished && allDone()) {
+        finished = true;
+        frame_cycles = cycles_seen;
+        stop = true;
+    }
+    if (watchdog->observeCycle()) stop = true;
+    return stop;
+}
+
+uint64_t Chip::Impl::mustSee(uint64_t from) const {
+    // The cycle the watchdog fires in if nothing moves from `from` on.
+    if (watchdog->report().fired) return rtl::Scheduler::kNever;
+    return from + watchdog->idleLeft() - 1;
+}
+
+uint64_t Chip::Impl::syncCycle(uint64_t from) const {
+    uint64_t c = rtl::Scheduler::kNever;
+    if (trace_opts.sample_every > 0) {  // the time series samples after cycle nK - 1
+        const uint64_t k = trace_opts.sample_every;
+        c = (from / k + 1) * k - 1;
+        if (c < from) c += k;
+    }
+    if (vcd && from < trace_opts.vcd_end) c = std::min(c, std::max(from, trace_opts.vcd_start));
+    return c;
+}
+
 void Chip::Impl::finishStats() {
-    frame_cycles = controller->finished() ? controller->frameCycles() : controller->cycles();
+    if (!finished) {
+        // Stopped by the watchdog or an error: the chip cycles whose falling edge had come.
+        const uint64_t now = scheduler->stopTime();
+        const uint64_t p = chip_period.value(), neg = (chip_period * 0.5).value();
+        frame_cycles = now >= neg ? (now - neg) / p + 1 : 0;
+    }
     dram_cycles = dram->cycles();
     units = {};
     rays_by_kind = {};
@@ -746,13 +769,16 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
     ChipOutcome out;
     const auto start = std::chrono::steady_clock::now();
     // Slices of simulated time between progress reports.
-    const sc_core::sc_time slice = m.chip_clock.period() * 20000.0;
+    const sc_core::sc_time slice = m.chip_period * 20000.0;
+    m.scheduler->setYieldEvery(slice);
     try {
-        while (!m.controller->finished() && !m.watchdog->report().fired) {
+        while (!m.finished && !m.watchdog->report().fired) {
             sc_core::sc_start(slice);
             if (progress) progress(m.tileFraction());
             if (sc_core::sc_get_status() == sc_core::SC_STOPPED) break;
         }
+        m.scheduler->finish();
+        m.scheduler->rethrow();
     } catch (const std::exception& e) {
         out.error = e.what();
     }
@@ -760,11 +786,13 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     m.finishStats();
     m.finishTraces();
-    out.completed = out.error.empty() && m.controller->finished();
+    out.completed = out.error.empty() && m.finished;
     out.deadlock = m.watchdog->report().fired;
     if (out.deadlock) out.error = m.watchdog->report().text;
     out.cycles = m.frame_cycles;
     out.dram_cycles = m.dram_cycles;
+    out.unit_evaluations = m.scheduler->edgesRun();
+    out.unit_edges_skipped = m.scheduler->edgesSkipped();
     return out;
 }
 

@@ -49,6 +49,8 @@ struct ChipOutcome {
     uint64_t cycles = 0;         ///< chip cycles of the frame (when completed), else simulated
     uint64_t dram_cycles = 0;    ///< DRAM clock cycles simulated
     double wall_seconds = 0.0;   ///< host time of the simulation proper
+    uint64_t unit_evaluations = 0;    ///< unit edges the scheduler ran (rtl_model/scheduler.h)
+    uint64_t unit_edges_skipped = 0;  ///< unit edges it accounted as quiet repeats instead
 };
 
 /// The traces a run records (traces/); every one is off by default and costs nothing then.

@@ -161,8 +161,8 @@ RunResult runCycle(const RunRequest& r) {
     res.status = 3;
     if (outcome.completed) {
         j.update(headlineJson(stats, cfg, chip.cacheKinds()));
-        j["simulator"] = simulatorJson(outcome.wall_seconds, outcome.cycles,
-                                       j["rays"]["total"].get<uint64_t>(), f.golden.seconds);
+        j["simulator"] =
+            simulatorJson(outcome, j["rays"]["total"].get<uint64_t>(), f.golden.seconds);
         j["fidelity"] = {{"mode", f.plan ? "cycle-sampled" : "cycle"},
                          {"wall_seconds", outcome.wall_seconds}};
         j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
@@ -369,8 +369,7 @@ RunResult runReplay(const RunRequest& r) {
     res.status = outcome.completed ? 0 : 3;
     if (outcome.completed) {
         j.update(headlineJson(stats, cfg, chip.cacheKinds()));
-        j["simulator"] = simulatorJson(outcome.wall_seconds, outcome.cycles,
-                                       j["rays"]["total"].get<uint64_t>(), -1.0);
+        j["simulator"] = simulatorJson(outcome, j["rays"]["total"].get<uint64_t>(), -1.0);
     }
     writeRunResults(j, r.out, chip.timeSeries(), stats, {"config.toml"}, res.status);
     if (!outcome.completed) res.error = outcome.error;

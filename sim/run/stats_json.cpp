@@ -9,6 +9,7 @@
 #include "golden/tracer.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/stats.h"
+#include "sim/chip/chip.h"
 #include "sim/util/output_files.h"
 #include "sim/fidelity/frame_bounds.h"
 #include "sim/run/scene_json.h"
@@ -46,12 +47,16 @@ nlohmann::json goldenJson(const GoldenImage& g) {
             {"fps", s > 0 ? 1.0 / s : 0.0}};
 }
 
-nlohmann::json simulatorJson(double wall_seconds, uint64_t cycles, uint64_t rays,
-                             double golden_seconds) {
-    const double w = wall_seconds;
-    nlohmann::json j = {{"wall_seconds", w},
-                        {"cycles_per_second", w > 0 ? double(cycles) / w : 0.0},
-                        {"rays_per_second", w > 0 ? double(rays) / w : 0.0}};
+nlohmann::json simulatorJson(const ChipOutcome& outcome, uint64_t rays, double golden_seconds) {
+    const double w = outcome.wall_seconds;
+    const uint64_t cycles = outcome.cycles;
+    nlohmann::json j = {
+        {"wall_seconds", w},
+        {"cycles_per_second", w > 0 ? double(cycles) / w : 0.0},
+        {"rays_per_second", w > 0 ? double(rays) / w : 0.0},
+        {"unit_evaluations", outcome.unit_evaluations},
+        {"unit_edges_skipped", outcome.unit_edges_skipped},
+        {"evaluations_per_cycle", cycles ? double(outcome.unit_evaluations) / double(cycles) : 0.0}};
     if (golden_seconds >= 0)
         j["wall_over_golden"] = golden_seconds > 0 ? w / golden_seconds : 0.0;
     return j;

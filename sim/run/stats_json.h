@@ -24,6 +24,8 @@ class TimeSeries;
 
 namespace rtsim {
 
+struct ChipOutcome;
+
 struct GoldenImage;
 struct RayCounts;
 
@@ -46,9 +48,9 @@ nlohmann::json formatsJson(const ChipConfig& cfg);
 nlohmann::json goldenJson(const GoldenImage& golden);
 
 /// The "simulator" section of a clocked run: its wall time, simulated cycles and rays per
-/// second, and (golden_seconds >= 0) wall time over the golden render's.
-nlohmann::json simulatorJson(double wall_seconds, uint64_t cycles, uint64_t rays,
-                             double golden_seconds);
+/// second, (golden_seconds >= 0) wall time over the golden render's, and the scheduler's work:
+/// unit edges evaluated and skipped (rtl_model/scheduler.h), evaluations per chip cycle.
+nlohmann::json simulatorJson(const ChipOutcome& outcome, uint64_t rays, double golden_seconds);
 
 /// True when the "rays" section of stats.json (primary, shadow, reflection, refraction)
 /// equals the golden model's ray counts.

@@ -1,0 +1,71 @@
+// A clocked process that can sleep: the interface between a unit and the activity-driven
+// Scheduler (rtl_model/scheduler.h).
+//
+// Contract. clockEdge() is the unit's rising-edge behaviour (what its SC_METHOD does when the
+// unit runs under a plain sc_clock, as in the unit testbenches). After an edge, quietCycles()
+// says how many of the following cycles would each be a *quiet repeat* of the edge just run,
+// provided that none of the channels the unit touched changes meanwhile: an edge that pushes,
+// pops and changes no state, and only repeats the same increments of the counters declared
+// with perCycle() (cycle counts, stall counts, occupancy sums). 0 means "run me next cycle";
+// kForever means "nothing changes until a channel I use changes". A unit that returns N > 0
+// must be right about it: the scheduler does not run those N edges but adds, N times, the
+// increments its last edge made to the perCycle() counters. Any change of a channel the unit
+// touched (an item committed, an item taken) wakes it for the next edge of its clock.
+//
+// The rule of thumb a unit follows: a state change that is not a channel operation (a pipeline
+// stage advancing, a latency elapsing, a countdown) is either "active" (0) or a known cycle the
+// unit names; everything else can only follow a channel change.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+namespace rtsim::rtl {
+
+class Clocked {
+  public:
+    /// quietCycles(): no edge is needed until a channel the process uses changes.
+    static constexpr uint64_t kForever = std::numeric_limits<uint64_t>::max();
+
+    virtual ~Clocked() = default;
+
+    /// One rising edge of the process's clock.
+    virtual void clockEdge() = 0;
+    /// After clockEdge(): following cycles that would repeat it quietly (see the contract).
+    /// The default never sleeps, which is always exact.
+    virtual uint64_t quietCycles() const { return 0; }
+    /// A name for diagnostics.
+    virtual const char* processName() const = 0;
+
+    // ---- used by the Scheduler --------------------------------------------------------------
+    /// Remembers the perCycle() counters before an edge.
+    void markCounters() {
+        for (size_t i = 0; i < per_cycle_.size(); ++i) before_[i] = *per_cycle_[i];
+    }
+    /// After the edge: the increments it made become the repeat of a quiet cycle.
+    void settleCounters() {
+        for (size_t i = 0; i < per_cycle_.size(); ++i) step_[i] = *per_cycle_[i] - before_[i];
+    }
+    /// Accounts `n` quiet cycles not run: each perCycle() counter grows n times its last step.
+    void repeatQuiet(uint64_t n) {
+        for (size_t i = 0; i < per_cycle_.size(); ++i) *per_cycle_[i] += step_[i] * n;
+    }
+
+    /// Declares a counter that a quiet edge may increment (call in the constructor; the counter
+    /// must stay at its address for the process's life).
+    void perCycle(uint64_t* counter) {
+        per_cycle_.push_back(counter);
+        before_.push_back(0);
+        step_.push_back(0);
+    }
+
+  private:
+    friend class Scheduler;
+    size_t sched_index_ = SIZE_MAX;  ///< its entry in the Scheduler driving it
+    std::vector<uint64_t*> per_cycle_;
+    std::vector<uint64_t> before_, step_;
+};
+
+}  // namespace rtsim::rtl

@@ -1,0 +1,129 @@
+// The activity-driven scheduler: runs clocked processes (rtl_model/clocked.h) on the rising
+// edges of their clock domains, but only on the edges at which something can change, and jumps
+// SystemC time over the edges at which nothing can.
+//
+// Contract (every cycle the same as under plain sc_clocks, with registered channels):
+//  - Each domain has a period (a SystemC time, as sc_clock rounds it) and its rising edge c
+//    at c x period, from time 0; at one time, the edges of every domain due then run together
+//    (in any order), then every channel touched is committed (rtl_model/channel.h), then, if
+//    the time is a falling edge of the observed domain, the observer sees it.
+//  - A process runs at its next edge after it ran (quietCycles() == 0), at the edge it named
+//    (quietCycles() == N: N edges later), or at the next edge after a commit of a channel it
+//    touched, whichever comes first. The edges it does not run are accounted as quiet repeats
+//    (Clocked::repeatQuiet) when it runs next, when the observer asks for a catch-up, and at
+//    the end.
+//  - The observer (the frame controller and watchdog of one domain) sees the falling edge of
+//    every cycle of its domain in which a process of that domain ran, and of every cycle it
+//    asks to see (mustSee()); the cycles in between are reported to it as idle, in one number.
+//    It may stop the simulation at a falling edge: the edges of other domains due up to that
+//    time have run (as under sc_stop at that falling edge).
+//  - Sync cycles (syncCycle()): at such a cycle, after its rising edge, every process of the
+//    observed domain is caught up, so that anything sampling counters at its falling edge
+//    (time series, VCD) reads them exact.
+//  - An exception thrown by a process stops the simulation; error() rethrows it.
+#pragma once
+
+#include <cstdint>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include <systemc>
+
+#include "rtl_model/channel.h"
+#include "rtl_model/clocked.h"
+
+namespace rtsim::rtl {
+
+/// What the scheduler tells and asks the owner of the observed domain.
+class CycleObserver {
+  public:
+    virtual ~CycleObserver() = default;
+    /// The falling edge of cycle `cycle`, after `idle_before` cycles nobody ran in (and whose
+    /// falling edges were not shown). Returns true to stop the simulation here.
+    virtual bool fallingEdge(uint64_t cycle, uint64_t idle_before) = 0;
+    /// The first cycle >= `from` whose falling edge must be seen even if nothing runs
+    /// (a watchdog limit; UINT64_MAX: none).
+    virtual uint64_t mustSee(uint64_t from) const = 0;
+    /// The first cycle >= `from` after whose rising edge every process must be caught up
+    /// (UINT64_MAX: none).
+    virtual uint64_t syncCycle(uint64_t from) const = 0;
+};
+
+class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
+  public:
+    static constexpr uint64_t kNever = UINT64_MAX;
+
+    SC_HAS_PROCESS(Scheduler);
+    /// One scheduler per design; while it exists, every channel commits through it.
+    explicit Scheduler(sc_core::sc_module_name name);
+    ~Scheduler() override;
+
+    /// A clock domain of the given period (from rtl::ClockDomain::period); returns its id.
+    int addDomain(sc_core::sc_time period);
+    /// A process on `domain`'s rising edges (before the simulation starts).
+    void add(Clocked& process, int domain);
+    /// The observer of `domain`'s falling edges (one per scheduler).
+    void observe(int domain, CycleObserver& observer);
+
+    /// Catches every process of the observed domain up to the end of `cycle` (its edges not
+    /// run are accounted as quiet repeats); for observers that read counters.
+    void catchUp(uint64_t cycle);
+    /// After the simulation: every process accounted up to the time it stopped.
+    void finish();
+    /// Rethrows the exception a process threw, if any.
+    void rethrow() const;
+    /// SystemC time is brought up to the scheduler's at least this often (so that sc_start
+    /// with a duration returns; default: never needed).
+    void setYieldEvery(sc_core::sc_time every);
+    /// The time the simulation stopped at (SystemC time units; after it stopped).
+    uint64_t stopTime() const { return stop_time_; }
+
+    /// Process edges run (clockEdge calls) and edges accounted without running.
+    uint64_t edgesRun() const { return edges_run_; }
+    uint64_t edgesSkipped() const { return edges_skipped_; }
+
+  private:
+    struct Domain {
+        uint64_t period = 0;  ///< in SystemC time units (sc_time::value())
+        uint64_t neg = 0;     ///< falling edge offset after the rising edge
+    };
+    struct Process {
+        Clocked* p = nullptr;
+        int domain = 0;
+        uint64_t acc = 0;   ///< first cycle not yet run or accounted
+        uint64_t wake = 0;  ///< the cycle it runs next (kNever: only on a channel change)
+    };
+
+    void run();
+    void step(uint64_t t);
+    uint64_t nextTime() const;
+    uint64_t edgeTime(int d, uint64_t cycle) const {
+        return cycle == kNever ? kNever : cycle * domains_[size_t(d)].period;
+    }
+    void channelChanged(ChannelBase& ch) override;
+    void catchUpProcess(Process& pr, uint64_t cycle);
+    void fallingEdge(uint64_t t);
+    /// Waits until SystemC time `t` (no-op if there already).
+    void syncTime(uint64_t t);
+
+    std::vector<Domain> domains_;
+    std::vector<Process> procs_;
+    std::vector<ChannelBase*> pending_;
+    int observed_ = -1;
+    CycleObserver* observer_ = nullptr;
+    uint64_t seen_ = 0;            ///< first observed-domain cycle whose falling edge is unseen
+    uint64_t neg_cycle_ = kNever;  ///< observed cycle whose falling edge is due
+    uint64_t next_must_ = kNever;  ///< observer_->mustSee(seen_)
+    uint64_t next_sync_ = kNever;  ///< the next sync cycle not yet reached
+    uint64_t stop_time_ = kNever;  ///< the time the simulation stopped at
+    bool stopped_ = false;
+    uint64_t now_ = 0;                ///< the time of the step being run (ahead of SystemC's)
+    uint64_t pending_obs_ = kNever;   ///< a falling edge samplers read at, not yet reached
+    uint64_t yield_every_ = kNever;
+    uint64_t next_yield_ = kNever;
+    uint64_t edges_run_ = 0, edges_skipped_ = 0;
+    std::exception_ptr error_;
+};
+
+}  // namespace rtsim::rtl
