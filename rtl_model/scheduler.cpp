@@ -25,17 +25,20 @@ int Scheduler::addDomain(sc_core::sc_time period) {
     d.neg = (period * 0.5).value();
     if (d.period == 0) throw std::invalid_argument(std::string(name()) + ": zero clock period");
     domains_.push_back(d);
+    next_edge_.push_back(0);
     return int(domains_.size()) - 1;
 }
 
-void Scheduler::add(Clocked& process, int domain) {
+void Scheduler::add(Clocked& process, int domain, bool watched) {
     if (domain < 0 || size_t(domain) >= domains_.size())
         throw std::invalid_argument(std::string(name()) + ": no such clock domain");
     if (process.sched_index_ != SIZE_MAX)
         throw std::logic_error(std::string(name()) + ": " + process.processName() +
                                " added twice");
     process.sched_index_ = procs_.size();
-    procs_.push_back({&process, domain, 0, 0});
+    procs_.push_back({&process, domain, 0, 0, watched});
+    wake_time_.push_back(0);
+    calendar_.push({0, uint32_t(procs_.size() - 1)});
 }
 
 void Scheduler::observe(int domain, CycleObserver& observer) {
@@ -60,9 +63,12 @@ void Scheduler::catchUp(uint64_t cycle) {
         if (pr.domain == observed_) catchUpProcess(pr, cycle);
 }
 
-uint64_t Scheduler::nextTime() const {
-    uint64_t best = kNever;
-    for (const Process& pr : procs_) best = std::min(best, edgeTime(pr.domain, pr.wake));
+uint64_t Scheduler::nextTime() {
+    // The calendar holds an entry for every wake time set; entries no longer a process's wake
+    // time are dropped here.
+    while (!calendar_.empty() && calendar_.top().time != wake_time_[calendar_.top().proc])
+        calendar_.pop();
+    uint64_t best = calendar_.empty() ? kNever : calendar_.top().time;
     if (observer_) {
         const Domain& o = domains_[size_t(observed_)];
         if (neg_cycle_ != kNever) best = std::min(best, neg_cycle_ * o.period + o.neg);
@@ -113,12 +119,29 @@ void Scheduler::run() {
     }
 }
 
+void Scheduler::setWake(size_t i, uint64_t cycle) {
+    procs_[i].wake = cycle;
+    wake_time_[i] = edgeTime(procs_[i].domain, cycle);
+    if (cycle != kNever) calendar_.push({wake_time_[i], uint32_t(i)});
+}
+
 void Scheduler::step(uint64_t t) {
     uint64_t obs_cycle = kNever;
-    bool obs_ran = false;
-    for (Process& pr : procs_) {
-        const Domain& d = domains_[size_t(pr.domain)];
-        if (pr.wake == kNever || pr.wake * d.period != t) continue;
+    bool obs_ran = false, watched_ran = false;
+    // Each domain's next edge after t (what a commit wakes its processes for).
+    for (size_t d = 0; d < domains_.size(); ++d) next_edge_[d] = t / domains_[d].period + 1;
+    // The processes due now, in the order they were added (as SystemC runs them).
+    due_.clear();
+    while (!calendar_.empty() && calendar_.top().time == t) {
+        const uint32_t i = calendar_.top().proc;
+        calendar_.pop();
+        if (wake_time_[i] != t) continue;  // stale
+        wake_time_[i] = kRunning;          // a second entry for the same time is stale now
+        due_.push_back(i);
+    }
+    std::sort(due_.begin(), due_.end());
+    for (const uint32_t i : due_) {
+        Process& pr = procs_[i];
         const uint64_t c = pr.wake;
         if (pr.acc < c) {
             pr.p->repeatQuiet(c - pr.acc);
@@ -127,21 +150,25 @@ void Scheduler::step(uint64_t t) {
         ChannelBase::current = pr.p;
         pr.p->markCounters();
         pr.p->clockEdge();
-        pr.p->settleCounters();
         ChannelBase::current = nullptr;
         ++edges_run_;
         pr.acc = c + 1;
         const uint64_t q = pr.p->quietCycles();
-        pr.wake = q >= kNever - c - 1 ? kNever : c + 1 + q;
-        if (pr.domain == observed_) obs_ran = true;
+        // Its counters' steps matter only if edges are to be repeated (q > 0).
+        if (q > 0) pr.p->settleCounters();
+        setWake(i, q >= kNever - c - 1 ? kNever : c + 1 + q);
+        if (pr.domain == observed_) {
+            obs_ran = true;
+            watched_ran = watched_ran || pr.watched;
+        }
     }
     // The update phase: commit, and wake every end of a changed channel for its next edge.
     for (ChannelBase* ch : pending_) {
         ch->commit();
         for (Clocked* e : ch->ends()) {
-            Process& pr = procs_[e->sched_index_];
-            const uint64_t next = t / domains_[size_t(pr.domain)].period + 1;
-            if (next < pr.wake) pr.wake = next;
+            const size_t i = e->sched_index_;
+            const uint64_t next = next_edge_[size_t(procs_[i].domain)];
+            if (next < procs_[i].wake) setWake(i, next);
         }
     }
     pending_.clear();
@@ -149,7 +176,10 @@ void Scheduler::step(uint64_t t) {
     const Domain& o = domains_[size_t(observed_)];
     if (t % o.period == 0) obs_cycle = t / o.period;
     if (obs_cycle != kNever) {
-        if (obs_ran || obs_cycle == next_must_) neg_cycle_ = obs_cycle;
+        if (obs_ran || obs_cycle == next_must_) {
+            neg_cycle_ = obs_cycle;
+            neg_watched_ = watched_ran;
+        }
         if (obs_cycle == next_sync_) {
             catchUp(obs_cycle);
             pending_obs_ = obs_cycle * o.period + o.neg;  // read there: SystemC must get there
@@ -168,7 +198,7 @@ void Scheduler::fallingEdge(uint64_t t) {
     neg_cycle_ = kNever;
     const uint64_t idle_before = c - seen_;
     seen_ = c + 1;
-    if (observer_->fallingEdge(c, idle_before)) stopped_ = true;
+    if (observer_->fallingEdge(c, idle_before, neg_watched_)) stopped_ = true;
     next_must_ = observer_->mustSee(seen_);
 }
 

@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <exception>
+#include <queue>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,9 @@ class CycleObserver {
   public:
     virtual ~CycleObserver() = default;
     /// The falling edge of cycle `cycle`, after `idle_before` cycles nobody ran in (and whose
-    /// falling edges were not shown). Returns true to stop the simulation here.
-    virtual bool fallingEdge(uint64_t cycle, uint64_t idle_before) = 0;
+    /// falling edges were not shown); `watched_ran`: a process added as watched ran in it.
+    /// Returns true to stop the simulation here.
+    virtual bool fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_ran) = 0;
     /// The first cycle >= `from` whose falling edge must be seen even if nothing runs
     /// (a watchdog limit; UINT64_MAX: none).
     virtual uint64_t mustSee(uint64_t from) const = 0;
@@ -61,8 +63,9 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
 
     /// A clock domain of the given period (from rtl::ClockDomain::period); returns its id.
     int addDomain(sc_core::sc_time period);
-    /// A process on `domain`'s rising edges (before the simulation starts).
-    void add(Clocked& process, int domain);
+    /// A process on `domain`'s rising edges (before the simulation starts); `watched`: the
+    /// observer is told of the cycles it ran in (a watchdog's units).
+    void add(Clocked& process, int domain, bool watched = false);
     /// The observer of `domain`'s falling edges (one per scheduler).
     void observe(int domain, CycleObserver& observer);
 
@@ -93,27 +96,44 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
         int domain = 0;
         uint64_t acc = 0;   ///< first cycle not yet run or accounted
         uint64_t wake = 0;  ///< the cycle it runs next (kNever: only on a channel change)
+        bool watched = false;
     };
 
     void run();
     void step(uint64_t t);
-    uint64_t nextTime() const;
+    uint64_t nextTime();
     uint64_t edgeTime(int d, uint64_t cycle) const {
         return cycle == kNever ? kNever : cycle * domains_[size_t(d)].period;
     }
     void channelChanged(ChannelBase& ch) override;
     void catchUpProcess(Process& pr, uint64_t cycle);
+    void setWake(size_t i, uint64_t cycle);
     void fallingEdge(uint64_t t);
     /// Waits until SystemC time `t` (no-op if there already).
     void syncTime(uint64_t t);
 
     std::vector<Domain> domains_;
     std::vector<Process> procs_;
+    std::vector<uint64_t> wake_time_;  ///< per process: the time of procs_[i].wake (dense)
+    std::vector<uint64_t> next_edge_;  ///< per domain: its next edge after the step's time
+    /// The wake-up calendar: (time, process) for every wake time set, earliest first; an
+    /// entry whose time is no longer the process's wake time is stale and skipped.
+    struct Entry {
+        uint64_t time;
+        uint32_t proc;
+        bool operator>(const Entry& o) const {
+            return time != o.time ? time > o.time : proc > o.proc;
+        }
+    };
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> calendar_;
+    std::vector<uint32_t> due_;  ///< scratch: the processes of one step
+    static constexpr uint64_t kRunning = kNever - 1;  ///< wake_time_ of a process being run
     std::vector<ChannelBase*> pending_;
     int observed_ = -1;
     CycleObserver* observer_ = nullptr;
     uint64_t seen_ = 0;            ///< first observed-domain cycle whose falling edge is unseen
     uint64_t neg_cycle_ = kNever;  ///< observed cycle whose falling edge is due
+    bool neg_watched_ = false;     ///< a watched process ran in neg_cycle_
     uint64_t next_must_ = kNever;  ///< observer_->mustSee(seen_)
     uint64_t next_sync_ = kNever;  ///< the next sync cycle not yet reached
     uint64_t stop_time_ = kNever;  ///< the time the simulation stopped at

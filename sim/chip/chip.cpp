@@ -232,7 +232,7 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     void finishStats();
     // rtl::CycleObserver: the frame controller and the watchdog at the chip clock's falling
     // edges (the scheduler shows every edge after which a unit ran, and the watchdog's).
-    bool fallingEdge(uint64_t cycle, uint64_t idle_before) override;
+    bool fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_ran) override;
     uint64_t mustSee(uint64_t from) const override;
     uint64_t syncCycle(uint64_t from) const override;
     void buildTraces();
@@ -416,7 +416,7 @@ void Chip::Impl::buildPipeline(int p) {
                                                         std::move(mine), replay.pace);
         pl.source->bind(*pl.packets, *pl.results);
         pl.source->clk(no_clock);
-    scheduler->add(*pl.source, chip_domain);
+    scheduler->add(*pl.source, chip_domain, true);
     } else {
         buildShadingUnit(p);
     }
@@ -444,7 +444,7 @@ void Chip::Impl::buildShadingUnit(int p) {
                  *pl.port[int(CacheKind::Shading)].resp, tex ? tex->req.get() : nullptr,
                  tex ? tex->resp.get() : nullptr, *pl.fb_req, *pl.fb_resp);
     pl.rgs->clk(no_clock);
-    scheduler->add(*pl.rgs, chip_domain);
+    scheduler->add(*pl.rgs, chip_domain, true);
 }
 
 void Chip::Impl::buildTraversal(int p) {
@@ -462,7 +462,7 @@ void Chip::Impl::buildTraversal(int p) {
     pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
                 *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);
     pl.tu->clk(no_clock);
-    scheduler->add(*pl.tu, chip_domain);
+    scheduler->add(*pl.tu, chip_domain, true);
 
     tu::ListUnitConfig lc = cfg.list;
     lc.line_bytes = cfg.cache(CacheKind::List).line_bytes;
@@ -471,7 +471,7 @@ void Chip::Impl::buildTraversal(int p) {
     pl.lu->bind(*pl.leaves, *pl.jobs, *pl.port[int(CacheKind::List)].req,
                 *pl.port[int(CacheKind::List)].resp);
     pl.lu->clk(no_clock);
-    scheduler->add(*pl.lu, chip_domain);
+    scheduler->add(*pl.lu, chip_domain, true);
 
     iu::IntersectionUnitConfig ic = cfg.intersection;
     ic.line_bytes = cfg.cache(CacheKind::Triangle).line_bytes;
@@ -480,7 +480,7 @@ void Chip::Impl::buildTraversal(int p) {
     pl.iu->bind(*pl.jobs, *pl.hits, *pl.port[int(CacheKind::Triangle)].req,
                 *pl.port[int(CacheKind::Triangle)].resp);
     pl.iu->clk(no_clock);
-    scheduler->add(*pl.iu, chip_domain);
+    scheduler->add(*pl.iu, chip_domain, true);
 }
 
 void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills) {
@@ -498,7 +498,7 @@ void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespC
         c.cache = std::make_unique<mem::Cache>(n.c_str(), cfg.cache(k));
         c.cache->bindFunctional(backdoor);
         c.cache->clk(no_clock);
-    scheduler->add(*c.cache, chip_domain);
+    scheduler->add(*c.cache, chip_domain, true);
         misses.push_back(c.miss.get());
         fills.push_back(c.fill.get());
         return c;
@@ -601,7 +601,7 @@ void Chip::Impl::build() {
     }
 }
 
-bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before) {
+bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_ran) {
     // No unit ran in the `idle_before` cycles before: no counter moved, no RGS finished.
     watchdog->skipIdle(idle_before);
     cycles_seen = cycle + 1;
@@ -612,7 +612,12 @@ bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before) {
         frame_cycles = cycles_seen;
         stop = true;
     }
-    if (watchdog->observeCycle()) stop = true;
+    // The watchdog's counters move only when a unit it watches runs (added "watched").
+    if (watched_ran || watchdog->idleLeft() <= 1) {
+        if (watchdog->observeCycle()) stop = true;
+    } else {
+        watchdog->skipIdle(1);
+    }
     return stop;
 }
 
