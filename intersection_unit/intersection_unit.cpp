@@ -21,6 +21,7 @@ IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name,
     format_ = parseChipFormat(cfg_.format);
     slots_.resize(cfg_.jobs_in_flight);
     rtl::perCycleActivity(*this, stats_);
+    perCycle(&pipe_clock_);  // advances by one in a quiet cycle unless the pipe is frozen
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -51,7 +52,7 @@ void IntersectionUnit::tick() {
     takeResponses();
     // The result due this cycle (pushed now, visible next cycle) leaves, or the pipe freezes.
     bool stalled = false;
-    if (!pipe_.empty() && pipe_.front().remaining == 1) {
+    if (!pipe_.empty() && pipe_.front().exit - pipe_clock_ == 1) {
         if (result_out->canPush()) {
             result_out->push(pipe_.front().result);
             ++stats_.results;
@@ -60,11 +61,11 @@ void IntersectionUnit::tick() {
             stalled = true;
         }
     }
+    frozen_ = stalled;
     if (stalled) {
         ++stats_.stall_output_cycles;
     } else {
-        if (!pipe_.empty()) acted_ = true;
-        for (InFlight& f : pipe_) --f.remaining;
+        ++pipe_clock_;  // every result in the pipe moves one stage on
         if (!issue()) ++stats_.stall_output_cycles;
     }
     accept();
@@ -108,7 +109,7 @@ bool IntersectionUnit::issue() {
     acted_ = true;
     ++stats_.busy_cycles;
     if (last) {
-        pipe_.push_back({cfg_.latency - 1, s.result});
+        pipe_.push_back({pipe_clock_ + cfg_.latency - 1, s.result});
         s.used = false;
         s.complete = false;
         complete_order_.pop_front();
@@ -191,10 +192,18 @@ void IntersectionUnit::accept() {
 }
 
 uint64_t IntersectionUnit::quietCycles() const {
-    // Besides channel operations only the pipe's advance and the tests change state, and no
-    // condition depends on the cycle number: an edge without them repeats until a channel
-    // changes.
-    return acted_ ? 0 : rtl::Clocked::kForever;
+    // Besides channel operations only the tests change state, and the pipe's advance is a
+    // per-cycle count (pipe_clock_): an edge without tests repeats until a channel changes or
+    // the oldest result reaches its push cycle (exit - pipe_clock_ == 1 at an edge's start).
+    if (acted_) return 0;
+    if (!pipe_.empty()) {
+        const uint64_t left = pipe_.front().exit - pipe_clock_;  // >= 1
+        if (left > 1) return left - 1;
+        // left == 1: pushed at the next edge, unless this edge found result_out full (the pipe
+        // froze): then it waits for room, a channel change.
+        if (!frozen_) return 0;
+    }
+    return rtl::Clocked::kForever;
 }
 
 void IntersectionUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {

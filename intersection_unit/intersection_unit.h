@@ -108,7 +108,7 @@ private:
         rtl::IntersectionResult result;
     };
     struct InFlight {
-        uint32_t remaining;  ///< cycles until its push cycle
+        uint64_t exit;  ///< pipe_clock_ at which it is pushed plus one (exit - pipe_clock_ = cycles to its push cycle)
         rtl::IntersectionResult result;
     };
 
@@ -126,6 +126,8 @@ private:
     std::vector<Slot> slots_;
     std::deque<int> complete_order_;  ///< slots with complete records, oldest first
     std::deque<InFlight> pipe_;       ///< results in the test pipeline, oldest first
+    uint64_t pipe_clock_ = 0;         ///< cycles the pipeline advanced (not frozen by a full output)
+    bool frozen_ = false;             ///< this cycle: the pipe froze (its oldest result had no room)
     IntersectionUnitStats stats_;
     bool acted_ = false;  ///< this cycle: the pipe advanced or tests ran
 };

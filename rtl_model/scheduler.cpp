@@ -72,7 +72,8 @@ uint64_t Scheduler::nextTime() {
     if (observer_) {
         const Domain& o = domains_[size_t(observed_)];
         if (neg_cycle_ != kNever) best = std::min(best, neg_cycle_ * o.period + o.neg);
-        best = std::min(best, edgeTime(observed_, next_must_));
+        // A must-see cycle whose rising edge has passed waits for its falling edge (neg_cycle_).
+        if (next_must_ != neg_cycle_) best = std::min(best, edgeTime(observed_, next_must_));
         best = std::min(best, edgeTime(observed_, next_sync_));
     }
     return best;
