@@ -12,8 +12,11 @@
 //
 // Under the activity-driven Scheduler (rtl_model/scheduler.h) the same commit happens after
 // every process of the edge has run, by the scheduler instead of SystemC's update phase, and
-// each commit wakes the processes that use the channel (its ends: every process that touched
-// it) for their next edge; nothing else changes.
+// each commit wakes the processes whose next edge it can change, for that edge: the consumers
+// (processes that looked at its items) at every commit, the producers (processes that looked
+// at its room) at a commit with pushes (their own), and at a commit with pops only if one of
+// them found the channel full or read its occupancy since the last such wake. Nothing else
+// changes.
 #pragma once
 
 #include <cstddef>
@@ -53,15 +56,43 @@ class ChannelBase : public sc_core::sc_prim_channel {
     };
     static inline CommitSink* sink = nullptr;
 
-    /// The processes that touched this channel, in order of first touch.
-    const std::vector<Clocked*>& ends() const { return ends_; }
+    /// What a process did with the channel: looked at its room, at its items (or both).
+    enum Role : uint8_t { kProducer = 1, kConsumer = 2 };
+    struct End {
+        Clocked* process;
+        uint8_t roles;
+    };
+    /// The processes that touched this channel, in order of first touch, with their roles.
+    const std::vector<End>& ends() const { return ends_; }
     /// Commits this cycle's pushes and pops (the scheduler's update phase).
-    void commit() { update(); }
+    void commit() {
+        committed_pushes_ = pending_pushes_;
+        committed_pops_ = pending_pops_;
+        pending_pushes_ = pending_pops_ = false;
+        update();
+    }
+    /// Which processes the last commit() can have changed the next edge of (see the top).
+    bool wakes(uint8_t roles) const {
+        return ((roles & kConsumer) && (committed_pushes_ || committed_pops_)) ||
+               ((roles & kProducer) && (committed_pushes_ || (committed_pops_ && room_watched_)));
+    }
+    /// After waking the ends of a commit with pops: the producers saw the new room.
+    void roomSeen() {
+        if (committed_pops_) room_watched_ = false;
+    }
 
   protected:
     explicit ChannelBase(const char* name) : sc_core::sc_prim_channel(name) {}
-    void touch() const {
-        if (current && current != last_toucher_) noteEnd();
+    void touch(uint8_t role) const {
+        if (current && (current != last_toucher_ || !(last_roles_ & role))) noteEnd(role);
+    }
+    /// A producer's decision depended on the room (full, or the occupancy read).
+    void watchRoom() const {
+        if (current) room_watched_ = true;
+    }
+    void requestUpdate(bool push) {
+        (push ? pending_pushes_ : pending_pops_) = true;
+        requestUpdate();
     }
     void requestUpdate() {
         if (update_requested_) return;
@@ -74,14 +105,23 @@ class ChannelBase : public sc_core::sc_prim_channel {
     bool update_requested_ = false;
 
   private:
-    void noteEnd() const {
+    void noteEnd(uint8_t role) const {
         last_toucher_ = current;
-        for (Clocked* e : ends_)
-            if (e == current) return;
-        ends_.push_back(current);
+        for (End& e : ends_)
+            if (e.process == current) {
+                e.roles |= role;
+                last_roles_ = e.roles;
+                return;
+            }
+        ends_.push_back({current, role});
+        last_roles_ = role;
     }
-    mutable std::vector<Clocked*> ends_;
+    mutable std::vector<End> ends_;
     mutable Clocked* last_toucher_ = nullptr;
+    mutable uint8_t last_roles_ = 0;
+    mutable bool room_watched_ = false;
+    bool pending_pushes_ = false, pending_pops_ = false;
+    bool committed_pushes_ = false, committed_pops_ = false;
 };
 
 template <class T>
@@ -95,28 +135,32 @@ public:
     size_t depth() const { return depth_; }
     /// Committed items (what every unit sees this cycle).
     size_t size() const {
-        touch();
+        touch(kProducer | kConsumer);
+        watchRoom();
         return items_.size();
     }
     bool empty() const {
-        touch();
+        touch(kProducer | kConsumer);
+        watchRoom();
         return items_.empty();
     }
 
     // ---- producer side ----
     bool canPush() const {
-        touch();
-        return items_.size() + staged_.size() < depth_;
+        touch(kProducer);
+        const bool room = items_.size() + staged_.size() < depth_;
+        if (!room) watchRoom();
+        return room;
     }
     void push(const T& item) {
         if (!canPush()) throw std::logic_error(std::string(name()) + ": push to a full channel");
         staged_.push_back(item);
-        requestUpdate();
+        requestUpdate(true);
     }
 
     // ---- consumer side ----
     bool canPop() const {
-        touch();
+        touch(kConsumer);
         return pops_ < items_.size();
     }
     /// The oldest item not yet popped this cycle.
@@ -127,7 +171,7 @@ public:
     T pop() {
         T item = front();
         ++pops_;
-        requestUpdate();
+        requestUpdate(false);
         return item;
     }
 

@@ -153,6 +153,7 @@ void Scheduler::step(uint64_t t) {
         pr.p->clockEdge();
         ChannelBase::current = nullptr;
         ++edges_run_;
+        ++pr.runs;
         pr.acc = c + 1;
         const uint64_t q = pr.p->quietCycles();
         // Its counters' steps matter only if edges are to be repeated (q > 0).
@@ -166,11 +167,13 @@ void Scheduler::step(uint64_t t) {
     // The update phase: commit, and wake every end of a changed channel for its next edge.
     for (ChannelBase* ch : pending_) {
         ch->commit();
-        for (Clocked* e : ch->ends()) {
-            const size_t i = e->sched_index_;
+        for (const ChannelBase::End& e : ch->ends()) {
+            if (!ch->wakes(e.roles)) continue;
+            const size_t i = e.process->sched_index_;
             const uint64_t next = next_edge_[size_t(procs_[i].domain)];
             if (next < procs_[i].wake) setWake(i, next);
         }
+        ch->roomSeen();
     }
     pending_.clear();
     if (!observer_) return;
@@ -219,6 +222,10 @@ void Scheduler::finish() {
         const uint64_t last = end / domains_[size_t(pr.domain)].period;  // edges at <= end ran
         catchUpProcess(pr, last);
     }
+}
+
+uint64_t Scheduler::edgesRunOf(const Clocked& process) const {
+    return process.sched_index_ < procs_.size() ? procs_[process.sched_index_].runs : 0;
 }
 
 void Scheduler::rethrow() const {

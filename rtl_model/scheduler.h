@@ -85,6 +85,8 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     /// Process edges run (clockEdge calls) and edges accounted without running.
     uint64_t edgesRun() const { return edges_run_; }
     uint64_t edgesSkipped() const { return edges_skipped_; }
+    /// Edges run of one process.
+    uint64_t edgesRunOf(const Clocked& process) const;
 
   private:
     struct Domain {
@@ -97,6 +99,7 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
         uint64_t acc = 0;   ///< first cycle not yet run or accounted
         uint64_t wake = 0;  ///< the cycle it runs next (kNever: only on a channel change)
         bool watched = false;
+        uint64_t runs = 0;  ///< edges run
     };
 
     void run();

@@ -798,6 +798,21 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
     out.dram_cycles = m.dram_cycles;
     out.unit_evaluations = m.scheduler->edgesRun();
     out.unit_edges_skipped = m.scheduler->edgesSkipped();
+    auto& by = out.evaluations_by_unit;
+    const rtl::Scheduler& s = *m.scheduler;
+    for (const Pipeline& pl : m.pipes) {
+        by[m.frontUnit()] += withFront(pl, [&s](const auto& u) { return s.edgesRunOf(u); });
+        by["tu"] += s.edgesRunOf(*pl.tu);
+        by["lu"] += s.edgesRunOf(*pl.lu);
+        by["iu"] += s.edgesRunOf(*pl.iu);
+    }
+    for (const CacheInstance& c : m.caches) {
+        by["cache"] += s.edgesRunOf(*c.cache);
+        if (c.arbiter) by["arbiter"] += s.edgesRunOf(*c.arbiter);
+        if (c.router) by["router"] += s.edgesRunOf(*c.router);
+    }
+    by["memif"] = s.edgesRunOf(*m.memif);
+    by["dram"] = s.edgesRunOf(*m.dram);
     return out;
 }
 

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +52,9 @@ struct ChipOutcome {
     double wall_seconds = 0.0;   ///< host time of the simulation proper
     uint64_t unit_evaluations = 0;    ///< unit edges the scheduler ran (rtl_model/scheduler.h)
     uint64_t unit_edges_skipped = 0;  ///< unit edges it accounted as quiet repeats instead
+    /// Unit edges run, by kind of unit (rgs or source, tu, lu, iu, cache, arbiter, router,
+    /// memif, dram), summed over pipelines.
+    std::map<std::string, uint64_t> evaluations_by_unit;
 };
 
 /// The traces a run records (traces/); every one is off by default and costs nothing then.

@@ -56,7 +56,8 @@ nlohmann::json simulatorJson(const ChipOutcome& outcome, uint64_t rays, double g
         {"rays_per_second", w > 0 ? double(rays) / w : 0.0},
         {"unit_evaluations", outcome.unit_evaluations},
         {"unit_edges_skipped", outcome.unit_edges_skipped},
-        {"evaluations_per_cycle", cycles ? double(outcome.unit_evaluations) / double(cycles) : 0.0}};
+        {"evaluations_per_cycle", cycles ? double(outcome.unit_evaluations) / double(cycles) : 0.0},
+        {"evaluations_by_unit", outcome.evaluations_by_unit}};
     if (golden_seconds >= 0)
         j["wall_over_golden"] = golden_seconds > 0 ? w / golden_seconds : 0.0;
     return j;
