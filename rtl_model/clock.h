@@ -127,7 +127,12 @@ class Watchdog : public sc_core::sc_module {
 
     // ---- driven by the activity-driven Scheduler instead of `clk` (rtl_model/scheduler.h) ----
     /// One falling edge, as onFallingEdge() but without calling sc_stop(); true if it fired.
-    bool observeCycle() { return check(); }
+    bool observeCycle() { return check(nullptr); }
+    /// The same, reading only the progress of units `ran` (indices in addUnit order): the
+    /// caller knows the others cannot have moved.
+    bool observeUnits(const std::vector<size_t>& ran) { return check(&ran); }
+    /// Units added.
+    size_t units() const { return units_.size(); }
     /// `n` cycles in which no unit ran (so no counter changed), seen at once; n must be less
     /// than idleLeft() (the cycle it fires in is seen with observeCycle()).
     void skipIdle(uint64_t n) {
@@ -154,17 +159,22 @@ class Watchdog : public sc_core::sc_module {
     };
 
     void onFallingEdge() {
-        if (check()) sc_core::sc_stop();
+        if (check(nullptr)) sc_core::sc_stop();
     }
 
-    bool check() {
+    bool check(const std::vector<size_t>* only) {
         uint64_t cycle = cycle_++;
         if (report_.fired) return false;
         bool moved = false;
-        for (Unit& u : units_) {
+        auto read = [&moved](Unit& u) {
             uint64_t v = u.progress();
             if (v != u.last) moved = true;
             u.last = v;
+        };
+        if (only) {
+            for (size_t k : *only) read(units_.at(k));
+        } else {
+            for (Unit& u : units_) read(u);
         }
         idle_ = moved ? 0 : idle_ + 1;
         if (idle_ < idle_limit_) return false;

@@ -128,7 +128,8 @@ void Scheduler::setWake(size_t i, uint64_t cycle) {
 
 void Scheduler::step(uint64_t t) {
     uint64_t obs_cycle = kNever;
-    bool obs_ran = false, watched_ran = false;
+    bool obs_ran = false;
+    watched_now_.clear();
     // Each domain's next edge after t (what a commit wakes its processes for).
     for (size_t d = 0; d < domains_.size(); ++d) next_edge_[d] = t / domains_[d].period + 1;
     // The processes due now, in the order they were added (as SystemC runs them).
@@ -147,6 +148,7 @@ void Scheduler::step(uint64_t t) {
         if (pr.acc < c) {
             pr.p->repeatQuiet(c - pr.acc);
             edges_skipped_ += c - pr.acc;
+            pr.acc = c;  // (an edge that throws stays counted as far as it got)
         }
         ChannelBase::current = pr.p;
         pr.p->markCounters();
@@ -161,7 +163,7 @@ void Scheduler::step(uint64_t t) {
         setWake(i, q >= kNever - c - 1 ? kNever : c + 1 + q);
         if (pr.domain == observed_) {
             obs_ran = true;
-            watched_ran = watched_ran || pr.watched;
+            if (pr.watched) watched_now_.push_back(i);
         }
     }
     // The update phase: commit, and wake every end of a changed channel for its next edge.
@@ -182,7 +184,7 @@ void Scheduler::step(uint64_t t) {
     if (obs_cycle != kNever) {
         if (obs_ran || obs_cycle == next_must_) {
             neg_cycle_ = obs_cycle;
-            neg_watched_ = watched_ran;
+            neg_watched_.swap(watched_now_);
         }
         if (obs_cycle == next_sync_) {
             catchUp(obs_cycle);
@@ -219,8 +221,14 @@ void Scheduler::setYieldEvery(sc_core::sc_time every) {
 void Scheduler::finish() {
     const uint64_t end = stop_time_ == kNever ? sc_core::sc_time_stamp().value() : stop_time_;
     for (Process& pr : procs_) {
-        const uint64_t last = end / domains_[size_t(pr.domain)].period;  // edges at <= end ran
-        catchUpProcess(pr, last);
+        // Edges at <= end ran; after an error, the edges at `end` that had not run yet did
+        // not (as when an exception leaves a SystemC delta cycle).
+        const uint64_t p = domains_[size_t(pr.domain)].period;
+        if (error_ && end % p == 0) {
+            if (end / p > 0) catchUpProcess(pr, end / p - 1);
+        } else {
+            catchUpProcess(pr, end / p);
+        }
     }
 }
 

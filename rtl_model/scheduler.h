@@ -41,9 +41,10 @@ class CycleObserver {
   public:
     virtual ~CycleObserver() = default;
     /// The falling edge of cycle `cycle`, after `idle_before` cycles nobody ran in (and whose
-    /// falling edges were not shown); `watched_ran`: a process added as watched ran in it.
-    /// Returns true to stop the simulation here.
-    virtual bool fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_ran) = 0;
+    /// falling edges were not shown); `watched_ran`: the ids (Scheduler::idOf) of the processes
+    /// added as watched that ran in it. Returns true to stop the simulation here.
+    virtual bool fallingEdge(uint64_t cycle, uint64_t idle_before,
+                             const std::vector<size_t>& watched_ran) = 0;
     /// The first cycle >= `from` whose falling edge must be seen even if nothing runs
     /// (a watchdog limit; UINT64_MAX: none).
     virtual uint64_t mustSee(uint64_t from) const = 0;
@@ -85,6 +86,8 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     /// Process edges run (clockEdge calls) and edges accounted without running.
     uint64_t edgesRun() const { return edges_run_; }
     uint64_t edgesSkipped() const { return edges_skipped_; }
+    /// The id of a process added (its index in the order of add()).
+    size_t idOf(const Clocked& process) const { return process.sched_index_; }
     /// Edges run of one process.
     uint64_t edgesRunOf(const Clocked& process) const;
 
@@ -136,7 +139,8 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     CycleObserver* observer_ = nullptr;
     uint64_t seen_ = 0;            ///< first observed-domain cycle whose falling edge is unseen
     uint64_t neg_cycle_ = kNever;  ///< observed cycle whose falling edge is due
-    bool neg_watched_ = false;     ///< a watched process ran in neg_cycle_
+    std::vector<size_t> watched_now_;  ///< watched processes run at the current step
+    std::vector<size_t> neg_watched_;  ///< watched processes that ran in neg_cycle_
     uint64_t next_must_ = kNever;  ///< observer_->mustSee(seen_)
     uint64_t next_sync_ = kNever;  ///< the next sync cycle not yet reached
     uint64_t stop_time_ = kNever;  ///< the time the simulation stopped at

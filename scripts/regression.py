@@ -75,6 +75,19 @@ def drop_wall_clock(j):
     return j
 
 
+# SystemC wraps an exception that leaves a process ("Error: (E549) uncaught exception: TEXT
+# In file: ... In process: NAME @ TIME"); the activity-driven scheduler reports TEXT alone. The
+# exception's own text is what is compared.
+SC_WRAPPER = re.compile(r"^Error: \(E549\) uncaught exception: (.*?)\nIn file: .*$", re.S)
+
+
+def unwrap_errors(j):
+    out = j.get("outcome") if isinstance(j, dict) else None
+    if isinstance(out, dict) and isinstance(out.get("error"), str):
+        out["error"] = SC_WRAPPER.sub(r"\1", out["error"])
+    return j
+
+
 def relative_paths(value, roots):
     """Strings naming files under one of `roots` (name -> path) are written relative to it."""
     if isinstance(value, dict):
@@ -124,7 +137,7 @@ def run_corpus(rtsim, shared, runs_dir, only=None, progress=True):
         stats = None
         if os.path.exists(stats_path):
             with open(stats_path) as f:
-                stats = relative_paths(drop_wall_clock(json.load(f)), roots)
+                stats = relative_paths(unwrap_errors(drop_wall_clock(json.load(f))), roots)
         images = {n: sha256(os.path.join(out, n)) for n in IMAGES
                   if os.path.exists(os.path.join(out, n))}
         images.update({n: sha256(os.path.join(out, n)) for n in sorted(os.listdir(out))

@@ -232,7 +232,10 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     void finishStats();
     // rtl::CycleObserver: the frame controller and the watchdog at the chip clock's falling
     // edges (the scheduler shows every edge after which a unit ran, and the watchdog's).
-    bool fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_ran) override;
+    bool fallingEdge(uint64_t cycle, uint64_t idle_before,
+                     const std::vector<size_t>& watched_ran) override;
+    std::vector<size_t> watch_unit_of;  ///< scheduler process id -> watchdog unit
+    std::vector<size_t> ran_units;      ///< scratch of fallingEdge
     uint64_t mustSee(uint64_t from) const override;
     uint64_t syncCycle(uint64_t from) const override;
     void buildTraces();
@@ -566,14 +569,23 @@ void Chip::Impl::build() {
     watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
     watchdog->clk(no_clock);
     scheduler->observe(chip_domain, *this);
+    // The watchdog's unit k is process watched[k] of the scheduler (added next, in order).
+    auto watchOf = [this](const rtl::Clocked& process) {
+        const size_t id = scheduler->idOf(process);
+        if (watch_unit_of.size() <= id) watch_unit_of.resize(id + 1, SIZE_MAX);
+        watch_unit_of[id] = watchdog->units();
+    };
     for (size_t p = 0; p < pipes.size(); ++p) {
         Pipeline& pl = pipes[p];
         const std::string n = "pipeline" + std::to_string(p) + ".";
+        watchOf(withFront(pl, [](const auto& u) -> const rtl::Clocked& { return u; }));
         watchdog->addUnit(
             n + frontUnit(), [&pl] { return withFront(pl, [](const auto& u) { return u.progress(); }); },
             [&pl] { return withFront(pl, [](const auto& u) { return u.describe(); }); });
+        watchOf(*pl.tu);
         watchdog->addUnit(
             n + "tu", [&pl] { return pl.tu->progress(); }, [&pl] { return pl.tu->describe(); });
+        watchOf(*pl.lu);
         watchdog->addUnit(
             n + "lu",
             [&pl] { return pl.lu->stats().leaf_requests + pl.lu->stats().ids; },
@@ -582,6 +594,7 @@ void Chip::Impl::build() {
                        ", jobs " + std::to_string(pl.lu->stats().ids) +
                        (pl.lu->idle() ? ", idle" : ", holding leaves");
             });
+        watchOf(*pl.iu);
         watchdog->addUnit(
             n + "iu", [&pl] { return pl.iu->stats().jobs + pl.iu->stats().results; },
             [&pl] {
@@ -592,6 +605,7 @@ void Chip::Impl::build() {
     }
     for (CacheInstance& c : caches) {
         const mem::Cache* cache = c.cache.get();
+        watchOf(*cache);
         watchdog->addUnit(
             cache->name(), [cache] { return cache->stats().accesses + cache->stats().fills; },
             [cache] {
@@ -601,7 +615,8 @@ void Chip::Impl::build() {
     }
 }
 
-bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_ran) {
+bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before,
+                              const std::vector<size_t>& watched_ran) {
     // No unit ran in the `idle_before` cycles before: no counter moved, no RGS finished.
     watchdog->skipIdle(idle_before);
     cycles_seen = cycle + 1;
@@ -612,12 +627,10 @@ bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before, bool watched_
         frame_cycles = cycles_seen;
         stop = true;
     }
-    // The watchdog's counters move only when a unit it watches runs (added "watched").
-    if (watched_ran || watchdog->idleLeft() <= 1) {
-        if (watchdog->observeCycle()) stop = true;
-    } else {
-        watchdog->skipIdle(1);
-    }
+    // A unit's progress counter moves only in a cycle the unit ran in: only those are read.
+    ran_units.clear();
+    for (size_t id : watched_ran) ran_units.push_back(watch_unit_of[id]);
+    if (watchdog->observeUnits(ran_units)) stop = true;
     return stop;
 }
 
