@@ -45,9 +45,7 @@ MemoryInterface::MemoryInterface(const sc_core::sc_module_name& name,
         response_arbiters_.emplace_back(dram_.channels(), rtl::ArbiterPolicy::RoundRobin);
     channel_stats_.resize(dram_.channels());
     requester_stats_.resize(requests_.size());
-    perCycle(&cycle_);
-    for (MemIfChannelStats& s : channel_stats_) perCycle(&s.full_cycles);
-    for (MemIfRequesterStats& s : requester_stats_) perCycle(&s.stall_cycles);
+    perCycle(&cycle_);  // the stall and full-crossing counts repeat in repeatOwn()
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -63,7 +61,7 @@ void MemoryInterface::forwardRequests() {
     const uint32_t n = uint32_t(requests_.size());
     std::vector<uint64_t>& want = want_;  // per DRAM channel: requesters' bits
     want.assign(dram_.channels(), 0);
-    uint64_t waiting = 0;
+    uint64_t waiting = 0, full = 0;
     for (uint32_t r = 0; r < n; ++r) {
         if (!requests_[r]->canPop()) continue;
         const rtl::MemRequest& q = requests_[r]->front();
@@ -80,6 +78,7 @@ void MemoryInterface::forwardRequests() {
         rtl::Channel<rtl::MemRequest>& out = *dram_.requests[c];
         if (!out.canPush()) {
             ++channel_stats_[c].full_cycles;
+            full |= uint64_t(1) << c;
             continue;
         }
         int g = request_arbiters_[c].grant(want[c]);
@@ -99,6 +98,13 @@ void MemoryInterface::forwardRequests() {
     }
     for (uint32_t r = 0; r < n; ++r)
         if (waiting >> r & 1) ++requester_stats_[r].stall_cycles;
+    last_waiting_ = waiting;
+    last_full_ = full;
+}
+
+void MemoryInterface::repeatOwn(uint64_t n) {
+    for (uint64_t m = last_waiting_; m; m &= m - 1) requester_stats_[__builtin_ctzll(m)].stall_cycles += n;
+    for (uint64_t m = last_full_; m; m &= m - 1) channel_stats_[__builtin_ctzll(m)].full_cycles += n;
 }
 
 void MemoryInterface::returnResponses() {

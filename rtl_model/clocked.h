@@ -51,8 +51,15 @@ class Clocked {
     /// Accounts `n` quiet cycles not run: each perCycle() counter grows n times its last step.
     void repeatQuiet(uint64_t n) {
         for (size_t i = 0; i < per_cycle_.size(); ++i) *per_cycle_[i] += step_[i] * n;
+        repeatOwn(n);
     }
 
+  protected:
+    /// For counters a unit repeats itself (cheaper than declaring many with perCycle()): add
+    /// n times what its last edge added.
+    virtual void repeatOwn(uint64_t n) { (void)n; }
+
+  public:
     /// Declares a counter that a quiet edge may increment (call in the constructor; the counter
     /// must stay at its address for the process's life).
     void perCycle(uint64_t* counter) {

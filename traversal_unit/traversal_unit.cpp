@@ -120,6 +120,7 @@ void TraversalUnit::takeResults() {
         if (--th.pending == 0) {
             th.state = State::PopDue;
             th.action_cycle = cycle_ + 1;
+            next_action_ = std::min(next_action_, th.action_cycle);
         }
     }
 }
@@ -140,6 +141,7 @@ void TraversalUnit::step(int t) {
     const KdNode& n = th.node_data;
     th.state = State::Stepping;
     th.action_cycle = cycle_ + stepToAction(cfg_);
+    next_action_ = std::min(next_action_, th.action_cycle);
     if (n.isLeaf()) {
         if (n.triangleCount() == 0) {
             ++stats_.empty_leaves_visited;
@@ -163,6 +165,8 @@ void TraversalUnit::step(int t) {
 }
 
 void TraversalUnit::doActions() {
+    if (cycle_ < next_action_) return;  // no thread's action is due
+    uint64_t next = kNoAction;
     for (size_t i = 0; i < threads_.size(); ++i) {
         Thread& th = threads_[i];
         const int t = int(i);
@@ -193,7 +197,10 @@ void TraversalUnit::doActions() {
                 }
             }
         }
+        if ((th.state == State::Stepping || th.state == State::PopDue) && th.action_cycle > cycle_)
+            next = std::min(next, th.action_cycle);
     }
+    next_action_ = next;
 }
 
 void TraversalUnit::pop(int t) {
@@ -217,10 +224,12 @@ void TraversalUnit::finish(int t) {
     Thread& th = threads_[size_t(t)];
     th.state = State::Done;
     th.action_cycle = cycle_;
+    ++done_threads_;
     th.done_seq = done_seq_++;
 }
 
 void TraversalUnit::output() {
+    if (done_threads_ == 0) return;
     int best = -1;
     for (size_t i = 0; i < threads_.size(); ++i) {
         const Thread& th = threads_[i];
@@ -242,6 +251,7 @@ void TraversalUnit::output() {
     rays_.release(best);
     stack_.clear(unsigned(best));
     th.state = State::Free;
+    --done_threads_;
 }
 
 void TraversalUnit::accept() {
@@ -332,18 +342,16 @@ uint64_t TraversalUnit::quietCycles() const {
     // cycles the threads wait for, or the end of the step datapath's busy time.
     if (acted_ || !step_queue_.empty()) return 0;
     // A condition that flips at cycle T (the first edge it holds or stops holding in) matters
-    // if T is the next edge or later (cycle_ is the next edge's cycle).
+    // if T is the next edge or later (cycle_ is the next edge's cycle). A thread's due action
+    // (next_action_, every action then being later than the edge just run) is one; a result
+    // finished now leaves next edge, but finishing is an action or follows a packet's accept
+    // (a channel operation), so it never ends a quiet edge.
     uint64_t wake = rtl::Clocked::kForever;
     auto flips = [&](uint64_t t) {
         if (t >= cycle_) wake = std::min(wake, t);
     };
     flips(step_busy_until_);  // busy while cycle_ < step_busy_until_
-    for (const Thread& th : threads_) {
-        if (th.state == State::Stepping || th.state == State::PopDue)
-            flips(th.action_cycle);  // acts once action_cycle <= cycle_
-        else if (th.state == State::Done)
-            flips(th.action_cycle + 1);  // leaves once action_cycle < cycle_
-    }
+    if (next_action_ != kNoAction) flips(next_action_);  // acts once action_cycle <= cycle_
     return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
 }
 

@@ -226,6 +226,9 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
     uint64_t step_busy_until_ = 0;             ///< a step is in the datapath while cycle_ < this
     bool busy_ = false;            ///< this cycle: a step started or a result was pushed
     bool acted_ = false;           ///< this cycle: a step started or a thread's action ran
+    static constexpr uint64_t kNoAction = UINT64_MAX;
+    uint64_t next_action_ = kNoAction;  ///< earliest action_cycle of a Stepping or PopDue thread
+    uint32_t done_threads_ = 0;         ///< threads in State::Done
     bool output_blocked_ = false;  ///< this cycle: a finished packet met a full result_out
     AcceptObserver accept_observer_;
 };
