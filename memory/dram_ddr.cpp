@@ -79,15 +79,14 @@ void DramDdr::accept(uint32_t c) {
 void DramDdr::respond(uint32_t c) {
     ChannelState& ch = channels_[c];
     rtl::Channel<rtl::MemResponse>& out = *ports_.responses[c];
-    if (!out.canPush()) return;
-    size_t best = ch.queue.size();
-    for (size_t i = 0; i < ch.queue.size(); ++i) {
-        const Request& r = ch.queue[i];
-        if (r.bursts_left != 0 || r.done > cycle_) continue;
-        if (best == ch.queue.size() || r.done < ch.queue[best].done) best = i;
+    if (ch.completed == 0 || !out.canPush()) return;
+    auto best = ch.queue.end();
+    for (auto it = ch.queue.begin(); it != ch.queue.end(); ++it) {
+        if (it->bursts_left != 0 || it->done > cycle_) continue;
+        if (best == ch.queue.end() || it->done < best->done) best = it;
     }
-    if (best == ch.queue.size()) return;
-    const Request& r = ch.queue[best];
+    if (best == ch.queue.end()) return;
+    const Request& r = *best;
     out.push(r.resp);
     if (r.req.write) {
         ++ch.stats.writes;
@@ -96,15 +95,15 @@ void DramDdr::respond(uint32_t c) {
         ++ch.stats.reads;
         ch.stats.bytes_read += r.req.size;
     }
-    ch.queue.erase(ch.queue.begin() + std::ptrdiff_t(best));
+    ch.queue.erase(best);
+    --ch.completed;
 }
 
-bool DramDdr::blockedByOlder(const ChannelState& ch, size_t i) const {
-    return ch.queue[i].blockers > 0;
+bool DramDdr::blockedByOlder(const Request& r) const {
+    return r.blockers > 0;
 }
 
-bool DramDdr::oldestOfBank(const ChannelState& ch, size_t i) const {
-    const Request& r = ch.queue[i];
+bool DramDdr::oldestOfBank(const ChannelState& ch, const Request& r) const {
     return ch.bank_pending[r.bank].front() == r.seq;
 }
 
@@ -151,6 +150,7 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
     r.next_burst_addr += cfg_.burstBytes();
     if (--r.bursts_left == 0) {
         r.done = end;
+        ++ch.completed;
         std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
         pending.erase(std::find(pending.begin(), pending.end(), r.seq));
     }
@@ -183,20 +183,18 @@ void DramDdr::schedule(uint32_t c) {
     ChannelState& ch = channels_[c];
     bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
     // 1. A column command that can issue now, oldest first.
-    for (size_t i = 0; i < ch.queue.size(); ++i) {
-        Request& r = ch.queue[i];
-        if (r.bursts_left == 0 || blockedByOlder(ch, i)) continue;
-        if (fcfs && !oldestOfBank(ch, i)) continue;
+    for (Request& r : ch.queue) {
+        if (r.bursts_left == 0 || blockedByOlder(r)) continue;
+        if (fcfs && !oldestOfBank(ch, r)) continue;
         if (colReady(ch, r)) {
             issueCol(ch, r);
             return;
         }
     }
     // 2. The ACT or PRE the oldest eligible request needs, if it can issue now.
-    for (size_t i = 0; i < ch.queue.size(); ++i) {
-        Request& r = ch.queue[i];
-        if (r.bursts_left == 0 || blockedByOlder(ch, i)) continue;
-        if (fcfs && !oldestOfBank(ch, i)) continue;
+    for (Request& r : ch.queue) {
+        if (r.bursts_left == 0 || blockedByOlder(r)) continue;
+        if (fcfs && !oldestOfBank(ch, r)) continue;
         Bank& b = ch.banks[r.bank];
         if (!b.open) {
             if (cycle_ >= b.next_act && cycle_ >= ch.next_act_rank[r.rank]) {

@@ -100,6 +100,7 @@ class DramDdr : public Dram {
         /// Per bank: the seq of its queued requests with bursts left, oldest first (the index
         /// behind oldestOfBank).
         std::vector<std::deque<uint64_t>> bank_pending;
+        uint32_t completed = 0;  ///< queued requests with every burst issued (to answer)
         uint64_t next_col_cmd = 0;            ///< tCCD
         uint64_t data_bus_free = 0;           ///< first cycle the data bus is free
         DdrChannelStats stats;
@@ -109,8 +110,8 @@ class DramDdr : public Dram {
     void accept(uint32_t c);
     void respond(uint32_t c);
     void schedule(uint32_t c);
-    bool blockedByOlder(const ChannelState& ch, size_t i) const;
-    bool oldestOfBank(const ChannelState& ch, size_t i) const;
+    bool blockedByOlder(const Request& r) const;
+    bool oldestOfBank(const ChannelState& ch, const Request& r) const;
     bool rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const;
     bool colReady(const ChannelState& ch, const Request& r) const;
     void issueCol(ChannelState& ch, Request& r);

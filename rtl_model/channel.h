@@ -21,7 +21,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <deque>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -130,6 +129,7 @@ public:
     /// `depth` >= 1 items.
     Channel(const char* name, size_t depth) : ChannelBase(name), depth_(depth) {
         if (depth == 0) throw std::invalid_argument(std::string(name) + ": channel depth must be >= 1");
+        ring_.resize(depth);
     }
 
     size_t depth() const { return depth_; }
@@ -137,36 +137,37 @@ public:
     size_t size() const {
         touch(kProducer | kConsumer);
         watchRoom();
-        return items_.size();
+        return count_;
     }
     bool empty() const {
         touch(kProducer | kConsumer);
         watchRoom();
-        return items_.empty();
+        return count_ == 0;
     }
 
     // ---- producer side ----
     bool canPush() const {
         touch(kProducer);
-        const bool room = items_.size() + staged_.size() < depth_;
+        const bool room = count_ + staged_ < depth_;
         if (!room) watchRoom();
         return room;
     }
     void push(const T& item) {
         if (!canPush()) throw std::logic_error(std::string(name()) + ": push to a full channel");
-        staged_.push_back(item);
+        ring_[slot(count_ + staged_)] = item;  // behind the committed items, room checked
+        ++staged_;
         requestUpdate(true);
     }
 
     // ---- consumer side ----
     bool canPop() const {
         touch(kConsumer);
-        return pops_ < items_.size();
+        return pops_ < count_;
     }
     /// The oldest item not yet popped this cycle.
     const T& front() const {
         if (!canPop()) throw std::logic_error(std::string(name()) + ": front of an empty channel");
-        return items_[pops_];
+        return ring_[slot(pops_)];
     }
     T pop() {
         T item = front();
@@ -181,30 +182,43 @@ public:
     /// idle cycles too; harmless if never called.
     void sampleCycle() {
         ++counters_.cycles;
-        counters_.occupancy_sum += items_.size();
-        if (items_.size() == depth_) ++counters_.full_cycles;
+        counters_.occupancy_sum += count_;
+        if (count_ == depth_) ++counters_.full_cycles;
     }
 
     /// Backdoor for tests and checks: every committed item, oldest first (no timing effect).
-    std::vector<T> peekAll() const { return std::vector<T>(items_.begin(), items_.end()); }
+    std::vector<T> peekAll() const {
+        std::vector<T> all;
+        for (size_t i = 0; i < count_; ++i) all.push_back(ring_[slot(i)]);
+        return all;
+    }
 
 protected:
     void update() override {
-        for (size_t i = 0; i < pops_; ++i) items_.pop_front();
+        // Pops leave the front; the staged items already sit behind the committed ones.
+        head_ = slot(pops_);
+        count_ = count_ - pops_ + staged_;
         counters_.pops += pops_;
+        counters_.pushes += staged_;
         pops_ = 0;
-        for (T& t : staged_) items_.push_back(std::move(t));
-        counters_.pushes += staged_.size();
-        staged_.clear();
+        staged_ = 0;
         update_requested_ = false;
-        if (items_.size() > counters_.max_occupancy) counters_.max_occupancy = items_.size();
+        if (count_ > counters_.max_occupancy) counters_.max_occupancy = count_;
     }
 
 private:
+    /// Ring index of the i-th item from the oldest committed one.
+    size_t slot(size_t i) const {
+        const size_t k = head_ + i;
+        return k >= depth_ ? k - depth_ : k;
+    }
+
     size_t depth_;
-    std::deque<T> items_;    ///< committed, oldest first
-    std::vector<T> staged_;  ///< pushed this cycle
-    size_t pops_ = 0;        ///< popped this cycle
+    std::vector<T> ring_;  ///< depth slots: count_ committed items from head_, then staged_ pushed
+    size_t head_ = 0;      ///< slot of the oldest committed item
+    size_t count_ = 0;     ///< committed items
+    size_t staged_ = 0;    ///< pushed this cycle
+    size_t pops_ = 0;      ///< popped this cycle
     ChannelCounters counters_;
 };
 
