@@ -79,13 +79,25 @@ void DramDdr::accept(uint32_t c) {
 void DramDdr::respond(uint32_t c) {
     ChannelState& ch = channels_[c];
     rtl::Channel<rtl::MemResponse>& out = *ports_.responses[c];
-    if (ch.completed == 0 || !out.canPush()) return;
+    if (ch.completed == 0 || cycle_ < ch.next_done || !out.canPush()) return;
+    // The earliest data end among the complete requests (the first in queue order of equal
+    // ones), and the next one after it (next_done: no answer is due before it).
     auto best = ch.queue.end();
+    uint64_t second = UINT64_MAX;
     for (auto it = ch.queue.begin(); it != ch.queue.end(); ++it) {
-        if (it->bursts_left != 0 || it->done > cycle_) continue;
-        if (best == ch.queue.end() || it->done < best->done) best = it;
+        if (it->bursts_left != 0) continue;
+        if (best == ch.queue.end() || it->done < best->done) {
+            if (best != ch.queue.end()) second = best->done;
+            best = it;
+        } else {
+            second = std::min(second, it->done);
+        }
     }
-    if (best == ch.queue.end()) return;
+    if (best == ch.queue.end() || best->done > cycle_) {
+        ch.next_done = best == ch.queue.end() ? UINT64_MAX : best->done;
+        return;
+    }
+    ch.next_done = second;
     const Request& r = *best;
     out.push(r.resp);
     if (r.req.write) {
@@ -103,9 +115,6 @@ bool DramDdr::blockedByOlder(const Request& r) const {
     return r.blockers > 0;
 }
 
-bool DramDdr::oldestOfBank(const ChannelState& ch, const Request& r) const {
-    return ch.bank_pending[r.bank].front() == r.seq;
-}
 
 bool DramDdr::rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const {
     for (const Request& r : ch.queue)
@@ -151,6 +160,7 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
     if (--r.bursts_left == 0) {
         r.done = end;
         ++ch.completed;
+        ch.next_done = std::min(ch.next_done, end);
         std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
         pending.erase(std::find(pending.begin(), pending.end(), r.seq));
     }
@@ -179,22 +189,44 @@ void DramDdr::issuePre(ChannelState& ch, uint32_t bank) {
     ++ch.stats.precharges;
 }
 
+std::vector<DramDdr::Request*>& DramDdr::eligible(ChannelState& ch) {
+    // Queued requests with bursts left, not waiting for an older one to the same bytes, oldest
+    // first; under FCFS only the oldest of each bank (the heads of bank_pending), so the bank
+    // heads are looked up (by seq: the queue is in seq order) instead of walking the queue.
+    std::vector<Request*>& out = eligible_;
+    out.clear();
+    if (cfg_.scheduler == DramScheduler::Fcfs) {
+        heads_.clear();
+        for (const std::deque<uint64_t>& p : ch.bank_pending)
+            if (!p.empty()) heads_.push_back(p.front());
+        std::sort(heads_.begin(), heads_.end());
+        for (uint64_t seq : heads_) {
+            auto it = std::lower_bound(ch.queue.begin(), ch.queue.end(), seq,
+                                       [](const Request& r, uint64_t s) { return r.seq < s; });
+            if (!blockedByOlder(*it)) out.push_back(&*it);
+        }
+        return out;
+    }
+    for (Request& r : ch.queue)
+        if (r.bursts_left != 0 && !blockedByOlder(r)) out.push_back(&r);
+    return out;
+}
+
 void DramDdr::schedule(uint32_t c) {
     ChannelState& ch = channels_[c];
     bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
+    std::vector<Request*>& candidates = eligible(ch);
     // 1. A column command that can issue now, oldest first.
-    for (Request& r : ch.queue) {
-        if (r.bursts_left == 0 || blockedByOlder(r)) continue;
-        if (fcfs && !oldestOfBank(ch, r)) continue;
+    for (Request* q : candidates) {
+        Request& r = *q;
         if (colReady(ch, r)) {
             issueCol(ch, r);
             return;
         }
     }
     // 2. The ACT or PRE the oldest eligible request needs, if it can issue now.
-    for (Request& r : ch.queue) {
-        if (r.bursts_left == 0 || blockedByOlder(r)) continue;
-        if (fcfs && !oldestOfBank(ch, r)) continue;
+    for (Request* q : candidates) {
+        Request& r = *q;
         Bank& b = ch.banks[r.bank];
         if (!b.open) {
             if (cycle_ >= b.next_act && cycle_ >= ch.next_act_rank[r.rank]) {

@@ -98,9 +98,10 @@ class DramDdr : public Dram {
         std::vector<uint64_t> next_act_rank;  ///< tRRD per rank
         std::deque<Request> queue;            ///< oldest first
         /// Per bank: the seq of its queued requests with bursts left, oldest first (the index
-        /// behind oldestOfBank).
+        /// behind the FCFS rule: only a bank's oldest such request may be served).
         std::vector<std::deque<uint64_t>> bank_pending;
         uint32_t completed = 0;  ///< queued requests with every burst issued (to answer)
+        uint64_t next_done = 0;  ///< no complete request's data ends before this cycle
         uint64_t next_col_cmd = 0;            ///< tCCD
         uint64_t data_bus_free = 0;           ///< first cycle the data bus is free
         DdrChannelStats stats;
@@ -111,7 +112,10 @@ class DramDdr : public Dram {
     void respond(uint32_t c);
     void schedule(uint32_t c);
     bool blockedByOlder(const Request& r) const;
-    bool oldestOfBank(const ChannelState& ch, const Request& r) const;
+    /// The requests schedule() may serve, oldest first (scratch storage reused).
+    std::vector<Request*>& eligible(ChannelState& ch);
+    std::vector<Request*> eligible_;
+    std::vector<uint64_t> heads_;
     bool rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const;
     bool colReady(const ChannelState& ch, const Request& r) const;
     void issueCol(ChannelState& ch, Request& r);
