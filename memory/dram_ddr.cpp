@@ -189,44 +189,26 @@ void DramDdr::issuePre(ChannelState& ch, uint32_t bank) {
     ++ch.stats.precharges;
 }
 
-std::vector<DramDdr::Request*>& DramDdr::eligible(ChannelState& ch) {
-    // Queued requests with bursts left, not waiting for an older one to the same bytes, oldest
-    // first; under FCFS only the oldest of each bank (the heads of bank_pending), so the bank
-    // heads are looked up (by seq: the queue is in seq order) instead of walking the queue.
-    std::vector<Request*>& out = eligible_;
-    out.clear();
-    if (cfg_.scheduler == DramScheduler::Fcfs) {
-        heads_.clear();
-        for (const std::deque<uint64_t>& p : ch.bank_pending)
-            if (!p.empty()) heads_.push_back(p.front());
-        std::sort(heads_.begin(), heads_.end());
-        for (uint64_t seq : heads_) {
-            auto it = std::lower_bound(ch.queue.begin(), ch.queue.end(), seq,
-                                       [](const Request& r, uint64_t s) { return r.seq < s; });
-            if (!blockedByOlder(*it)) out.push_back(&*it);
-        }
-        return out;
-    }
-    for (Request& r : ch.queue)
-        if (r.bursts_left != 0 && !blockedByOlder(r)) out.push_back(&r);
-    return out;
-}
-
 void DramDdr::schedule(uint32_t c) {
     ChannelState& ch = channels_[c];
     bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
-    std::vector<Request*>& candidates = eligible(ch);
+    // A request may be served if it has bursts left, waits for no older request to the same
+    // bytes and, under FCFS, is its bank's oldest one with bursts left.
+    auto eligible = [&](const Request& r) {
+        return r.bursts_left != 0 && !blockedByOlder(r) &&
+               (!fcfs || ch.bank_pending[r.bank].front() == r.seq);
+    };
     // 1. A column command that can issue now, oldest first.
-    for (Request* q : candidates) {
-        Request& r = *q;
+    for (Request& r : ch.queue) {
+        if (!eligible(r)) continue;
         if (colReady(ch, r)) {
             issueCol(ch, r);
             return;
         }
     }
     // 2. The ACT or PRE the oldest eligible request needs, if it can issue now.
-    for (Request* q : candidates) {
-        Request& r = *q;
+    for (Request& r : ch.queue) {
+        if (!eligible(r)) continue;
         Bank& b = ch.banks[r.bank];
         if (!b.open) {
             if (cycle_ >= b.next_act && cycle_ >= ch.next_act_rank[r.rank]) {

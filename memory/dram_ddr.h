@@ -112,10 +112,6 @@ class DramDdr : public Dram {
     void respond(uint32_t c);
     void schedule(uint32_t c);
     bool blockedByOlder(const Request& r) const;
-    /// The requests schedule() may serve, oldest first (scratch storage reused).
-    std::vector<Request*>& eligible(ChannelState& ch);
-    std::vector<Request*> eligible_;
-    std::vector<uint64_t> heads_;
     bool rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const;
     bool colReady(const ChannelState& ch, const Request& r) const;
     void issueCol(ChannelState& ch, Request& r);
