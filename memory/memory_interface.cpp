@@ -96,8 +96,7 @@ void MemoryInterface::forwardRequests() {
             ++s.read_requests;
         }
     }
-    for (uint32_t r = 0; r < n; ++r)
-        if (waiting >> r & 1) ++requester_stats_[r].stall_cycles;
+    for (uint64_t m = waiting; m; m &= m - 1) ++requester_stats_[__builtin_ctzll(m)].stall_cycles;
     last_waiting_ = waiting;
     last_full_ = full;
 }
@@ -110,7 +109,8 @@ void MemoryInterface::repeatOwn(uint64_t n) {
 void MemoryInterface::returnResponses() {
     const uint32_t n = uint32_t(responses_.size());
     std::vector<uint64_t>& offers = offers_;  // per requester: DRAM channels with a response for it
-    offers.assign(n, 0);
+    if (offers.size() != n) offers.assign(n, 0);  // all zero between edges
+    uint64_t offered = 0;                         // requesters with an offer
     for (uint32_t c = 0; c < dram_.channels(); ++c) {
         if (!dram_.responses[c]->canPop()) continue;
         uint32_t s = dram_.responses[c]->front().source;
@@ -119,10 +119,14 @@ void MemoryInterface::returnResponses() {
                                    std::to_string(c) + " for source " + std::to_string(s) +
                                    " but only " + std::to_string(n) + " requesters");
         offers[s] |= uint64_t(1) << c;
+        offered |= uint64_t(1) << s;
     }
-    for (uint32_t r = 0; r < n; ++r) {
-        if (offers[r] == 0 || !responses_[r]->canPush()) continue;
-        int c = response_arbiters_[r].grant(offers[r]);
+    for (uint64_t m = offered; m; m &= m - 1) {
+        const uint32_t r = uint32_t(__builtin_ctzll(m));
+        const uint64_t offer = offers[r];
+        offers[r] = 0;
+        if (!responses_[r]->canPush()) continue;
+        int c = response_arbiters_[r].grant(offer);
         rtl::MemResponse resp = dram_.responses[c]->pop();
         responses_[r]->push(resp);
         ++requester_stats_[r].responses;

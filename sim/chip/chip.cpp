@@ -236,6 +236,7 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
                      const std::vector<size_t>& watched_ran) override;
     std::vector<size_t> watch_unit_of;  ///< scheduler process id -> watchdog unit
     std::vector<size_t> ran_units;      ///< scratch of fallingEdge
+    std::vector<bool> front_unit;       ///< scheduler process id -> is a shading unit / ray source
     uint64_t mustSee(uint64_t from) const override;
     uint64_t syncCycle(uint64_t from) const override;
     void buildTraces();
@@ -578,7 +579,10 @@ void Chip::Impl::build() {
     for (size_t p = 0; p < pipes.size(); ++p) {
         Pipeline& pl = pipes[p];
         const std::string n = "pipeline" + std::to_string(p) + ".";
-        watchOf(withFront(pl, [](const auto& u) -> const rtl::Clocked& { return u; }));
+        const rtl::Clocked& front = withFront(pl, [](const auto& u) -> const rtl::Clocked& { return u; });
+        watchOf(front);
+        front_unit.resize(watch_unit_of.size(), false);
+        front_unit[scheduler->idOf(front)] = true;
         watchdog->addUnit(
             n + frontUnit(), [&pl] { return withFront(pl, [](const auto& u) { return u.progress(); }); },
             [&pl] { return withFront(pl, [](const auto& u) { return u.describe(); }); });
@@ -620,9 +624,12 @@ bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before,
     // No unit ran in the `idle_before` cycles before: no counter moved, no RGS finished.
     watchdog->skipIdle(idle_before);
     cycles_seen = cycle + 1;
-    if (!finished && !trace_opts.phase_starts.empty()) checkPhases(cycles_seen);
+    // Tiles start and frames end only in a cycle a shading unit (or ray source) ran in.
+    bool front_ran = false;
+    for (size_t id : watched_ran) front_ran = front_ran || (id < front_unit.size() && front_unit[id]);
+    if (front_ran && !finished && !trace_opts.phase_starts.empty()) checkPhases(cycles_seen);
     bool stop = false;
-    if (!finished && allDone()) {
+    if (front_ran && !finished && allDone()) {
         finished = true;
         frame_cycles = cycles_seen;
         stop = true;
