@@ -18,6 +18,7 @@
 
 #include "memory/cache.h"
 #include "memory/replacement.h"
+#include "support/config_test_util.h"
 #include "support/mem_cache_testbench.h"
 #include "rtl_model/params.h"
 #include "rtl_model/stats.h"
@@ -49,17 +50,9 @@ TEST(CacheConfig, RejectsBadFieldsByName) {
     rtl::ParamRegistry reg;
     CacheConfig declared;
     CacheConfig::declareParams(reg, "caches.node", declared);
-    for (const char* set :
-         {"caches.node.line_bytes=48", "caches.node.line_bytes=512", "caches.node.ways=0",
-          "caches.node.hit_latency=0", "caches.node.mshr_targets=0"}) {
-        try {
-            reg.set(set);
-            ADD_FAILURE() << set << " accepted";
-        } catch (const rtl::ConfigError& e) {
-            const std::string key = std::string(set).substr(0, std::string(set).find('='));
-            EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-        }
-    }
+    test::expectEachRefusedNamingItsKey(
+        reg, {"caches.node.line_bytes=48", "caches.node.line_bytes=512", "caches.node.ways=0",
+              "caches.node.hit_latency=0", "caches.node.mshr_targets=0"});
     EXPECT_NE(reg.explain().find("16..256 (a power of two)"), std::string::npos);
     // Keys that are fine alone but not together: refused by validate().
     // 16 KiB / 64 B / 3 ways is not a whole number of sets; 12 KiB / 64 B / 4 ways = 48 sets.

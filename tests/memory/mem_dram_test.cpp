@@ -22,6 +22,7 @@
 #include "memory/dram_simple.h"
 #include "rtl_model/params.h"
 #include "rtl_model/stats.h"
+#include "support/config_test_util.h"
 #include "support/rtl_test_util.h"
 
 namespace {
@@ -222,20 +223,14 @@ TEST(MemDramConfig, ParamsDeclaredWithRangesAndValidated) {
         EXPECT_NE(std::string(e.what()).find("dram.row_bytes"), std::string::npos);
     }
     // A power-of-two key's other values: refused by the registry, naming the key.
-    for (const char* set : {"dram.bus_bytes=6", "dram.burst_length=6", "dram.row_bytes=3000",
-                            "dram.interleave_bytes=96"}) {
-        try {
-            reg.set(set);
-            ADD_FAILURE() << set << " accepted";
-        } catch (const rtsim::rtl::ConfigError& e) {
-            const std::string key = std::string(set).substr(0, std::string(set).find('='));
-            EXPECT_NE(std::string(e.what()).find(key + ": expected an integer in"),
-                      std::string::npos)
-                << e.what();
-            EXPECT_NE(std::string(e.what()).find("(a power of two)"), std::string::npos)
-                << e.what();
-        }
-    }
+    rtsim::test::forEachRefusal(
+        reg,
+        {"dram.bus_bytes=6", "dram.burst_length=6", "dram.row_bytes=3000",
+         "dram.interleave_bytes=96"},
+        [](const std::string& key, const std::string& what) {
+            EXPECT_NE(what.find(key + ": expected an integer in"), std::string::npos) << what;
+            EXPECT_NE(what.find("(a power of two)"), std::string::npos) << what;
+        });
 }
 
 // ---- DDR timing ----

@@ -5,6 +5,7 @@
 // single-lane packet on a tiny tree, thread interleaving, and the statistics' invariants.
 #include <gtest/gtest.h>
 
+#include "support/config_test_util.h"
 #include "support/tu_testbench.h"
 #include "support/unit_test_scene.h"
 
@@ -802,18 +803,10 @@ TEST(TraversalUnitConfig, DeclaresItsParameters) {
     EXPECT_FALSE(reg.has("traversal.lanes"));
     reg.set("traversal.stack_depth=12");
     EXPECT_EQ(c.stack_depth, 12u);
-    for (const char* set :
-         {"traversal.threads=0", "traversal.threads=65", "traversal.stack_depth=0",
-          "traversal.stack_depth=257", "traversal.step_latency=0", "traversal.step_latency=65",
-          "traversal.format=fp64"}) {
-        try {
-            reg.set(set);
-            ADD_FAILURE() << set << " accepted";
-        } catch (const rtl::ConfigError& e) {
-            const std::string key = std::string(set).substr(0, std::string(set).find('='));
-            EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
-        }
-    }
+    test::expectEachRefusedNamingItsKey(
+        reg, {"traversal.threads=0", "traversal.threads=65", "traversal.stack_depth=0",
+              "traversal.stack_depth=257", "traversal.step_latency=0",
+              "traversal.step_latency=65", "traversal.format=fp64"});
     EXPECT_EQ(c.stack_depth, 12u) << "a refused value is not applied";
 }
 
