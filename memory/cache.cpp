@@ -246,9 +246,9 @@ uint64_t Cache::quietCycles() const {
     // Every change of state comes with a channel operation (fills and requests taken,
     // responses pushed); the one condition on the cycle number is the oldest pending
     // response's ready cycle (delivered once ready <= cycle_).
-    if (!responses_.empty() && responses_.front().ready >= cycle_)
-        return responses_.front().ready - cycle_;
-    return rtl::Clocked::kForever;
+    rtl::NextFlip flip(cycle_);
+    if (!responses_.empty()) flip.at(responses_.front().ready);
+    return flip.quietCycles();
 }
 
 void Cache::readBelow(uint64_t addr, uint32_t size, uint8_t* out) const {

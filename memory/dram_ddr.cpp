@@ -244,26 +244,23 @@ uint64_t DramDdr::quietCycles() const {
     // end): after an edge that issued nothing, the next edges repeat it until the first
     // threshold still ahead.
     if (acted_) return 0;
-    uint64_t wake = rtl::Clocked::kForever;
-    auto flips = [&](uint64_t t) {
-        if (t >= cycle_) wake = std::min(wake, t);
-    };
+    rtl::NextFlip flip(cycle_);
     auto minus = [](uint64_t a, uint64_t b) { return a > b ? a - b : 0; };
     for (const ChannelState& ch : channels_) {
         if (ch.queue.empty() && cfg_.row_policy != DramRowPolicy::Closed) continue;
         for (const Bank& b : ch.banks) {
-            flips(b.next_act);
-            flips(b.next_col);
-            flips(b.next_pre);
+            flip.at(b.next_act);
+            flip.at(b.next_col);
+            flip.at(b.next_pre);
         }
-        for (uint64_t t : ch.next_act_rank) flips(t);
-        flips(ch.next_col_cmd);
-        flips(minus(ch.data_bus_free, cfg_.tCL));   // cycle_ + tCL >= data_bus_free
-        flips(minus(ch.data_bus_free, cfg_.tCWL));  // cycle_ + tCWL >= data_bus_free
+        for (uint64_t t : ch.next_act_rank) flip.at(t);
+        flip.at(ch.next_col_cmd);
+        flip.at(minus(ch.data_bus_free, cfg_.tCL));   // cycle_ + tCL >= data_bus_free
+        flip.at(minus(ch.data_bus_free, cfg_.tCWL));  // cycle_ + tCWL >= data_bus_free
         for (const Request& r : ch.queue)
-            if (r.bursts_left == 0) flips(r.done);  // answered once done <= cycle_
+            if (r.bursts_left == 0) flip.at(r.done);  // answered once done <= cycle_
     }
-    return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
+    return flip.quietCycles();
 }
 
 void registerDdrStats(rtl::StatsRegistry& stats, const std::string& prefix, const DramConfig& cfg,

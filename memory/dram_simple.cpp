@@ -77,11 +77,10 @@ void DramSimple::tick() {
 uint64_t DramSimple::quietCycles() const {
     // Requests taken and responses pushed are channel operations; the one condition on the
     // cycle number is each queue's oldest request's ready cycle (answered once ready <= cycle_).
-    uint64_t wake = rtl::Clocked::kForever;
+    rtl::NextFlip flip(cycle_);
     for (const ChannelState& ch : channels_)
-        if (!ch.queue.empty() && ch.queue.front().ready >= cycle_)
-            wake = std::min(wake, ch.queue.front().ready);
-    return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
+        if (!ch.queue.empty()) flip.at(ch.queue.front().ready);
+    return flip.quietCycles();
 }
 
 void registerSimpleDramStats(rtl::StatsRegistry& stats, const std::string& prefix,

@@ -24,6 +24,24 @@
 
 namespace rtsim::rtl {
 
+/// How a unit finds its quietCycles(): each condition on the cycle number that could end the
+/// quiet run is named by the first cycle it flips in (`at(t)`); a flip before the next edge is
+/// one the edge just run already saw and does not count. quietCycles() is the distance from the
+/// next edge to the earliest flip, or Clocked::kForever if there is none.
+class NextFlip {
+  public:
+    /// `next_edge`: the cycle number of the unit's next edge.
+    explicit NextFlip(uint64_t next_edge) : next_(next_edge) {}
+    void at(uint64_t t) {
+        if (t >= next_ && t < wake_) wake_ = t;
+    }
+    uint64_t quietCycles() const;
+
+  private:
+    uint64_t next_;
+    uint64_t wake_ = std::numeric_limits<uint64_t>::max();
+};
+
 class Clocked {
   public:
     /// quietCycles(): no edge is needed until a channel the process uses changes.
@@ -74,5 +92,9 @@ class Clocked {
     std::vector<uint64_t*> per_cycle_;
     std::vector<uint64_t> before_, step_;
 };
+
+inline uint64_t NextFlip::quietCycles() const {
+    return wake_ == std::numeric_limits<uint64_t>::max() ? Clocked::kForever : wake_ - next_;
+}
 
 }  // namespace rtsim::rtl

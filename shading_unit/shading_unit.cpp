@@ -767,8 +767,9 @@ uint64_t ShadingUnit::quietCycles() const {
     // lane's exit from the shading pipeline (shaded once exit <= cycle).
     const Impl& m = *impl_;
     if (m.acted) return 0;
-    if (!m.pipe.empty() && m.pipe.front().exit >= m.cycle) return m.pipe.front().exit - m.cycle;
-    return rtl::Clocked::kForever;
+    rtl::NextFlip flip(m.cycle);
+    if (!m.pipe.empty()) flip.at(m.pipe.front().exit);
+    return flip.quietCycles();
 }
 
 bool ShadingUnit::done() const {

@@ -86,8 +86,9 @@ uint64_t RaySource::quietCycles() const {
     // edge at which cycle_ + 1 reaches the next packet's recorded cycle.
     if (next_ >= packets_.size() || pace_ != RaySourcePace::Recorded) return rtl::Clocked::kForever;
     const uint64_t due = trace_.packets[packets_[next_]].cycle;  // sent once cycle_ + 1 >= due
-    const uint64_t at = due > 0 ? due - 1 : 0;
-    return at >= cycle_ ? at - cycle_ : rtl::Clocked::kForever;
+    rtl::NextFlip flip(cycle_);
+    flip.at(due > 0 ? due - 1 : 0);
+    return flip.quietCycles();
 }
 
 std::string RaySource::describe() const {

@@ -346,13 +346,10 @@ uint64_t TraversalUnit::quietCycles() const {
     // (next_action_, every action then being later than the edge just run) is one; a result
     // finished now leaves next edge, but finishing is an action or follows a packet's accept
     // (a channel operation), so it never ends a quiet edge.
-    uint64_t wake = rtl::Clocked::kForever;
-    auto flips = [&](uint64_t t) {
-        if (t >= cycle_) wake = std::min(wake, t);
-    };
-    flips(step_busy_until_);  // busy while cycle_ < step_busy_until_
-    if (next_action_ != kNoAction) flips(next_action_);  // acts once action_cycle <= cycle_
-    return wake == rtl::Clocked::kForever ? wake : wake - cycle_;
+    rtl::NextFlip flip(cycle_);
+    flip.at(step_busy_until_);  // busy while cycle_ < step_busy_until_
+    if (next_action_ != kNoAction) flip.at(next_action_);  // acts once action_cycle <= cycle_
+    return flip.quietCycles();
 }
 
 void TraversalUnit::syncStackStats() {
