@@ -130,8 +130,6 @@ void Scheduler::step(uint64_t t) {
     uint64_t obs_cycle = kNever;
     bool obs_ran = false;
     watched_now_.clear();
-    // Each domain's next edge after t (what a commit wakes its processes for).
-    for (size_t d = 0; d < domains_.size(); ++d) next_edge_[d] = t / domains_[d].period + 1;
     // The processes due now, in the order they were added (as SystemC runs them).
     due_.clear();
     while (!calendar_.empty() && calendar_.top().time == t) {
@@ -166,7 +164,10 @@ void Scheduler::step(uint64_t t) {
             if (pr.watched) watched_now_.push_back(i);
         }
     }
-    // The update phase: commit, and wake every end of a changed channel for its next edge.
+    // The update phase: commit, and wake every end of a changed channel for its next edge
+    // (each domain's next edge after t).
+    if (!pending_.empty())
+        for (size_t d = 0; d < domains_.size(); ++d) next_edge_[d] = t / domains_[d].period + 1;
     for (ChannelBase* ch : pending_) {
         ch->commit();
         for (const ChannelBase::End& e : ch->ends()) {
@@ -194,12 +195,11 @@ void Scheduler::step(uint64_t t) {
     }
     if (neg_cycle_ != kNever && t == neg_cycle_ * o.period + o.neg) {
         if (neg_cycle_ == next_must_) syncTime(t);  // the watchdog may fire: its report's time
-        fallingEdge(t);
+        fallingEdge();
     }
 }
 
-void Scheduler::fallingEdge(uint64_t t) {
-    (void)t;
+void Scheduler::fallingEdge() {
     const uint64_t c = neg_cycle_;
     neg_cycle_ = kNever;
     const uint64_t idle_before = c - seen_;
@@ -216,6 +216,11 @@ void Scheduler::syncTime(uint64_t t) {
 void Scheduler::setYieldEvery(sc_core::sc_time every) {
     yield_every_ = std::max<uint64_t>(1, every.value());
     next_yield_ = yield_every_;
+}
+
+uint64_t Scheduler::fallingEdgesUpTo(int domain, uint64_t time) const {
+    const Domain& d = domains_.at(size_t(domain));
+    return time >= d.neg ? (time - d.neg) / d.period + 1 : 0;
 }
 
 void Scheduler::finish() {

@@ -82,6 +82,8 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     void setYieldEvery(sc_core::sc_time every);
     /// The time the simulation stopped at (SystemC time units; after it stopped).
     uint64_t stopTime() const { return stop_time_; }
+    /// Falling edges of `domain` at or before `time` (SystemC time units).
+    uint64_t fallingEdgesUpTo(int domain, uint64_t time) const;
 
     /// Process edges run (clockEdge calls) and edges accounted without running.
     uint64_t edgesRun() const { return edges_run_; }
@@ -114,7 +116,7 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     void channelChanged(ChannelBase& ch) override;
     void catchUpProcess(Process& pr, uint64_t cycle);
     void setWake(size_t i, uint64_t cycle);
-    void fallingEdge(uint64_t t);
+    void fallingEdge();
     /// Waits until SystemC time `t` (no-op if there already).
     void syncTime(uint64_t t);
 

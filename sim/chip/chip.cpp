@@ -661,9 +661,7 @@ uint64_t Chip::Impl::syncCycle(uint64_t from) const {
 void Chip::Impl::finishStats() {
     if (!finished) {
         // Stopped by the watchdog or an error: the chip cycles whose falling edge had come.
-        const uint64_t now = scheduler->stopTime();
-        const uint64_t p = chip_period.value(), neg = (chip_period * 0.5).value();
-        frame_cycles = now >= neg ? (now - neg) / p + 1 : 0;
+        frame_cycles = scheduler->fallingEdgesUpTo(chip_domain, scheduler->stopTime());
     }
     dram_cycles = dram->cycles();
     units = {};
