@@ -12,3 +12,8 @@ target_link_libraries(golden_vs_embree PRIVATE rtsim_embree rtsim_golden rtsim_s
                       nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(golden_vs_embree PRIVATE
   RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")
+
+add_executable(kdtree_build kdtree_build.cpp)
+target_link_libraries(kdtree_build PRIVATE rtsim_scene CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(kdtree_build PRIVATE
+  RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")

@@ -15,10 +15,18 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <memory>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
+#include <tbb/task_group.h>
+
+#include "scene/content_hash.h"
 #include "scene/kdtree_clip.h"
 
 namespace rtsim {
@@ -35,6 +43,8 @@ struct Event {
     uint32_t tri;
     uint8_t axis;
     uint8_t type;
+    Event() {}  // left uninitialised: buffers are sized first and then written
+    Event(float p, uint32_t t, uint8_t a, uint8_t ty) : pos(p), tri(t), axis(a), type(ty) {}
 };
 
 bool eventLess(const Event& a, const Event& b) {
@@ -73,193 +83,355 @@ struct SplitChoice {
     float pos = 0.0f;
     bool planar_left = true;
     double cost = 0.0;  ///< unnormalised (times the cell's surface area)
+    size_t axis_begin = 0, axis_end = 0;  ///< the split axis's events in the node's list
+};
+
+/// Per-thread scratch indexed by triangle id, valid only within the node being split.
+struct Scratch {
+    std::vector<uint8_t> side;   ///< classification in the current node
+    std::vector<uint32_t> slot;  ///< index of a straddling triangle's clipped bounds
+    std::vector<uint8_t> event_side;  ///< per event of the node being split: its side
+    void ensure(size_t n) {
+        if (side.size() < n) {
+            side.resize(n);
+            slot.resize(n);
+        }
+    }
+};
+
+/// Event buffers for reuse. Each node's events are released once its children's are
+/// written, and the children's are smaller: recycling the buffers saves the allocator calls
+/// and, above all, the page faults of fresh memory (most of the build's system time).
+class EventPool {
+public:
+    /// An empty buffer with room for at least n events.
+    std::vector<Event> acquire(size_t n) {
+        std::vector<std::vector<Event>>& spares = spares_.local();
+        size_t best = spares.size();
+        for (size_t i = 0; i < spares.size(); ++i)
+            if (spares[i].capacity() >= n &&
+                (best == spares.size() || spares[i].capacity() < spares[best].capacity()))
+                best = i;
+        std::vector<Event> v;
+        if (best < spares.size()) {
+            v = std::move(spares[best]);
+            spares[best] = std::move(spares.back());
+            spares.pop_back();
+        }
+        v.reserve(n);
+        return v;
+    }
+
+    /// Return a buffer; the pool keeps the largest few per thread.
+    void release(std::vector<Event>& v) {
+        if (v.capacity() == 0) return;
+        v.clear();
+        std::vector<std::vector<Event>>& spares = spares_.local();
+        spares.push_back(std::move(v));
+        v = std::vector<Event>();
+        if (spares.size() > kKeep) {
+            auto smallest = std::min_element(spares.begin(), spares.end(), [](auto& a, auto& b) {
+                return a.capacity() < b.capacity();
+            });
+            *smallest = std::move(spares.back());
+            spares.pop_back();
+        }
+    }
+
+private:
+    static constexpr size_t kKeep = 6;
+    tbb::enumerable_thread_specific<std::vector<std::vector<Event>>> spares_;
+};
+
+/// A subtree built by one task, laid out as the serial builder would lay out a tree rooted
+/// at it: its root at index 0, the children of an inner node adjacent, child indices and
+/// leaf offsets local to this subtree.
+struct Subtree {
+    std::vector<KdNode> nodes;
+    std::vector<uint32_t> tri_ids;
+    uint32_t max_depth = 0;
+};
+
+/// The top of the tree when subtrees are built in parallel: either one serial subtree, or an
+/// inner node whose two children are parts themselves.
+struct Part {
+    bool split = false;
+    KdNode node;                       ///< the inner node (split parts)
+    std::unique_ptr<Part> left, right;  ///< split parts
+    Subtree subtree;                    ///< leaf parts
 };
 
 class KdBuilder {
 public:
-    KdBuilder(const std::vector<Triangle>& tris, const KdBuildParams& params, KdTree& tree)
-        : tris_(tris), params_(params), tree_(tree), side_(tris.size(), kBoth),
-          box_(tris.size()) {}
+    KdBuilder(const std::vector<Triangle>& tris, const KdBuildParams& params, int depth_limit,
+              uint32_t parallel_cutoff)
+        : tris_(tris), params_(params), depth_limit_(depth_limit),
+          parallel_cutoff_(parallel_cutoff) {}
 
-    void build(std::vector<Event>& events, uint32_t count, const Aabb& cell, int depth_limit) {
-        depth_limit_ = depth_limit;
-        tree_.nodes.clear();
-        tree_.nodes.emplace_back();
-        buildNode(0, events, count, cell, 0);
+    /// Build the part rooted at a cell: split nodes in parallel tasks while they hold at least
+    /// parallel_cutoff triangles, serial subtrees below that.
+    std::unique_ptr<Part> buildPart(std::vector<Event>& events, uint32_t n, const Aabb& cell,
+                                    int depth) {
+        auto part = std::make_unique<Part>();
+        if (n < parallel_cutoff_) {
+            buildSerial(part->subtree, events, n, cell, depth);
+            return part;
+        }
+        Children c;
+        SplitChoice split;
+        if (n > 0 && depth < depth_limit_) split = findPlane(events, n, cell, true);
+        if (!split.found) {
+            part->subtree.nodes.emplace_back();
+            makeLeaf(part->subtree, 0, events, depth);
+            pool_.release(events);
+            return part;
+        }
+        splitEvents(events, split, cell, c);
+        part->split = true;
+        part->node = KdNode::makeInner(split.axis, split.pos, 0);
+        tbb::task_group group;
+        group.run([&] { part->left = buildPart(c.events_left, c.n_left, c.left_cell, depth + 1); });
+        part->right = buildPart(c.events_right, c.n_right, c.right_cell, depth + 1);
+        group.wait();
+        return part;
     }
 
-    uint32_t maxDepth() const { return max_depth_; }
-
 private:
-    SplitChoice findPlane(const std::vector<Event>& events, uint32_t n, const Aabb& cell) const {
-        SplitChoice best;
+    struct Children {
+        std::vector<Event> events_left, events_right;
+        uint32_t n_left = 0, n_right = 0;
+        Aabb left_cell, right_cell;
+    };
+
+    /// The best plane of a node: the first candidate, in (axis, position) order, of least
+    /// cost strictly below the leaf's. The axes are swept in parallel in large nodes; the
+    /// result is the same.
+    SplitChoice findPlane(const std::vector<Event>& events, uint32_t n, const Aabb& cell,
+                          bool parallel) const {
+        SplitChoice leaf;
+        leaf.cost = params_.intersect_cost * double(n) * surfaceArea(cell);
+        const Event* ev = events.data();
+        const size_t m = events.size();
+        size_t bounds[4] = {0, 0, 0, 0};  // axis a's events: [bounds[a], bounds[a + 1])
+        for (int a = 0; a < 3; ++a)
+            bounds[a + 1] = size_t(std::partition_point(ev + bounds[a], ev + m,
+                                                        [a](const Event& e) { return e.axis <= a; }) - ev);
+        SplitChoice per_axis[3] = {leaf, leaf, leaf};
+        auto sweep = [&](int a) { sweepAxis(ev, bounds[a], bounds[a + 1], a, n, cell, per_axis[a]); };
+        if (parallel) tbb::parallel_invoke([&] { sweep(0); }, [&] { sweep(1); }, [&] { sweep(2); });
+        else for (int a = 0; a < 3; ++a) sweep(a);
+        SplitChoice best = leaf;
+        for (const SplitChoice& c : per_axis)
+            if (c.found && c.cost < best.cost) best = c;
+        return best;
+    }
+
+    /// Sweep one axis's sorted events [begin, end), improving `best` (strictly) in order.
+    void sweepAxis(const Event* ev, size_t begin, size_t end, int axis, uint32_t n,
+                   const Aabb& cell, SplitChoice& best) const {
         const double sa = surfaceArea(cell);
         const double kt = params_.traversal_cost;
         const double ki = params_.intersect_cost;
         const double lambda = params_.empty_bonus;
-        best.cost = ki * double(n) * sa;  // the leaf: a split must beat it strictly
-        size_t i = 0;
-        const size_t m = events.size();
-        while (i < m) {
-            const int axis = events[i].axis;
-            uint32_t nl = 0, nr = n;
-            const float lo = cell.lo[axis], hi = cell.hi[axis];
-            // Child areas as a function of the plane: 2 (e1 e2 + (e1 + e2) * length).
-            const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-            const double e1 = double(cell.hi[a1]) - double(cell.lo[a1]);
-            const double e2 = double(cell.hi[a2]) - double(cell.lo[a2]);
-            const double cap = 2.0 * e1 * e2, side = 2.0 * (e1 + e2);
-            while (i < m && events[i].axis == axis) {
-                const float p = events[i].pos;
-                uint32_t p_end = 0, p_planar = 0, p_start = 0;
-                while (i < m && events[i].axis == axis && events[i].pos == p &&
-                       events[i].type == kEnd) {
-                    ++p_end;
-                    ++i;
+        uint32_t nl = 0, nr = n;
+        const float lo = cell.lo[axis], hi = cell.hi[axis];
+        // Child areas as a function of the plane: 2 (e1 e2 + (e1 + e2) * length).
+        const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+        const double e1 = double(cell.hi[a1]) - double(cell.lo[a1]);
+        const double e2 = double(cell.hi[a2]) - double(cell.lo[a2]);
+        const double cap = 2.0 * e1 * e2, side = 2.0 * (e1 + e2);
+        size_t i = begin;
+        while (i < end) {
+            // The events at one position: ends, then planars, then starts.
+            const float p = ev[i].pos;
+            const size_t group = i;
+            while (i < end && ev[i].pos == p && ev[i].type == kEnd) ++i;
+            const uint32_t p_end = uint32_t(i - group);
+            const size_t planar_from = i;
+            while (i < end && ev[i].pos == p && ev[i].type == kPlanar) ++i;
+            const uint32_t p_planar = uint32_t(i - planar_from);
+            const size_t start_from = i;
+            while (i < end && ev[i].pos == p) ++i;
+            const uint32_t p_start = uint32_t(i - start_from);
+            const uint32_t np = p_planar;
+            nr -= p_planar + p_end;
+            if (lo < p && p < hi) {
+                const double sl = cap + side * (double(p) - double(lo));
+                const double sr = cap + side * (double(hi) - double(p));
+                auto cost = [&](uint32_t cl, uint32_t cr) {
+                    double c = kt * sa + ki * (sl * double(cl) + sr * double(cr));
+                    return (cl == 0 || cr == 0) ? lambda * c : c;
+                };
+                const double c_left = cost(nl + np, nr);
+                const double c_right = cost(nl, nr + np);
+                const bool planar_left = c_left <= c_right;
+                const double c = planar_left ? c_left : c_right;
+                if (c < best.cost) {
+                    best.found = true;
+                    best.axis = axis;
+                    best.pos = p;
+                    best.planar_left = planar_left;
+                    best.cost = c;
+                    best.axis_begin = begin;
+                    best.axis_end = end;
                 }
-                while (i < m && events[i].axis == axis && events[i].pos == p &&
-                       events[i].type == kPlanar) {
-                    ++p_planar;
-                    ++i;
-                }
-                while (i < m && events[i].axis == axis && events[i].pos == p &&
-                       events[i].type == kStart) {
-                    ++p_start;
-                    ++i;
-                }
-                const uint32_t np = p_planar;
-                nr -= p_planar + p_end;
-                if (lo < p && p < hi) {
-                    const double sl = cap + side * (double(p) - double(lo));
-                    const double sr = cap + side * (double(hi) - double(p));
-                    auto cost = [&](uint32_t cl, uint32_t cr) {
-                        double c = kt * sa + ki * (sl * double(cl) + sr * double(cr));
-                        return (cl == 0 || cr == 0) ? lambda * c : c;
-                    };
-                    const double c_left = cost(nl + np, nr);
-                    const double c_right = cost(nl, nr + np);
-                    const bool planar_left = c_left <= c_right;
-                    const double c = planar_left ? c_left : c_right;
-                    if (c < best.cost) {
-                        best.found = true;
-                        best.axis = axis;
-                        best.pos = p;
-                        best.planar_left = planar_left;
-                        best.cost = c;
-                    }
-                }
-                nl += p_start + p_planar;
             }
+            nl += p_start + p_planar;
         }
-        return best;
     }
 
-    void makeLeaf(uint32_t index, const std::vector<Event>& events, int depth) {
-        const size_t first = tree_.tri_ids.size();
+    void makeLeaf(Subtree& out, uint32_t index, const std::vector<Event>& events, int depth) {
+        const size_t first = out.tri_ids.size();
         for (const Event& e : events)
-            if (e.axis == 0 && e.type != kEnd) tree_.tri_ids.push_back(e.tri);
-        std::sort(tree_.tri_ids.begin() + first, tree_.tri_ids.end());
-        const size_t count = tree_.tri_ids.size() - first;
+            if (e.axis == 0 && e.type != kEnd) out.tri_ids.push_back(e.tri);
+        std::sort(out.tri_ids.begin() + first, out.tri_ids.end());
+        const size_t count = out.tri_ids.size() - first;
         if (count > kKdMaxPayload || first > 0xFFFFFFFFu)
             throw std::runtime_error("kdtree: leaf list too large for the 8-byte node format");
-        tree_.nodes[index] = KdNode::makeLeaf(uint32_t(count), uint32_t(first));
-        max_depth_ = std::max(max_depth_, uint32_t(depth));
+        out.nodes[index] = KdNode::makeLeaf(uint32_t(count), uint32_t(first));
+        out.max_depth = std::max(out.max_depth, uint32_t(depth));
     }
 
-    void buildNode(uint32_t index, std::vector<Event>& events, uint32_t n, const Aabb& cell,
-                   int depth) {
+    void buildSerial(Subtree& out, std::vector<Event>& events, uint32_t n, const Aabb& cell,
+                     int depth) {
+        out.nodes.emplace_back();
+        buildNode(out, 0, events, n, cell, depth);
+    }
+
+    void buildNode(Subtree& out, uint32_t index, std::vector<Event>& events, uint32_t n,
+                   const Aabb& cell, int depth) {
         SplitChoice split;
-        if (n > 0 && depth < depth_limit_) split = findPlane(events, n, cell);
+        if (n > 0 && depth < depth_limit_) split = findPlane(events, n, cell, false);
+        Children c;
         if (!split.found) {
-            makeLeaf(index, events, depth);
+            makeLeaf(out, index, events, depth);
+            pool_.release(events);
             return;
         }
+        splitEvents(events, split, cell, c);
+        const size_t left_index = out.nodes.size();
+        if (left_index + 1 > kKdMaxPayload)
+            throw std::runtime_error("kdtree: more nodes than the 8-byte node format addresses");
+        out.nodes.emplace_back();
+        out.nodes.emplace_back();
+        out.nodes[index] = KdNode::makeInner(split.axis, split.pos, uint32_t(left_index));
+        buildNode(out, uint32_t(left_index), c.events_left, c.n_left, c.left_cell, depth + 1);
+        buildNode(out, uint32_t(left_index + 1), c.events_right, c.n_right, c.right_cell,
+                  depth + 1);
+    }
+
+    /// Split a node's sorted events at the chosen plane into the children's sorted events
+    /// (the parent's are released).
+    void splitEvents(std::vector<Event>& events, const SplitChoice& split, const Aabb& cell,
+                     Children& c) {
+        Scratch& scratch = scratch_.local();
+        scratch.ensure(tris_.size());
+        uint8_t* side = scratch.side.data();
+        uint32_t* slot = scratch.slot.data();
         const int k = split.axis;
         const float p = split.pos;
-        // Classify: every triangle starts as straddling, one pass over the split axis.
-        for (const Event& e : events) side_[e.tri] = kBoth;
-        for (const Event& e : events) {
-            if (e.axis != k) continue;
-            if (e.type == kEnd && e.pos <= p) side_[e.tri] = kLeftOnly;
-            else if (e.type == kStart && e.pos >= p) side_[e.tri] = kRightOnly;
-            else if (e.type == kPlanar) {
-                if (e.pos < p || (e.pos == p && split.planar_left)) side_[e.tri] = kLeftOnly;
-                else side_[e.tri] = kRightOnly;
+        // Classify from the split axis's events alone: every triangle has a start and an end
+        // (start first in the sorted order) or one planar event there.
+        for (size_t i = split.axis_begin; i < split.axis_end; ++i) {
+            const Event& e = events[i];
+            if (e.type == kStart) side[e.tri] = e.pos >= p ? kRightOnly : kBoth;
+            else if (e.type == kEnd) {
+                if (e.pos <= p) side[e.tri] = kLeftOnly;
+            } else {
+                side[e.tri] = (e.pos < p || (e.pos == p && split.planar_left)) ? kLeftOnly
+                                                                               : kRightOnly;
             }
         }
-        // Split the sorted events of one-sided triangles, recover the clipped bounds of the
-        // straddling ones from their events.
-        std::vector<Event> left_only, right_only;
-        left_only.reserve(events.size());
-        right_only.reserve(events.size());
+        // Count the one-sided events and recover the clipped bounds of the straddling
+        // triangles from their events (axis 0 comes first: it assigns the slot). Each
+        // event's side is kept for the second pass.
+        size_t left_events = 0, right_events = 0;
+        std::vector<Aabb> boxes;
         std::vector<uint32_t> both;
-        uint32_t n_left = 0, n_right = 0;
-        for (const Event& e : events) {
-            const Side s = Side(side_[e.tri]);
+        std::vector<uint8_t>& sides = scratch.event_side;
+        const size_t m = events.size();
+        const Event* ev = events.data();
+        sides.resize(m);
+        uint8_t* es = sides.data();
+        for (size_t i = 0; i < m; ++i) {
+            const Event& e = ev[i];
+            const uint8_t s = side[e.tri];
+            es[i] = s;
+            const bool counts = e.axis == 0 && e.type != kEnd;
             if (s == kLeftOnly) {
-                left_only.push_back(e);
-                if (e.axis == 0 && e.type != kEnd) ++n_left;
+                ++left_events;
+                c.n_left += counts;
             } else if (s == kRightOnly) {
-                right_only.push_back(e);
-                if (e.axis == 0 && e.type != kEnd) ++n_right;
+                ++right_events;
+                c.n_right += counts;
             } else {
-                Aabb& b = box_[e.tri];
+                if (counts) {
+                    slot[e.tri] = uint32_t(both.size());
+                    both.push_back(e.tri);
+                    boxes.emplace_back();
+                }
+                Aabb& b = boxes[slot[e.tri]];
                 if (e.type != kEnd) b.lo[e.axis] = e.pos;
                 if (e.type != kStart) b.hi[e.axis] = e.pos;
-                if (e.axis == 0 && e.type != kEnd) both.push_back(e.tri);
             }
         }
-        std::vector<Event>().swap(events);  // the parent's events are no longer needed
-        Aabb left_cell = cell, right_cell = cell;
-        left_cell.hi[k] = p;
-        right_cell.lo[k] = p;
+        c.left_cell = cell;
+        c.right_cell = cell;
+        c.left_cell.hi[k] = p;
+        c.right_cell.lo[k] = p;
         std::vector<Event> new_left, new_right;
-        for (uint32_t t : both) {
-            const Aabb& b = box_[t];
+        for (size_t j = 0; j < both.size(); ++j) {
+            const uint32_t t = both[j];
+            const Aabb& b = boxes[j];
             Aabb bl, br;
             if (params_.perfect_splits) {
                 const Triangle& tri = tris_[t];
-                bl = intersectBoxes(clipTriangleToBox(tri.p[0], tri.p[1], tri.p[2], left_cell), b);
-                br = intersectBoxes(clipTriangleToBox(tri.p[0], tri.p[1], tri.p[2], right_cell), b);
+                bl = intersectBoxes(clipTriangleToBox(tri.p[0], tri.p[1], tri.p[2], c.left_cell), b);
+                br = intersectBoxes(clipTriangleToBox(tri.p[0], tri.p[1], tri.p[2], c.right_cell), b);
                 if (bl.empty() && br.empty()) {
                     // Only possible through rounding on a sliver: keep it on both sides.
-                    bl = intersectBoxes(b, left_cell);
-                    br = intersectBoxes(b, right_cell);
+                    bl = intersectBoxes(b, c.left_cell);
+                    br = intersectBoxes(b, c.right_cell);
                 }
             } else {
-                bl = intersectBoxes(b, left_cell);
-                br = intersectBoxes(b, right_cell);
+                bl = intersectBoxes(b, c.left_cell);
+                br = intersectBoxes(b, c.right_cell);
             }
             if (!bl.empty()) {
                 appendEvents(bl, t, new_left);
-                ++n_left;
+                ++c.n_left;
             }
             if (!br.empty()) {
                 appendEvents(br, t, new_right);
-                ++n_right;
+                ++c.n_right;
             }
         }
         std::sort(new_left.begin(), new_left.end(), eventLess);
         std::sort(new_right.begin(), new_right.end(), eventLess);
-        std::vector<Event> events_left(left_only.size() + new_left.size());
-        std::merge(left_only.begin(), left_only.end(), new_left.begin(), new_left.end(),
-                   events_left.begin(), eventLess);
-        std::vector<Event>().swap(left_only);
-        std::vector<Event>().swap(new_left);
-        std::vector<Event> events_right(right_only.size() + new_right.size());
-        std::merge(right_only.begin(), right_only.end(), new_right.begin(), new_right.end(),
-                   events_right.begin(), eventLess);
-        std::vector<Event>().swap(right_only);
-        std::vector<Event>().swap(new_right);
-
-        const size_t left_index = tree_.nodes.size();
-        if (left_index + 1 > kKdMaxPayload)
-            throw std::runtime_error("kdtree: more nodes than the 8-byte node format addresses");
-        tree_.nodes.emplace_back();
-        tree_.nodes.emplace_back();
-        tree_.nodes[index] = KdNode::makeInner(k, p, uint32_t(left_index));
-        buildNode(uint32_t(left_index), events_left, n_left, left_cell, depth + 1);
-        buildNode(uint32_t(left_index + 1), events_right, n_right, right_cell, depth + 1);
+        // One pass: the parent's one-sided events, already sorted, merged with the new ones.
+        c.events_left = pool_.acquire(left_events + new_left.size());
+        c.events_right = pool_.acquire(right_events + new_right.size());
+        c.events_left.resize(left_events + new_left.size());
+        c.events_right.resize(right_events + new_right.size());
+        Event* out_l = c.events_left.data();
+        Event* out_r = c.events_right.data();
+        const Event* nl = new_left.data();
+        const Event* nl_end = nl + new_left.size();
+        const Event* nr = new_right.data();
+        const Event* nr_end = nr + new_right.size();
+        for (size_t i = 0; i < m; ++i) {
+            const Event& e = ev[i];
+            if (es[i] == kLeftOnly) {
+                while (nl != nl_end && eventLess(*nl, e)) *out_l++ = *nl++;
+                *out_l++ = e;
+            } else if (es[i] == kRightOnly) {
+                while (nr != nr_end && eventLess(*nr, e)) *out_r++ = *nr++;
+                *out_r++ = e;
+            }
+        }
+        std::copy(nl, nl_end, out_l);
+        std::copy(nr, nr_end, out_r);
+        pool_.release(events);  // the parent's events are no longer needed
     }
 
     static Aabb intersectBoxes(const Aabb& a, const Aabb& b) {
@@ -271,10 +443,53 @@ private:
 
     const std::vector<Triangle>& tris_;
     const KdBuildParams& params_;
+    const int depth_limit_;
+    const uint32_t parallel_cutoff_;
+    tbb::enumerable_thread_specific<Scratch> scratch_;
+    EventPool pool_;
+};
+
+/// Lay the parts out as the serial builder would: a node's two children adjacent at the end
+/// of the array when it is split, then the left subtree's descendants, then the right's.
+class PartFlattener {
+public:
+    explicit PartFlattener(KdTree& tree) : tree_(tree) {}
+
+    uint32_t flatten(const Part& root) {
+        tree_.nodes.assign(1, KdNode{});
+        place(root, 0);
+        return max_depth_;
+    }
+
+private:
+    void place(const Part& part, uint32_t index) {
+        if (part.split) {
+            const size_t left = tree_.nodes.size();
+            if (left + 1 > kKdMaxPayload)
+                throw std::runtime_error("kdtree: more nodes than the 8-byte node format addresses");
+            tree_.nodes.emplace_back();
+            tree_.nodes.emplace_back();
+            tree_.nodes[index] = KdNode::makeInner(part.node.axis(), part.node.split(), uint32_t(left));
+            place(*part.left, uint32_t(left));
+            place(*part.right, uint32_t(left + 1));
+            return;
+        }
+        const Subtree& s = part.subtree;
+        const size_t node_base = tree_.nodes.size();  // where local node 1 goes
+        const size_t tri_base = tree_.tri_ids.size();
+        if (node_base + s.nodes.size() > kKdMaxPayload || tri_base + s.tri_ids.size() > 0xFFFFFFFFu)
+            throw std::runtime_error("kdtree: more nodes than the 8-byte node format addresses");
+        auto moved = [&](const KdNode& n) {
+            if (n.isLeaf()) return KdNode::makeLeaf(n.triangleCount(), uint32_t(n.firstTriangle() + tri_base));
+            return KdNode::makeInner(n.axis(), n.split(), uint32_t(n.leftChild() - 1 + node_base));
+        };
+        tree_.nodes[index] = moved(s.nodes[0]);
+        for (size_t i = 1; i < s.nodes.size(); ++i) tree_.nodes.push_back(moved(s.nodes[i]));
+        tree_.tri_ids.insert(tree_.tri_ids.end(), s.tri_ids.begin(), s.tri_ids.end());
+        max_depth_ = std::max(max_depth_, s.max_depth);
+    }
+
     KdTree& tree_;
-    std::vector<uint8_t> side_;  ///< per triangle: classification in the current node
-    std::vector<Aabb> box_;      ///< per triangle: clipped bounds in the current node
-    int depth_limit_ = 0;
     uint32_t max_depth_ = 0;
 };
 
@@ -282,6 +497,65 @@ bool finiteTriangle(const Triangle& t) {
     for (const glm::vec3& p : t.p)
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return false;
     return true;
+}
+
+/// Sort key of an event within its axis: its position as an unsigned integer in the order of
+/// the floats (positions are finite and -0 is normalised to +0).
+uint32_t positionKey(const Event& e) {
+    uint32_t u;
+    std::memcpy(&u, &e.pos, 4);
+    return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+/// Stable LSD radix sort of one axis's events by position (four 8-bit digits). Events enter
+/// ordered by (type, triangle), so equal positions keep that order: the result is the order
+/// of eventLess.
+void radixSortAxis(std::vector<Event>& ev) {
+    constexpr size_t kBuckets = 256;
+    std::vector<Event> tmp(ev.size());
+    for (int shift = 0; shift < 32; shift += 8) {
+        size_t count[kBuckets] = {};
+        for (const Event& e : ev) ++count[(positionKey(e) >> shift) & 0xFF];
+        if (count[(positionKey(ev.front()) >> shift) & 0xFF] == ev.size()) continue;  // one digit
+        size_t sum = 0;
+        for (size_t& c : count) {
+            const size_t n = c;
+            c = sum;
+            sum += n;
+        }
+        for (const Event& e : ev) tmp[count[(positionKey(e) >> shift) & 0xFF]++] = e;
+        ev.swap(tmp);
+    }
+}
+
+/// The root's events over every finite triangle, sorted by eventLess: per axis generated in
+/// (type, triangle) order and radix-sorted by position, the three axes in parallel, then concatenated.
+std::vector<Event> sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t count) {
+    std::vector<Event> axis_events[3];
+    auto make = [&](int a) {
+        // Ends, then planars, then starts, each in triangle order.
+        std::vector<Event>& out = axis_events[a];
+        out.reserve(size_t(count) * 2);
+        for (uint8_t type : {kEnd, kPlanar, kStart}) {
+            for (size_t i = 0; i < triangles.size(); ++i) {
+                const Triangle& t = triangles[i];
+                if (!finiteTriangle(t)) continue;
+                const float lo = std::min({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
+                const float hi = std::max({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
+                if ((lo == hi) != (type == kPlanar)) continue;
+                out.push_back({type == kEnd ? hi : lo, uint32_t(i), uint8_t(a), type});
+            }
+        }
+        if (!out.empty()) radixSortAxis(out);
+    };
+    tbb::parallel_invoke([&] { make(0); }, [&] { make(1); }, [&] { make(2); });
+    std::vector<Event> events;
+    events.reserve(axis_events[0].size() + axis_events[1].size() + axis_events[2].size());
+    for (auto& a : axis_events) {
+        events.insert(events.end(), a.begin(), a.end());
+        std::vector<Event>().swap(a);
+    }
+    return events;
 }
 
 /// Expected cost per ray of the finished tree (plain SAH: no empty-space factor), from a pass
@@ -319,23 +593,23 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
         tree.bounds.extend(b);
         ++count;
     }
-    events.reserve(size_t(count) * 6);
-    for (size_t i = 0; i < triangles.size(); ++i) {
-        const Triangle& t = triangles[i];
-        if (!finiteTriangle(t)) continue;
-        Aabb b;
-        for (const glm::vec3& p : t.p) b.extend(p);
-        appendEvents(b, uint32_t(i), events);
-    }
-    std::sort(events.begin(), events.end(), eventLess);
-
     int limit = params.max_depth;
     if (limit <= 0)
         limit = int(std::lround(8.0 + 1.3 * std::log2(double(std::max<uint32_t>(count, 1)))));
     limit = std::min(limit, kHardDepthLimit);
 
-    KdBuilder builder(triangles, params, tree);
-    builder.build(events, count, tree.bounds, limit);
+    // Subtrees of fewer triangles than the cutoff are built serially inside one task; the
+    // layout does not depend on the cutoff or on the thread count.
+    const uint32_t cutoff = std::max<uint32_t>(4096, count / 64);
+    uint32_t max_depth = 0;
+    auto build = [&] {
+        events = sortedRootEvents(triangles, count);
+        KdBuilder builder(triangles, params, limit, cutoff);
+        const std::unique_ptr<Part> root = builder.buildPart(events, count, tree.bounds, 0);
+        max_depth = PartFlattener(tree).flatten(*root);
+    };
+    if (params.threads > 0) tbb::task_arena(params.threads).execute(build);
+    else build();
 
     KdBuildStats& s = tree.stats;
     s.triangles = triangles.size();
@@ -348,7 +622,7 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
             ++s.inner_nodes;
         }
     }
-    s.max_depth = builder.maxDepth();
+    s.max_depth = max_depth;
     s.depth_limit = uint32_t(limit);
     s.references = tree.tri_ids.size();
     const uint64_t full = s.leaves - s.empty_leaves;
@@ -369,6 +643,17 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
     s.build_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return tree;
+}
+
+}  // namespace rtsim
+
+namespace rtsim {
+
+uint64_t kdTreeDigest(const KdTree& tree) {
+    ContentHash h;
+    h.array(tree.nodes).array(tree.tri_ids);
+    h.bytes(&tree.bounds.lo, sizeof(tree.bounds.lo)).bytes(&tree.bounds.hi, sizeof(tree.bounds.hi));
+    return h.value();
 }
 
 }  // namespace rtsim

@@ -20,6 +20,7 @@ struct KdBuildParams {
     float empty_bonus = 0.8f;      ///< lambda: the SAH cost of a split with an empty side is scaled by this
     int max_depth = 0;             ///< 0 = automatic: 8 + 1.3 * log2(N), at most 60
     bool perfect_splits = true;    ///< clip triangles to the cell when choosing candidate planes
+    int threads = 0;               ///< worker threads (0 = all cores); the tree is the same for any count
 };
 
 /// Build statistics (printed by `rtsim golden` and written to its JSON).
@@ -48,5 +49,9 @@ struct KdTree {
 /// Build the kd-tree over the triangles. Deterministic; terminates on any input (flat
 /// cells, triangles in split planes, many coincident triangles, NaN-free garbage).
 KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& params = {});
+
+/// A hash of everything a traversal reads from the tree (nodes, leaf lists, bounds): equal
+/// digests mean the same tree. The build statistics are not part of it.
+uint64_t kdTreeDigest(const KdTree& tree);
 
 }  // namespace rtsim

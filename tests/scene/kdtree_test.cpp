@@ -379,3 +379,60 @@ TEST(KdTree, SharedNffScenesBuild) {
 
 }  // namespace
 }  // namespace rtsim
+
+namespace rtsim {
+namespace {
+
+// The parallel build lays the tree out exactly as the serial one: any thread count, the same
+// nodes, lists and statistics. 20,000 triangles give parallel parts (the cutoff is 4,096
+// triangles) a few levels deep.
+TEST(KdTree, EveryThreadCountBuildsTheSameTree) {
+    std::vector<Triangle> tris = randomSoup(20000, 21, 0.01f);
+    std::vector<Triangle> grid = axisGrid(6);
+    tris.insert(tris.end(), grid.begin(), grid.end());
+    KdBuildParams one;
+    one.threads = 1;
+    const KdTree ref = buildKdTree(tris, one);
+    for (int threads : {2, 3, 8}) {
+        SCOPED_TRACE(threads);
+        KdBuildParams p;
+        p.threads = threads;
+        const KdTree t = buildKdTree(tris, p);
+        ASSERT_EQ(t.nodes.size(), ref.nodes.size());
+        EXPECT_EQ(std::memcmp(t.nodes.data(), ref.nodes.data(), t.nodes.size() * sizeof(KdNode)), 0);
+        EXPECT_EQ(t.tri_ids, ref.tri_ids);
+        EXPECT_EQ(t.stats.max_depth, ref.stats.max_depth);
+        EXPECT_EQ(t.stats.sah_cost, ref.stats.sah_cost);
+        EXPECT_EQ(kdTreeDigest(t), kdTreeDigest(ref));
+    }
+    EXPECT_GT(ref.stats.inner_nodes, 1000u);
+}
+
+// The trees of the serial builder before the parallel one (commit 89e6aba), by digest: the
+// rewrite (radix-sorted root events, parallel parts, pooled buffers) changed no node.
+TEST(KdTree, TreesMatchTheSerialBuilderOfRecord) {
+    const std::pair<const char*, uint64_t> cases[] = {
+        {"cornell", 0x0ce2fc87414d9f8dull},
+        {"terrain", 0x0f8cd31e45b0fb0full},
+        {"sphereflake", 0x411c6ecfcee7eb1cull},
+    };
+    for (const auto& [name, digest] : cases) {
+        SCOPED_TRACE(name);
+        const Scene scene = loadScene(name);
+        EXPECT_EQ(kdTreeDigest(buildKdTree(scene.triangles)), digest);
+    }
+    const std::pair<const char*, uint64_t> shared[] = {
+        {"nff/teapot.nff", 0xa606c9b14b8acdb1ull},
+        {"nff/mount.nff", 0x90926ca3f07ac8f9ull},
+        {"nff/gears.nff", 0xac0428bb2b48d7d8ull},
+        {"gltf/OrientationTest.gltf", 0xd65a7d61072f54b1ull},
+    };
+    for (const auto& [name, digest] : shared) {
+        SCOPED_TRACE(name);
+        const Scene scene = loadScene(test::sharedScene(name));
+        EXPECT_EQ(kdTreeDigest(buildKdTree(scene.triangles)), digest);
+    }
+}
+
+}  // namespace
+}  // namespace rtsim
