@@ -611,8 +611,17 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
     if (params.threads > 0) tbb::task_arena(params.threads).execute(build);
     else build();
 
+    computeKdTreeStats(tree, triangles.size(), uint32_t(limit), max_depth, params);
+    tree.stats.build_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return tree;
+}
+
+void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limit,
+                        uint32_t max_depth, const KdBuildParams& params) {
     KdBuildStats& s = tree.stats;
-    s.triangles = triangles.size();
+    s = KdBuildStats{};
+    s.triangles = triangle_count;
     s.nodes = tree.nodes.size();
     for (const KdNode& n : tree.nodes) {
         if (n.isLeaf()) {
@@ -623,7 +632,7 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
         }
     }
     s.max_depth = max_depth;
-    s.depth_limit = uint32_t(limit);
+    s.depth_limit = depth_limit;
     s.references = tree.tri_ids.size();
     const uint64_t full = s.leaves - s.empty_leaves;
     s.avg_triangles_per_leaf = full ? double(s.references) / double(full) : 0.0;
@@ -640,9 +649,40 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
         // reaches it tests every reference.
         s.sah_cost = params.intersect_cost * double(s.references);
     }
-    s.build_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return tree;
+}
+
+uint32_t validateKdTree(const KdTree& tree, size_t triangle_count) {
+    const size_t n = tree.nodes.size();
+    if (n == 0) throw std::runtime_error("the tree has no root node");
+    for (const uint32_t id : tree.tri_ids)
+        if (id >= triangle_count)
+            throw std::runtime_error("a leaf lists triangle " + std::to_string(id) + " of " +
+                                     std::to_string(triangle_count));
+    std::vector<uint8_t> seen(n, 0);
+    std::vector<std::pair<uint32_t, uint32_t>> stack{{0u, 0u}};  // (node, depth)
+    uint32_t deepest = 0;
+    while (!stack.empty()) {
+        const auto [index, depth] = stack.back();
+        stack.pop_back();
+        if (seen[index]++) throw std::runtime_error("node " + std::to_string(index) + " is reached twice");
+        if (depth > uint32_t(kHardDepthLimit))
+            throw std::runtime_error("a leaf deeper than " + std::to_string(kHardDepthLimit));
+        const KdNode& node = tree.nodes[index];
+        if (node.isLeaf()) {
+            if (uint64_t(node.firstTriangle()) + node.triangleCount() > tree.tri_ids.size())
+                throw std::runtime_error("leaf " + std::to_string(index) + " lists past the end");
+            deepest = std::max(deepest, depth);
+            continue;
+        }
+        const uint64_t left = node.leftChild();
+        if (left <= index || left + 1 >= n)
+            throw std::runtime_error("node " + std::to_string(index) + " has children out of order or range");
+        stack.push_back({uint32_t(left + 1), depth + 1});
+        stack.push_back({uint32_t(left), depth + 1});
+    }
+    for (size_t i = 0; i < n; ++i)
+        if (!seen[i]) throw std::runtime_error("node " + std::to_string(i) + " is unreachable");
+    return deepest;
 }
 
 }  // namespace rtsim

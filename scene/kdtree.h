@@ -36,7 +36,8 @@ struct KdBuildStats {
     double avg_triangles_per_leaf = 0.0;  ///< over non-empty leaves
     double references_per_triangle = 0.0;
     double sah_cost = 0.0;                ///< expected cost per ray of the built tree
-    double build_seconds = 0.0;
+    double build_seconds = 0.0;           ///< time to obtain the tree (build, or load from the cache)
+    const char* cache = "off";            ///< kd-tree cache: "off" (built, not cached), "miss" (built and stored), "hit" (loaded)
 };
 
 struct KdTree {
@@ -49,6 +50,16 @@ struct KdTree {
 /// Build the kd-tree over the triangles. Deterministic; terminates on any input (flat
 /// cells, triangles in split planes, many coincident triangles, NaN-free garbage).
 KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& params = {});
+
+/// Fill tree.stats from the finished tree (every field but build_seconds and cache).
+void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limit,
+                        uint32_t max_depth, const KdBuildParams& params);
+
+/// Check that a tree is well formed over `triangle_count` triangles: every node reached once
+/// from the root, children after their parent and in range, leaf lists in range, listed ids
+/// valid, no leaf deeper than the hard depth bound. Returns the deepest leaf's depth; throws
+/// std::runtime_error naming the first fault.
+uint32_t validateKdTree(const KdTree& tree, size_t triangle_count);
 
 /// A hash of everything a traversal reads from the tree (nodes, leaf lists, bounds): equal
 /// digests mean the same tree. The build statistics are not part of it.

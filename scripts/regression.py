@@ -38,6 +38,7 @@ WALL_CLOCK = [
     ("fidelity", "wall_seconds"), ("fidelity", "hit_check_seconds"),
     ("timing", "*"),
     ("kdtree", "build_seconds"),
+    ("kdtree", "cache"),  # the host's cache state (hit, miss or off), not the model
 ]
 IMAGES = ("chip.png", "chip.exr", "golden.png", "golden.exr", "diff.png")
 # Trace files a run writes into its folder (by suffix): hashed like the images.

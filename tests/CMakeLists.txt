@@ -16,9 +16,9 @@ include(GoogleTest)
 # Test suites whose name starts with "Long" (LongKdTree.*, or AllScenes/LongEmbreeCompare.*) get the label "long" and are
 # left out of the default run; run them with: ctest --preset long
 gtest_discover_tests(rtsim_tests TEST_FILTER "-Long*:*/Long*" DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 300 ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
+                     PROPERTIES TIMEOUT 300 ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1;RTSIM_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
 gtest_discover_tests(rtsim_tests TEST_FILTER "Long*:*/Long*" DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 3600 LABELS long ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
+                     PROPERTIES TIMEOUT 3600 LABELS long ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1;RTSIM_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
 
 # The layers (layers.json): the tree passes the include check, and the check refuses an
 # upward include planted in a copy of the tree (tests/scripts/check_layers_test.py).

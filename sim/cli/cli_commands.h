@@ -24,6 +24,7 @@ void registerReplayCommand(CLI::App& app, int& exit_status);
 void registerReportCommand(CLI::App& app, int& exit_status);
 void registerPrecisionCommand(CLI::App& app, int& exit_status);
 void registerFidelityCommand(CLI::App& app, int& exit_status);
+void registerCacheCommand(CLI::App& app, int& exit_status);
 
 /// The scene options shared by every command that loads a scene: positional SCENE,
 /// --tessellation, --camera and (if `with_resolution`) --width/--height.

@@ -46,11 +46,13 @@ std::string summaryText(const nlohmann::json& j) {
     char line[256];
     std::snprintf(line, sizeof line,
                   "  kd-tree          %llu nodes, %llu leaves (%llu empty), depth %u, %.2f tris/leaf, "
-                  "%.2f refs/tri, SAH %.2f, built in %.3f s\n",
+                  "%.2f refs/tri, SAH %.2f, %s in %.3f s\n",
                   (unsigned long long)kd["nodes"].get<uint64_t>(), (unsigned long long)kd["leaves"].get<uint64_t>(),
                   (unsigned long long)kd["empty_leaves"].get<uint64_t>(), kd["max_depth"].get<unsigned>(),
                   kd["avg_triangles_per_leaf"].get<double>(), kd["references_per_triangle"].get<double>(),
-                  kd["sah_cost"].get<double>(), kd["build_seconds"].get<double>());
+                  kd["sah_cost"].get<double>(),
+                  kd.value("cache", "off") == "hit" ? "from the cache" : "built",
+                  kd["build_seconds"].get<double>());
     s << line;
     std::string sections;
     for (const auto& sec : j["memory_image"]["sections"]) {

@@ -24,6 +24,9 @@ void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
         ->capture_default_str();
     cmd.add_option("--camera", args.load.camera_index,
                    "glTF: index of the perspective camera to use (default: the first)");
+    cmd.add_flag("--no-cache{false}", args.kd_cache,
+                 "build the kd-tree instead of taking it from the kd-tree cache ($RTSIM_CACHE_DIR, "
+                 "$XDG_CACHE_HOME/rtsim or ~/.cache/rtsim)");
     if (with_resolution) {
         cmd.add_option("--width", args.width, "image width in pixels (default: the scene's)")
             ->check(CLI::Range(1, 16384));
@@ -37,6 +40,7 @@ std::vector<std::string> sceneArguments(const SceneArgs& a) {
     if (a.load.camera_index >= 0) v.insert(v.end(), {"--camera", std::to_string(a.load.camera_index)});
     if (a.width > 0) v.insert(v.end(), {"--width", std::to_string(a.width)});
     if (a.height > 0) v.insert(v.end(), {"--height", std::to_string(a.height)});
+    if (!a.kd_cache) v.push_back("--no-cache");
     return v;
 }
 
@@ -72,6 +76,7 @@ int runCommandLine(int argc, char** argv) {
     registerReportCommand(app, exit_status);
     registerPrecisionCommand(app, exit_status);
     registerFidelityCommand(app, exit_status);
+    registerCacheCommand(app, exit_status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

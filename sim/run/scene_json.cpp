@@ -39,7 +39,8 @@ nlohmann::json toJson(const KdBuildStats& s) {
             {"avg_triangles_per_leaf", s.avg_triangles_per_leaf},
             {"references_per_triangle", s.references_per_triangle},
             {"sah_cost", s.sah_cost},
-            {"build_seconds", s.build_seconds}};
+            {"build_seconds", s.build_seconds},
+            {"cache", s.cache}};
 }
 
 nlohmann::json toJson(const LoadStats& s) {

@@ -1,9 +1,11 @@
 #include "sim/run/scene_setup.h"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/run/kdtree_cache.h"
 #include "sim/util/progress.h"
 
 namespace rtsim {
@@ -49,9 +51,15 @@ FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind tes
     stageNote("loading " + args.scene + " ...");
     f.prepared = prepareScene(args);
     f.effects = analyzeEffects(f.prepared.scene, max_depth);
-    stageNote("building the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +
+    stageNote("obtaining the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +
               " triangles ...");
-    f.tree = buildKdTree(f.prepared.scene.triangles);
+    std::vector<std::string> warnings;
+    f.tree = obtainKdTree(f.prepared.scene.triangles, KdBuildParams{}, args.kd_cache,
+                          defaultCacheDir(), warnings);
+    for (const std::string& w : warnings) {
+        std::fprintf(stderr, "rtsim: warning: %s\n", w.c_str());
+        f.prepared.scene.warnings.push_back(w);
+    }
     const auto start = std::chrono::steady_clock::now();
     f.image = buildMemoryImage(f.prepared.scene, f.tree,
                                test == TriangleTestKind::UnitTriangle

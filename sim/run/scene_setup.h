@@ -19,6 +19,7 @@ struct SceneArgs {
     int width = 0;                      ///< 0 = the scene camera's (or the default 512)
     int height = 0;                     ///< 0 = the scene camera's, or from width and aspect
     LoadOptions load;                   ///< tessellation, camera index, built-in size
+    bool kd_cache = true;               ///< obtain the kd-tree through the cache (--no-cache: build it)
 };
 
 struct PreparedScene {
@@ -43,7 +44,8 @@ struct FrameSetup {
 };
 
 /// Load the scene (prepareScene), analyse its effects with the ray tree bounded by max_depth,
-/// build the kd-tree and lay out the memory image, with stage notes on a terminal.
+/// obtain the kd-tree (from the kd-tree cache unless args.kd_cache is off; its warnings join
+/// the scene's and go to stderr) and lay out the memory image, with stage notes on a terminal.
 FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test);
 
 }  // namespace rtsim

@@ -14,6 +14,7 @@
 #include "scene/kdtree.h"
 #include "scene/kdtree_clip.h"
 #include "scene/loader.h"
+#include "support/kdtree_test_util.h"
 #include "support/test_support.h"
 
 namespace rtsim {
@@ -398,9 +399,7 @@ TEST(KdTree, EveryThreadCountBuildsTheSameTree) {
         KdBuildParams p;
         p.threads = threads;
         const KdTree t = buildKdTree(tris, p);
-        ASSERT_EQ(t.nodes.size(), ref.nodes.size());
-        EXPECT_EQ(std::memcmp(t.nodes.data(), ref.nodes.data(), t.nodes.size() * sizeof(KdNode)), 0);
-        EXPECT_EQ(t.tri_ids, ref.tri_ids);
+        test::expectSameTree(t, ref);
         EXPECT_EQ(t.stats.max_depth, ref.stats.max_depth);
         EXPECT_EQ(t.stats.sah_cost, ref.stats.sah_cost);
         EXPECT_EQ(kdTreeDigest(t), kdTreeDigest(ref));

@@ -11,6 +11,7 @@
 #include "scene/kdtree.h"
 #include "scene/loader.h"
 #include "scene/memory_image.h"
+#include "support/kdtree_test_util.h"
 #include "support/test_support.h"
 
 namespace rtsim {
@@ -60,14 +61,6 @@ Scene makeScene(int n, uint32_t seed) {
     t1.rgba8 = {9, 8, 7, 6};
     s.textures = {t0, t1};
     return s;
-}
-
-void expectTreesEqual(const KdTree& a, const KdTree& b) {
-    ASSERT_EQ(a.nodes.size(), b.nodes.size());
-    EXPECT_EQ(std::memcmp(a.nodes.data(), b.nodes.data(), a.nodes.size() * sizeof(KdNode)), 0);
-    EXPECT_EQ(a.tri_ids, b.tri_ids);
-    EXPECT_EQ(a.bounds.lo, b.bounds.lo);
-    EXPECT_EQ(a.bounds.hi, b.bounds.hi);
 }
 
 TEST(MemoryImage, SectionsAlignedOrderedAndSized) {
@@ -223,7 +216,7 @@ TEST(MemoryImage, DecodeGivesBackTheTree) {
         for (TriangleRecordKind kind :
              {TriangleRecordKind::Vertices, TriangleRecordKind::UnitTriangle}) {
             MemoryImage img = buildMemoryImage(s, tree, kind, 16, 8);
-            expectTreesEqual(decodeKdTree(img), tree);
+            test::expectSameTree(decodeKdTree(img), tree);
         }
     }
 }
