@@ -15,11 +15,15 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
-#include <cmath>
+#include <new>
 #include <stdexcept>
 #include <string>
+
+#include <sys/mman.h>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_invoke.h>
@@ -47,6 +51,40 @@ struct Event {
     Event(float p, uint32_t t, uint8_t a, uint8_t ty) : pos(p), tri(t), axis(a), type(ty) {}
 };
 
+/// Allocator of the event buffers: buffers of 4 MiB and more are 2 MiB-aligned and marked for
+/// transparent huge pages, so that touching fresh memory costs one page fault per 2 MiB
+/// instead of per 4 KiB (the faults were most of the build's system time on large scenes).
+template <class T>
+struct LargeBufferAllocator {
+    using value_type = T;
+    static constexpr size_t kLarge = size_t(4) << 20;
+    static constexpr size_t kHuge = size_t(2) << 20;
+    LargeBufferAllocator() = default;
+    template <class U>
+    LargeBufferAllocator(const LargeBufferAllocator<U>&) {}
+    T* allocate(size_t n) {
+        const size_t bytes = n * sizeof(T);
+        if (bytes < kLarge) return static_cast<T*>(::operator new(bytes));
+        const size_t rounded = (bytes + kHuge - 1) / kHuge * kHuge;
+        void* p = std::aligned_alloc(kHuge, rounded);
+        if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+        madvise(p, rounded, MADV_HUGEPAGE);  // advice only: without THP nothing changes
+#endif
+        return static_cast<T*>(p);
+    }
+    void deallocate(T* p, size_t n) {
+        if (n * sizeof(T) < kLarge) ::operator delete(p);
+        else std::free(p);
+    }
+    template <class U>
+    bool operator==(const LargeBufferAllocator<U>&) const { return true; }
+    template <class U>
+    bool operator!=(const LargeBufferAllocator<U>&) const { return false; }
+};
+
+using EventVector = std::vector<Event, LargeBufferAllocator<Event>>;
+
 bool eventLess(const Event& a, const Event& b) {
     if (a.axis != b.axis) return a.axis < b.axis;
     if (a.pos != b.pos) return a.pos < b.pos;
@@ -64,7 +102,7 @@ double surfaceArea(const Aabb& b) {
 }
 
 /// Append the events of one triangle's clipped bounds (positions normalised: -0 -> +0).
-void appendEvents(const Aabb& b, uint32_t tri, std::vector<Event>& out) {
+void appendEvents(const Aabb& b, uint32_t tri, EventVector& out) {
     for (int a = 0; a < 3; ++a) {
         float lo = b.lo[a] + 0.0f;
         float hi = b.hi[a] + 0.0f;
@@ -104,15 +142,19 @@ struct Scratch {
 /// and, above all, the page faults of fresh memory (most of the build's system time).
 class EventPool {
 public:
+    /// Buffers above `max_kept` events are freed, not kept: the few of the top levels would
+    /// otherwise hold memory the size of the root's events for the whole build.
+    explicit EventPool(size_t max_kept) : max_kept_(max_kept) {}
+
     /// An empty buffer with room for at least n events.
-    std::vector<Event> acquire(size_t n) {
-        std::vector<std::vector<Event>>& spares = spares_.local();
+    EventVector acquire(size_t n) {
+        std::vector<EventVector>& spares = spares_.local();
         size_t best = spares.size();
         for (size_t i = 0; i < spares.size(); ++i)
             if (spares[i].capacity() >= n &&
                 (best == spares.size() || spares[i].capacity() < spares[best].capacity()))
                 best = i;
-        std::vector<Event> v;
+        EventVector v;
         if (best < spares.size()) {
             v = std::move(spares[best]);
             spares[best] = std::move(spares.back());
@@ -123,12 +165,16 @@ public:
     }
 
     /// Return a buffer; the pool keeps the largest few per thread.
-    void release(std::vector<Event>& v) {
+    void release(EventVector& v) {
         if (v.capacity() == 0) return;
+        if (v.capacity() > max_kept_) {
+            EventVector().swap(v);
+            return;
+        }
         v.clear();
-        std::vector<std::vector<Event>>& spares = spares_.local();
+        std::vector<EventVector>& spares = spares_.local();
         spares.push_back(std::move(v));
-        v = std::vector<Event>();
+        v = EventVector();
         if (spares.size() > kKeep) {
             auto smallest = std::min_element(spares.begin(), spares.end(), [](auto& a, auto& b) {
                 return a.capacity() < b.capacity();
@@ -140,7 +186,8 @@ public:
 
 private:
     static constexpr size_t kKeep = 6;
-    tbb::enumerable_thread_specific<std::vector<std::vector<Event>>> spares_;
+    const size_t max_kept_;
+    tbb::enumerable_thread_specific<std::vector<EventVector>> spares_;
 };
 
 /// A subtree built by one task, laid out as the serial builder would lay out a tree rooted
@@ -166,11 +213,12 @@ public:
     KdBuilder(const std::vector<Triangle>& tris, const KdBuildParams& params, int depth_limit,
               uint32_t parallel_cutoff)
         : tris_(tris), params_(params), depth_limit_(depth_limit),
-          parallel_cutoff_(parallel_cutoff) {}
+          parallel_cutoff_(parallel_cutoff),
+          pool_(std::max<size_t>(size_t(1) << 20, size_t(parallel_cutoff) * 6)) {}
 
     /// Build the part rooted at a cell: split nodes in parallel tasks while they hold at least
     /// parallel_cutoff triangles, serial subtrees below that.
-    std::unique_ptr<Part> buildPart(std::vector<Event>& events, uint32_t n, const Aabb& cell,
+    std::unique_ptr<Part> buildPart(EventVector& events, uint32_t n, const Aabb& cell,
                                     int depth) {
         auto part = std::make_unique<Part>();
         if (n < parallel_cutoff_) {
@@ -198,7 +246,7 @@ public:
 
 private:
     struct Children {
-        std::vector<Event> events_left, events_right;
+        EventVector events_left, events_right;
         uint32_t n_left = 0, n_right = 0;
         Aabb left_cell, right_cell;
     };
@@ -206,7 +254,7 @@ private:
     /// The best plane of a node: the first candidate, in (axis, position) order, of least
     /// cost strictly below the leaf's. The axes are swept in parallel in large nodes; the
     /// result is the same.
-    SplitChoice findPlane(const std::vector<Event>& events, uint32_t n, const Aabb& cell,
+    SplitChoice findPlane(const EventVector& events, uint32_t n, const Aabb& cell,
                           bool parallel) const {
         SplitChoice leaf;
         leaf.cost = params_.intersect_cost * double(n) * surfaceArea(cell);
@@ -280,7 +328,7 @@ private:
         }
     }
 
-    void makeLeaf(Subtree& out, uint32_t index, const std::vector<Event>& events, int depth) {
+    void makeLeaf(Subtree& out, uint32_t index, const EventVector& events, int depth) {
         const size_t first = out.tri_ids.size();
         for (const Event& e : events)
             if (e.axis == 0 && e.type != kEnd) out.tri_ids.push_back(e.tri);
@@ -292,13 +340,13 @@ private:
         out.max_depth = std::max(out.max_depth, uint32_t(depth));
     }
 
-    void buildSerial(Subtree& out, std::vector<Event>& events, uint32_t n, const Aabb& cell,
+    void buildSerial(Subtree& out, EventVector& events, uint32_t n, const Aabb& cell,
                      int depth) {
         out.nodes.emplace_back();
         buildNode(out, 0, events, n, cell, depth);
     }
 
-    void buildNode(Subtree& out, uint32_t index, std::vector<Event>& events, uint32_t n,
+    void buildNode(Subtree& out, uint32_t index, EventVector& events, uint32_t n,
                    const Aabb& cell, int depth) {
         SplitChoice split;
         if (n > 0 && depth < depth_limit_) split = findPlane(events, n, cell, false);
@@ -322,7 +370,7 @@ private:
 
     /// Split a node's sorted events at the chosen plane into the children's sorted events
     /// (the parent's are released).
-    void splitEvents(std::vector<Event>& events, const SplitChoice& split, const Aabb& cell,
+    void splitEvents(EventVector& events, const SplitChoice& split, const Aabb& cell,
                      Children& c) {
         Scratch& scratch = scratch_.local();
         scratch.ensure(tris_.size());
@@ -379,7 +427,7 @@ private:
         c.right_cell = cell;
         c.left_cell.hi[k] = p;
         c.right_cell.lo[k] = p;
-        std::vector<Event> new_left, new_right;
+        EventVector new_left, new_right;
         for (size_t j = 0; j < both.size(); ++j) {
             const uint32_t t = both[j];
             const Aabb& b = boxes[j];
@@ -510,32 +558,43 @@ uint32_t positionKey(const Event& e) {
 /// Stable LSD radix sort of one axis's events by position (four 8-bit digits). Events enter
 /// ordered by (type, triangle), so equal positions keep that order: the result is the order
 /// of eventLess.
-void radixSortAxis(std::vector<Event>& ev) {
+void radixSortAxis(Event* ev, size_t n) {
+    if (n == 0) return;
     constexpr size_t kBuckets = 256;
-    std::vector<Event> tmp(ev.size());
+    EventVector buffer(n);
+    Event* from = ev;
+    Event* to = buffer.data();
     for (int shift = 0; shift < 32; shift += 8) {
         size_t count[kBuckets] = {};
-        for (const Event& e : ev) ++count[(positionKey(e) >> shift) & 0xFF];
-        if (count[(positionKey(ev.front()) >> shift) & 0xFF] == ev.size()) continue;  // one digit
+        for (size_t i = 0; i < n; ++i) ++count[(positionKey(from[i]) >> shift) & 0xFF];
+        if (count[(positionKey(from[0]) >> shift) & 0xFF] == n) continue;  // one digit value
         size_t sum = 0;
         for (size_t& c : count) {
-            const size_t n = c;
+            const size_t k = c;
             c = sum;
-            sum += n;
+            sum += k;
         }
-        for (const Event& e : ev) tmp[count[(positionKey(e) >> shift) & 0xFF]++] = e;
-        ev.swap(tmp);
+        for (size_t i = 0; i < n; ++i) to[count[(positionKey(from[i]) >> shift) & 0xFF]++] = from[i];
+        std::swap(from, to);
     }
+    if (from != ev) std::copy(from, from + n, ev);
 }
 
-/// The root's events over every finite triangle, sorted by eventLess: per axis generated in
-/// (type, triangle) order and radix-sorted by position, the three axes in parallel, then concatenated.
-std::vector<Event> sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t count) {
-    std::vector<Event> axis_events[3];
+/// The root's events over every finite triangle, sorted by eventLess: each axis's slice
+/// generated in (type, triangle) order and radix-sorted by position, the axes in parallel.
+EventVector sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t count) {
+    // Each axis's slice of the result: two events per triangle, one if it is flat there.
+    size_t flat[3] = {0, 0, 0};
+    for (const Triangle& t : triangles) {
+        if (!finiteTriangle(t)) continue;
+        for (int a = 0; a < 3; ++a) flat[a] += t.p[0][a] == t.p[1][a] && t.p[1][a] == t.p[2][a];
+    }
+    size_t begin[4] = {0, 0, 0, 0};
+    for (int a = 0; a < 3; ++a) begin[a + 1] = begin[a] + 2 * size_t(count) - flat[a];
+    EventVector events(begin[3]);
     auto make = [&](int a) {
         // Ends, then planars, then starts, each in triangle order.
-        std::vector<Event>& out = axis_events[a];
-        out.reserve(size_t(count) * 2);
+        Event* out = events.data() + begin[a];
         for (uint8_t type : {kEnd, kPlanar, kStart}) {
             for (size_t i = 0; i < triangles.size(); ++i) {
                 const Triangle& t = triangles[i];
@@ -543,18 +602,12 @@ std::vector<Event> sortedRootEvents(const std::vector<Triangle>& triangles, uint
                 const float lo = std::min({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
                 const float hi = std::max({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
                 if ((lo == hi) != (type == kPlanar)) continue;
-                out.push_back({type == kEnd ? hi : lo, uint32_t(i), uint8_t(a), type});
+                *out++ = Event(type == kEnd ? hi : lo, uint32_t(i), uint8_t(a), type);
             }
         }
-        if (!out.empty()) radixSortAxis(out);
+        radixSortAxis(events.data() + begin[a], begin[a + 1] - begin[a]);
     };
     tbb::parallel_invoke([&] { make(0); }, [&] { make(1); }, [&] { make(2); });
-    std::vector<Event> events;
-    events.reserve(axis_events[0].size() + axis_events[1].size() + axis_events[2].size());
-    for (auto& a : axis_events) {
-        events.insert(events.end(), a.begin(), a.end());
-        std::vector<Event>().swap(a);
-    }
     return events;
 }
 
@@ -583,7 +636,7 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
     if (triangles.size() > 0xFFFFFFFFull)
         throw std::runtime_error("kdtree: more than 2^32 triangles");
     KdTree tree;
-    std::vector<Event> events;
+    EventVector events;
     uint32_t count = 0;
     for (size_t i = 0; i < triangles.size(); ++i) {
         const Triangle& t = triangles[i];
