@@ -74,6 +74,7 @@ nlohmann::json runHeaderJson(const std::string& command, const PreparedScene& p,
     j["camera_origin"] = p.camera_origin;
     j["effects"] = toJson(fx);
     j["kdtree"] = toJson(tree.stats);
+    j["timing"] = {{"load_seconds", p.load_seconds}, {"build_seconds", tree.stats.build_seconds}};
     j["memory_image"] = image_json;
     j["config"] = cc.registry.resolvedJson();
     j["config_sources"] = cc.sources;
