@@ -128,7 +128,7 @@ struct SplitChoice {
 struct Scratch {
     std::vector<uint8_t> side;   ///< classification in the current node
     std::vector<uint32_t> slot;  ///< index of a straddling triangle's clipped bounds
-    std::vector<uint8_t> event_side;  ///< per event of the node being split: its side
+    std::vector<EventVector> spares;  ///< this thread's recycled event buffers (EventPool)
     void ensure(size_t n) {
         if (side.size() < n) {
             side.resize(n);
@@ -147,8 +147,7 @@ public:
     explicit EventPool(size_t max_kept) : max_kept_(max_kept) {}
 
     /// An empty buffer with room for at least n events.
-    EventVector acquire(size_t n) {
-        std::vector<EventVector>& spares = spares_.local();
+    EventVector acquire(std::vector<EventVector>& spares, size_t n) const {
         size_t best = spares.size();
         for (size_t i = 0; i < spares.size(); ++i)
             if (spares[i].capacity() >= n &&
@@ -165,14 +164,13 @@ public:
     }
 
     /// Return a buffer; the pool keeps the largest few per thread.
-    void release(EventVector& v) {
+    void release(std::vector<EventVector>& spares, EventVector& v) const {
         if (v.capacity() == 0) return;
         if (v.capacity() > max_kept_) {
             EventVector().swap(v);
             return;
         }
         v.clear();
-        std::vector<EventVector>& spares = spares_.local();
         spares.push_back(std::move(v));
         v = EventVector();
         if (spares.size() > kKeep) {
@@ -187,7 +185,6 @@ public:
 private:
     static constexpr size_t kKeep = 6;
     const size_t max_kept_;
-    tbb::enumerable_thread_specific<std::vector<EventVector>> spares_;
 };
 
 /// A subtree built by one task, laid out as the serial builder would lay out a tree rooted
@@ -231,10 +228,10 @@ public:
         if (!split.found) {
             part->subtree.nodes.emplace_back();
             makeLeaf(part->subtree, 0, events, depth);
-            pool_.release(events);
+            pool_.release(scratch_.local().spares, events);
             return part;
         }
-        splitEvents(events, split, cell, c);
+        splitEvents(scratch_.local(), events, split, cell, c);
         part->split = true;
         part->node = KdNode::makeInner(split.axis, split.pos, 0);
         tbb::task_group group;
@@ -343,36 +340,37 @@ private:
     void buildSerial(Subtree& out, EventVector& events, uint32_t n, const Aabb& cell,
                      int depth) {
         out.nodes.emplace_back();
-        buildNode(out, 0, events, n, cell, depth);
+        buildNode(scratch_.local(), out, 0, events, n, cell, depth);
     }
 
-    void buildNode(Subtree& out, uint32_t index, EventVector& events, uint32_t n,
+    /// One node of a serial subtree and, recursively, its descendants, on this thread's
+    /// scratch `local` (looked up once per subtree, not per node).
+    void buildNode(Scratch& local, Subtree& out, uint32_t index, EventVector& events, uint32_t n,
                    const Aabb& cell, int depth) {
         SplitChoice split;
         if (n > 0 && depth < depth_limit_) split = findPlane(events, n, cell, false);
         Children c;
         if (!split.found) {
             makeLeaf(out, index, events, depth);
-            pool_.release(events);
+            pool_.release(local.spares, events);
             return;
         }
-        splitEvents(events, split, cell, c);
+        splitEvents(local, events, split, cell, c);
         const size_t left_index = out.nodes.size();
         if (left_index + 1 > kKdMaxPayload)
             throw std::runtime_error("kdtree: more nodes than the 8-byte node format addresses");
         out.nodes.emplace_back();
         out.nodes.emplace_back();
         out.nodes[index] = KdNode::makeInner(split.axis, split.pos, uint32_t(left_index));
-        buildNode(out, uint32_t(left_index), c.events_left, c.n_left, c.left_cell, depth + 1);
-        buildNode(out, uint32_t(left_index + 1), c.events_right, c.n_right, c.right_cell,
+        buildNode(local, out, uint32_t(left_index), c.events_left, c.n_left, c.left_cell, depth + 1);
+        buildNode(local, out, uint32_t(left_index + 1), c.events_right, c.n_right, c.right_cell,
                   depth + 1);
     }
 
     /// Split a node's sorted events at the chosen plane into the children's sorted events
     /// (the parent's are released).
-    void splitEvents(EventVector& events, const SplitChoice& split, const Aabb& cell,
+    void splitEvents(Scratch& scratch, EventVector& events, const SplitChoice& split, const Aabb& cell,
                      Children& c) {
-        Scratch& scratch = scratch_.local();
         scratch.ensure(tris_.size());
         uint8_t* side = scratch.side.data();
         uint32_t* slot = scratch.slot.data();
@@ -390,27 +388,29 @@ private:
                                                                                : kRightOnly;
             }
         }
-        // Count the one-sided events and recover the clipped bounds of the straddling
-        // triangles from their events (axis 0 comes first: it assigns the slot). Each
-        // event's side is kept for the second pass.
-        size_t left_events = 0, right_events = 0;
-        std::vector<Aabb> boxes;
-        std::vector<uint32_t> both;
-        std::vector<uint8_t>& sides = scratch.event_side;
+        // One pass: the one-sided events go, still sorted, straight into the children's
+        // buffers (sized for the worst case, all of the parent's); the clipped bounds of the
+        // straddling triangles are recovered from their events (axis 0 comes first: it
+        // assigns the slot).
         const size_t m = events.size();
         const Event* ev = events.data();
-        sides.resize(m);
-        uint8_t* es = sides.data();
+        c.events_left = pool_.acquire(scratch.spares, m);
+        c.events_right = pool_.acquire(scratch.spares, m);
+        c.events_left.resize(m);
+        c.events_right.resize(m);
+        Event* out_l = c.events_left.data();
+        Event* out_r = c.events_right.data();
+        std::vector<Aabb> boxes;
+        std::vector<uint32_t> both;
         for (size_t i = 0; i < m; ++i) {
             const Event& e = ev[i];
             const uint8_t s = side[e.tri];
-            es[i] = s;
             const bool counts = e.axis == 0 && e.type != kEnd;
             if (s == kLeftOnly) {
-                ++left_events;
+                *out_l++ = e;
                 c.n_left += counts;
             } else if (s == kRightOnly) {
-                ++right_events;
+                *out_r++ = e;
                 c.n_right += counts;
             } else {
                 if (counts) {
@@ -423,6 +423,9 @@ private:
                 if (e.type != kStart) b.hi[e.axis] = e.pos;
             }
         }
+        const size_t left_events = size_t(out_l - c.events_left.data());
+        const size_t right_events = size_t(out_r - c.events_right.data());
+        pool_.release(scratch.spares, events);  // the parent's events are no longer needed
         c.left_cell = cell;
         c.right_cell = cell;
         c.left_cell.hi[k] = p;
@@ -456,30 +459,22 @@ private:
         }
         std::sort(new_left.begin(), new_left.end(), eventLess);
         std::sort(new_right.begin(), new_right.end(), eventLess);
-        // One pass: the parent's one-sided events, already sorted, merged with the new ones.
-        c.events_left = pool_.acquire(left_events + new_left.size());
-        c.events_right = pool_.acquire(right_events + new_right.size());
-        c.events_left.resize(left_events + new_left.size());
-        c.events_right.resize(right_events + new_right.size());
-        Event* out_l = c.events_left.data();
-        Event* out_r = c.events_right.data();
-        const Event* nl = new_left.data();
-        const Event* nl_end = nl + new_left.size();
-        const Event* nr = new_right.data();
-        const Event* nr_end = nr + new_right.size();
-        for (size_t i = 0; i < m; ++i) {
-            const Event& e = ev[i];
-            if (es[i] == kLeftOnly) {
-                while (nl != nl_end && eventLess(*nl, e)) *out_l++ = *nl++;
-                *out_l++ = e;
-            } else if (es[i] == kRightOnly) {
-                while (nr != nr_end && eventLess(*nr, e)) *out_r++ = *nr++;
-                *out_r++ = e;
-            }
+        // Merge the new events in from the back of each child's buffer.
+        mergeFromBack(c.events_left, left_events, new_left);
+        mergeFromBack(c.events_right, right_events, new_right);
+    }
+
+    /// v holds `kept` sorted events: make it those and `added` (sorted) in one sorted run,
+    /// merging from the back so that nothing is moved twice.
+    static void mergeFromBack(EventVector& v, size_t kept, const EventVector& added) {
+        v.resize(kept);
+        v.resize(kept + added.size());
+        Event* d = v.data();
+        size_t i = kept, j = added.size(), k = kept + added.size();
+        while (j > 0) {
+            if (i > 0 && eventLess(added[j - 1], d[i - 1])) d[--k] = d[--i];
+            else d[--k] = added[--j];
         }
-        std::copy(nl, nl_end, out_l);
-        std::copy(nr, nr_end, out_r);
-        pool_.release(events);  // the parent's events are no longer needed
     }
 
     static Aabb intersectBoxes(const Aabb& a, const Aabb& b) {

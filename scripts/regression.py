@@ -36,10 +36,11 @@ WALL_CLOCK = [
     ("golden", "wall_seconds"), ("golden", "rays_per_second"), ("golden", "fps"),
     ("simulator", "*"),
     ("fidelity", "wall_seconds"), ("fidelity", "hit_check_seconds"),
-    ("timing", "*"),
     ("kdtree", "build_seconds"),
     ("kdtree", "cache"),  # the host's cache state (hit, miss or off), not the model
 ]
+# Sections that only time the host and that recordings made before them lack: removed.
+HOST_ONLY = ("timing",)
 IMAGES = ("chip.png", "chip.exr", "golden.png", "golden.exr", "diff.png")
 # Trace files a run writes into its folder (by suffix): hashed like the images.
 TRACE_SUFFIXES = (".vcd", ".rtmem", ".rtrays")
@@ -60,6 +61,8 @@ def read_corpus(path=CORPUS):
 
 
 def drop_wall_clock(j):
+    for key in HOST_ONLY:
+        j.pop(key, None)
     for path in WALL_CLOCK:
         node = j
         for key in path[:-1]:
