@@ -428,7 +428,48 @@ class GltfReader {
         return m;
     }
 
+    /// glTF 2.0 (3.5.3): "the node hierarchy MUST be a set of disjoint strict trees", so no node
+    /// has two parents and none is its own ancestor. Checked up front, with the rule named,
+    /// before anything is instanced.
+    void checkHierarchy() const {
+        const size_t n = model_.nodes.size();
+        std::vector<int> parent(n, -1);
+        for (size_t i = 0; i < n; ++i) {
+            const std::vector<int>& children = model_.nodes[i].children;
+            for (size_t k = 0; k < children.size(); ++k) {
+                const int c = children[k];
+                const std::string where = idx("nodes", i) + ".children[" + std::to_string(k) + "]";
+                if (c < 0 || size_t(c) >= n)
+                    throw error(where, "node " + std::to_string(c) + " out of range (" +
+                                           std::to_string(n) + " nodes)");
+                if (parent[size_t(c)] >= 0)
+                    throw error(idx("nodes", size_t(c)),
+                                "the node has two parents (" + idx("nodes", size_t(parent[size_t(c)])) +
+                                    " and " + idx("nodes", i) +
+                                    "); glTF requires the node hierarchy to be disjoint strict trees");
+                parent[size_t(c)] = int(i);
+            }
+        }
+        // With one parent each, a node is its own ancestor only on a loop of parent links.
+        std::vector<uint8_t> state(n, 0);  // 0 unseen, 1 on the current parent walk, 2 done
+        for (size_t i = 0; i < n; ++i) {
+            size_t j = i;
+            while (state[j] == 0) {
+                state[j] = 1;
+                if (parent[j] < 0) break;
+                j = size_t(parent[j]);
+            }
+            if (state[j] == 1 && parent[j] >= 0)
+                throw error(idx("nodes", j), "the node hierarchy has a cycle (the node is its own ancestor)");
+            for (size_t k = i; state[k] == 1; k = size_t(parent[k])) {
+                state[k] = 2;
+                if (parent[k] < 0) break;
+            }
+        }
+    }
+
     void traverse() {
+        checkHierarchy();
         std::vector<int> roots;
         if (!model_.scenes.empty()) {
             size_t s = model_.defaultScene >= 0 ? size_t(model_.defaultScene) : 0;
@@ -445,18 +486,28 @@ class GltfReader {
             for (size_t i = 0; i < model_.nodes.size(); ++i)
                 if (!child[i]) roots.push_back(int(i));
         }
-        std::vector<bool> on_path(model_.nodes.size(), false);
-        for (int r : roots) visit(r, glm::dmat4(1.0), on_path, 0, "scenes.nodes");
+        for (int r : roots) visitTree(r, "scenes.nodes");
     }
 
-    void visit(int node_index, const glm::dmat4& parent, std::vector<bool>& on_path, int depth,
-               const std::string& from) {
-        if (node_index < 0 || size_t(node_index) >= model_.nodes.size())
-            throw error(from, "node " + std::to_string(node_index) + " out of range (" +
+    /// Instance the tree below `root` depth first (an explicit stack: a legal chain of any
+    /// length is no deeper for the program than a flat list).
+    void visitTree(int root, const std::string& from) {
+        if (root < 0 || size_t(root) >= model_.nodes.size())
+            throw error(from, "node " + std::to_string(root) + " out of range (" +
                                   std::to_string(model_.nodes.size()) + " nodes)");
+        std::vector<std::pair<int, glm::dmat4>> stack{{root, glm::dmat4(1.0)}};
+        while (!stack.empty()) {
+            const auto [node_index, parent] = stack.back();
+            stack.pop_back();
+            const glm::dmat4 world = visitNode(node_index, parent);
+            const std::vector<int>& children = model_.nodes[size_t(node_index)].children;
+            for (auto c = children.rbegin(); c != children.rend(); ++c) stack.push_back({*c, world});
+        }
+    }
+
+    /// One node: its world transform from the parent's, and its mesh, camera and light.
+    glm::dmat4 visitNode(int node_index, const glm::dmat4& parent) {
         const std::string where = idx("nodes", size_t(node_index));
-        if (on_path[size_t(node_index)] || depth > 1000)
-            throw error(where, "the node hierarchy has a cycle");
         if (++nodes_visited_ > 10000000) throw error(where, "too many node instances");
         const tinygltf::Node& n = model_.nodes[size_t(node_index)];
         glm::dmat4 world = parent * localMatrix(n, where, *this);
@@ -472,9 +523,7 @@ class GltfReader {
                 throw error(where + ".extensions.KHR_lights_punctual", "light is not a number");
             addLight(l.GetNumberAsInt(), world, where);
         }
-        on_path[size_t(node_index)] = true;
-        for (int c : n.children) visit(c, world, on_path, depth + 1, where + ".children");
-        on_path[size_t(node_index)] = false;
+        return world;
     }
 
     void addCamera(int camera, const glm::dmat4& world, const std::string& where) {

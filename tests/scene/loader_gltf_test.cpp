@@ -1,4 +1,6 @@
 #include <cmath>
+#include <fstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -186,6 +188,69 @@ TEST(LoaderGltf, OrientationTestLoadsEveryArrow) {
         for (const Triangle& t : s.triangles) count += s.materials[t.material].name == name;
         EXPECT_GT(count, 0) << name;
     }
+}
+
+/// A glTF with one triangle mesh (positions (0,0,0), (1,0,0), (0,1,0)) and the given
+/// "nodes" and "scenes" JSON, written to a temporary file.
+std::string gltfWithNodes(const std::string& tag, const std::string& nodes, const std::string& scenes) {
+    const std::string path = test::makeTempDir(tag) + "/nodes.gltf";
+    std::ofstream(path) << R"({"asset": {"version": "2.0"},
+      "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "nodes": )" << nodes << R"(, "scenes": )" << scenes << R"(, "scene": 0})";
+    return path;
+}
+
+// A legal chain of 200,000 nodes (each translating by 1e-5 in x) is loaded, not mistaken
+// for a cycle: the traversal keeps its own stack.
+TEST(LoaderGltf, DeepLegalChainLoads) {
+    const int n = 200000;
+    std::string nodes = "[";
+    for (int i = 0; i < n; ++i) {
+        nodes += i + 1 < n ? "{\"children\": [" + std::to_string(i + 1) + "], \"translation\": [1e-5, 0, 0]}"
+                           : "{\"mesh\": 0}";
+        nodes += i + 1 < n ? "," : "]";
+    }
+    const Scene s = loadScene(gltfWithNodes("gltf_chain", nodes, "[{\"nodes\": [0]}]"));
+    ASSERT_EQ(s.triangles.size(), 1u);
+    EXPECT_NEAR(s.triangles[0].p[0].x, (n - 1) * 1e-5, 1e-3);
+}
+
+// A very wide node (50,000 children, each instancing the mesh) and a scene without nodes.
+TEST(LoaderGltf, WideNodesAndEmptyScenes) {
+    const int n = 50000;
+    std::string nodes = "[{\"children\": [";
+    for (int i = 1; i <= n; ++i) nodes += std::to_string(i) + (i < n ? "," : "]}");
+    for (int i = 1; i <= n; ++i) nodes += ",{\"mesh\": 0, \"translation\": [" + std::to_string(i) + ", 0, 0]}";
+    nodes += "]";
+    const Scene wide = loadScene(gltfWithNodes("gltf_wide", nodes, "[{\"nodes\": [0]}]"));
+    EXPECT_EQ(wide.triangles.size(), size_t(n));
+    // A scene that lists no node is empty, not an error (the kd-tree and the tracers take it).
+    const Scene empty = loadScene(gltfWithNodes("gltf_empty", "[{\"mesh\": 0}]", "[{\"nodes\": []}]"));
+    EXPECT_TRUE(empty.triangles.empty());
+}
+
+// The glTF rules the hierarchy breaks are named: a node with two parents, and a real cycle.
+TEST(LoaderGltf, HierarchyRulesAreNamed) {
+    std::string e = loadError(gltfWithNodes(
+        "gltf_two_parents", R"([{"children": [2]}, {"children": [2]}, {"mesh": 0}])",
+        R"([{"nodes": [0, 1]}])"));
+    EXPECT_NE(e.find("nodes[2]: the node has two parents (nodes[0] and nodes[1]); glTF requires the "
+                     "node hierarchy to be disjoint strict trees"),
+              std::string::npos)
+        << e;
+    e = loadError(gltfWithNodes("gltf_cycle", R"([{"children": [1]}, {"children": [2]}, {"children": [1], "mesh": 0}])",
+                                R"([{"nodes": [0]}])"));
+    // nodes[1] has parents 0 and 2: the two-parent rule catches it first.
+    EXPECT_NE(e.find("two parents"), std::string::npos) << e;
+    e = loadError(gltfWithNodes("gltf_loop", R"([{"children": [1], "mesh": 0}, {"children": [0]}])",
+                                R"([{"nodes": [0]}])"));
+    EXPECT_NE(e.find("the node hierarchy has a cycle"), std::string::npos) << e;
+    e = loadError(gltfWithNodes("gltf_child_range", R"([{"children": [7], "mesh": 0}])", R"([{"nodes": [0]}])"));
+    EXPECT_NE(e.find("nodes[0].children[0]: node 7 out of range (1 nodes)"), std::string::npos) << e;
 }
 
 }  // namespace
