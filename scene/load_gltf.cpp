@@ -430,8 +430,8 @@ class GltfReader {
 
     /// glTF 2.0 (3.5.3): "the node hierarchy MUST be a set of disjoint strict trees", so no node
     /// has two parents and none is its own ancestor. Checked up front, with the rule named,
-    /// before anything is instanced.
-    void checkHierarchy() const {
+    /// before anything is instanced. Returns each node's parent (-1 for none).
+    std::vector<int> checkHierarchy() const {
         const size_t n = model_.nodes.size();
         std::vector<int> parent(n, -1);
         for (size_t i = 0; i < n; ++i) {
@@ -466,10 +466,11 @@ class GltfReader {
                 if (parent[k] < 0) break;
             }
         }
+        return parent;
     }
 
     void traverse() {
-        checkHierarchy();
+        const std::vector<int> parent = checkHierarchy();
         std::vector<int> roots;
         if (!model_.scenes.empty()) {
             size_t s = model_.defaultScene >= 0 ? size_t(model_.defaultScene) : 0;
@@ -479,12 +480,8 @@ class GltfReader {
             roots = model_.scenes[s].nodes;
         } else {
             // No scene: every node that is nobody's child is a root.
-            std::vector<bool> child(model_.nodes.size(), false);
-            for (const auto& n : model_.nodes)
-                for (int c : n.children)
-                    if (c >= 0 && size_t(c) < child.size()) child[size_t(c)] = true;
             for (size_t i = 0; i < model_.nodes.size(); ++i)
-                if (!child[i]) roots.push_back(int(i));
+                if (parent[i] < 0) roots.push_back(int(i));
         }
         for (int r : roots) visitTree(r, "scenes.nodes");
     }

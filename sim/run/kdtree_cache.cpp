@@ -37,7 +37,7 @@ struct Header {
     uint32_t max_depth;
     uint32_t depth_limit;
     double sah_cost;
-    uint64_t payload_hash;
+    uint64_t payload_hash;  ///< kdTreeDigest: nodes, lists and bounds
 };
 static_assert(sizeof(Header) == kHeaderBytes, "the entry header is 96 bytes");
 static_assert(sizeof(KdNode) == 8, "nodes are stored as their 8 bytes");
@@ -46,10 +46,6 @@ std::string hex(uint64_t v) {
     char buf[17];
     std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
     return buf;
-}
-
-uint64_t payloadHash(const KdTree& tree) {
-    return ContentHash().array(tree.nodes).array(tree.tri_ids).value();
 }
 
 std::string entryDir(const std::string& cache_dir) { return cache_dir + "/kdtree"; }
@@ -83,9 +79,9 @@ KdTree readEntry(const std::string& path, uint64_t key, size_t triangle_count,
     in.read(reinterpret_cast<char*>(tree.nodes.data()), std::streamsize(h.nodes * sizeof(KdNode)));
     in.read(reinterpret_cast<char*>(tree.tri_ids.data()), std::streamsize(h.list * sizeof(uint32_t)));
     if (!in) throw std::runtime_error("read failed");
-    if (payloadHash(tree) != h.payload_hash) throw std::runtime_error("payload hash mismatch (corrupt)");
     tree.bounds.lo = glm::vec3(h.bounds[0], h.bounds[1], h.bounds[2]);
     tree.bounds.hi = glm::vec3(h.bounds[3], h.bounds[4], h.bounds[5]);
+    if (kdTreeDigest(tree) != h.payload_hash) throw std::runtime_error("tree digest mismatch (corrupt)");
     uint32_t deepest = 0;
     try {
         deepest = validateKdTree(tree, triangle_count);
@@ -112,7 +108,7 @@ void writeEntry(const std::string& path, uint64_t key, const KdTree& tree) {
     h.max_depth = tree.stats.max_depth;
     h.depth_limit = tree.stats.depth_limit;
     h.sah_cost = tree.stats.sah_cost;
-    h.payload_hash = payloadHash(tree);
+    h.payload_hash = kdTreeDigest(tree);
     produceFileAtomic(path, [&](const std::string& tmp) {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
         if (!out) throw std::runtime_error(tmp + ": cannot open for writing");

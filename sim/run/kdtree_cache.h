@@ -5,7 +5,7 @@
 // the tessellation all enter through what they produce), the build parameters and the entry
 // format's version. Entries are written atomically (temporary file, then rename) under a
 // per-key lock, so concurrent workers on one scene build it once and never see half an entry;
-// every load is verified (header, key, sizes, payload hash, node and list structure), and an
+// every load is verified (header, key, sizes, tree digest, node and list structure), and an
 // entry that fails is rebuilt with a warning, never trusted.
 //
 // Entry layout (little-endian):
@@ -19,7 +19,7 @@
 //    48  f32[6]   bounds lo.xyz, hi.xyz
 //    72  u32      deepest leaf, u32 depth bound
 //    80  f64      SAH cost of the tree
-//    88  u64      payload hash (ContentHash of the N nodes and L list entries)
+//    88  u64      kdTreeDigest of the tree (its N nodes, L list entries and bounds)
 //    96  KdNode[N], then u32[L]
 #pragma once
 
@@ -31,7 +31,7 @@
 
 namespace rtsim {
 
-inline constexpr uint32_t kKdCacheVersion = 1;
+inline constexpr uint32_t kKdCacheVersion = 2;  // 2: the digest covers the bounds
 
 /// Where the cache lives: $RTSIM_CACHE_DIR, else $XDG_CACHE_HOME/rtsim, else ~/.cache/rtsim.
 std::string defaultCacheDir();

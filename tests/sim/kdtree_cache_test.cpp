@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene/content_hash.h"
 #include "scene/loader.h"
 #include "sim/run/kdtree_cache.h"
+#include "sim/util/image_io.h"
 #include "support/kdtree_test_util.h"
 #include "support/test_support.h"
 
@@ -165,21 +165,14 @@ TEST_F(KdCache, OtherFormatVersionIsRebuilt) {
 }
 
 TEST_F(KdCache, MalformedTreeWithAValidHashIsRebuilt) {
-    // A forged entry: one inner node pointing back at the root, the payload hash recomputed.
+    // A forged entry: the root pointing back at itself, the digest recomputed to match.
     const std::string path = primed();
     std::vector<char> bytes = readBytes(path);
-    uint64_t nodes = 0, list = 0;
-    std::memcpy(&nodes, &bytes[32], 8);
-    std::memcpy(&list, &bytes[40], 8);
-    KdNode root;
-    std::memcpy(&root, &bytes[96], 8);
-    ASSERT_FALSE(root.isLeaf());
-    const KdNode loop = KdNode::makeInner(root.axis(), root.split(), 0);
-    std::memcpy(&bytes[96], &loop, 8);
-    const uint64_t h = ContentHash()
-                           .bytes(&bytes[96], nodes * 8)
-                           .bytes(&bytes[96 + nodes * 8], list * 4)
-                           .value();
+    KdTree forged = buildKdTree(scene.triangles);
+    ASSERT_FALSE(forged.nodes[0].isLeaf());
+    forged.nodes[0] = KdNode::makeInner(forged.nodes[0].axis(), forged.nodes[0].split(), 0);
+    std::memcpy(&bytes[96], &forged.nodes[0], 8);
+    const uint64_t h = kdTreeDigest(forged);
     std::memcpy(&bytes[88], &h, 8);
     writeBytes(path, bytes);
     expectRebuiltBecause("malformed tree");
@@ -222,7 +215,7 @@ TEST(KdCacheConcurrency, WorkersOnOneSceneBuildOnceAndShareOneEntry) {
     const test::RunResult r = test::runShell(cmd);
     ASSERT_EQ(r.status, 0) << r.output;
     int hits = 0, misses = 0;
-    std::vector<char> first_image;
+    LoadedImage first_image;
     for (int i = 1; i <= 6; ++i) {
         const std::string run = dir + "/run" + std::to_string(i);
         ASSERT_TRUE(fs::exists(run + "/golden.json")) << readBytes(dir + "/log" + std::to_string(i)).data();
@@ -230,9 +223,16 @@ TEST(KdCacheConcurrency, WorkersOnOneSceneBuildOnceAndShareOneEntry) {
         const std::string c = j["kdtree"]["cache"];
         hits += c == "hit";
         misses += c == "miss";
-        const std::vector<char> image = readBytes(run + "/image.exr");
+        // The pixels (the EXR header carries a capture date, so its bytes may differ).
+        const LoadedImage image = readImage(run + "/image.exr");
         if (i == 1) first_image = image;
-        else EXPECT_EQ(image, first_image) << i;
+        ASSERT_EQ(image.pixels.size(), 32u * 32u * size_t(image.channels)) << i;
+        if (i > 1) {
+            EXPECT_EQ(std::memcmp(image.pixels.data(), first_image.pixels.data(),
+                                  image.pixels.size() * sizeof(float)),
+                      0)
+                << i;
+        }
     }
     EXPECT_EQ(misses, 1);
     EXPECT_EQ(hits, 5);
