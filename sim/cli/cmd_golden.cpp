@@ -94,7 +94,7 @@ std::string summaryText(const nlohmann::json& j) {
 int runGolden(const GoldenArgs& a) {
     auto test = parseTriangleTest(a.test);
     if (!test) throw std::runtime_error("--test: expected watertight, moller-trumbore or unit-triangle, got '" + a.test + "'");
-    FrameSetup setup = setupFrame(a.scene, a.max_depth, *test);
+    FrameSetup setup = setupFrame(a.scene, a.max_depth, *test, FrameUse::Golden);
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
     const KdTree& tree = setup.tree;

@@ -62,7 +62,7 @@ int runPrecision(const PrecisionArgs& a) {
             return 2;
         }
     }
-    FrameSetup setup = setupFrame(a.scene, a.max_depth, *test);
+    FrameSetup setup = setupFrame(a.scene, a.max_depth, *test, FrameUse::Golden);
     const PrecisionStudy study = runPrecisionStudy(setup.prepared.scene, setup.tree,
                                                    setup.prepared.camera, setup.effects, o);
     ensureDirectory(a.out);

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "scene/loader.h"
+#include "sim/run/memory_budget.h"
 #include "sim/cli/cli_commands.h"
 #include "sim/report/summary_text.h"
 #include "sim/util/output_files.h"
@@ -27,6 +28,11 @@ void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
     cmd.add_flag("--no-cache{false}", args.kd_cache,
                  "build the kd-tree instead of taking it from the kd-tree cache ($RTSIM_CACHE_DIR, "
                  "$XDG_CACHE_HOME/rtsim or ~/.cache/rtsim)");
+    cmd.add_option_function<std::string>(
+        "--max-memory",
+        [&args](const std::string& v) { args.max_memory = parseByteSize(v, "--max-memory"); },
+        "memory the run may use, e.g. 8G (default: the machine's available memory); a run "
+        "estimated above it is refused before the kd-tree and the images are allocated");
     if (with_resolution) {
         cmd.add_option("--width", args.width, "image width in pixels (default: the scene's)")
             ->check(CLI::Range(1, 16384));
@@ -41,6 +47,7 @@ std::vector<std::string> sceneArguments(const SceneArgs& a) {
     if (a.width > 0) v.insert(v.end(), {"--width", std::to_string(a.width)});
     if (a.height > 0) v.insert(v.end(), {"--height", std::to_string(a.height)});
     if (!a.kd_cache) v.push_back("--no-cache");
+    if (a.max_memory) v.insert(v.end(), {"--max-memory", std::to_string(a.max_memory)});
     return v;
 }
 

@@ -4,8 +4,10 @@
 #include <cstdio>
 #include <cmath>
 #include <stdexcept>
+#include <thread>
 
 #include "sim/run/kdtree_cache.h"
+#include "sim/run/memory_budget.h"
 #include "sim/util/progress.h"
 
 namespace rtsim {
@@ -46,11 +48,15 @@ PreparedScene prepareScene(const SceneArgs& args) {
     return p;
 }
 
-FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test) {
+FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test, FrameUse use) {
     FrameSetup f;
     stageNote("loading " + args.scene + " ...");
     f.prepared = prepareScene(args);
     f.effects = analyzeEffects(f.prepared.scene, max_depth);
+    const uint64_t pixels = uint64_t(f.prepared.camera.width) * uint64_t(f.prepared.camera.height);
+    const uint64_t triangles = f.prepared.scene.triangles.size();
+    checkMemoryBudget(estimateBeforeBuild(triangles, pixels, std::thread::hardware_concurrency(), use),
+                      args.max_memory, "building the kd-tree");
     stageNote("obtaining the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +
               " triangles ...");
     std::vector<std::string> warnings;
@@ -60,6 +66,8 @@ FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind tes
         std::fprintf(stderr, "rtsim: warning: %s\n", w.c_str());
         f.prepared.scene.warnings.push_back(w);
     }
+    checkMemoryBudget(estimateAfterBuild(triangles, pixels, f.tree.nodes.size(), f.tree.tri_ids.size(), use),
+                      args.max_memory, "laying out the memory image");
     const auto start = std::chrono::steady_clock::now();
     f.image = buildMemoryImage(f.prepared.scene, f.tree,
                                test == TriangleTestKind::UnitTriangle

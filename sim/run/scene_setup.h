@@ -11,6 +11,7 @@
 #include "scene/loader.h"
 #include "scene/memory_image.h"
 #include "scene/scene.h"
+#include "sim/run/memory_budget.h"
 
 namespace rtsim {
 
@@ -20,6 +21,7 @@ struct SceneArgs {
     int height = 0;                     ///< 0 = the scene camera's, or from width and aspect
     LoadOptions load;                   ///< tessellation, camera index, built-in size
     bool kd_cache = true;               ///< obtain the kd-tree through the cache (--no-cache: build it)
+    uint64_t max_memory = 0;            ///< bytes the run may use (--max-memory); 0 = the machine's available memory
 };
 
 struct PreparedScene {
@@ -46,6 +48,9 @@ struct FrameSetup {
 /// Load the scene (prepareScene), analyse its effects with the ray tree bounded by max_depth,
 /// obtain the kd-tree (from the kd-tree cache unless args.kd_cache is off; its warnings join
 /// the scene's and go to stderr) and lay out the memory image, with stage notes on a terminal.
-FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test);
+/// Before the tree is built and again before the memory image is laid out, the memory the run
+/// needs is estimated (sim/run/memory_budget.h) and a run above args.max_memory is refused.
+FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test,
+                      FrameUse use = FrameUse::Chip);
 
 }  // namespace rtsim

@@ -1,6 +1,7 @@
 #include "sim/util/image_io.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -13,14 +14,25 @@ namespace rtsim {
 
 namespace {
 
+/// OpenImageIO's message of a failed write, with the system's reason when it is one of the
+/// file system's (its messages say only "File output failed").
+std::string writeError(const std::string& path, const std::string& oiio_message) {
+    const int err = errno;
+    std::string m = path + ": " + oiio_message;
+    if (err == ENOSPC || err == EFBIG || err == EDQUOT || err == EROFS || err == EIO)
+        m += " (" + std::string(std::strerror(err)) + ")";
+    return m;
+}
+
 void writeRaw(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc data_type,
               const void* data) {
     produceFileAtomic(path, [&](const std::string& tmp) {
         auto out = OIIO::ImageOutput::create(tmp);
         if (!out) throw std::runtime_error(path + ": no image writer: " + OIIO::geterror());
-        if (!out->open(tmp, spec)) throw std::runtime_error(path + ": " + out->geterror());
-        if (!out->write_image(data_type, data)) throw std::runtime_error(path + ": " + out->geterror());
-        if (!out->close()) throw std::runtime_error(path + ": " + out->geterror());
+        errno = 0;
+        if (!out->open(tmp, spec)) throw std::runtime_error(writeError(path, out->geterror()));
+        if (!out->write_image(data_type, data)) throw std::runtime_error(writeError(path, out->geterror()));
+        if (!out->close()) throw std::runtime_error(writeError(path, out->geterror()));
     });
 }
 

@@ -1,5 +1,7 @@
 #include "sim/util/output_files.h"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -38,10 +40,10 @@ void produceFileAtomic(const std::string& path,
 void writeFileAtomic(const std::string& path, const std::string& contents) {
     produceFileAtomic(path, [&](const std::string& tmp) {
         std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error(path + ": cannot open for writing");
+        if (!out) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
         out.write(contents.data(), std::streamsize(contents.size()));
         out.close();
-        if (!out) throw std::runtime_error(path + ": write failed");
+        if (!out) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
     });
 }
 

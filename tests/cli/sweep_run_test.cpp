@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -218,6 +219,91 @@ scenes = [{ scene = "cornell", width = 8, height = 8 }]
     EXPECT_EQ(resumed, done_before);
     EXPECT_EQ(mtime(0), first_time);  // not run again
     EXPECT_EQ(readCsv(out + "/results.csv").rows.size(), 5u);
+}
+
+/// The processes whose parent is `pid` (from /proc).
+std::vector<pid_t> childrenOf(pid_t pid) {
+    std::vector<pid_t> out;
+    for (const auto& e : fs::directory_iterator("/proc")) {
+        const std::string name = e.path().filename().string();
+        if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+        std::ifstream st(e.path() / "stat");
+        std::string line;
+        if (!std::getline(st, line)) continue;
+        // "pid (comm) state ppid ...": comm may hold spaces, so read after its last ')'.
+        std::istringstream rest(line.substr(line.rfind(')') + 1));
+        char state = 0;
+        pid_t ppid = 0;
+        if (rest >> state >> ppid && ppid == pid) out.push_back(pid_t(std::stoi(name)));
+    }
+    return out;
+}
+
+TEST(SweepRun, KilledWithSigkillAtARandomMomentResumesToEveryRunOnce) {
+    // The parent and its running children are killed with SIGKILL (no handler runs) at a random
+    // moment, three times in a row; after each kill and after a last --resume every run must be
+    // present once and verified. The seed is printed; RTSIM_TEST_SEED replays it.
+    const char* env_seed = std::getenv("RTSIM_TEST_SEED");
+    const unsigned seed = env_seed ? unsigned(std::stoul(env_seed))
+                                   : unsigned(std::chrono::steady_clock::now().time_since_epoch().count());
+    std::printf("SIGKILL resume test seed: RTSIM_TEST_SEED=%u\n", seed);
+    std::fflush(stdout);  // not inherited unflushed by the forked children
+    std::srand(seed);
+    const std::string dir = makeTempDir("sweep_sigkill");
+    const int n = 6;
+    const std::string file = writeSweep(dir, R"(
+scenes = [{ scene = "cornell", width = 8, height = 8 }]
+[axes]
+"caches.node.size_kib" = [1, 2, 4, 8, 16, 32]
+)");
+    const std::string out = dir + "/out";
+    auto done = [&] {
+        int k = 0;
+        for (int i = 0; i < n; ++i) {
+            char name[64];
+            std::snprintf(name, sizeof name, "/runs/%04d/status.json", i);
+            k += readText(out + name).find("\"ok\"") != std::string::npos;
+        }
+        return k;
+    };
+    for (int round = 0; round < 3; ++round) {
+        std::vector<std::string> args = {"sweep", file, "--jobs", "2", "--out", out};
+        if (round > 0) args.push_back("--resume");
+        const pid_t pid = startRtsim(args, dir + "/log" + std::to_string(round));
+        ASSERT_GT(pid, 0);
+        // A random moment: after 0 to 3 more runs have finished, then 0 to 300 ms more.
+        const int before = done(), wait_for = std::min(n, before + std::rand() % 4);
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (done() < wait_for && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        std::this_thread::sleep_for(std::chrono::milliseconds(std::rand() % 300));
+        const std::vector<pid_t> children = childrenOf(pid);
+        kill(pid, SIGKILL);
+        for (pid_t c : children) kill(c, SIGKILL);
+        int wstatus = 0;
+        waitpid(pid, &wstatus, 0);
+        for (pid_t c : children)  // reaped by init once the parent is gone; wait until they are
+            for (int i = 0; i < 500 && kill(c, 0) == 0; ++i)
+                std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        std::printf("round %d: killed with %d of %d runs done, %zu children running\n", round, done(), n,
+                    children.size());
+        std::fflush(stdout);
+    }
+    const auto r = runRtsim("sweep " + file + " --jobs 2 --resume --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json m = readJsonFile(out + "/runs.json");
+    ASSERT_EQ(m["runs"].size(), size_t(n));
+    for (const auto& run : m["runs"]) EXPECT_EQ(run["record"]["status"], "ok") << run.dump();
+    const auto csv = readCsv(out + "/results.csv");
+    ASSERT_EQ(csv.rows.size(), size_t(n));
+    std::set<std::string> ids;
+    for (size_t i = 0; i < csv.rows.size(); ++i) ids.insert(csv.at(i, "index"));
+    EXPECT_EQ(ids.size(), size_t(n)) << "a run appears twice in results.csv";
+    // Every result verifies: a second resume starts nothing.
+    const auto again = runRtsim("sweep " + file + " --resume --out " + out);
+    ASSERT_EQ(again.status, 0) << again.output;
+    EXPECT_NE(again.output.find("started 0 runs"), std::string::npos) << again.output;
+    EXPECT_TRUE(fs::exists(out + "/runs/0000/stats.json"));
 }
 
 TEST(SweepRun, ResumeVerifiesResultsInsteadOfTrustingThem) {
