@@ -15,6 +15,14 @@ if(RTSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Fuzzing (preset `fuzz`, clang, scripts/fuzz.sh): every library instrumented for libFuzzer's
+# coverage and built with ASan + UBSan; the program rtsim_fuzz links libFuzzer (fuzz/).
+option(RTSIM_FUZZ "Instrument for libFuzzer (clang) with ASan + UBSan and build rtsim_fuzz" OFF)
+if(RTSIM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 # ---- dependencies (Debian 12 packages; see scripts/install-deps.sh) ----
@@ -114,5 +122,6 @@ add_custom_command(
 add_custom_target(check_layers ALL DEPENDS ${CMAKE_BINARY_DIR}/check_layers.stamp)
 
 enable_testing()
+add_subdirectory(fuzz)
 add_subdirectory(tests)
 add_subdirectory(bench)

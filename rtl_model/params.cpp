@@ -177,12 +177,16 @@ void ParamRegistry::declare(ParamInfo info, Entry entry) {
         key.find("..") != std::string::npos)
         throw std::logic_error("parameter key '" + key + "' is malformed");
     if (entries_.count(key)) throw std::logic_error("parameter '" + key + "' declared twice");
-    // A key cannot be both a value and a table ("a" and "a.b").
-    for (const auto& [other, e] : entries_) {
-        if (other.compare(0, key.size() + 1, key + ".") == 0 ||
-            key.compare(0, other.size() + 1, other + ".") == 0)
-            throw std::logic_error("parameter '" + key + "' conflicts with '" + other + "'");
-    }
+    // A key cannot be both a value and a table ("a" and "a.b"): no declared key is a prefix
+    // of this one at a dot, and none starts with this one and a dot (the first key at or after
+    // "key." in the map's order would).
+    for (size_t dot = key.find('.'); dot != std::string::npos; dot = key.find('.', dot + 1))
+        if (entries_.count(key.substr(0, dot)))
+            throw std::logic_error("parameter '" + key + "' conflicts with '" + key.substr(0, dot) + "'");
+    const std::string table = key + ".";
+    const auto after = entries_.lower_bound(table);
+    if (after != entries_.end() && after->first.compare(0, table.size(), table) == 0)
+        throw std::logic_error("parameter '" + key + "' conflicts with '" + after->first + "'");
     entry.info_index = infos_.size();
     infos_.push_back(std::move(info));
     entries_.emplace(key, std::move(entry));

@@ -22,6 +22,14 @@ packages=(
   chromium                # rtsim report's test renders the page headless
 )
 
+# --fuzz: also clang and its sanitizer and libFuzzer runtimes (preset `fuzz`, scripts/fuzz.sh).
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=(clang-14 libclang-rt-14-dev) ;;
+    *) echo "install-deps: unknown option $arg (expected --fuzz)" >&2; exit 2 ;;
+  esac
+done
+
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -36,3 +36,19 @@ add_test(NAME Regression.CorpusIdentical
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/regression.py check
                  ${CMAKE_CURRENT_SOURCE_DIR}/regression/corpus --rtsim $<TARGET_FILE:rtsim>)
 set_tests_properties(Regression.CorpusIdentical PROPERTIES TIMEOUT 900)
+
+# Fuzz regressions (fuzz/): every folder tests/data/fuzz/TARGET holds inputs for that fuzz
+# target (each reproducer a fuzzing run found, and hand-made edge cases); the default tier
+# feeds them to the same fuzzOne through rtsim_fuzz_replay. Fuzz.EveryTargetHasInputs holds
+# the folders to the program's target list.
+file(GLOB _fuzz_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/fuzz/*)
+foreach(_dir ${_fuzz_dirs})
+  if(IS_DIRECTORY ${_dir})
+    get_filename_component(_target ${_dir} NAME)
+    add_test(NAME Fuzz.Regression.${_target} COMMAND rtsim_fuzz_replay ${_target} ${_dir})
+    set_tests_properties(Fuzz.Regression.${_target} PROPERTIES TIMEOUT 300
+                         ENVIRONMENT "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1")
+  endif()
+endforeach()
+add_test(NAME Fuzz.EveryTargetHasInputs
+         COMMAND bash -c "for t in $(\"$<TARGET_FILE:rtsim_fuzz_replay>\" --list | cut -f1); do test -d \"${CMAKE_CURRENT_SOURCE_DIR}/data/fuzz/$t\" || { echo \"no tests/data/fuzz/$t\"; exit 1; }; done")

@@ -86,6 +86,10 @@ MemTrace readMemTrace(const std::string& path) {
     t.caches = (getLe(p + 28, 4) & kMemTraceFlagCaches) != 0;
     t.chip_mhz = getF64(p + 32);
     t.dram_mhz = getF64(p + 40);
+    // The clocks a chip configuration can have (chip.clock_mhz, dram.clock_mhz: 1 to 10000).
+    for (const auto& [clock, what] : {std::pair{t.chip_mhz, "chip"}, std::pair{t.dram_mhz, "DRAM"}})
+        if (!(clock >= 1.0 && clock <= 10000.0))
+            fail(std::string(what) + " clock " + std::to_string(clock) + " MHz, expected 1 to 10000");
     if (header_bytes != kMemTraceHeaderBytes + kMemTraceRequesterBytes * requesters +
                             kMemTraceSectionBytes * sections)
         fail("header size " + std::to_string(header_bytes) + " does not match its tables");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cinttypes>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -18,6 +19,16 @@ MemTraceTextFormat parseMemTraceTextFormat(const std::string& name) {
 }
 
 namespace {
+
+/// The DRAM clock cycle of chip cycle `cycle` (⌊cycle × DRAM MHz / chip MHz⌋); throws
+/// std::runtime_error when it does not fit 64 bits (a trace of a frame never comes near).
+uint64_t dramCycle(uint64_t cycle, double ratio) {
+    const double c = std::floor(double(cycle) * ratio);
+    if (!(c < 18446744073709551616.0))
+        throw std::runtime_error("memory trace: chip cycle " + std::to_string(cycle) +
+                                 " is beyond the DRAM cycles a 64-bit count holds");
+    return uint64_t(c);
+}
 
 std::string hex(uint64_t v) {
     char b[24];
@@ -62,8 +73,7 @@ void dumpMemTrace(const MemTrace& t, MemTraceTextFormat format, uint64_t limit,
         for (uint64_t a = first; a < end; a += burst_bytes) {
             if (!more()) return;
             if (format == MemTraceTextFormat::DramSim3)
-                out << hex(a) << (write ? " WRITE " : " READ ")
-                    << uint64_t(double(r.cycle) * ratio) << '\n';
+                out << hex(a) << (write ? " WRITE " : " READ ") << dramCycle(r.cycle, ratio) << '\n';
             else
                 out << (write ? "ST " : "LD ") << hex(a) << '\n';
             ++lines;

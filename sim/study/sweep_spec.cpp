@@ -10,6 +10,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <unordered_set>
 
 #include <toml++/toml.h>
 
@@ -28,6 +29,12 @@ std::string SweepRun::value(const std::string& key) const {
 }
 
 namespace {
+
+/// The most runs a sweep may have (its cross product without a sample, a sample's count):
+/// beyond it a file is refused before anything is expanded.
+constexpr int64_t kMaxRuns = 1000000;
+/// The most steps of one range (every value is checked against its key's range, ~10 us each).
+constexpr int64_t kMaxSteps = 100000;
 
 /// One point of a dimension: the settings it applies (and, for `combine`, its label/base).
 struct Point {
@@ -72,6 +79,9 @@ private:
     std::string source_;
     std::string base_dir_;
     ConfiguredChip keys_;  ///< the registry the keys are looked up in
+    /// Where each value is set to check it against its key's range (one registry for all:
+    /// a range of a million steps is checked in a second, not a minute).
+    mutable ConfiguredChip check_;
 };
 
 std::string Parser::resolvePath(const std::string& p) const {
@@ -108,9 +118,8 @@ const rtl::ParamInfo& Parser::paramInfo(const toml::node* n, const std::string& 
 void Parser::checkValue(const toml::node& n, const std::string& key,
                         const std::string& text) const {
     paramInfo(&n, key);
-    ConfiguredChip fresh;
     try {
-        fresh.registry.set(key + "=" + text);
+        check_.registry.set(key + "=" + text);
     } catch (const rtl::ConfigError& e) {
         fail(&n, key, std::string("value ") + text + " rejected: " + e.what());
     }
@@ -130,8 +139,8 @@ std::vector<std::string> Parser::rangeValues(const toml::table& t, const std::st
     };
     const double from = number("from"), to = number("to");
     const toml::node* sn = t.get("steps");
-    if (!sn || !sn->as_integer() || sn->as_integer()->get() < 1)
-        fail(sn ? sn : &t, key, "range needs 'steps', an integer >= 1");
+    if (!sn || !sn->as_integer() || sn->as_integer()->get() < 1 || sn->as_integer()->get() > kMaxSteps)
+        fail(sn ? sn : &t, key, "range needs 'steps', an integer in 1.." + std::to_string(kMaxSteps));
     const int64_t steps = sn->as_integer()->get();
     std::string scale = "linear";
     if (const toml::node* sc = t.get("scale")) {
@@ -147,6 +156,7 @@ std::vector<std::string> Parser::rangeValues(const toml::table& t, const std::st
     if (info.type != rtl::ParamType::Int && info.type != rtl::ParamType::Float)
         fail(&t, key, "a range needs a numeric key (this one is not)");
     std::vector<std::string> out;
+    std::unordered_set<std::string> seen;  // values that round alike are one run
     for (int64_t i = 0; i < steps; ++i) {
         const double f = steps == 1 ? 0.0 : double(i) / double(steps - 1);
         double v = scale == "log" ? from * std::pow(to / from, f) : from + (to - from) * f;
@@ -158,7 +168,7 @@ std::vector<std::string> Parser::rangeValues(const toml::table& t, const std::st
             toml::value<double> dv(v);
             text = valueText(dv, key);
         }
-        if (std::find(out.begin(), out.end(), text) == out.end()) out.push_back(text);
+        if (seen.insert(text).second) out.push_back(std::move(text));
     }
     return out;
 }
@@ -431,8 +441,8 @@ SweepSpec Parser::parse(const toml::table& root) {
             if (k.str() != "count" && k.str() != "seed")
                 fail(&v, "sample", "unknown field '" + std::string(k.str()) +
                                        "' (expected count, seed)");
-        if (!c || !c->as_integer() || c->as_integer()->get() < 1)
-            fail(c ? c : sample, "sample.count", "expected an integer >= 1");
+        if (!c || !c->as_integer() || c->as_integer()->get() < 1 || c->as_integer()->get() > kMaxRuns)
+            fail(c ? c : sample, "sample.count", "expected an integer in 1.." + std::to_string(kMaxRuns));
         if (s && !s->as_integer()) fail(s, "sample.seed", "expected an integer");
         const uint64_t count = uint64_t(c->as_integer()->get());
         uint64_t state = s ? uint64_t(s->as_integer()->get()) : 0;
@@ -448,7 +458,7 @@ SweepSpec Parser::parse(const toml::table& root) {
             chosen.assign(picked.begin(), picked.end());
         }
     } else {
-        if (product > 1000000)
+        if (product > uint64_t(kMaxRuns))
             fail(nullptr, "axes", "the cross product has " + std::to_string(product) +
                                       " runs; add sample = { count, seed } to take a subset");
         for (uint64_t i = 0; i < product; ++i) chosen.push_back(i);

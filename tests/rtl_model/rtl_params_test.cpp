@@ -65,6 +65,20 @@ TEST(RtlParams, DefaultsAreAppliedAtDeclaration) {
     EXPECT_EQ(c.reg.params().size(), 8u);
 }
 
+TEST(RtlParams, AKeyIsNeitherDeclaredTwiceNorBothAValueAndATable) {
+    rtsim::rtl::ParamRegistry reg;
+    uint32_t a = 0, b = 0, c = 0, d = 0;
+    reg.addUInt("caches.node.size_kib", a, 1, 1, 8, "KiB", "x");
+    reg.addUInt("caches.nodes", b, 1, 1, 8, "", "a sibling whose name extends another's");
+    EXPECT_THROW(reg.addUInt("caches.node.size_kib", c, 1, 1, 8, "KiB", "x"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches.node", c, 1, 1, 8, "", "a table's name as a value"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches", c, 1, 1, 8, "", "a table's name as a value"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches.node.size_kib.low", c, 1, 1, 8, "", "under a value"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches.nodes.x", d, 1, 1, 8, "", "under a value"), std::logic_error);
+    EXPECT_NO_THROW(reg.addUInt("caches.node.ways", c, 1, 1, 8, "", "a second key of the table"));
+    EXPECT_NO_THROW(reg.addUInt("caches.no", d, 1, 1, 8, "", "a prefix of a name, not at a dot"));
+}
+
 TEST(RtlParams, NestedTablesAndDottedKeys) {
     Config c;
     c.reg.loadTomlText(

@@ -226,6 +226,21 @@ TEST(SweepSpec, RejectsWrongTypesAndRanges) {
     EXPECT_NE(e.find("widht: unknown sweep field"), std::string::npos) << e;
 }
 
+TEST(SweepSpec, RefusesMoreThanAMillionRunsBeforeExpandingThem) {
+    // A range of a billion steps and a sample of a billion runs (found by fuzzing: the range
+    // was expanded value by value first) are refused at once, naming the bound.
+    std::string e = errorOf("scenes = [\"cornell\"]\n[axes]\n\"dram.clock_mhz\" = { from = 100, "
+                            "to = 800, steps = 1000000000 }\n");
+    EXPECT_NE(e.find("dram.clock_mhz: range needs 'steps', an integer in 1..100000"), std::string::npos) << e;
+    e = errorOf("scenes = [\"cornell\"]\nsample = { count = 1000000000, seed = 1 }\n[axes]\n"
+                "pipelines = [1, 2]\n");
+    EXPECT_NE(e.find("sample.count: expected an integer in 1..1000000"), std::string::npos) << e;
+    e = errorOf("scenes = [\"cornell\"]\n[axes]\n\"dram.clock_mhz\" = { from = 100, to = 800, "
+                "steps = 1000 }\n\"dram.latency_ns\" = { from = 10, to = 80, steps = 1001 }\n");
+    // (Integer ranges drop values that round alike: 1000 and 1001 distinct MHz and ns here.)
+    EXPECT_NE(e.find("the cross product has 1001000 runs"), std::string::npos) << e;
+}
+
 TEST(SweepSpec, RejectsBadDeltasZipsAndScenes) {
     std::string e = errorOf("scenes = [\"cornell\"]\ncombine = [\"base + tiny\"]\n");
     EXPECT_NE(e.find("'tiny' is not a delta"), std::string::npos) << e;

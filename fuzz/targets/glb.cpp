@@ -1,0 +1,10 @@
+// Fuzz target 'glb': a binary .glb file, loaded, validated, given its kd-tree and memory image
+// and traced in one tiny golden frame (fuzz/fuzz_support.h).
+#include "fuzz/fuzz_support.h"
+#include "fuzz/targets/targets.h"
+
+namespace rtsim::fuzz::glb {
+
+int fuzzOne(const uint8_t* data, size_t size) { return fuzzSceneInput(data, size, "scene.glb", false); }
+
+}  // namespace rtsim::fuzz::glb
