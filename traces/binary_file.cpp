@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <iterator>
 
 namespace rtsim::traces {
@@ -15,11 +16,21 @@ std::string readWholeFile(const std::string& path, const std::string& file_kind)
 }
 
 AtomicBinaryFile::AtomicBinaryFile(const std::string& path, const std::string& file_kind)
-    : path_(path), tmp_(path + ".tmp"), kind_(file_kind) {
+    : path_(path), tmp_(path + ".tmp"), kind_(file_kind), guard_(path, file_kind) {
+    guard_.checkBeforeWriting(0, "");
     out_.open(tmp_, std::ios::binary | std::ios::trunc);
     if (!out_)
         throw std::runtime_error(path_ + ": cannot write " + kind_ + " (" + std::strerror(errno) +
                                  ")");
+}
+
+void AtomicBinaryFile::failed() {
+    const std::string why = std::strerror(errno);
+    closed_ = true;
+    out_.close();
+    std::remove(tmp_.c_str());
+    throw std::runtime_error(path_ + ": writing " + kind_ + " failed after " + std::to_string(written_) +
+                             " bytes (" + why + ")");
 }
 
 AtomicBinaryFile::~AtomicBinaryFile() {

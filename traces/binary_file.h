@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "traces/disk_space.h"
+
 namespace rtsim::traces {
 
 /// Append the low `bytes` bytes of v, little-endian.
@@ -75,17 +77,23 @@ inline std::string getName(const uint8_t* p, size_t width) {
 std::string readWholeFile(const std::string& path, const std::string& file_kind);
 
 /// Streams bytes into PATH.tmp; commit() renames it to PATH. Destroyed uncommitted, it removes
-/// PATH.tmp.
+/// PATH.tmp. A write that fails (disk full) throws at once, and the disk's free space is
+/// watched as the file grows (DiskGuard): a trace never fills the disk.
 class AtomicBinaryFile {
 public:
     /// Opens PATH.tmp; throws std::runtime_error naming PATH and `file_kind` ("the memory
-    /// trace") if it cannot be written.
+    /// trace") if it cannot be written or its disk is already below the reserve.
     AtomicBinaryFile(const std::string& path, const std::string& file_kind);
     ~AtomicBinaryFile();
     AtomicBinaryFile(const AtomicBinaryFile&) = delete;
     AtomicBinaryFile& operator=(const AtomicBinaryFile&) = delete;
 
-    void write(const char* data, size_t n) { out_.write(data, std::streamsize(n)); }
+    void write(const char* data, size_t n) {
+        out_.write(data, std::streamsize(n));
+        written_ += n;
+        if (!out_) failed();
+        guard_.grew(written_);
+    }
     void write(const std::string& s) { write(s.data(), s.size()); }
     /// Flush, close and rename PATH.tmp to PATH (throws std::runtime_error on failure).
     /// Further calls do nothing.
@@ -93,9 +101,12 @@ public:
     const std::string& path() const { return path_; }
 
 private:
+    [[noreturn]] void failed();
     std::string path_, tmp_, kind_;
     std::ofstream out_;
     bool closed_ = false;
+    uint64_t written_ = 0;
+    DiskGuard guard_;
 };
 
 }  // namespace rtsim::traces

@@ -1,5 +1,7 @@
 #include "traces/vcd_trace.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -52,12 +54,24 @@ void parseVcdWindow(const std::string& text, uint64_t& start, uint64_t& end) {
     if (start >= end) throw bad();
 }
 
+namespace {
+/// The least a sampled cycle from `start` on adds to the VCD: its time stamp "#<ps>\n" and the
+/// change of the `cycle` signal "b<binary> <id>\n", with as many digits as at `start`.
+uint64_t minBytesPerCycle(uint64_t start, sc_core::sc_time period) {
+    uint64_t ps = uint64_t((double(start) + 0.5) * period.to_seconds() * 1e12), digits = 1, bits = 1;
+    while (ps >= 10) { ps /= 10; ++digits; }
+    for (uint64_t c = start; c > 1; c >>= 1) ++bits;
+    return (digits + 2) + (bits + 4);
+}
+}  // namespace
+
 VcdTracer::VcdTracer(sc_core::sc_module_name name, const std::string& path,
                      sc_core::sc_time period, uint64_t start, uint64_t end,
                      const std::vector<std::string>& units, std::vector<VcdProbe> probes)
     : sc_core::sc_module(name),
       path_(path),
       tmp_base_(path + ".tmp"),
+      guard_(path, "the VCD"),
       period_(period),
       start_(start),
       end_(end),
@@ -68,6 +82,15 @@ VcdTracer::VcdTracer(sc_core::sc_module_name name, const std::string& path,
             keep = keep || std::find(units.begin(), units.end(), t) != units.end();
         if (keep) probes_.push_back(std::move(p));
     }
+    // Fail early (before simulating) if the window cannot fit: every sampled cycle writes at
+    // least its time stamp and the `cycle` signal.
+    if (end_ != std::numeric_limits<uint64_t>::max()) {
+        const uint64_t per_cycle = minBytesPerCycle(start_, period_);
+        guard_.checkBeforeWriting((end_ - start_) * per_cycle,
+                                  std::to_string(end_ - start_) + " cycles of --vcd-window, " +
+                                      std::to_string(per_cycle) + " bytes each at least");
+    } else
+        guard_.checkBeforeWriting(0, "");
     // Fail early (before simulating) if the file cannot be written.
     {
         std::FILE* f = std::fopen((tmp_base_ + ".vcd").c_str(), "w");
@@ -112,6 +135,11 @@ void VcdTracer::run() {
 }
 
 void VcdTracer::sample(uint64_t cycle) {
+    // The disk's free space, every 4096 cycles (SystemC writes the file; its size says how far).
+    if ((cycle & 4095) == 0) {
+        struct stat st {};
+        if (::stat((tmp_base_ + ".vcd").c_str(), &st) == 0) guard_.grew(uint64_t(st.st_size));
+    }
     cycle_.write(int(cycle));
     for (size_t i = 0; i < probes_.size(); ++i) {
         const int64_t v = probes_[i].value();

@@ -22,6 +22,8 @@
 
 #include <systemc>
 
+#include "traces/disk_space.h"
+
 namespace rtsim::traces {
 
 /// One traced value.
@@ -62,6 +64,7 @@ private:
     void sample(uint64_t cycle);
 
     std::string path_, tmp_base_;
+    DiskGuard guard_;  ///< the disk under the VCD: checked at the start and as it grows
     sc_core::sc_time period_;
     uint64_t start_, end_;
     std::vector<VcdProbe> probes_;
