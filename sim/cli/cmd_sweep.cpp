@@ -119,8 +119,14 @@ int submitSlurm(const SweepSpec& spec, const SweepArgs& a) {
 
 int collect(const SweepSpec& spec, const SweepArgs& a) {
     std::vector<RunRecord> records;
-    for (const SweepRun& run : spec.runs)
+    for (const SweepRun& run : spec.runs) {
         records.push_back(inspectRunDirectory(runDirectory(a.out, run.index), spec, run));
+        RunRecord& r = records.back();
+        if (r.status == "missing" || r.status == "failed") {
+            const std::string verdict = slurmTaskVerdict(a.out + "/slurm", run.index);
+            if (!verdict.empty()) r.error = verdict + (r.error.empty() ? "" : "; " + r.error);
+        }
+    }
     ensureDirectory(a.out);
     writeFileAtomic(a.out + "/runs.json", sweepManifestJson(spec, records).dump(2) + "\n");
     writeSweepResults(a.out, spec, records);

@@ -21,6 +21,12 @@ struct SlurmOptions {
 /// The sbatch script's text.
 std::string slurmScript(const SlurmOptions& o);
 
+/// What Slurm said of array task `task` in the newest of its output files under `slurm_dir`
+/// (SLURMDIR/JOB_TASK.out, where slurmstepd writes its verdict): "cancelled by Slurm (time
+/// limit)", "cancelled by Slurm", "killed by Slurm (out of memory)", or "" when it said
+/// nothing (or there is no such file). --collect puts it before the reason a run is missing.
+std::string slurmTaskVerdict(const std::string& slurm_dir, int task);
+
 /// A word quoted for bash (single quotes).
 std::string shellQuote(const std::string& s);
 
