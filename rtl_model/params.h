@@ -133,6 +133,11 @@ public:
     const std::vector<ParamInfo>& params() const { return infos_; }
     /// Whether `key` is declared (a full key, not a table).
     bool has(const std::string& key) const { return entries_.count(key) != 0; }
+    /// The current value of the declared `key` as TOML text ("" if `key` is not declared).
+    std::string valueText(const std::string& key) const {
+        const auto it = entries_.find(key);
+        return it == entries_.end() ? std::string() : it->second.current();
+    }
 
 private:
     struct Entry {

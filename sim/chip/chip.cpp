@@ -195,6 +195,7 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
         kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle};
         if (!replaying()) kinds.push_back(CacheKind::Shading);
         if (!replaying() && frame.textures) kinds.push_back(CacheKind::Texture);
+        checkMemoryRequesters(cfg, kinds.size(), !replaying());
         scheduler = std::make_unique<rtl::Scheduler>("scheduler");
         chip_domain = scheduler->addDomain(chip_period);
         dram_domain = scheduler->addDomain(dram_period);

@@ -1,6 +1,6 @@
-// `rtsim config [--config FILE|PRESET] [--set k=v]... [--explain | --stats]`: print the resolved
-// configuration as TOML, every key with its type, default, unit and description, or every
-// statistic a run reports.
+// `rtsim config [--config FILE|PRESET] [--random N] [--set k=v]... [--explain | --stats]`: print
+// the resolved configuration as TOML (with --random, a random valid one of seed N), every key
+// with its type, default, unit and description, or every statistic a run reports.
 #include <cstdio>
 
 #include "rtl_model/stats.h"
@@ -11,6 +11,7 @@
 #include "sim/chip/chip.h"
 #include "sim/config/chip_config.h"
 #include "sim/config/chip_frame.h"
+#include "sim/config/random_config.h"
 #include "sim/cli/cli_commands.h"
 
 namespace rtsim {
@@ -37,6 +38,7 @@ void registerConfigCommand(CLI::App& app, int& exit_status) {
         std::string config;
         std::vector<std::string> sets;
         bool explain = false, stats = false;
+        int64_t random_seed = -1;
     };
     auto a = std::make_shared<Args>();
     CLI::App* cmd = app.add_subcommand(
@@ -46,9 +48,18 @@ void registerConfigCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--set", a->sets, "override one key (repeatable)")->allow_extra_args(false);
     cmd->add_flag("--explain", a->explain, "list every key: type, default, unit, range, description");
     cmd->add_flag("--stats", a->stats, "list every statistic a run reports: name, unit, description");
+    cmd->add_option("--random", a->random_seed,
+                    "a random valid configuration of seed N over --config (every key within its "
+                    "range and the cross-key rules; --set applies after it)")
+        ->check(CLI::NonNegativeNumber);
     cmd->callback([a, &exit_status] {
         ConfiguredChip cc;
-        configureChip(cc, a->config, a->sets);
+        std::vector<std::string> sets = a->sets;
+        if (a->random_seed >= 0) {
+            std::vector<std::string> random = randomConfigSets(uint64_t(a->random_seed), a->config);
+            sets.insert(sets.begin(), random.begin(), random.end());
+        }
+        configureChip(cc, a->config, sets);
         if (a->explain)
             std::fputs(cc.registry.explain().c_str(), stdout);
         else if (a->stats)

@@ -1,6 +1,10 @@
 // The chip's statistics, declared once (contract in chip_stats.h).
 #include "sim/config/chip_stats.h"
 
+#include <algorithm>
+
+#include "rtl_model/params.h"
+
 namespace rtsim {
 
 void registerChipStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
@@ -44,6 +48,22 @@ void registerChipStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
 uint32_t memoryRequesters(const ChipConfig& cfg, size_t cache_kinds, bool framebuffer) {
     const uint32_t instances = cfg.cache_sharing == CacheSharing::Shared ? 1 : cfg.pipelines;
     return uint32_t(cache_kinds) * instances + (framebuffer ? cfg.pipelines : 0);
+}
+
+void checkMemoryRequesters(const ChipConfig& cfg, size_t cache_kinds, bool framebuffer) {
+    const uint32_t n = memoryRequesters(cfg, cache_kinds, framebuffer);
+    if (n <= kMaxMemoryRequesters) return;
+    const bool shared = cfg.cache_sharing == CacheSharing::Shared;
+    const uint32_t per_pipeline = (shared ? 0 : uint32_t(cache_kinds)) + (framebuffer ? 1 : 0);
+    const uint32_t fixed = shared ? uint32_t(cache_kinds) : 0;
+    const uint32_t most = (kMaxMemoryRequesters - std::min(fixed, kMaxMemoryRequesters)) / std::max(1u, per_pipeline);
+    throw rtl::ConfigError(
+        "pipelines: " + std::to_string(cfg.pipelines) + " pipelines with caches.sharing = \"" +
+        (shared ? "shared" : "per_pipeline") + "\" need " + std::to_string(n) +
+        " memory-interface requesters (" + std::to_string(cache_kinds) + " caches" +
+        (shared ? " shared" : " per pipeline") + (framebuffer ? ", a framebuffer port per pipeline" : "") +
+        "), at most " + std::to_string(kMaxMemoryRequesters) + ": use at most " + std::to_string(most) +
+        " pipelines" + (shared ? "" : " or share the caches (caches.sharing = \"shared\")"));
 }
 
 }  // namespace rtsim

@@ -67,4 +67,13 @@ void registerChipStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
 /// shared) and, with a framebuffer, one write port per pipeline — in that order.
 uint32_t memoryRequesters(const ChipConfig& cfg, size_t cache_kinds, bool framebuffer);
 
+/// The most requesters the memory interface arbitrates among (one bit each in its masks).
+constexpr uint32_t kMaxMemoryRequesters = 64;
+
+/// Throws rtl::ConfigError naming pipelines and caches.sharing when the frame's requesters
+/// (memoryRequesters) exceed kMaxMemoryRequesters, with the most pipelines that fit. The chip
+/// checks its frame (the caches the scene needs); the random configurations check the most a
+/// frame can need (every cache kind and a framebuffer).
+void checkMemoryRequesters(const ChipConfig& cfg, size_t cache_kinds, bool framebuffer);
+
 }  // namespace rtsim
