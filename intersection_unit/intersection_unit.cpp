@@ -74,7 +74,7 @@ void IntersectionUnit::tick() {
 void IntersectionUnit::takeResponses() {
     while (mem_resp_in->canPop()) {
         rtl::MemResponse r = mem_resp_in->pop();
-        uint32_t slot = r.tag / 2, piece = r.tag % 2;
+        uint32_t slot = r.tag / kMaxRecordPieces, piece = r.tag % kMaxRecordPieces;
         if (slot >= slots_.size() || !slots_[slot].used || int(piece) >= slots_[slot].pieces)
             throw std::logic_error(std::string(name()) + ": response with unknown tag " +
                                    std::to_string(r.tag));
@@ -160,9 +160,9 @@ void IntersectionUnit::accept() {
     const rtl::IntersectionJob& job = job_in->front();
     if (rays_.lanes() < rtl::kMaxPacketLanes && (job.lane_mask >> rays_.lanes()) != 0)
         throw std::logic_error(std::string(name()) + ": job lane mask exceeds the ray buffer");
-    rtl::LineAccess pieces[2];
+    rtl::LineAccess pieces[kMaxRecordPieces];
     uint64_t addr = cfg_.triangles_base + uint64_t(kTriangleRecordBytes) * job.tri_id;
-    int n = rtl::splitIntoLineAccesses(addr, kTriangleRecordBytes, cfg_.line_bytes, pieces, 2);
+    int n = rtl::splitIntoLineAccesses(addr, kTriangleRecordBytes, cfg_.line_bytes, pieces, kMaxRecordPieces);
     if (mem_req_out->depth() - mem_req_out->size() < size_t(n)) {
         ++stats_.request_full_cycles;
         return;
@@ -183,7 +183,7 @@ void IntersectionUnit::accept() {
         rtl::MemRequest q;
         q.addr = pieces[i].addr;
         q.size = pieces[i].size;
-        q.tag = slot * 2 + uint32_t(i);
+        q.tag = slot * kMaxRecordPieces + uint32_t(i);
         mem_req_out->push(q);
         ++stats_.record_requests;
         stats_.record_bytes_requested += pieces[i].size;

@@ -7,8 +7,9 @@
 //  - Accept: a job visible on job_in is taken (at most one per cycle) when a job slot is free
 //    (jobs_in_flight slots; a slot freed by issue in a cycle may be taken in that same cycle)
 //    and mem_req_out has room for all the record's pieces. In that cycle the record
-//    [triangles_base + 48 * tri_id, + 48) is split at line_bytes boundaries and its 1 or 2
-//    pieces are pushed to mem_req_out (tag = slot * 2 + piece index).
+//    [triangles_base + 48 * tri_id, + 48) is split at line_bytes boundaries and its 1 to 3
+//    pieces (3 only for 16-byte lines) are pushed to mem_req_out (tag = slot *
+//    kMaxRecordPieces + piece index).
 //  - Record: every response visible on mem_resp_in is taken in the cycle it becomes visible;
 //    the record is complete in the cycle D its last piece is taken.
 //  - Issue: each cycle the oldest complete job (in completion order) issues up to `lanes` of
@@ -21,7 +22,7 @@
 //    Its slot is free once its last beat has issued.
 //  - Result: the job's IntersectionResult is visible on result_out exactly `latency` cycles
 //    after its last issue cycle, when result_out does not back-pressure. With a job pushed at
-//    P and a memory that makes piece responses visible at D (the later one for two pieces):
+//    P and a memory that makes piece responses visible at D (the latest one for several pieces):
 //    result visible at D + max(1, ceil(k / lanes)) - 1 + latency. With no contention the job is
 //    taken at P + 1 and its requests pushed at P + 1.
 //  - Order: results leave in the order jobs complete their records, so they leave in job order
@@ -31,6 +32,8 @@
 //    pushed (result_out full), nothing issues and nothing moves in that cycle (counted as
 //    stall_output_cycles); jobs are still accepted and responses still taken meanwhile.
 #pragma once
+
+#include <algorithm>
 
 #include <cstdint>
 #include <deque>
@@ -58,6 +61,19 @@ namespace rtsim::iu {
 
 class IntersectionUnit : public sc_core::sc_module, public rtl::Clocked {
 public:
+    /// The most line pieces of a record: a 48-byte record on the shortest lines (16 bytes).
+    static constexpr int kMaxRecordPieces = int(kTriangleRecordBytes / rtl::kMinLineBytes) + 1;
+    /// The most pieces a record takes on lines of `line_bytes` (records start at multiples of
+    /// 48 from a line-aligned base): 3 on 16-byte lines, else 2. The request channel must hold
+    /// that many for a job to be accepted.
+    static int recordPieces(uint32_t line_bytes) {
+        int most = 0;
+        for (uint32_t k = 0; k < line_bytes / 16; ++k) {
+            const uint32_t start = (k * kTriangleRecordBytes) % line_bytes;
+            most = std::max(most, int((start + kTriangleRecordBytes + line_bytes - 1) / line_bytes));
+        }
+        return most;
+    }
     // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
     // quiet cycles after it (IntersectionUnit::quietCycles() says which state it waits on).
     void clockEdge() override { tick(); }
@@ -71,7 +87,8 @@ public:
     rtl::Channel<rtl::IntersectionJob>* job_in = nullptr;
     /// Results to the traversal unit, one per job.
     rtl::Channel<rtl::IntersectionResult>* result_out = nullptr;
-    /// Record reads to the triangle cache (within one line each; tag = slot * 2 + piece).
+    /// Record reads to the triangle cache (within one line each; tag = slot * kMaxRecordPieces +
+    /// piece).
     rtl::Channel<rtl::MemRequest>* mem_req_out = nullptr;
     /// Record data from the triangle cache (write acknowledgements are not expected).
     rtl::Channel<rtl::MemResponse>* mem_resp_in = nullptr;
@@ -102,7 +119,7 @@ private:
         rtl::IntersectionJob job;
         int pieces = 0;
         int arrived = 0;
-        rtl::LineAccess piece[2];
+        rtl::LineAccess piece[kMaxRecordPieces];
         uint8_t bytes[kTriangleRecordBytes] = {};
         uint64_t remaining = 0;  ///< lanes still to issue
         rtl::IntersectionResult result;

@@ -1,6 +1,8 @@
 // ChipConfig: the declaration of every key, the cross-unit checks, and presets.
 #include "sim/config/chip_config.h"
 
+#include "intersection_unit/intersection_unit.h"
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -60,6 +62,15 @@ void ChipConfig::validate() const {
                                      "): a line fill must not span two DRAM channels");
     }
     dram.validate("dram");
+    // The intersection unit pushes a record's line pieces in one cycle: the channel to the
+    // triangle cache must hold them all (3 on 16-byte lines), or no job is ever accepted.
+    const uint32_t tri_line = caches[int(CacheKind::Triangle)].line_bytes;
+    const int pieces = iu::IntersectionUnit::recordPieces(tri_line);
+    if (uint32_t(pieces) > channel_depth)
+        rtl::throwFieldError("chip", "channel_depth",
+                             std::to_string(channel_depth) + " items cannot hold the " + std::to_string(pieces) +
+                                 " line pieces of a 48-byte triangle record on caches.triangle.line_bytes = " +
+                                 std::to_string(tri_line) + " (at least " + std::to_string(pieces) + ")");
 }
 
 namespace {

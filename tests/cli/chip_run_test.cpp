@@ -102,6 +102,10 @@ std::vector<RunCase> configurationCases() {
              " --set caches.triangle.size_kib=1 --set caches.triangle.ways=1"
              " --set caches.shading.size_kib=1 --set caches.node.replacement=random"},
         {"BlockingCaches", "cornell" + kSmall + " --set caches.node.mshrs=0 --set caches.triangle.mshrs=0"},
+        // The shortest lines of every cache: a triangle record in three pieces (the soak found
+        // the intersection unit fetching only two), a shading record in four.
+        {"SixteenByteLines", "cornell" + kSmall + " --set caches.node.line_bytes=16 --set caches.list.line_bytes=16"
+                             " --set caches.triangle.line_bytes=16 --set caches.shading.line_bytes=16"},
         {"SimpleDram", "cornell" + kSmall + " --set dram.model=simple"},
         {"DdrClosedRowFrFcfs",
          "cornell" + kSmall + " --set dram.row_policy=closed --set dram.scheduler=fr-fcfs"},

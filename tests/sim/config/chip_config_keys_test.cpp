@@ -144,6 +144,19 @@ TEST(ChipConfigKeys, CrossKeyRulesStayInValidate) {
     EXPECT_THROW(configureChip(sets, "", {"caches.list.size_kib=12"}), rtl::ConfigError);
     ConfiguredChip burst;
     EXPECT_THROW(configureChip(burst, "", {"dram.interleave_bytes=32"}), rtl::ConfigError);
+    // A triangle record on 16-byte lines is three requests pushed in one cycle.
+    ConfiguredChip shallow;
+    try {
+        configureChip(shallow, "", {"caches.triangle.line_bytes=16", "chip.channel_depth=2"});
+        ADD_FAILURE() << "a channel shallower than a record's pieces accepted";
+    } catch (const rtl::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("chip.channel_depth: 2 items cannot hold the 3 line pieces"),
+                  std::string::npos) << e.what();
+    }
+    ConfiguredChip deep;
+    EXPECT_NO_THROW(configureChip(deep, "", {"caches.triangle.line_bytes=16", "chip.channel_depth=3"}));
+    ConfiguredChip wide;
+    EXPECT_NO_THROW(configureChip(wide, "", {"caches.triangle.line_bytes=32", "chip.channel_depth=2"}));
 }
 
 }  // namespace

@@ -29,7 +29,9 @@ TEST(RandomConfig, SeedsAreReproducibleValidAndCoverEveryKey) {
     }
     ConfiguredChip keys;
     for (const rtl::ParamInfo& p : keys.registry.params())
-        if (p.type != rtl::ParamType::String) EXPECT_TRUE(varied.count(p.key)) << p.key << " never drawn";
+        if (p.type != rtl::ParamType::String) {
+            EXPECT_TRUE(varied.count(p.key)) << p.key << " never drawn";
+        }
 }
 
 TEST(RandomConfig, RequesterLimitNamesTheKeysAndTheMostPipelines) {
