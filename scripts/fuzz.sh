@@ -52,7 +52,8 @@ fuzz_one() {
   local max_len=4096
   case $target in gltf|glb|ray_trace|mem_trace) max_len=16384 ;; esac
   python3 "$root/scripts/fuzz_seeds.py" "$target" "$seeds" --rtsim "$build/rtsim" --max-bytes "$max_len" >&2
-  local log="$findings/last-run.log"
+  local log="$findings/last-run.log" started="$findings/.started"
+  touch "$started"
   echo "fuzz: $target for $seconds s (log: $log)" >&2
   local status=0
   # leak detection on, 10 s an input, 2 GiB.
@@ -63,11 +64,12 @@ fuzz_one() {
     -artifact_prefix="$findings/" "$corpus" "$seeds" >"$log" 2>&1 || status=$?
   local execs found
   execs=$(grep -oP 'stat::number_of_executed_units:\s*\K[0-9]+' "$log" | tail -1 || true)
-  found=$(find "$findings" -maxdepth 1 -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
+  # Reproducers written by this run (older ones in the folder are earlier runs').
+  found=$(find "$findings" -maxdepth 1 -type f -newer "$started" \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
   printf '{"target": "%s", "seconds": %s, "executions": %s, "status": %s, "findings": %s, "corpus": %s}\n' \
     "$target" "$seconds" "${execs:-0}" "$status" "$found" "$(find "$corpus" -type f | wc -l)" \
     >>"$root/fuzz-findings/runs.jsonl"
-  echo "fuzz: $target: ${execs:-0} executions in $seconds s, exit $status, $found reproducer(s) in $findings" >&2
+  echo "fuzz: $target: ${execs:-0} executions in $seconds s, exit $status, $found new reproducer(s) in $findings" >&2
   if ((status != 0)); then
     grep -m1 -E 'ERROR: |==[0-9]+==|runtime error|Test unit written' "$log" >&2 || tail -20 "$log" >&2
     grep -E 'Test unit written to' "$log" >&2 || true
