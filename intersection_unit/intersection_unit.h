@@ -68,10 +68,10 @@ public:
     /// that many for a job to be accepted.
     static int recordPieces(uint32_t line_bytes) {
         int most = 0;
-        for (uint32_t k = 0; k < line_bytes / 16; ++k) {
-            const uint32_t start = (k * kTriangleRecordBytes) % line_bytes;
-            most = std::max(most, int((start + kTriangleRecordBytes + line_bytes - 1) / line_bytes));
-        }
+        rtl::LineAccess pieces[kMaxRecordPieces];
+        for (uint32_t k = 0; k < line_bytes / rtl::kMinLineBytes; ++k)
+            most = std::max(most, rtl::splitIntoLineAccesses(k * kTriangleRecordBytes, kTriangleRecordBytes,
+                                                             line_bytes, pieces, kMaxRecordPieces));
         return most;
     }
     // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the

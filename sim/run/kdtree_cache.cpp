@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <stdexcept>
 
 #include <fcntl.h>
@@ -171,10 +172,14 @@ uint64_t kdCacheKey(const std::vector<Triangle>& triangles, const KdBuildParams&
 
 KdTree obtainKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& params,
                     bool use_cache, const std::string& cache_dir,
-                    std::vector<std::string>& warnings) {
+                    std::vector<std::string>& warnings, const std::function<void()>& before_build) {
     const auto t0 = std::chrono::steady_clock::now();
+    const auto build = [&] {
+        if (before_build) before_build();
+        return buildKdTree(triangles, params);
+    };
     if (!use_cache) {
-        KdTree tree = buildKdTree(triangles, params);
+        KdTree tree = build();
         tree.stats.cache = "off";
         return tree;
     }
@@ -185,7 +190,7 @@ KdTree obtainKdTree(const std::vector<Triangle>& triangles, const KdBuildParams&
     if (ec || !fs::is_directory(entryDir(cache_dir))) {
         warnings.push_back("kd-tree cache: cannot create " + entryDir(cache_dir) + " (" +
                            ec.message() + "); building without the cache");
-        KdTree tree = buildKdTree(triangles, params);
+        KdTree tree = build();
         tree.stats.cache = "off";
         tree.stats.build_seconds = secondsSince(t0);
         return tree;
@@ -201,7 +206,7 @@ KdTree obtainKdTree(const std::vector<Triangle>& triangles, const KdBuildParams&
             warnings.push_back("kd-tree cache: " + path + ": " + e.what() + "; rebuilding it");
         }
     }
-    KdTree tree = buildKdTree(triangles, params);
+    KdTree tree = build();
     try {
         writeEntry(path, key, tree);
         tree.stats.cache = "miss";

@@ -24,6 +24,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,10 +45,12 @@ uint64_t kdCacheKey(const std::vector<Triangle>& triangles, const KdBuildParams&
 /// and stored ("miss"); with `use_cache` false it is built and nothing is read or written
 /// ("off"). tree.stats.cache says which; tree.stats.build_seconds is the time to obtain the
 /// tree either way. A corrupt, stale or unreadable entry, or a cache folder that cannot be
-/// written, gives a warning in `warnings` and the tree is built.
+/// written, gives a warning in `warnings` and the tree is built. `before_build`, if given, is
+/// called just before a build (never on a hit): the memory check of the build's peak.
 KdTree obtainKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& params,
                     bool use_cache, const std::string& cache_dir,
-                    std::vector<std::string>& warnings);
+                    std::vector<std::string>& warnings,
+                    const std::function<void()>& before_build = {});
 
 /// What the cache holds (for `rtsim cache info`).
 struct KdCacheInfo {

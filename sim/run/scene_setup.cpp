@@ -55,13 +55,16 @@ FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind tes
     f.effects = analyzeEffects(f.prepared.scene, max_depth);
     const uint64_t pixels = uint64_t(f.prepared.camera.width) * uint64_t(f.prepared.camera.height);
     const uint64_t triangles = f.prepared.scene.triangles.size();
-    checkMemoryBudget(estimateBeforeBuild(triangles, pixels, std::thread::hardware_concurrency(), use),
-                      args.max_memory, "building the kd-tree");
     stageNote("obtaining the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +
               " triangles ...");
     std::vector<std::string> warnings;
+    // The build's peak is checked only when the tree is built (a cached tree needs none of it).
     f.tree = obtainKdTree(f.prepared.scene.triangles, KdBuildParams{}, args.kd_cache,
-                          defaultCacheDir(), warnings);
+                          defaultCacheDir(), warnings, [&] {
+                              checkMemoryBudget(estimateBeforeBuild(triangles, pixels,
+                                                                    std::thread::hardware_concurrency(), use),
+                                                args.max_memory, "building the kd-tree");
+                          });
     for (const std::string& w : warnings) {
         std::fprintf(stderr, "rtsim: warning: %s\n", w.c_str());
         f.prepared.scene.warnings.push_back(w);

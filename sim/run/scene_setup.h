@@ -48,8 +48,9 @@ struct FrameSetup {
 /// Load the scene (prepareScene), analyse its effects with the ray tree bounded by max_depth,
 /// obtain the kd-tree (from the kd-tree cache unless args.kd_cache is off; its warnings join
 /// the scene's and go to stderr) and lay out the memory image, with stage notes on a terminal.
-/// Before the tree is built and again before the memory image is laid out, the memory the run
-/// needs is estimated (sim/run/memory_budget.h) and a run above args.max_memory is refused.
+/// Before the tree is built (not when it comes from the cache) and again before the memory
+/// image is laid out, the memory the run needs is estimated (sim/run/memory_budget.h) and a run
+/// above args.max_memory is refused.
 FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test,
                       FrameUse use = FrameUse::Chip);
 

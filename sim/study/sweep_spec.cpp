@@ -78,10 +78,9 @@ private:
 
     std::string source_;
     std::string base_dir_;
-    ConfiguredChip keys_;  ///< the registry the keys are looked up in
-    /// Where each value is set to check it against its key's range (one registry for all:
-    /// a range of a million steps is checked in a second, not a minute).
-    mutable ConfiguredChip check_;
+    /// The registry the keys are looked up in, and each value is set in to check it against its
+    /// key's range (its values are never read: one registry for all, not one per value).
+    mutable ConfiguredChip keys_;
 };
 
 std::string Parser::resolvePath(const std::string& p) const {
@@ -119,7 +118,7 @@ void Parser::checkValue(const toml::node& n, const std::string& key,
                         const std::string& text) const {
     paramInfo(&n, key);
     try {
-        check_.registry.set(key + "=" + text);
+        keys_.registry.set(key + "=" + text);
     } catch (const rtl::ConfigError& e) {
         fail(&n, key, std::string("value ") + text + " rejected: " + e.what());
     }

@@ -65,20 +65,6 @@ TEST(RtlParams, DefaultsAreAppliedAtDeclaration) {
     EXPECT_EQ(c.reg.params().size(), 8u);
 }
 
-TEST(RtlParams, AKeyIsNeitherDeclaredTwiceNorBothAValueAndATable) {
-    rtsim::rtl::ParamRegistry reg;
-    uint32_t a = 0, b = 0, c = 0, d = 0;
-    reg.addUInt("caches.node.size_kib", a, 1, 1, 8, "KiB", "x");
-    reg.addUInt("caches.nodes", b, 1, 1, 8, "", "a sibling whose name extends another's");
-    EXPECT_THROW(reg.addUInt("caches.node.size_kib", c, 1, 1, 8, "KiB", "x"), std::logic_error);
-    EXPECT_THROW(reg.addUInt("caches.node", c, 1, 1, 8, "", "a table's name as a value"), std::logic_error);
-    EXPECT_THROW(reg.addUInt("caches", c, 1, 1, 8, "", "a table's name as a value"), std::logic_error);
-    EXPECT_THROW(reg.addUInt("caches.node.size_kib.low", c, 1, 1, 8, "", "under a value"), std::logic_error);
-    EXPECT_THROW(reg.addUInt("caches.nodes.x", d, 1, 1, 8, "", "under a value"), std::logic_error);
-    EXPECT_NO_THROW(reg.addUInt("caches.node.ways", c, 1, 1, 8, "", "a second key of the table"));
-    EXPECT_NO_THROW(reg.addUInt("caches.no", d, 1, 1, 8, "", "a prefix of a name, not at a dot"));
-}
-
 TEST(RtlParams, NestedTablesAndDottedKeys) {
     Config c;
     c.reg.loadTomlText(
@@ -375,6 +361,17 @@ TEST(RtlParams, DeclarationMistakesAreCaught) {
     EXPECT_THROW(reg.addUInt("x.y", b, 1, 1, 2, "", "dup"), std::logic_error);
     EXPECT_THROW(reg.addUInt("x", b, 1, 1, 2, "", "table and value"), std::logic_error);
     EXPECT_THROW(reg.addUInt("x.y.z", b, 1, 1, 2, "", "value and table"), std::logic_error);
+    // Deeper tables and names that extend another's (the check walks prefixes at dots and the
+    // keys just after "KEY." in order, not every key).
+    uint32_t c = 0, d = 0, e = 0, f = 0;
+    reg.addUInt("caches.node.size_kib", c, 1, 1, 8, "KiB", "x");
+    reg.addUInt("caches.nodes", d, 1, 1, 8, "", "a sibling whose name extends another's");
+    EXPECT_THROW(reg.addUInt("caches.node", e, 1, 1, 8, "", "a table's name as a value"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches", e, 1, 1, 8, "", "a table's name as a value"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches.node.size_kib.low", e, 1, 1, 8, "", "under a value"), std::logic_error);
+    EXPECT_THROW(reg.addUInt("caches.nodes.x", e, 1, 1, 8, "", "under a value"), std::logic_error);
+    EXPECT_NO_THROW(reg.addUInt("caches.node.ways", e, 1, 1, 8, "", "a second key of the table"));
+    EXPECT_NO_THROW(reg.addUInt("caches.no", f, 1, 1, 8, "", "a prefix of a name, not at a dot"));
     EXPECT_THROW(reg.addUInt("w", b, 3, 1, 2, "", "default out of range"), std::logic_error);
     EXPECT_THROW(reg.addUInt("a..b", b, 1, 1, 2, "", "malformed"), std::logic_error);
 }

@@ -99,6 +99,25 @@ TEST_F(KdCache, MissStoresAndHitGivesTheSameTree) {
     EXPECT_STREQ(obtain().stats.cache, "miss");
 }
 
+TEST_F(KdCache, TheBeforeBuildHookRunsOnlyWhenTheTreeIsBuilt) {
+    // setupFrame's memory check of the build's peak: a cached tree needs none of it.
+    int calls = 0;
+    const auto hook = [&] { ++calls; };
+    obtainKdTree(scene.triangles, {}, false, dir, warnings, hook);
+    EXPECT_EQ(calls, 1) << "cache off: built";
+    obtainKdTree(scene.triangles, {}, true, dir, warnings, hook);
+    EXPECT_EQ(calls, 2) << "miss: built";
+    const KdTree hit = obtainKdTree(scene.triangles, {}, true, dir, warnings, hook);
+    EXPECT_STREQ(hit.stats.cache, "hit");
+    EXPECT_EQ(calls, 2) << "hit: not built, not called";
+    // A hook that refuses stops the build and stores nothing.
+    const std::string other = test::makeTempDir("kdcache_refused");
+    EXPECT_THROW(obtainKdTree(scene.triangles, {}, true, other, warnings,
+                              [] { throw std::runtime_error("memory: refused"); }),
+                 std::runtime_error);
+    EXPECT_TRUE(entries(other).empty());
+}
+
 TEST_F(KdCache, OffReadsAndWritesNothing) {
     const KdTree t = obtain(false);
     EXPECT_STREQ(t.stats.cache, "off");
