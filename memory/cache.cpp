@@ -62,6 +62,34 @@ long Cache::findLine(uint64_t line_addr) const {
     return -1;
 }
 
+uint32_t Cache::allocateWay(uint32_t set, bool& evicts) {
+    const size_t base = size_t(set) * cfg_.ways;
+    for (uint32_t w = 0; w < cfg_.ways; ++w)
+        if (!lines_[base + w].valid) {
+            evicts = false;
+            return w;
+        }
+    evicts = true;
+    return policy_->victim(set);
+}
+
+void Cache::warm(uint64_t addr) {
+    const uint64_t la = lineAddr(addr);
+    const uint32_t set = setOf(la);
+    const long present = findLine(la);
+    if (present >= 0) {
+        policy_->touch(set, uint32_t(size_t(present) % cfg_.ways));
+        return;
+    }
+    if (findMshr(la)) return;
+    const size_t base = size_t(set) * cfg_.ways;
+    bool evicts = false;
+    const uint32_t way = allocateWay(set, evicts);
+    lines_[base + way] = {true, la};
+    readBelow(la, cfg_.line_bytes, lineData(base + way));
+    policy_->insert(set, way);
+}
+
 Cache::Mshr* Cache::findMshr(uint64_t line_addr) {
     for (Mshr& m : mshrs_)
         if (m.valid && m.line_addr == line_addr) return &m;
@@ -99,16 +127,9 @@ void Cache::receiveFills() {
 void Cache::installFill(Mshr& m, const rtl::MemResponse& fill) {
     const uint32_t set = setOf(m.line_addr);
     const size_t base = size_t(set) * cfg_.ways;
-    uint32_t way = cfg_.ways;
-    for (uint32_t w = 0; w < cfg_.ways; ++w)
-        if (!lines_[base + w].valid) {
-            way = w;
-            break;
-        }
-    if (way == cfg_.ways) {
-        way = policy_->victim(set);
-        ++stats_.evictions;
-    }
+    bool evicts = false;
+    const uint32_t way = allocateWay(set, evicts);
+    if (evicts) ++stats_.evictions;
     Line& line = lines_[base + way];
     line.valid = true;
     line.line_addr = m.line_addr;

@@ -135,6 +135,11 @@ public:
     size_t verifyAgainstBelow(std::string* first_mismatch = nullptr) const;
     /// Whether the line holding `addr` is present (valid) in the array.
     bool contains(uint64_t addr) const;
+    /// Functional warming (sampled simulation): the line holding `addr` becomes present and
+    /// most recently used, as a read would leave it, at once and without a cycle, a request
+    /// or a counter. Its data comes from the next level (bindFunctional). A line being filled
+    /// is left to its fill.
+    void warm(uint64_t addr);
     /// No miss outstanding and no response waiting to leave.
     bool idle() const { return mshrs_active_ == 0 && responses_.empty(); }
     /// Misses (MSHRs) outstanding now.
@@ -184,6 +189,9 @@ private:
     /// Index into lines_ of the present line `line_addr`, or -1.
     long findLine(uint64_t line_addr) const;
     Mshr* findMshr(uint64_t line_addr);
+    /// The way a new line of `set` takes: the first invalid one, else the policy's victim
+    /// (`evicts` set then).
+    uint32_t allocateWay(uint32_t set, bool& evicts);
     uint8_t* lineData(size_t index) { return &data_[index * cfg_.line_bytes]; }
     const uint8_t* lineData(size_t index) const { return &data_[index * cfg_.line_bytes]; }
     /// The next level's bytes overlaid with the writes waiting in mem_req_out.

@@ -34,6 +34,13 @@ CacheModel::TimedRead CacheModel::timedRead(uint64_t addr, double now, double fi
     return r;
 }
 
+void CacheModel::warm(uint64_t addr) {
+    const CacheStats counted = stats_;
+    bool hit = false;
+    lookup(addr, hit);
+    stats_ = counted;
+}
+
 size_t CacheModel::lookup(uint64_t addr, bool& hit) {
     const uint64_t line = addr & ~uint64_t(cfg_.line_bytes - 1);
     const uint32_t set = uint32_t((line / cfg_.line_bytes) & set_mask_);

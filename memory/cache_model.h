@@ -50,6 +50,9 @@ public:
     /// changes no replacement state.
     bool holds(uint64_t addr) const;
 
+    /// Functional warming: the line holding `addr` becomes present (filled) and most recently
+    /// used, as a read leaves it; counts nothing.
+    void warm(uint64_t addr);
     /// One write of `size` bytes (write-through, no allocation): counts writes, write_hits and
     /// bytes_written_below.
     void write(uint64_t addr, uint32_t size);

@@ -245,6 +245,27 @@ TEST(CacheTimingCases, TwoMissesToOneLineIssueOneMemoryRequest) {
     EXPECT_EQ(s.bytes_read_below, s.misses * 64);
 }
 
+// Functional warming (sampled simulation): a warmed line answers the next read as a hit with
+// the memory's bytes, with no request below; the warming itself counts nothing.
+TEST(CacheTimingCases, AWarmedLineIsAHitWithoutARequest) {
+    sc_core::sc_clock clock("clk", 1, sc_core::SC_NS);
+    std::vector<uint8_t> image = patternImage(1 << 16);
+    CacheBench b("tb", timingConfig(), image, kM, clock);
+    b.cache.warm(0x1234);
+    EXPECT_EQ(b.cache.stats().accesses, 0u);
+    EXPECT_TRUE(b.cache.contains(0x1200));
+    b.source.read(0, 0x1230, 8);
+    runUntil([&] { return b.finished(); }, 1000);
+    ASSERT_TRUE(b.finished());
+    EXPECT_EQ(b.answeredAt(0), 0 + 1 + kH);
+    EXPECT_TRUE(b.memory.taken().empty());
+    ASSERT_EQ(b.sink.got().size(), 1u);
+    EXPECT_EQ(std::memcmp(b.sink.got()[0].resp.data.data(), image.data() + 0x1230, 8), 0);
+    EXPECT_EQ(b.cache.stats().accesses, 1u);
+    EXPECT_EQ(b.cache.stats().hits, 1u);
+    EXPECT_EQ(b.cache.stats().fills, 0u);
+}
+
 // Blocking cache: nothing is accepted while the miss is outstanding, not even a hit.
 TEST(CacheTimingCases, BlockingCacheSerialises) {
     sc_core::sc_clock clock("clk", 1, sc_core::SC_NS);
