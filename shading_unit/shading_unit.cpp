@@ -171,6 +171,9 @@ struct ShadingUnit::Impl {
                         frame.sample_positions);
     }
 
+    /// The index in the frame's walk of this unit's walk position `k`.
+    uint32_t frameIndex(uint32_t k) const { return k * frame.pipelines + frame.pipeline; }
+
     // ---- nodes and trees ------------------------------------------------------------------
 
     int32_t newNode() {
@@ -461,6 +464,7 @@ struct ShadingUnit::Impl {
         st.pixels += t.row_width[wt.row];
         if (--t.rows_left > 0) return;
         u.tiles_.cycles[walk[t.walk]] = cycle - t.issue_cycle;
+        if (u.record_tile_events_) u.tile_events_.push_back({frameIndex(t.walk), false});
         trees.erase(wt.tree);
         ++tiles_done;
     }
@@ -556,6 +560,7 @@ struct ShadingUnit::Impl {
         const uint32_t tree_id = next_tree_id++;
         Tree& tr = trees[tree_id];
         tr.walk = uint32_t(next_tile);
+        if (u.record_tile_events_) u.tile_events_.push_back({frameIndex(tr.walk), true});
         tr.x0 = int((t % tiles_x) * side);
         tr.y0 = int((t / tiles_x) * side);
         ++next_tile;
@@ -782,10 +787,6 @@ uint64_t ShadingUnit::tilesTotal() const {
 
 uint64_t ShadingUnit::tilesDone() const {
     return impl_->tiles_done;
-}
-
-uint64_t ShadingUnit::tilesStarted() const {
-    return impl_->next_tile;
 }
 
 std::string ShadingUnit::describe() const {

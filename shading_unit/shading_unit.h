@@ -99,6 +99,14 @@ struct TileCycles {
     std::vector<uint64_t> cycles;
 };
 
+/// A tile taking a ray-tree slot (the start of its primary packet's generation) or leaving it
+/// (the acknowledgement of its last framebuffer write): the occupancy shares of sampled
+/// simulation (traces/tile_shares.h) are computed from these.
+struct TileEvent {
+    uint32_t index = 0;    ///< the tile's position in the frame's walk (all pipelines)
+    bool started = false;  ///< true: takes a slot; false: leaves it
+};
+
 class ShadingUnit : public sc_core::sc_module, public rtl::Clocked {
 public:
     // Under the activity-driven scheduler (rtl_model/clocked.h): one rising edge, and the
@@ -148,11 +156,12 @@ public:
     uint64_t tilesTotal() const;
     /// Tiles whose every pixel is written and acknowledged.
     uint64_t tilesDone() const;
-    /// Tiles whose primary packet generation has started (this unit's walk positions below
-    /// it are started; sampled simulation times its phases by it).
-    uint64_t tilesStarted() const;
     /// Cycles per tile of this unit's finished tiles (0 for the others).
     const TileCycles& tileCycles() const { return tiles_; }
+    /// Record TileEvents from now on (off by default: a run that reads none keeps none).
+    void recordTileEvents() { record_tile_events_ = true; }
+    /// The tile events of the edges since the caller last cleared them, in order.
+    std::vector<TileEvent>& tileEvents() { return tile_events_; }
     /// A counter that changes whenever the unit makes progress (for the watchdog).
     uint64_t progress() const { return progress_; }
     /// What the unit holds and waits for (watchdog dump).
@@ -170,6 +179,8 @@ private:
     ShadingUnitStats stats_;
     TileCycles tiles_;
     uint64_t progress_ = 0;
+    bool record_tile_events_ = false;
+    std::vector<TileEvent> tile_events_;
     Impl* impl_ = nullptr;
 };
 

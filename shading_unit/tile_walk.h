@@ -67,16 +67,4 @@ inline std::vector<uint32_t> tileWalk(TileOrder order_kind, uint32_t tiles_x, ui
     return walk;
 }
 
-/// Whether every walk position below `b` has started, `started(p)` being the tiles pipeline p
-/// has started: position j belongs to pipeline j % pipelines as its (j / pipelines)-th tile, so
-/// pipeline p must have started the ceil((b - p) / pipelines) positions below b it owns.
-template <class Started>
-bool positionsStarted(uint64_t b, uint64_t pipelines, Started&& started) {
-    for (uint64_t p = 0; p < pipelines; ++p) {
-        const uint64_t need = b > p ? (b - p + pipelines - 1) / pipelines : 0;
-        if (uint64_t(started(p)) < need) return false;
-    }
-    return true;
-}
-
 }  // namespace rtsim::rgs

@@ -3,6 +3,7 @@
 // registering the statistics.
 #include "sim/chip/chip.h"
 
+#include <array>
 #include <chrono>
 #include <exception>
 #include <sstream>
@@ -171,8 +172,13 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     std::unique_ptr<traces::MemTraceWriter> mem_trace;
     std::unique_ptr<traces::VcdTracer> vcd;
     std::unique_ptr<traces::RayTraceWriter> ray_trace;
-    size_t next_phase = 0;                           ///< next of trace_opts.phase_starts
-    std::vector<traces::SeriesSnapshot> phase_snaps;  ///< one per phase start reached
+    std::unique_ptr<traces::TileShares> shares;       ///< ChipTraceOptions::tile_shares
+    size_t next_warm = 0;                             ///< next of trace_opts.warming
+    /// The cache of each kind serving each pipeline (warming), [pipeline][kind].
+    std::vector<std::array<mem::Cache*, kCacheKinds>> cache_of;
+    void warm(const WarmGroup& g);
+    /// The tile events of the cycle that just ended, into `shares` (at its end, `cycle`).
+    void takeTileEvents(uint64_t cycle);
     // Chip-wide sums, registered as statistics and filled by finishStats().
     UnitTotals units;
     mem::CacheStats cache_totals[kCacheKinds];
@@ -242,9 +248,6 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     uint64_t syncCycle(uint64_t from) const override;
     void buildTraces();
     traces::SeriesSnapshot snapshot(uint64_t cycle) const;
-    /// Snapshot the counters for every phase start whose earlier walk positions have all
-    /// started by the end of `cycle` (ChipTraceOptions::phase_starts).
-    void checkPhases(uint64_t cycle);
     std::vector<traces::VcdProbe> vcdProbes();
     void finishTraces();
 };
@@ -282,16 +285,32 @@ traces::SeriesSnapshot Chip::Impl::snapshot(uint64_t cycle) const {
     return s;
 }
 
-void Chip::Impl::checkPhases(uint64_t cycle) {
-    const std::vector<uint32_t>& starts = trace_opts.phase_starts;
-    const uint64_t n = pipes.size();
-    while (next_phase < starts.size()) {
-        if (!rgs::positionsStarted(starts[next_phase], n,
-                                   [&](uint64_t p) { return pipes[p].rgs->tilesStarted(); }))
-            return;
-        scheduler->catchUp(cycle - 1);  // the snapshot reads every unit's counters
-        phase_snaps.push_back(snapshot(cycle));
-        ++next_phase;
+void Chip::Impl::warm(const WarmGroup& g) {
+    for (const WarmAccess& a : g.accesses) {
+        mem::Cache* c = a.pipeline < cache_of.size() ? cache_of[a.pipeline][size_t(a.kind)] : nullptr;
+        if (!c) throw std::logic_error("cache warming: no " + std::string(cacheKindName(a.kind)) +
+                                       " cache for pipeline " + std::to_string(a.pipeline));
+        c->warm(a.addr);
+    }
+}
+
+void Chip::Impl::takeTileEvents(uint64_t cycle) {
+    std::vector<uint64_t> counters;
+    for (size_t p = 0; p < pipes.size(); ++p) {
+        if (!pipes[p].rgs) continue;
+        std::vector<rgs::TileEvent>& events = pipes[p].rgs->tileEvents();
+        if (events.empty()) continue;
+        for (const rgs::TileEvent& e : events) {
+            if (counters.empty()) counters = traces::shareCounters(snapshot(cycle));
+            if (e.started)
+                shares->start(e.index, uint32_t(p), double(cycle), counters);
+            else
+                shares->finish(e.index, double(cycle), counters);
+            const CacheWarming& w = trace_opts.warming;
+            while (e.started && next_warm < w.size() && w[next_warm].start_index <= e.index)
+                warm(w[next_warm++]);
+        }
+        events.clear();
     }
 }
 
@@ -332,6 +351,20 @@ std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
 
 void Chip::Impl::buildTraces() {
     const ChipTraceOptions& t = trace_opts;
+    if (t.tile_shares) {
+        if (replaying()) throw std::invalid_argument("tile shares need shading units, not a replay");
+        uint64_t tiles = 0;
+        for (const Pipeline& pl : pipes) tiles += pl.rgs->tilesTotal();
+        shares = std::make_unique<traces::TileShares>(uint32_t(tiles), uint32_t(pipes.size()),
+                                                      2 + 2 * kinds.size());
+    }
+    if (!t.warming.empty()) {
+        if (!t.tile_shares) throw std::invalid_argument("cache warming needs tile_shares");
+        cache_of.assign(pipes.size(), {});
+        for (CacheInstance& c : caches)
+            for (size_t p = 0; p < pipes.size(); ++p)
+                if (c.pipeline < 0 || size_t(c.pipeline) == p) cache_of[p][size_t(c.kind)] = c.cache.get();
+    }
     if (t.sample_every > 0) {
         traces::TimeSeriesLayout layout;
         layout.units = {frontUnit(), "tu", "lu", "iu"};
@@ -449,6 +482,7 @@ void Chip::Impl::buildShadingUnit(int p) {
                  *pl.port[int(CacheKind::Shading)].resp, tex ? tex->req.get() : nullptr,
                  tex ? tex->resp.get() : nullptr, *pl.fb_req, *pl.fb_resp);
     pl.rgs->clk(no_clock);
+    if (trace_opts.tile_shares) pl.rgs->recordTileEvents();
     scheduler->add(*pl.rgs, chip_domain, true);
 }
 
@@ -566,8 +600,6 @@ void Chip::Impl::build() {
     dram->dram_clk(no_clock);
     scheduler->add(*dram, dram_domain);
 
-    if (!trace_opts.phase_starts.empty() && replaying())
-        throw std::invalid_argument("sampled phases need shading units, not a replay");
     watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
     watchdog->clk(no_clock);
     scheduler->observe(chip_domain, *this);
@@ -628,7 +660,7 @@ bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before,
     // Tiles start and frames end only in a cycle a shading unit (or ray source) ran in.
     bool front_ran = false;
     for (size_t id : watched_ran) front_ran = front_ran || (id < front_unit.size() && front_unit[id]);
-    if (front_ran && !finished && !trace_opts.phase_starts.empty()) checkPhases(cycles_seen);
+    if (front_ran && shares) takeTileEvents(cycles_seen);
     bool stop = false;
     if (front_ran && !finished && allDone()) {
         finished = true;
@@ -744,11 +776,10 @@ std::vector<CacheKind> Chip::cacheKinds() const { return impl_->kinds; }
 
 const traces::TimeSeries* Chip::timeSeries() const { return impl_->series.get(); }
 
-const std::vector<traces::SeriesSnapshot>& Chip::phaseSnapshots() const {
-    return impl_->phase_snaps;
-}
 
 traces::SeriesSnapshot Chip::finalSnapshot() const { return impl_->snapshot(impl_->frame_cycles); }
+
+const traces::TileShares* Chip::tileShares() const { return impl_->shares.get(); }
 
 std::vector<std::string> Chip::hardware() const {
     const Impl& m = *impl_;

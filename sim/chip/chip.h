@@ -28,9 +28,11 @@
 #include "scene/memory_image.h"
 #include "shading_unit/shading_unit.h"
 #include "shading_unit/shading_unit_config.h"
+#include "sim/config/cache_warming.h"
 #include "sim/config/chip_config.h"
 #include "traces/ray_source.h"
 #include "traces/ray_trace.h"
+#include "traces/tile_shares.h"
 
 namespace rtsim::rtl {
 class StatsRegistry;
@@ -68,11 +70,13 @@ struct ChipTraceOptions {
     std::vector<std::string> vcd_units;  ///< units traced (traces::vcdUnitNames; empty: all)
     std::string record_rays;          ///< ray trace file: every packet entering traversal ("": off)
     traces::RayTraceIdentity rays_identity;  ///< the ray trace's header (rayTraceIdentity)
-    /// Sampled simulation (sim/fidelity/sampling/sampling.h): walk positions (indices into
-    /// rgs::ShadingFrame::sample_positions) at which a phase begins, ascending. The chip
-    /// snapshots its counters at the end of the first cycle by which every tile before such a
-    /// position has started (Chip::phaseSnapshots); costs a few compares per cycle. Empty: off.
-    std::vector<uint32_t> phase_starts;
+    /// Measure every tile's occupancy share of the cycles and counters (traces/tile_shares.h;
+    /// Chip::tileShares; sampled simulation's measure). Off: nothing is recorded.
+    bool tile_shares = false;
+    /// Sampled simulation's functional warming (sim/config/cache_warming.h): each group's lines
+    /// are warmed in their caches at the end of the cycle its tile starts in (needs
+    /// tile_shares). Empty: none.
+    CacheWarming warming;
 };
 
 /// A replay (rtsim replay): every pipeline's shading unit is replaced by a traces::RaySource
@@ -125,10 +129,11 @@ public:
     rgs::TileCycles tileCycles() const;
     /// The time series (null unless ChipTraceOptions::sample_every > 0); complete after run().
     const traces::TimeSeries* timeSeries() const;
-    /// One snapshot per ChipTraceOptions::phase_starts entry reached, in order; after run().
-    const std::vector<traces::SeriesSnapshot>& phaseSnapshots() const;
     /// The counters at the end of the frame (cycle = the frame's cycles); after run().
     traces::SeriesSnapshot finalSnapshot() const;
+    /// Every rendered tile's occupancy shares (null unless ChipTraceOptions::tile_shares);
+    /// after run().
+    const traces::TileShares* tileShares() const;
 
 private:
     struct Impl;

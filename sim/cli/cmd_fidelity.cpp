@@ -33,11 +33,12 @@ struct FidelityArgs {
     std::string modes = "cycle,cycle-sampled,tlm,tlm-sampled,analytic";
     std::string sample = "1/16";
     uint64_t seed = 1;
+    uint32_t seeds = 1;
     int max_depth = 5;
 };
 
 int runFidelity(const FidelityArgs& a) {
-    const std::vector<FidelityMode> modes = fidelityModes(a.modes, a.sample, a.seed);
+    const std::vector<FidelityMode> modes = fidelityModes(a.modes, a.sample, a.seed, a.seeds);
     parseSampleSpec(a.sample);  // a bad --sample is bad input here, not a failed mode
     std::vector<std::string> common = sceneArguments(a.scene);
     if (!a.config.empty()) common.insert(common.end(), {"--config", a.config});
@@ -69,7 +70,7 @@ int runFidelity(const FidelityArgs& a) {
         if (context.is_null() && j.is_object())
             context = {{"scene", j["scene"]}, {"camera", j["camera"]}, {"config", j["config"]},
                        {"config_sources", j["config_sources"]}, {"sample", a.sample},
-                       {"seed", a.seed}};
+                       {"seed", a.seed}, {"seeds", a.seeds}};
         rows.push_back(r);
     }
     if (context.is_null()) context = nlohmann::json::object();
@@ -78,9 +79,12 @@ int runFidelity(const FidelityArgs& a) {
         title += ": " + context["scene"]["name"].get<std::string>() + " " +
                  std::to_string(context["camera"]["width"].get<int>()) + "x" +
                  std::to_string(context["camera"]["height"].get<int>());
-    const std::string text = fidelityText(rows, title);
+    const std::vector<FidelitySeedSummary> sums = fidelitySeedSummaries(rows);
+    const std::string text = fidelityText(rows, title) + fidelitySeedText(sums);
+    nlohmann::json out = fidelityJson(rows, context);
+    out["seed_summaries"] = fidelitySeedJson(sums);
     writeFileAtomic(a.out + "/fidelity.txt", text);
-    writeFileAtomic(a.out + "/fidelity.json", fidelityJson(rows, context).dump(2) + "\n");
+    writeFileAtomic(a.out + "/fidelity.json", out.dump(2) + "\n");
     writeFileAtomic(a.out + "/fidelity.csv", fidelityCsv(rows));
     std::fputs(text.c_str(), stdout);
     const int plot = runPythonScript(
@@ -113,7 +117,13 @@ void registerFidelityCommand(CLI::App& app, int& exit_status) {
         ->capture_default_str();
     cmd->add_option("--sample", a->sample, "cycle-sampled and tlm-sampled: the share of tiles (see rtsim run --sample)")
         ->capture_default_str();
-    cmd->add_option("--seed", a->seed, "cycle-sampled and tlm-sampled: seed of the draw")->capture_default_str();
+    cmd->add_option("--seed", a->seed, "cycle-sampled and tlm-sampled: seed of the (first) draw")->capture_default_str();
+    cmd->add_option("--seeds", a->seeds,
+                    "cycle-sampled and tlm-sampled: run each with N seeds (--seed .. --seed + N - "
+                    "1) against the one cycle run, and summarise their errors, the worst and how "
+                    "many intervals held the cycle mode's value")
+        ->check(CLI::Range(1u, 1000u))
+        ->capture_default_str();
     cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();

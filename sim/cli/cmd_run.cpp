@@ -2,13 +2,21 @@
 // on the chip, render it with the golden model, compare the images and write the results.
 // Exit status: 0 the chip's image equals the golden image bit for bit; 1 it differs; 2 bad
 // input (configuration, scene, arguments); 3 the simulation failed (deadlock, unit error).
+#include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sim/cli/cli_commands.h"
+#include "sim/fidelity/sampling/sampling.h"
 #include "sim/run/run_frame.h"
+#include "sim/study/child_run.h"
+#include "sim/study/sweep_runs.h"
+#include "sim/util/child_process.h"
+#include "sim/util/output_files.h"
 #include "traces/vcd_trace.h"
 
 namespace rtsim {
@@ -33,7 +41,9 @@ struct RunArgs {
     uint64_t seed = 1;         ///< --seed
     uint32_t sample_chunk = 0;  ///< --sample-chunk (0: automatic)
     int32_t sample_warmup = -1;  ///< --sample-warmup (-1: automatic)
+    int32_t sample_warming = -1;  ///< --sample-warming (-1: not given, none)
     std::string fidelity = "cycle";  ///< --fidelity
+    double sample_ci = 0.0;  ///< --sample-ci: the cycles' 95% half-width wanted, % (0: off)
 };
 
 /// The trace options, checked before anything is simulated.
@@ -62,7 +72,7 @@ int runRun(const RunArgs& a) {
     r.max_depth = a.max_depth;
     r.golden_threads = a.golden_threads;
     r.fidelity = a.fidelity;
-    r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup};
+    r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming};
     r.traces = traceOptions(a);
     const RunResult res = runFrame(r);
     printRunSummary(r.out, res.stats);
@@ -73,6 +83,87 @@ int runRun(const RunArgs& a) {
                                  ? "rtsim run: the chip's image differs from the golden image\n"
                                  : "rtsim run: the packet model's hits differ from the golden model\n");
     return res.status;
+}
+
+/// `--sample-ci P`: sampled runs (child processes: one chip design each) of growing samples
+/// until the 95% interval of the frame's cycles is within +-P % of the estimate, or every tile
+/// is measured. Attempt k goes to OUT/sample-ci/k/; the last one's files are copied to OUT and
+/// its stats.json gets "sample_ci": the target, every attempt's sample and interval, the wall
+/// time of them all.
+int runToInterval(const RunArgs& a) {
+    if (!a.mem_trace.empty() || !a.vcd.empty() || !a.record_rays.empty())
+        throw std::invalid_argument("--sample-ci: --mem-trace, --vcd and --record-rays record one "
+                                    "run; use them with --sample instead");
+    const std::string sample = a.sample.empty() ? "1/16" : a.sample;
+    parseSampleSpec(sample);  // bad input before any run
+    std::vector<std::string> common = sceneArguments(a.scene);
+    if (!a.config.empty()) common.insert(common.end(), {"--config", a.config});
+    for (const std::string& v : a.sets) common.insert(common.end(), {"--set", v});
+    common.insert(common.end(), {"--max-depth", std::to_string(a.max_depth), "--sample-every",
+                                 std::to_string(a.sample_every), "--fidelity", a.fidelity,
+                                 "--seed", std::to_string(a.seed)});
+    if (a.sample_chunk) common.insert(common.end(), {"--sample-chunk", std::to_string(a.sample_chunk)});
+    if (a.sample_warmup >= 0) common.insert(common.end(), {"--sample-warmup", std::to_string(a.sample_warmup)});
+    if (a.sample_warming >= 0) common.insert(common.end(), {"--sample-warming", std::to_string(a.sample_warming)});
+    const std::string exe = selfExecutable();
+    ensureDirectory(a.out);
+    nlohmann::json attempts = nlohmann::json::array();
+    std::string next = sample, last_dir;
+    double total_wall = 0.0;
+    int status = 0;
+    bool met = false;
+    for (int k = 1; k <= 12; ++k) {
+        const std::string dir = a.out + "/sample-ci/" + std::to_string(k);
+        std::filesystem::create_directories(dir);
+        std::vector<std::string> args = common;
+        args.insert(args.end(), {"--sample", next});
+        std::fprintf(stderr, "rtsim run --sample-ci: attempt %d, --sample %s\n", k, next.c_str());
+        const auto t0 = std::chrono::steady_clock::now();
+        status = runChildAndWait(exe, args, dir, "rtsim run --sample-ci");
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        total_wall += wall;
+        const nlohmann::json j = readJsonOrNull(dir + "/stats.json");
+        if (!j.is_object() || !j.contains("sampling")) {
+            std::fprintf(stderr, "rtsim run --sample-ci: attempt %d failed (exit status %d):\n%s",
+                         k, status, fileTail(dir + "/log.txt", 5).c_str());
+            return status == 0 ? 3 : status;
+        }
+        last_dir = dir;
+        const nlohmann::json& sm = j["sampling"];
+        const nlohmann::json& c = sm["estimates"]["cycles"];
+        const double value = c["value"].get<double>();
+        const double half = value > 0 ? (c["ci95_high"].get<double>() - c["ci95_low"].get<double>()) / 2 / value : 0.0;
+        const uint64_t measured = sm["measured_tiles"].get<uint64_t>();
+        const uint64_t tiles = sm["frame_tiles"].get<uint64_t>();
+        attempts.push_back({{"sample", next},
+                            {"measured_tiles", measured},
+                            {"fraction_measured", sm["fraction_measured"]},
+                            {"fraction_rendered", sm["fraction_rendered"]},
+                            {"ci95_half_width", half},
+                            {"wall_seconds", wall}});
+        met = half * 100.0 <= a.sample_ci;
+        if (met || measured >= tiles) break;
+        // The half-width shrinks as 1 / sqrt(n): ask for what the target needs, with a margin,
+        // and at least half as many again.
+        const double grow = std::max(1.5, std::pow(half * 100.0 / a.sample_ci, 2.0) * 1.2);
+        next = std::to_string(std::min<uint64_t>(tiles, uint64_t(std::ceil(double(measured) * grow))));
+    }
+    for (const auto& e : std::filesystem::directory_iterator(last_dir))
+        if (e.is_regular_file())
+            std::filesystem::copy_file(e.path(), a.out + "/" + e.path().filename().string(),
+                                       std::filesystem::copy_options::overwrite_existing);
+    nlohmann::json j = readJsonOrNull(a.out + "/stats.json");
+    j["sample_ci"] = {{"target_percent", a.sample_ci},
+                      {"met", met},
+                      {"attempts", attempts},
+                      {"wall_seconds", total_wall}};
+    writeFileAtomic(a.out + "/stats.json", j.dump(2) + "\n");
+    printRunSummary(a.out, j);
+    std::fprintf(stderr, "rtsim run --sample-ci: %s +-%.2f%% after %zu attempt(s), %.1f s in all\n",
+                 met ? "interval within" : "every tile measured before reaching",
+                 a.sample_ci, attempts.size(), total_wall);
+    return status;
 }
 
 }  // namespace
@@ -108,18 +199,24 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--record-rays", a->record_rays,
                     "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
     cmd->add_option("--sample", a->sample,
-                    "sampled simulation: simulate a stratified random subset of the tiles "
-                    "(a fraction like 1/16, or a tile count) and extrapolate cycles, DRAM "
-                    "bandwidth and hit rates with 95% confidence intervals (stats.json "
-                    "\"sampling\"); the image is compared on the tiles rendered");
+                    "sampled simulation: simulate a random sample of the frame's blocks of tiles, "
+                    "stratified by the golden model's work (a fraction like 1/16, or a tile "
+                    "count), and estimate cycles, DRAM bandwidth and hit rates with 95% "
+                    "confidence intervals (stats.json \"sampling\"); the image is compared on "
+                    "the tiles rendered");
     cmd->add_option("--seed", a->seed, "seed of the --sample draw")->capture_default_str();
     cmd->add_option("--sample-chunk", a->sample_chunk,
-                    "--sample: consecutive tiles per measured chunk (default 4 x the ray trees "
-                    "in flight, packets_in_flight x pipelines)")
+                    "--sample: consecutive tiles per block, the unit measured (default 2 x "
+                    "pipelines)")
         ->check(CLI::Range(1u, 1u << 24));
     cmd->add_option("--sample-warmup", a->sample_warmup,
-                    "--sample: tiles simulated before each chunk to warm the caches and fill "
-                    "the pipeline (default 2 x the ray trees in flight)")
+                    "--sample: tiles simulated before each measured block to warm the caches "
+                    "(default one block)")
+        ->check(CLI::Range(0, 1 << 24));
+    cmd->add_option("--sample-warming", a->sample_warming,
+                    "--sample: skipped tiles before each rendered segment whose reads warm the "
+                    "caches functionally, without time (default 0: none; see README, "
+                    "\"Sampled simulation\", for what it was measured to do)")
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--fidelity", a->fidelity,
                     "cycle: simulate the clocked chip; tlm: time the chip's packets as "
@@ -128,7 +225,24 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "and bounds (tlm and analytic show the golden image)")
         ->check(CLI::IsMember({"cycle", "tlm", "analytic"}))
         ->capture_default_str();
-    cmd->callback([a, &exit_status] { exit_status = runRun(*a); });
+    cmd->add_option("--sample-ci", a->sample_ci,
+                    "sampled simulation to a precision: repeat the sampled run (from --sample, "
+                    "default 1/16) with larger samples until the 95% interval of the frame's "
+                    "cycles is within +-P % (stats.json \"sample_ci\": every attempt's sample, "
+                    "interval and wall time)")
+        ->check(CLI::Range(0.01, 100.0));
+    cmd->callback([a, &exit_status] {
+        if (a->sample_ci > 0) {
+            try {
+                exit_status = runToInterval(*a);
+            } catch (const std::invalid_argument& e) {
+                std::fprintf(stderr, "rtsim run: error: %s\n", e.what());
+                exit_status = 2;
+            }
+            return;
+        }
+        exit_status = runRun(*a);
+    });
 }
 
 }  // namespace rtsim

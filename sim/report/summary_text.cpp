@@ -76,12 +76,15 @@ std::string sampledFiguresText(const nlohmann::json& sm) {
     std::ostringstream s;
     char line[512];
     std::snprintf(line, sizeof line,
-                  "  sampled          %llu of %llu tiles measured (%llu chunks of %llu, %llu warm-up "
-                  "tiles each, seed %llu), %llu rendered; %llu cycles simulated\n",
+                  "  sampled          %llu of %llu tiles measured (%llu blocks of %llu tiles in %llu "
+                  "strata, %llu certain; %llu warm-up tiles before each; seed %llu), %llu "
+                  "rendered; %llu cycles simulated\n",
                   (unsigned long long)sm["measured_tiles"].get<uint64_t>(),
                   (unsigned long long)sm["frame_tiles"].get<uint64_t>(),
-                  (unsigned long long)sm["chunks"].get<uint64_t>(),
-                  (unsigned long long)sm["chunk_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["blocks_measured"].get<uint64_t>(),
+                  (unsigned long long)sm["block_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["strata"].get<uint64_t>(),
+                  (unsigned long long)sm["blocks_certain"].get<uint64_t>(),
                   (unsigned long long)sm["warmup_tiles"].get<uint64_t>(),
                   (unsigned long long)sm["seed"].get<uint64_t>(),
                   (unsigned long long)sm["rendered_tiles"].get<uint64_t>(),
@@ -98,7 +101,8 @@ std::string sampledFiguresText(const nlohmann::json& sm) {
     const auto& e = sm["estimates"];
     s << "  95% interval     cycles " << ci(e["cycles"], 1.0, "[%.0f, %.0f]") << ", fps "
       << ci(e["fps"], 1.0, "[%.2f, %.2f]") << ", DRAM read GB/s "
-      << ci(e["dram_read_gbps"], 1.0, "[%.3f, %.3f]") << "\n";
+      << ci(e["dram_read_gbps"], 1.0, "[%.3f, %.3f]") << " (t with "
+      << sm["degrees_of_freedom"].get<uint64_t>() << " degrees of freedom)\n";
     for (auto it = e["caches"].begin(); it != e["caches"].end(); ++it)
         s << "  95% interval     " << it.key() << " hit rate "
           << ci(it.value()["hit_rate"], 100.0, "[%.1f%%, %.1f%%]") << "\n";

@@ -13,6 +13,7 @@
 #include "rtl_model/stats.h"
 #include "sim/fidelity/analytic/analytic_model.h"
 #include "sim/fidelity/frame_bounds.h"
+#include "sim/fidelity/sampling/functional_warming.h"
 #include "sim/fidelity/tlm/tlm_model.h"
 #include "sim/run/prepared_frame.h"
 #include "sim/run/scene_json.h"
@@ -21,6 +22,7 @@
 #include "sim/util/image_io.h"
 #include "sim/util/output_files.h"
 #include "sim/util/progress.h"
+#include "shading_unit/tile_walk.h"
 #include "traces/ray_source.h"
 #include "traces/ray_trace.h"
 #include "traces/time_series.h"
@@ -40,19 +42,20 @@ struct Frame {
     std::vector<uint32_t> pixel_pos;  ///< each pixel's tile position in the walk
     uint32_t frame_tiles = 0;
     std::optional<SamplePlan> plan;  ///< --sample
+    std::vector<double> tile_work;   ///< the golden model's work per walk position (--sample)
+    CacheWarming warming;            ///< the sample's functional warming
     GoldenImage golden;
     nlohmann::json image_json;  ///< toJson(memory image), before the frame runs
 };
 
-/// Prepare the frame, plan the sample and render the golden model in the chip's formats.
+/// Prepare the frame, render the golden model in the chip's formats and plan the sample.
 void startFrame(Frame& f, const RunRequest& r) {
     prepareFrame(f.pf, r.scene, r.config, r.sets, r.max_depth);
     const ChipConfig& cfg = f.pf.cc.chip;
     const PreparedScene& p = f.pf.setup.prepared;
     f.pixel_pos = pixelTilePositions(cfg, p.camera);
     f.frame_tiles = frameTiles(f.pixel_pos);
-    f.plan = samplePlan(r.sample, cfg, f.frame_tiles);
-    if (f.plan) f.pf.frame.sample_positions = f.plan->positions;
+    const std::optional<SampleSpec> spec = sampleSpec(r.sample, f.frame_tiles);
     f.image_json = toJson(f.pf.setup.image);
 
     // The golden model first: its image is the reference and its time the host's figure.
@@ -60,13 +63,22 @@ void startFrame(Frame& f, const RunRequest& r) {
     opt.threads = r.golden_threads;
     opt.max_depth = r.max_depth;
     opt.test = cfg.intersection.test;
-    opt.work = f.plan.has_value();  // the sampled estimate's auxiliary variable
+    opt.work = spec.has_value();  // the sample design's auxiliary variable
     // The chip's datapath formats, emulated by the golden model too (none: the float path).
     opt.formats = DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format);
     ProgressBar bar("golden " + p.scene.name);
     opt.progress = [&](double x) { bar.update(x); };
     f.golden = renderGolden(p.scene, f.pf.setup.tree, p.camera, f.pf.setup.effects, opt);
     bar.finish();
+    if (spec) {
+        f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
+        const uint32_t in_flight = cfg.shading.packets_in_flight * cfg.pipelines;
+        f.plan = planSample(f.tile_work, *spec, cfg.pipelines, in_flight);
+        if (spec->warming > 0)
+            f.warming = functionalWarming(*f.plan, uint32_t(spec->warming), cfg, f.pf.setup.image,
+                                          f.pf.frame, f.pf.kinds);
+        f.pf.frame.sample_positions = f.plan->positions;
+    }
 }
 
 /// The first sections of a frame's stats.json, common to every mode.
@@ -78,17 +90,33 @@ nlohmann::json frameHeader(const Frame& f) {
 }
 
 /// A sampled run's headline figures become the frame's extrapolation (sim/run/sampled_run.h).
-void applySampleEstimate(nlohmann::json& j, const Frame& f,
-                         const std::vector<traces::SeriesSnapshot>& phases,
+void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileShares* shares,
                          const traces::SeriesSnapshot& final_snapshot,
                          const std::vector<CacheKind>& kinds) {
     j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
-    applyEstimate(
-        j,
-        estimateFrame(*f.plan, phases, final_snapshot, f.pf.cc.chip.clock_mhz, cacheNames(kinds),
-                      tileWork(f.golden.work, f.pixel_pos, f.frame_tiles),
-                      tilePixels(f.pixel_pos, f.frame_tiles)),
-        *f.plan);
+    SampledRun run;
+    run.shares = shares;
+    run.final_snapshot = final_snapshot;
+    run.pipelines = f.pf.cc.chip.pipelines;
+    run.clock_mhz = f.pf.cc.chip.clock_mhz;
+    run.cache_names = cacheNames(kinds);
+    applyEstimate(j, estimateFrame(*f.plan, run, f.tile_work, tilePixels(f.pixel_pos, f.frame_tiles)),
+                  *f.plan);
+}
+
+/// Values by walk position (`values[j]` of position positions[j], or of position j when
+/// `positions` is empty) laid out by scanline tile like TileCycles::cycles (0 elsewhere).
+std::vector<double> byScanlineTile(const Frame& f, const rgs::TileCycles& grid,
+                                   const std::vector<double>& values,
+                                   const std::vector<uint32_t>& positions) {
+    std::vector<uint32_t> tile_at(f.frame_tiles, 0);  // walk position -> scanline tile
+    const uint32_t side = grid.tile_size, width = uint32_t(f.pf.setup.prepared.camera.width);
+    for (size_t i = 0; i < f.pixel_pos.size(); ++i)
+        tile_at[f.pixel_pos[i]] = (uint32_t(i) / width / side) * grid.columns + uint32_t(i) % width / side;
+    std::vector<double> by_tile(grid.cycles.size(), 0.0);
+    for (size_t j = 0; j < values.size(); ++j)
+        by_tile[tile_at[positions.empty() ? j : positions[j]]] = values[j];
+    return by_tile;
 }
 
 /// The framebuffer section decoded as linear RGB (alpha dropped).
@@ -144,7 +172,8 @@ RunResult runCycle(const RunRequest& r) {
     const ChipConfig& cfg = f.pf.cc.chip;
     const PreparedScene& p = f.pf.setup.prepared;
     MemoryImage& image = f.pf.setup.image;
-    if (f.plan) trace_opts.phase_starts = f.plan->phaseStarts();
+    trace_opts.tile_shares = true;  // the sampled estimate's measure, and every tile's cost
+    trace_opts.warming = f.warming;
     trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
                                                 uint32_t(p.camera.height), p.scene.name);
 
@@ -176,7 +205,7 @@ RunResult runCycle(const RunRequest& r) {
             for (uint32_t k : f.plan->positions) rendered[k] = 1;
             for (size_t i = 0; i < f.pixel_pos.size(); ++i)
                 if (!rendered[f.pixel_pos[i]]) chip_rgb[i] = masked_golden[i] = glm::vec3(0.0f);
-            applySampleEstimate(j, f, chip.phaseSnapshots(), chip.finalSnapshot(),
+            applySampleEstimate(j, f, chip.tileShares(), chip.finalSnapshot(),
                                 chip.cacheKinds());
         }
         const GoldenImage& g = f.golden;
@@ -201,7 +230,11 @@ RunResult runCycle(const RunRequest& r) {
         j["tiles"] = {{"tile_size", tiles.tile_size},
                       {"columns", tiles.columns},
                       {"rows", tiles.rows},
-                      {"cycles", tiles.cycles}};
+                      {"cycles", tiles.cycles},
+                      {"share_cycles",
+                       byScanlineTile(f, tiles, chip.tileShares()->cycles(),
+                                      f.plan ? f.plan->positions : std::vector<uint32_t>{})}};
+        if (f.plan) j["tiles"]["golden_work"] = byScanlineTile(f, tiles, f.tile_work, {});
     }
     writeRunResults(j, r.out, chip.timeSeries(), stats, files, res.status);
     if (!outcome.completed) res.error = outcome.error;
@@ -230,7 +263,8 @@ RunResult runModel(const RunRequest& r) {
     analytic::AnalyticTotals totals;
     if (tlm) {
         tlm::TlmOptions topt;
-        if (f.plan) topt.phase_starts = f.plan->phaseStarts();
+        if (f.plan) topt.tile_shares = uint32_t(f.plan->positions.size());
+        topt.warming = f.warming;
         timed = tlm::runTlm(cfg, kinds, model, topt);
         totals = std::move(timed.totals);
     } else {
@@ -256,7 +290,24 @@ RunResult runModel(const RunRequest& r) {
     j.update(headlineJson(stats, cfg, kinds));
     j["bounds"] = boundsJson(bounds, double(cycles));
     j["bounds"]["bounding_unit"] = analytic::boundingUnit(bound);
+    if (!tlm) {
+        const auto [low, high] = analytic::analyticBand(bounds);
+        j["bounds"]["band_cycles"] = {low, high};
+    }
     j["tiles"] = nullptr;      // the units' activity and the tiles' cycles need a clock
+    if (timed.shares) {        // a sampled tlm run: its tiles' occupancy shares
+        rgs::TileCycles grid;
+        grid.tile_size = rgs::tileSide(cfg.shading.packet_rays);
+        const auto& cam = setup.prepared.camera;
+        grid.columns = (uint32_t(cam.width) + grid.tile_size - 1) / grid.tile_size;
+        grid.rows = (uint32_t(cam.height) + grid.tile_size - 1) / grid.tile_size;
+        grid.cycles.assign(size_t(grid.columns) * grid.rows, 0);
+        j["tiles"] = {{"tile_size", grid.tile_size},
+                      {"columns", grid.columns},
+                      {"rows", grid.rows},
+                      {"share_cycles", byScanlineTile(f, grid, timed.shares->cycles(), f.plan->positions)},
+                      {"golden_work", byScanlineTile(f, grid, f.tile_work, {})}};
+    }
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
     j["comparison"] = {{"image", "golden"},
@@ -289,7 +340,7 @@ RunResult runModel(const RunRequest& r) {
             {"row_conflicts", d.row_conflicts},
             {"mean_read_latency_cycles", d.reads ? d.read_latency / double(d.reads) : 0.0}};
     }
-    if (f.plan) applySampleEstimate(j, f, timed.phases, timed.final_snapshot, kinds);
+    if (f.plan) applySampleEstimate(j, f, timed.shares.get(), timed.final_snapshot, kinds);
     const GoldenImage& g = f.golden;
     writePng(r.out + "/golden.png", g.width, g.height, g.rgb);
     writeExr(r.out + "/golden.exr", g.width, g.height, g.rgb);

@@ -27,17 +27,22 @@ uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos) {
     return pixel_pos.empty() ? 0 : *std::max_element(pixel_pos.begin(), pixel_pos.end()) + 1;
 }
 
-std::optional<SamplePlan> samplePlan(const SampleArgs& a, const ChipConfig& cfg, uint32_t tiles) {
+std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
     if (a.sample.empty()) {
-        if (a.chunk || a.warmup >= 0)
-            throw std::invalid_argument("--sample-chunk and --sample-warmup need --sample");
+        if (a.chunk || a.warmup >= 0 || a.warming >= 0)
+            throw std::invalid_argument(
+                "--sample-chunk, --sample-warmup and --sample-warming need --sample");
         return std::nullopt;
     }
     SampleSpec spec = parseSampleSpec(a.sample);
     spec.seed = a.seed;
     spec.chunk = a.chunk;
     spec.warmup = a.warmup;
-    return planSample(tiles, spec, cfg.shading.packets_in_flight * cfg.pipelines);
+    spec.warming = a.warming;
+    if (spec.tiles > tiles)
+        throw std::invalid_argument("--sample: " + std::to_string(spec.tiles) +
+                                    " tiles asked, the frame has " + std::to_string(tiles));
+    return spec;
 }
 
 std::vector<double> tileWork(const std::vector<uint32_t>& work,

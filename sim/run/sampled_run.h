@@ -1,6 +1,6 @@
 // The glue of a sampled run (`rtsim run --sample`) shared by the modes that sample, cycle and
-// tlm: the plan from the command line, the pixel-to-walk-position map, the golden model's
-// work per tile (the estimator's auxiliary variable) and the rewrite of stats.json's
+// tlm: the sample from the command line, the pixel-to-walk-position map, the golden model's
+// work per tile (the design's auxiliary variable) and the rewrite of stats.json's
 // headline figures by the frame's extrapolation (sim/fidelity/sampling/sampling.h).
 #pragma once
 
@@ -23,6 +23,7 @@ struct SampleArgs {
     uint64_t seed = 1;           ///< --seed
     uint32_t chunk = 0;          ///< --sample-chunk (0: automatic)
     int32_t warmup = -1;         ///< --sample-warmup (-1: automatic)
+    int32_t warming = -1;        ///< --sample-warming (-1: not given, none)
 };
 
 /// The position in the frame's tile order of every pixel's tile (row-major), the one map from
@@ -32,10 +33,10 @@ std::vector<uint32_t> pixelTilePositions(const ChipConfig& cfg, const Camera& ca
 /// Tiles of the frame whose pixels are mapped by `pixel_pos` (pixelTilePositions).
 uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos);
 
-/// The sampled run's plan (none unless --sample), checked before anything is simulated;
-/// throws std::invalid_argument on bad options (chunk or warm-up without --sample, a sample
-/// larger than the frame).
-std::optional<SamplePlan> samplePlan(const SampleArgs& a, const ChipConfig& cfg, uint32_t tiles);
+/// What to sample (none unless --sample), checked before anything is rendered; throws
+/// std::invalid_argument on bad options (chunk or warm-up without --sample, a sample larger
+/// than the frame's `tiles`).
+std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles);
 
 /// The golden model's work (GoldenImage::work) of each tile, by position in the tile order.
 std::vector<double> tileWork(const std::vector<uint32_t>& work,

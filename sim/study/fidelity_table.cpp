@@ -52,7 +52,8 @@ nlohmann::json figureJson(const FidelityFigure& f, bool is_reference) {
 }  // namespace
 
 std::vector<FidelityMode> fidelityModes(const std::string& list, const std::string& sample,
-                                        uint64_t seed) {
+                                        uint64_t seed, uint32_t seeds) {
+    if (seeds == 0) throw std::invalid_argument("--seeds: at least 1");
     std::vector<FidelityMode> modes;
     std::stringstream ss(list);
     std::string name;
@@ -60,12 +61,18 @@ std::vector<FidelityMode> fidelityModes(const std::string& list, const std::stri
     while (std::getline(ss, name, ',')) {
         if (name.empty()) continue;
         FidelityMode m{name, {}};
+        if (name == "cycle-sampled" || name == "tlm-sampled") {
+            for (uint32_t k = 0; k < seeds; ++k) {
+                const std::string s = std::to_string(seed + k);
+                FidelityMode ms{seeds > 1 ? name + ".s" + s : name, {}};
+                if (name == "tlm-sampled") ms.args = {"--fidelity", "tlm"};
+                ms.args.insert(ms.args.end(), {"--sample", sample, "--seed", s});
+                modes.push_back(ms);
+            }
+            continue;
+        }
         if (name == "cycle") {
             has_cycle = true;
-        } else if (name == "cycle-sampled") {
-            m.args = {"--sample", sample, "--seed", std::to_string(seed)};
-        } else if (name == "tlm-sampled") {
-            m.args = {"--fidelity", "tlm", "--sample", sample, "--seed", std::to_string(seed)};
         } else if (name == "tlm" || name == "analytic") {
             m.args = {"--fidelity", name};
         } else {
@@ -96,6 +103,12 @@ FidelityRow fidelityRow(const std::string& mode, const nlohmann::json& j, int ex
     const nlohmann::json& est = at(j, {"sampling", "estimates"});
     r.fps.value = number(at(j, {"frame", "fps"}));
     r.fps.ci95 = interval(at(est, {"fps"}));
+    // The analytic mode's error band (in cycles) as an fps range, in the interval's place.
+    const nlohmann::json& band = at(j, {"bounds", "band_cycles"});
+    if (r.fps.ci95.is_null() && band.is_array() && band[0].get<double>() > 0) {
+        const double hz = number(at(j, {"frame", "clock_mhz"})) * 1e6;
+        r.fps.ci95 = {hz / band[1].get<double>(), hz / band[0].get<double>()};
+    }
     r.dram_gbps.value = number(at(j, {"dram", "read_gbps"})) + number(at(j, {"dram", "write_gbps"}));
     r.dram_gbps.ci95 = interval(at(est, {"dram_gbps"}));
     if (j.contains("caches"))
@@ -176,7 +189,8 @@ std::string fidelityText(const std::vector<FidelityRow>& rows, const std::string
         s << "\n";
     }
     s << "speed-up: the cycle mode's wall time over the mode's; errors against cycle (hit rates "
-         "in percentage points); 95% CI where sampled\n";
+         "in percentage points); 95% CI where sampled; analytic: its error band instead (the two "
+         "busiest units overlapping fully .. not at all)\n";
     return s.str();
 }
 
@@ -202,6 +216,66 @@ nlohmann::json fidelityJson(const std::vector<FidelityRow>& rows, const nlohmann
         m["bound"] = r.bound;
         j["modes"].push_back(m);
     }
+    return j;
+}
+
+std::vector<FidelitySeedSummary> fidelitySeedSummaries(const std::vector<FidelityRow>& rows) {
+    std::vector<FidelitySeedSummary> out;
+    if (rows.empty() || !rows.front().ok) return out;
+    const double ref_fps = rows.front().fps.value;
+    for (const char* base : {"cycle-sampled", "tlm-sampled"}) {
+        FidelitySeedSummary s;
+        s.mode = base;
+        std::vector<double> abs_err, speedups;
+        for (const FidelityRow& r : rows) {
+            if (r.mode != base && r.mode.rfind(std::string(base) + ".s", 0) != 0) continue;
+            if (!r.ok) continue;
+            ++s.runs;
+            s.fps_errors.push_back(r.fps.error);
+            abs_err.push_back(std::fabs(r.fps.error));
+            speedups.push_back(r.speedup);
+            if (std::fabs(r.fps.error) > std::fabs(s.worst_error)) s.worst_error = r.fps.error;
+            if (r.fps.ci95.is_array() && r.fps.ci95[0].get<double>() <= ref_fps &&
+                ref_fps <= r.fps.ci95[1].get<double>())
+                ++s.covered;
+        }
+        if (s.runs == 0) continue;
+        auto median = [](std::vector<double> v) {
+            std::sort(v.begin(), v.end());
+            const size_t n = v.size();
+            return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+        };
+        s.median_abs_error = median(abs_err);
+        s.median_speedup = median(speedups);
+        out.push_back(s);
+    }
+    return out;
+}
+
+std::string fidelitySeedText(const std::vector<FidelitySeedSummary>& sums) {
+    std::ostringstream s;
+    for (const FidelitySeedSummary& m : sums) {
+        s << m.mode << " over " << m.runs << " seed(s): fps error median |"
+          << fmt("%.2f%%", 100.0 * m.median_abs_error) << "|, worst "
+          << fmt("%+.2f%%", 100.0 * m.worst_error) << "; 95% interval held the cycle mode's fps in "
+          << m.covered << " of " << m.runs << "; median speed-up " << fmt("%.1fx", m.median_speedup)
+          << "\n  per seed:";
+        for (double e : m.fps_errors) s << " " << fmt("%+.2f%%", 100.0 * e);
+        s << "\n";
+    }
+    return s.str();
+}
+
+nlohmann::json fidelitySeedJson(const std::vector<FidelitySeedSummary>& sums) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const FidelitySeedSummary& m : sums)
+        j.push_back({{"mode", m.mode},
+                     {"runs", m.runs},
+                     {"fps_errors", m.fps_errors},
+                     {"median_abs_fps_error", m.median_abs_error},
+                     {"worst_fps_error", m.worst_error},
+                     {"covered", m.covered},
+                     {"median_speedup", m.median_speedup}});
     return j;
 }
 

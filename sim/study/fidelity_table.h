@@ -3,6 +3,7 @@
 // mode's `rtsim run` wrote (one schema for every mode, sim/run/stats_json.h).
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,11 +17,15 @@ struct FidelityMode {
     std::vector<std::string> args;  ///< added to the common `rtsim run` arguments
 };
 
-/// The modes named in `list` (comma-separated: cycle, cycle-sampled, tlm, analytic), with the
-/// sample fraction and seed of cycle-sampled. `cycle` (the reference) must be among them.
-/// Throws std::invalid_argument naming an unknown mode.
+/// The modes named in `list` (comma-separated: cycle, cycle-sampled, tlm, tlm-sampled,
+/// analytic), with the sample fraction of the sampled modes and their seeds: `seeds` runs of
+/// each, with seeds seed .. seed + seeds - 1 (named "cycle-sampled.s<seed>" when seeds > 1).
+/// `cycle` (the reference) must be among them. Throws std::invalid_argument naming an unknown
+/// mode.
 std::vector<FidelityMode> fidelityModes(const std::string& list, const std::string& sample,
-                                        uint64_t seed);
+                                        uint64_t seed, uint32_t seeds = 1);
+
+
 
 /// One estimate beside the reference's: value, relative (or, for hit rates, absolute) error,
 /// and the 95% interval where the mode gives one (null otherwise).
@@ -52,9 +57,27 @@ struct FidelityRow {
 FidelityRow fidelityRow(const std::string& mode, const nlohmann::json& j, int exit_status,
                         double process_seconds, const FidelityRow* reference);
 
+/// A sampled mode over its seeds: how far its runs missed the reference and how often their
+/// intervals held it.
+struct FidelitySeedSummary {
+    std::string mode;               ///< cycle-sampled, tlm-sampled
+    uint32_t runs = 0;              ///< rows that ran
+    std::vector<double> fps_errors; ///< per run, in seed order
+    double median_abs_error = 0.0;  ///< of fps
+    double worst_error = 0.0;       ///< the signed error of largest magnitude
+    uint32_t covered = 0;           ///< runs whose fps interval holds the reference's fps
+    double median_speedup = 0.0;
+};
+
+/// The summaries of the sampled modes of `rows` (the reference first), one per base mode.
+std::vector<FidelitySeedSummary> fidelitySeedSummaries(const std::vector<FidelityRow>& rows);
+
 /// The table as text (also printed), JSON (with `context`: scene, resolution, configuration)
 /// and CSV (one row per mode; the columns of scripts/rtsim_fidelity_plot.py).
 std::string fidelityText(const std::vector<FidelityRow>& rows, const std::string& title);
+/// The seed summaries as text lines and JSON.
+std::string fidelitySeedText(const std::vector<FidelitySeedSummary>& s);
+nlohmann::json fidelitySeedJson(const std::vector<FidelitySeedSummary>& s);
 nlohmann::json fidelityJson(const std::vector<FidelityRow>& rows, const nlohmann::json& context);
 std::string fidelityCsv(const std::vector<FidelityRow>& rows);
 

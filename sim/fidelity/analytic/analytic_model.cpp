@@ -335,4 +335,18 @@ std::string boundingUnit(const std::string& bound) {
     return bound;
 }
 
+std::pair<double, double> analyticBand(const nlohmann::json& bounds) {
+    std::string unit;
+    double low = 0;
+    for (auto it = bounds.begin(); it != bounds.end(); ++it)
+        if (it.value().get<double>() > low) {
+            low = it.value().get<double>();
+            unit = boundingUnit(it.key());
+        }
+    double other = 0;
+    for (auto it = bounds.begin(); it != bounds.end(); ++it)
+        if (boundingUnit(it.key()) != unit) other = std::max(other, it.value().get<double>());
+    return {low, low + other};
+}
+
 }  // namespace rtsim::analytic

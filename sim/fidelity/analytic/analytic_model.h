@@ -25,6 +25,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -142,5 +143,11 @@ void registerAnalyticStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
 
 /// The unit a bound's name belongs to ("dram", "tu", "iu", "lu", "rgs", "cache.<kind>").
 std::string boundingUnit(const std::string& bound);
+
+/// The analytic estimate's error band, in frame cycles, from its own assumption: the estimate
+/// (the tightest bound) assumes the busiest unit hides every other unit's time; the band's top
+/// assumes the two busiest units (the tightest bound and the largest of another unit) do not
+/// overlap at all. {low, high}; high = low when one unit has every bound.
+std::pair<double, double> analyticBand(const nlohmann::json& bounds);
 
 }  // namespace rtsim::analytic

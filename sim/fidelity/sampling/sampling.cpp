@@ -1,9 +1,11 @@
+// Sampled simulation's design and estimator (contract in sampling.h).
 #include "sim/fidelity/sampling/sampling.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 
@@ -24,11 +26,46 @@ double parseNumber(const std::string& text, const std::string& whole) {
     return v;
 }
 
-/// One per-chunk quantity: its value in each chunk's window, and in the drain.
-struct Series {
-    std::vector<double> x;  ///< window of each chunk
-    double drain = 0.0;
-};
+/// Cut `order` (blocks sorted by x', their x' in `size`) into at most `h` strata of about equal
+/// total x', each of at least two blocks; returns the stratum of each entry of `order`.
+std::vector<uint32_t> cutStrata(const std::vector<uint32_t>& order, const std::vector<double>& size,
+                                uint32_t h) {
+    double total = 0;
+    for (uint32_t b : order) total += size[b];
+    std::vector<uint32_t> s(order.size(), 0);
+    double cum = 0;
+    for (size_t i = 0; i < order.size(); ++i) {
+        const double mid = cum + size[order[i]] / 2;
+        s[i] = total > 0 ? std::min<uint32_t>(h - 1, uint32_t(mid / total * h))
+                         : uint32_t(i * h / order.size());
+        cum += size[order[i]];
+    }
+    // Renumber 0, 1, ... skipping empty strata, then fold any single-block stratum into its
+    // neighbour (the next, or the previous for the last).
+    std::vector<uint32_t> out(order.size());
+    uint32_t next = 0;
+    for (size_t i = 0; i < order.size(); ++i) {
+        if (i > 0 && s[i] != s[i - 1]) ++next;
+        out[i] = next;
+    }
+    for (bool merged = true; merged;) {
+        merged = false;
+        const uint32_t strata = out.empty() ? 0 : out.back() + 1;
+        if (strata < 2) break;
+        std::vector<uint32_t> count(strata, 0);
+        for (uint32_t v : out) ++count[v];
+        for (uint32_t k = 0; k < strata && !merged; ++k) {
+            if (count[k] >= 2) continue;
+            const uint32_t into = k + 1 < strata ? k + 1 : k - 1;
+            for (uint32_t& v : out) {
+                if (v == k) v = into;
+                if (v > k) --v;
+            }
+            merged = true;
+        }
+    }
+    return out;
+}
 
 }  // namespace
 
@@ -51,70 +88,165 @@ SampleSpec parseSampleSpec(const std::string& text) {
     return s;
 }
 
+// The fewest blocks drawn at random (8 strata of 2): fewer leave the interval a guess (the
+// t quantile of 1 to 5 degrees of freedom) and the regression slope unstable.
+constexpr uint32_t kMinSampledBlocks = 16;
+
+uint32_t defaultBlockTiles(uint32_t pipelines) { return 2 * std::max<uint32_t>(1, pipelines); }
+
+uint32_t defaultWarmupTiles(uint32_t block_tiles) { return block_tiles; }
+
 uint32_t SamplePlan::measuredTiles() const {
     uint32_t n = 0;
-    for (const SampleChunk& c : chunks) n += c.tiles;
+    for (const SampleBlock& b : measured) n += b.tiles;
     return n;
 }
 
-std::vector<uint32_t> SamplePlan::phaseStarts() const {
-    std::vector<uint32_t> s;
-    for (const SampleChunk& c : chunks)
-        for (uint32_t b : {c.start_index, c.end_index})
-            if (s.empty() || s.back() != b) s.push_back(b);
-    return s;
+std::vector<char> SamplePlan::measuredMask() const {
+    std::vector<char> m(frame_tiles, 0);
+    for (const SampleBlock& b : measured)
+        for (uint32_t t = b.first; t < b.first + b.tiles; ++t) m[t] = 1;
+    return m;
 }
 
-SamplePlan planSample(uint32_t frame_tiles, const SampleSpec& spec, uint32_t in_flight) {
-    if (frame_tiles == 0) throw std::invalid_argument("--sample: the frame has no tiles");
-    uint64_t n = spec.fraction > 0.0 ? uint64_t(std::llround(spec.fraction * frame_tiles))
+SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spec,
+                      uint32_t pipelines, uint32_t in_flight) {
+    const uint32_t N = uint32_t(tile_aux.size());
+    if (N == 0) throw std::invalid_argument("--sample: the frame has no tiles");
+    uint64_t n = spec.fraction > 0.0 ? uint64_t(std::llround(spec.fraction * N))
                                      : uint64_t(spec.tiles);
     n = std::max<uint64_t>(n, 1);
-    if (n > frame_tiles)
+    if (n > N)
         throw std::invalid_argument("--sample: " + std::to_string(n) + " tiles asked, the frame has " +
-                                    std::to_string(frame_tiles));
+                                    std::to_string(N));
     SamplePlan p;
-    p.frame_tiles = frame_tiles;
+    p.frame_tiles = N;
     p.seed = spec.seed;
-    p.chunk = spec.chunk ? spec.chunk : std::max<uint32_t>(1, 4 * in_flight);
-    p.warmup = spec.warmup >= 0 ? uint32_t(spec.warmup) : std::max<uint32_t>(1, 2 * in_flight);
-    // At least two strata, so that an interval can be given, when the sample allows it.
-    if (!spec.chunk && n < 2ull * p.chunk) p.chunk = std::max<uint32_t>(1, uint32_t(n / 2));
-    p.chunk = std::min<uint32_t>(p.chunk, uint32_t(n));
-    uint64_t strata = std::max<uint64_t>(1, (n + p.chunk / 2) / p.chunk);
-    strata = std::min<uint64_t>(strata, frame_tiles / p.chunk);
-    std::mt19937_64 rng(spec.seed);
-    std::vector<char> rendered(frame_tiles, 0);
-    for (uint64_t h = 0; h < strata; ++h) {
-        SampleChunk c;
-        c.stratum_first = uint32_t(h * frame_tiles / strata);
-        const uint32_t stratum_end = uint32_t((h + 1) * frame_tiles / strata);
-        c.stratum_tiles = stratum_end - c.stratum_first;
-        c.tiles = std::min(p.chunk, c.stratum_tiles);
-        const uint32_t choices = c.stratum_tiles - c.tiles + 1;
-        c.first = c.stratum_first + uint32_t(rng() % choices);
-        const uint32_t warm_first = c.first >= p.warmup ? c.first - p.warmup : 0;
-        for (uint32_t t = warm_first; t < c.first; ++t) c.warmup += !rendered[t];
-        for (uint32_t t = warm_first; t < c.first + c.tiles; ++t) rendered[t] = 1;
-        p.chunks.push_back(c);
-    }
-    std::vector<uint32_t> index(frame_tiles, 0);
-    for (uint32_t t = 0; t < frame_tiles; ++t)
-        if (rendered[t]) {
-            index[t] = uint32_t(p.positions.size());
-            p.positions.push_back(t);
+    p.chunk = std::min<uint32_t>(N, spec.chunk ? spec.chunk : defaultBlockTiles(pipelines));
+    p.warmup = spec.warmup >= 0 ? uint32_t(spec.warmup) : defaultWarmupTiles(p.chunk);
+    const uint32_t L = p.chunk;
+    const uint32_t blocks = (N + L - 1) / L;
+    std::vector<double> x(blocks, 0.0);
+    for (uint32_t t = 0; t < N; ++t) x[t / L] += tile_aux[t];
+    const double mean = std::accumulate(x.begin(), x.end(), 0.0) / blocks;
+    std::vector<double> size(blocks);
+    for (uint32_t b = 0; b < blocks; ++b) size[b] = x[b] + mean / 4;
+
+    // The budget in blocks: the frame's tail (the blocks holding its last `in_flight` tiles,
+    // in flight when the pipelines drain) is always measured; the others need at least two
+    // strata of two blocks for an interval.
+    std::vector<char> certain(blocks, 0);
+    const uint32_t tail = std::min(blocks, std::max<uint32_t>(1, (in_flight + L - 1) / L));
+    for (uint32_t b = blocks - tail; b < blocks; ++b) certain[b] = 1;
+    p.tail_tiles = N - (blocks - tail) * L;
+    const uint32_t rest_blocks = blocks - tail;
+    const uint32_t budget = uint32_t(std::min<uint64_t>(blocks, std::max<uint64_t>(1, (n + L / 2) / L)));
+    uint32_t m = std::min(rest_blocks, std::max(budget > tail ? budget - tail : 0,
+                                                std::min(kMinSampledBlocks, rest_blocks)));
+    std::vector<uint32_t> rest;
+    if (m >= rest_blocks) {
+        for (uint32_t b = 0; b < rest_blocks; ++b) certain[b] = 1;
+    } else {
+        // Blocks larger than a stratum's share of x' are measured with certainty.
+        for (bool moved = true; moved && m >= 2;) {
+            moved = false;
+            double total = 0;
+            for (uint32_t b = 0; b < rest_blocks; ++b)
+                if (!certain[b]) total += size[b];
+            const uint32_t h = std::max<uint32_t>(1, m / 2);
+            for (uint32_t b = 0; b < rest_blocks && m >= 2; ++b)
+                if (!certain[b] && size[b] >= total / h && h > 1) {
+                    certain[b] = 1;
+                    --m;
+                    moved = true;
+                }
         }
-    for (SampleChunk& c : p.chunks) {
-        c.start_index = index[c.first];
-        c.end_index = index[c.first + c.tiles - 1] + 1;
+        for (uint32_t b = 0; b < rest_blocks; ++b)
+            if (!certain[b]) rest.push_back(b);
+        std::stable_sort(rest.begin(), rest.end(),
+                         [&](uint32_t a, uint32_t b) { return size[a] < size[b]; });
     }
+    p.block_stratum.assign(blocks, 0);
+    p.strata.push_back({0, 0, 0.0, true});  // the certainty stratum
+    for (uint32_t b = 0; b < blocks; ++b)
+        if (certain[b]) {
+            ++p.strata[0].blocks;
+            ++p.strata[0].sampled;
+            p.strata[0].aux += x[b];
+        }
+    std::vector<std::vector<uint32_t>> members;
+    if (!rest.empty() && m > 0) {
+        const std::vector<uint32_t> s = cutStrata(rest, size, std::max<uint32_t>(1, m / 2));
+        members.resize(s.back() + 1);
+        for (size_t i = 0; i < rest.size(); ++i) members[s[i]].push_back(rest[i]);
+        for (const std::vector<uint32_t>& mem : members) {
+            SampleStratum st;
+            st.blocks = uint32_t(mem.size());
+            for (uint32_t b : mem) {
+                st.aux += x[b];
+                p.block_stratum[b] = uint32_t(p.strata.size());
+            }
+            p.strata.push_back(st);
+        }
+        // Two blocks each, the rest of the budget one by one to the largest strata.
+        uint32_t left = m;
+        for (size_t k = 1; k < p.strata.size(); ++k) {
+            p.strata[k].sampled = std::min<uint32_t>({2, p.strata[k].blocks, left});
+            left -= p.strata[k].sampled;
+        }
+        std::vector<size_t> by_size(p.strata.size() - 1);
+        std::iota(by_size.begin(), by_size.end(), 1);
+        std::stable_sort(by_size.begin(), by_size.end(), [&](size_t a, size_t b) {
+            return p.strata[a].blocks > p.strata[b].blocks;
+        });
+        for (bool gave = true; left > 0 && gave;) {
+            gave = false;
+            for (size_t k : by_size)
+                if (left > 0 && p.strata[k].sampled < p.strata[k].blocks) {
+                    ++p.strata[k].sampled;
+                    --left;
+                    gave = true;
+                }
+        }
+    }
+    // The draw: n_h blocks of each stratum without replacement.
+    std::mt19937_64 rng(spec.seed);
+    std::vector<uint32_t> chosen;
+    for (uint32_t b = 0; b < blocks; ++b)
+        if (certain[b]) chosen.push_back(b);
+    for (size_t k = 0; k < members.size(); ++k) {
+        std::vector<uint32_t> mem = members[k];
+        const uint32_t take = p.strata[k + 1].sampled;
+        for (uint32_t i = 0; i < take; ++i) {
+            const size_t j = i + size_t(rng() % (mem.size() - i));
+            std::swap(mem[i], mem[j]);
+            chosen.push_back(mem[i]);
+        }
+    }
+    std::sort(chosen.begin(), chosen.end());
+    std::vector<char> rendered(N, 0);
+    for (uint32_t b : chosen) {
+        SampleBlock sb;
+        sb.block = b;
+        sb.first = b * L;
+        sb.tiles = std::min(L, N - sb.first);
+        sb.stratum = certain[b] ? 0 : p.block_stratum[b];
+        sb.aux = x[b];
+        p.measured.push_back(sb);
+        const uint32_t warm_first = sb.first >= p.warmup ? sb.first - p.warmup : 0;
+        for (uint32_t t = warm_first; t < sb.first + sb.tiles; ++t) rendered[t] = 1;
+    }
+    for (uint32_t t = 0; t < N; ++t)
+        if (rendered[t]) p.positions.push_back(t);
     return p;
 }
 
 nlohmann::json Estimate::toJson() const {
-    return {{"value", value},
-            {"ci95_low", has_interval ? nlohmann::json(low) : nlohmann::json()},
-            {"ci95_high", has_interval ? nlohmann::json(high) : nlohmann::json()}};
+    return {{"value", value}, {"ci95_low", low}, {"ci95_high", high}};
+}
+
+double Estimate::relativeHalfWidth() const {
+    return value != 0.0 ? (high - low) / 2.0 / std::fabs(value) : 0.0;
 }
 
 double studentT95(uint32_t dof) {
@@ -130,186 +262,218 @@ double studentT95(uint32_t dof) {
 
 namespace {
 
-/// The sampling context shared by every estimate of one plan.
-struct Extrapolation {
-    std::vector<double> weight;  ///< M_h / L_h
-    double fpc = 1.0;            ///< finite population correction 1 - f
-    double t = 0.0;              ///< t quantile (0: no interval)
+/// Degrees of freedom below which the regression slope is not fitted.
+constexpr uint32_t kMinRegressionDof = 8;
 
-    std::vector<double> work;    ///< auxiliary work of each chunk's tiles (empty: none)
-    double work_total = 0.0;     ///< of the whole frame
+/// The design as the estimator sees it: per measured block its stratum and auxiliaries.
+struct Design {
+    const SamplePlan& plan;
+    std::vector<double> x_work, x_pixels;  ///< per measured block
+    std::vector<double> X_work, X_pixels;  ///< per stratum
+    uint32_t dof = 0;
 
-    /// The expanded sum over the strata, sum_h weight_h x_h.
-    double expanded(const std::vector<double>& x) const {
-        double v = 0;
-        for (size_t h = 0; h < weight.size(); ++h) v += weight[h] * x[h];
-        return v;
-    }
-    /// The frame's total: with work, the ratio estimate (expanded / expanded work) x the
-    /// frame's work; without, the expansion estimate; plus the drain.
-    double total(const Series& s) const {
-        if (work.empty()) return expanded(s.x) + s.drain;
-        const double xw = expanded(work);
-        return (xw > 0 ? expanded(s.x) / xw * work_total : 0.0) + s.drain;
-    }
-    /// Variance factor over per-stratum values d_h: (1 - f) H / (H - 1) sum (d - mean d)^2.
-    double spread(const std::vector<double>& d) const {
-        const double H = double(d.size());
-        double mean = 0;
-        for (double v : d) mean += v / H;
-        double ss = 0;
-        for (double v : d) ss += (v - mean) * (v - mean);
-        return fpc * H / (H - 1.0) * ss;
-    }
-    Estimate totalEstimate(const Series& s) const {
-        Estimate e;
-        e.value = e.low = e.high = total(s);
-        if (t > 0) {
-            // Linearised: the strata's residuals from the ratio to work, or their totals.
-            std::vector<double> y;
-            const double xw = work.empty() ? 0.0 : expanded(work);
-            const double r = xw > 0 ? expanded(s.x) / xw : 0.0;
-            for (size_t h = 0; h < weight.size(); ++h)
-                y.push_back(weight[h] * (work.empty() ? s.x[h] : (s.x[h] - r * work[h])) *
-                            (xw > 0 ? work_total / xw : 1.0));
-            const double half = t * std::sqrt(spread(y));
-            e.low = std::max(0.0, e.value - half);
-            e.high = e.value + half;
-            e.has_interval = true;
+    Design(const SamplePlan& p, const std::vector<double>& work, const std::vector<double>& pixels)
+        : plan(p), X_work(p.strata.size(), 0.0), X_pixels(p.strata.size(), 0.0) {
+        const uint32_t L = p.chunk;
+        for (uint32_t t = 0; t < p.frame_tiles; ++t) {
+            const uint32_t h = p.block_stratum[t / L];
+            X_work[h] += work[t];
+            X_pixels[h] += pixels[t];
         }
-        return e;
+        for (const SampleBlock& b : p.measured) {
+            double w = 0, px = 0;
+            for (uint32_t t = b.first; t < b.first + b.tiles; ++t) {
+                w += work[t];
+                px += pixels[t];
+            }
+            x_work.push_back(w);
+            x_pixels.push_back(px);
+        }
+        uint32_t n = 0, h = 0;
+        for (size_t k = 1; k < p.strata.size(); ++k)
+            if (p.strata[k].sampled >= 2 && p.strata[k].sampled < p.strata[k].blocks) {
+                n += p.strata[k].sampled;
+                ++h;
+            }
+        dof = h == 0 ? 0 : (n > h + 1 ? n - h - 1 : std::max<uint32_t>(1, n - h));
     }
-    /// num / den of two totals, times `scale`; NaN when den is 0.
-    Estimate ratioEstimate(const Series& num, const Series& den, double scale) const {
+
+    struct Total {
+        double value = 0.0;     ///< the blocks' estimated total
+        double variance = 0.0;
+    };
+    /// The combined regression estimate of the blocks' total of y (per measured block) on x.
+    Total regression(const std::vector<double>& y, const std::vector<double>& x,
+                     const std::vector<double>& X) const {
+        const size_t H = plan.strata.size();
+        std::vector<double> ybar(H, 0.0), xbar(H, 0.0);
+        std::vector<uint32_t> n(H, 0);
+        for (size_t i = 0; i < y.size(); ++i) {
+            const uint32_t h = plan.measured[i].stratum;
+            ybar[h] += y[i];
+            xbar[h] += x[i];
+            ++n[h];
+        }
+        Total out;
+        std::vector<double> g(H, 0.0);
+        double sxy = 0, sxx = 0;
+        for (size_t h = 0; h < H; ++h) {
+            if (h == 0) {
+                out.value += ybar[0];  // the certain blocks: their sum
+                continue;
+            }
+            if (n[h] == 0) continue;
+            ybar[h] /= n[h];
+            xbar[h] /= n[h];
+            const SampleStratum& st = plan.strata[h];
+            const double f = double(n[h]) / double(st.blocks);
+            g[h] = n[h] >= 2 ? double(st.blocks) * st.blocks * (1.0 - f) / n[h] : 0.0;
+        }
+        for (size_t i = 0; i < y.size(); ++i) {
+            const uint32_t h = plan.measured[i].stratum;
+            if (h == 0 || g[h] == 0) continue;
+            sxy += g[h] * (x[i] - xbar[h]) * (y[i] - ybar[h]) / (n[h] - 1);
+            sxx += g[h] * (x[i] - xbar[h]) * (x[i] - xbar[h]) / (n[h] - 1);
+        }
+        // The slope only where the residuals leave enough degrees of freedom to fit it (else
+        // the stratified expansion, b = 0: sorting by x already stratifies by it).
+        const double b = sxx > 0 && dof >= kMinRegressionDof ? sxy / sxx : 0.0;
+        for (size_t h = 1; h < H; ++h)
+            if (n[h] > 0)
+                out.value += plan.strata[h].blocks * (ybar[h] + b * (X[h] / plan.strata[h].blocks - xbar[h]));
+        for (size_t i = 0; i < y.size(); ++i) {
+            const uint32_t h = plan.measured[i].stratum;
+            if (h == 0 || g[h] == 0) continue;
+            const double e = (y[i] - ybar[h]) - b * (x[i] - xbar[h]);
+            out.variance += g[h] * e * e / (n[h] - 1);
+        }
+        return out;
+    }
+};
+
+/// One shared quantity of the sampled run: its per-tile shares and the run's total.
+struct Quantity {
+    std::vector<double> measured;  ///< per measured block: its tiles' shares
+    double rendered = 0.0;         ///< shares of every rendered tile
+    double run_total = 0.0;        ///< the sampled run's total
+    double divisor = 1.0;          ///< shares per unit of the total (pipelines for cycles)
+};
+
+double measuredSum(const Quantity& q) {
+    double v = 0;
+    for (double y : q.measured) v += y;
+    return v;
+}
+
+Quantity quantity(const SamplePlan& plan, const std::vector<uint32_t>& index_of,
+                  const std::vector<double>& shares, double run_total, double divisor) {
+    Quantity q;
+    q.run_total = run_total;
+    q.divisor = divisor;
+    for (double v : shares) q.rendered += v;
+    for (const SampleBlock& b : plan.measured) {
+        double y = 0;
+        for (uint32_t t = b.first; t < b.first + b.tiles; ++t) y += shares[index_of[t]];
+        q.measured.push_back(y);
+    }
+    return q;
+}
+
+}  // namespace
+
+SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
+                             const std::vector<double>& tile_aux,
+                             const std::vector<double>& tile_pixels) {
+    if (tile_aux.size() != plan.frame_tiles || tile_pixels.size() != plan.frame_tiles)
+        throw std::logic_error("sampled run: auxiliaries of " + std::to_string(tile_aux.size()) +
+                               " and " + std::to_string(tile_pixels.size()) +
+                               " tiles for a frame of " + std::to_string(plan.frame_tiles));
+    const traces::TileShares* sh = run.shares;
+    if (!sh || sh->cycles().size() != plan.positions.size() ||
+        sh->finished() != plan.positions.size())
+        throw std::logic_error("sampled run: the shares of " +
+                               std::to_string(sh ? sh->finished() : 0) + " tiles for " +
+                               std::to_string(plan.positions.size()) + " rendered");
+    std::vector<uint32_t> index_of(plan.frame_tiles, 0);
+    for (uint32_t j = 0; j < plan.positions.size(); ++j) index_of[plan.positions[j]] = j;
+    const Design d(plan, tile_aux, tile_pixels);
+    const double t95 = d.dof > 0 ? studentT95(d.dof) : 0.0;
+    const size_t kinds = run.cache_names.size();
+    const traces::SeriesSnapshot& fin = run.final_snapshot;
+    const std::vector<uint64_t> totals = traces::shareCounters(fin);
+    if (sh->counters().size() != totals.size())
+        throw std::logic_error("sampled run: shares of " + std::to_string(sh->counters().size()) +
+                               " counters, " + std::to_string(totals.size()) + " totals");
+
+    auto make = [&](const std::vector<double>& shares, double total, double divisor) {
+        return quantity(plan, index_of, shares, total, divisor);
+    };
+    const Quantity cyc = make(sh->cycles(), double(fin.cycle), double(run.pipelines));
+    std::vector<Quantity> counters;
+    for (size_t c = 0; c < totals.size(); ++c)
+        counters.push_back(make(sh->counters()[c], double(totals[c]), 1.0));
+    const Quantity& rd = counters[0];
+    const Quantity& wr = counters[1];
+
+    // A total: the sampled run's, its unmeasured rendered tiles' shares replaced by the
+    // estimate of every unmeasured block's.
+    auto total = [&](const Quantity& q, bool by_pixels) {
+        const Design::Total r = d.regression(q.measured, by_pixels ? d.x_pixels : d.x_work,
+                                             by_pixels ? d.X_pixels : d.X_work);
         Estimate e;
-        const double b = total(den);
+        // The blocks' total is never below the shares measured in them (a cost is >= 0).
+        const double blocks_total = std::max(r.value, measuredSum(q));
+        e.value = q.run_total + (blocks_total - q.rendered) / q.divisor;
+        const double half = t95 * std::sqrt(r.variance) / q.divisor;
+        // The floor: the unmeasured blocks cost nothing.
+        const double floor = q.run_total + (measuredSum(q) - q.rendered) / q.divisor;
+        e.low = std::max(std::max(0.0, floor), e.value - half);
+        e.high = e.value + half;
+        return e;
+    };
+    // num / den x scale, linearised: the interval of the residual num - r den.
+    auto ratio = [&](const Quantity& num, const Quantity& den, double scale) {
+        Estimate e;
+        const double a = total(num, false).value, b = total(den, false).value;
         if (b <= 0) {
             e.value = e.low = e.high = std::nan("");
             return e;
         }
-        const double r = total(num) / b;
-        e.value = e.low = e.high = r * scale;
-        if (t > 0) {
-            std::vector<double> d;
-            for (size_t h = 0; h < weight.size(); ++h)
-                d.push_back(weight[h] * (num.x[h] - r * den.x[h]));
-            const double half = t * std::sqrt(spread(d)) / b * scale;
-            e.low = e.value - half;
-            e.high = e.value + half;
-            e.has_interval = true;
-        }
+        const double r = a / b;
+        std::vector<double> z;
+        for (size_t i = 0; i < num.measured.size(); ++i)
+            z.push_back(num.measured[i] / num.divisor - r * den.measured[i] / den.divisor);
+        const Design::Total v = d.regression(z, d.x_work, d.X_work);
+        const double half = t95 * std::sqrt(v.variance) / b * scale;
+        e.value = r * scale;
+        e.low = e.value - half;
+        e.high = e.value + half;
         return e;
-    }
-};
-
-}  // namespace
-
-SampleEstimate estimateFrame(const SamplePlan& plan,
-                             const std::vector<traces::SeriesSnapshot>& phases,
-                             const traces::SeriesSnapshot& fin, double clock_mhz,
-                             const std::vector<std::string>& cache_names,
-                             const std::vector<double>& tile_work,
-                             const std::vector<double>& tile_pixels) {
-    if (!tile_work.empty() && tile_work.size() != plan.frame_tiles)
-        throw std::logic_error("sampled run: work of " + std::to_string(tile_work.size()) +
-                               " tiles for a frame of " + std::to_string(plan.frame_tiles));
-    if (!tile_pixels.empty() && tile_pixels.size() != plan.frame_tiles)
-        throw std::logic_error("sampled run: pixels of " + std::to_string(tile_pixels.size()) +
-                               " tiles for a frame of " + std::to_string(plan.frame_tiles));
-    const std::vector<uint32_t> starts = plan.phaseStarts();
-    if (phases.size() != starts.size())
-        throw std::logic_error("sampled run: " + std::to_string(phases.size()) + " of " +
-                               std::to_string(starts.size()) + " phase snapshots taken");
-    auto at = [&](uint32_t b) -> const traces::SeriesSnapshot& {
-        return phases[size_t(std::lower_bound(starts.begin(), starts.end(), b) - starts.begin())];
     };
-    const size_t kinds = cache_names.size();
-    Series cycles, rd, wr;
-    std::vector<Series> reads(kinds), hits(kinds);
-    Extrapolation x, xp;  // xp: the framebuffer writes, against the chunks' pixels
+
     SampleEstimate e;
-    // A chunk at the frame's first tile starts with the frame: cycle 0, every counter 0.
-    traces::SeriesSnapshot zero;
-    zero.cache_reads.assign(kinds, 0);
-    zero.cache_hits.assign(kinds, 0);
-    for (const SampleChunk& c : plan.chunks) {
-        const traces::SeriesSnapshot& a = c.start_index == 0 ? zero : at(c.start_index);
-        const traces::SeriesSnapshot& b = at(c.end_index);
-        x.weight.push_back(double(c.stratum_tiles) / double(c.tiles));
-        if (!tile_work.empty()) {
-            double w = 0;
-            for (uint32_t t = c.first; t < c.first + c.tiles; ++t) w += tile_work[t];
-            x.work.push_back(w);
-        }
-        if (!tile_pixels.empty()) {
-            double px = 0;
-            for (uint32_t t = c.first; t < c.first + c.tiles; ++t) px += tile_pixels[t];
-            xp.work.push_back(px);
-        }
-        cycles.x.push_back(double(b.cycle - a.cycle));
-        e.chunk_cycles.push_back(b.cycle - a.cycle);
-        rd.x.push_back(double(b.dram_bytes_read - a.dram_bytes_read));
-        wr.x.push_back(double(b.dram_bytes_written - a.dram_bytes_written));
-        for (size_t k = 0; k < kinds; ++k) {
-            reads[k].x.push_back(double(b.cache_reads[k] - a.cache_reads[k]));
-            hits[k].x.push_back(double(b.cache_hits[k] - a.cache_hits[k]));
-        }
-    }
-    // The drain: from the last tile's start to the end of the frame.
-    const traces::SeriesSnapshot& last = phases.back();
-    cycles.drain = double(fin.cycle - last.cycle);
-    rd.drain = double(fin.dram_bytes_read - last.dram_bytes_read);
-    wr.drain = double(fin.dram_bytes_written - last.dram_bytes_written);
-    for (size_t k = 0; k < kinds; ++k) {
-        reads[k].drain = double(fin.cache_reads[k] - last.cache_reads[k]);
-        hits[k].drain = double(fin.cache_hits[k] - last.cache_hits[k]);
-    }
-    for (double w : tile_work) x.work_total += w;
-    const uint32_t H = uint32_t(plan.chunks.size());
-    x.fpc = 1.0 - double(plan.measuredTiles()) / double(plan.frame_tiles);
-    x.t = H >= 2 ? studentT95(H - 1) : 0.0;
-    xp.weight = x.weight;
-    xp.fpc = x.fpc;
-    xp.t = x.t;
-    for (double px : tile_pixels) xp.work_total += px;
-    if (tile_pixels.empty()) {  // no pixel counts: the writes follow the work like the rest
-        xp.work = x.work;
-        xp.work_total = x.work_total;
-    }
-
+    e.degrees_of_freedom = d.dof;
     e.simulated_cycles = fin.cycle;
-    e.drain_cycles = uint64_t(cycles.drain);
-    e.cycles = x.totalEstimate(cycles);
-    const double hz = clock_mhz * 1e6;
+    e.drain_cycles = double(fin.cycle) - cyc.rendered / cyc.divisor;
+    e.cycles = total(cyc, false);
+    const double hz = run.clock_mhz * 1e6;
     e.fps.value = e.cycles.value > 0 ? hz / e.cycles.value : 0.0;
-    e.fps.has_interval = e.cycles.has_interval;
     e.fps.low = e.cycles.high > 0 ? hz / e.cycles.high : 0.0;
-    e.fps.high = e.cycles.low > 0 ? hz / e.cycles.low : std::numeric_limits<double>::infinity();
-    e.dram_bytes_read = x.totalEstimate(rd);
-    e.dram_bytes_written = xp.totalEstimate(wr);
-    e.dram_read_gbps = x.ratioEstimate(rd, cycles, hz / 1e9);
-    // The writes (the framebuffer: bytes per pixel) over the estimated cycles; the interval is
-    // the bytes' interval at the cycles' estimate.
-    auto per_cycle = [&](const Estimate& bytes) {
-        Estimate g;
-        const double c = e.cycles.value;
-        const double k = c > 0 ? hz / 1e9 / c : 0.0;
-        g.value = bytes.value * k;
-        g.low = bytes.low * k;
-        g.high = bytes.high * k;
-        g.has_interval = bytes.has_interval;
-        return g;
-    };
-    e.dram_write_gbps = per_cycle(e.dram_bytes_written);
-    // Read + write: the sum of the two, the intervals' half-widths added (conservative).
+    e.fps.high = e.cycles.low > 0 ? hz / e.cycles.low : std::numeric_limits<double>::max();
+    e.dram_bytes_read = total(rd, false);
+    e.dram_bytes_written = total(wr, true);
+    e.dram_read_gbps = ratio(rd, cyc, hz / 1e9);
+    e.dram_write_gbps = ratio(wr, cyc, hz / 1e9);
+    // Read + write: the sum, the intervals' half-widths added (conservative).
     e.dram_gbps.value = e.dram_read_gbps.value + e.dram_write_gbps.value;
     e.dram_gbps.low = e.dram_read_gbps.low + e.dram_write_gbps.low;
     e.dram_gbps.high = e.dram_read_gbps.high + e.dram_write_gbps.high;
-    e.dram_gbps.has_interval = e.dram_read_gbps.has_interval;
-    e.cache_names = cache_names;
+    e.cache_names = run.cache_names;
     for (size_t k = 0; k < kinds; ++k) {
-        e.hit_rate.push_back(x.ratioEstimate(hits[k], reads[k], 1.0));
-        e.cache_reads.push_back(x.totalEstimate(reads[k]));
+        const Quantity& reads = counters[2 + k];
+        const Quantity& hits = counters[2 + kinds + k];
+        e.hit_rate.push_back(ratio(hits, reads, 1.0));
+        e.cache_reads.push_back(total(reads, false));
     }
     return e;
 }
@@ -320,15 +484,19 @@ nlohmann::json SampleEstimate::toJson(const SamplePlan& plan) const {
     j["measured_tiles"] = plan.measuredTiles();
     j["rendered_tiles"] = plan.positions.size();
     j["fraction_measured"] = double(plan.measuredTiles()) / double(plan.frame_tiles);
-    j["chunks"] = plan.chunks.size();
-    j["chunk_tiles"] = plan.chunk;
+    j["fraction_rendered"] = double(plan.positions.size()) / double(plan.frame_tiles);
+    j["block_tiles"] = plan.chunk;
     j["warmup_tiles"] = plan.warmup;
+    j["tail_tiles"] = plan.tail_tiles;
     j["seed"] = plan.seed;
+    j["blocks_measured"] = plan.measured.size();
+    j["blocks_certain"] = plan.strata.empty() ? 0u : plan.strata[0].blocks;
+    j["strata"] = plan.strata.empty() ? 0u : uint32_t(plan.strata.size() - 1);
+    j["degrees_of_freedom"] = degrees_of_freedom;
     j["simulated_cycles"] = simulated_cycles;
     j["drain_cycles"] = drain_cycles;
-    j["chunk_first_tiles"] = nlohmann::json::array();
-    for (const SampleChunk& c : plan.chunks) j["chunk_first_tiles"].push_back(c.first);
-    j["chunk_cycles"] = chunk_cycles;
+    j["measured_first_tiles"] = nlohmann::json::array();
+    for (const SampleBlock& b : plan.measured) j["measured_first_tiles"].push_back(b.first);
     j["estimates"] = {{"cycles", cycles.toJson()},
                       {"fps", fps.toJson()},
                       {"dram_bytes_read", dram_bytes_read.toJson()},

@@ -1,27 +1,36 @@
-// Sampled simulation: simulate a stratified random subset of a frame's tiles on the chip, warm
-// up on the tiles just before each sampled chunk, and extrapolate the frame's cycles, DRAM
-// bandwidth and cache hit rates, each with a 95% confidence interval.
+// Sampled simulation: the chip simulates a stratified random sample of the frame's blocks of
+// tiles, and the frame's cycles, DRAM traffic and cache hit rates are estimated from them, each
+// with a 95% confidence interval.
 //
-// Plan (planSample): the frame's walk (its N tiles in tile order) is cut into H strata of
-// consecutive tiles; from each stratum one chunk of L consecutive tiles is drawn at random
-// (seeded) and the W tiles before it are rendered first as warm-up (they fill the caches and
-// the ray-tree slots with the chunk's neighbours). H is the sample size (fraction x N, or a
-// tile count) divided by L. The chip renders only those tiles (rgs::ShadingFrame::
-// sample_positions), in walk order.
+// Units. The frame's walk (its N tiles in tile order) is cut into blocks of L consecutive
+// tiles; a block is the unit that is measured. The chip renders the measured blocks, each
+// after W warm-up tiles (the tiles just before it, which refill the caches with its
+// neighbourhood), in walk order (rgs::ShadingFrame::sample_positions), and measures every
+// rendered tile's occupancy share of the cycles and counters (traces/tile_shares.h). A tile's
+// share is its cost in a full pipeline whatever else is in flight with it, so a block needs no
+// pipeline-filling warm-up, only cache warm-up, and many small blocks can be measured.
 //
-// Measurement: the chip snapshots its counters when every tile before a chunk has started
-// (its warm-up is in flight) and when every tile of the chunk has started
-// (ChipTraceOptions::phase_starts). A chunk's window is the difference: in steady state the
-// RGS starts a tile whenever one finishes, so the window measures the chunk's throughput cost
-// with the pipeline full. The frame's drain (after its last tile started) is measured once at
-// the end of the sampled run.
+// Design (planSample). Each block's auxiliary x is the golden model's work of its tiles
+// (traversal steps, leaves and tests of every ray of their pixels), which the chip's cost
+// follows. The frame's tail (the blocks of its last packets_in_flight x pipelines tiles: those
+// in flight when the pipelines drain, whose shares the drain truncates) and every block too
+// expensive for any stratum (x above a stratum's share of the total) are measured with
+// certainty, so the sampled run ends as the frame does. The other blocks are sorted by x and cut into H strata of equal
+// total x' = x + mean x / 4 (a block with no work still costs its generation and writes);
+// each stratum gets two measured blocks, drawn at random (seeded) without replacement. Equal
+// x'-totals with equal allocation is the optimal (Neyman) allocation when a block's cost spread
+// grows with its work, and sorting by x makes the strata as homogeneous as x can.
 //
-// Estimates: a total (cycles, bytes, accesses, hits) is sum_h (M_h / L_h) x window_h + drain,
-// M_h the stratum's tiles and L_h the chunk's; its 95% interval is +- t(H-1) x
-// sqrt((1 - f) x H / (H - 1) x sum_h (y_h - mean y)^2) over the strata's scaled windows y_h
-// (the between-strata variance: conservative for a stratified sample). Ratios (hit rate,
-// bytes per cycle) use the linearised ratio estimator. fps = clock / cycles, its interval from
-// the cycles' interval. With H = 1 no interval is given (null).
+// Estimator (estimateFrame). A quantity's total over the blocks is the combined regression
+// estimate sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) + the certain blocks' sum, b the pooled
+// within-strata slope of y on x; its variance is sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the
+// residuals e = y - ybar_h - b (x - xbar_h), and its 95% interval uses Student's t with
+// n - H - 1 degrees of freedom (n measured sampled blocks). The sampled run's own total is
+// then corrected: frame = sampled run - the warm-up tiles' shares + (estimated blocks' total -
+// the measured blocks' shares), the cycle shares divided by the pipelines. So the drain, the
+// start and the pipelines' imbalance are the sampled run's (measured once at its end, on the
+// frame's own last block). Ratios (hit rates, GB/s) use the linearised ratio estimator. The
+// framebuffer writes are estimated against the tiles' pixels instead of their work.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +39,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "traces/tile_shares.h"
 #include "traces/time_series.h"
 
 namespace rtsim {
@@ -38,9 +48,13 @@ namespace rtsim {
 struct SampleSpec {
     double fraction = 0.0;  ///< share of the frame's tiles measured (0: use `tiles`)
     uint32_t tiles = 0;     ///< tiles measured (when fraction is 0)
-    uint64_t seed = 1;      ///< seed of the chunk draw
-    uint32_t chunk = 0;     ///< L: tiles per measured chunk (0: 4 x tiles in flight)
-    int32_t warmup = -1;    ///< W: warm-up tiles before a chunk (-1: 2 x tiles in flight)
+    uint64_t seed = 1;      ///< seed of the draw
+    uint32_t chunk = 0;     ///< L: tiles per block (0: defaultBlockTiles)
+    int32_t warmup = -1;    ///< W: warm-up tiles before a measured block (-1: defaultWarmupTiles)
+    /// Skipped tiles before each rendered segment whose reads warm the caches functionally
+    /// (sim/fidelity/sampling/functional_warming.h; 0 or -1: none, the default: measured to
+    /// hurt, see README "Sampled simulation").
+    int32_t warming = -1;
     bool enabled() const { return fraction > 0.0 || tiles > 0; }
 };
 
@@ -48,42 +62,68 @@ struct SampleSpec {
 /// std::invalid_argument naming the expected forms.
 SampleSpec parseSampleSpec(const std::string& text);
 
-/// One measured chunk.
-struct SampleChunk {
-    uint32_t first = 0;          ///< its first tile's position in the frame's walk
-    uint32_t tiles = 0;          ///< L_h
-    uint32_t stratum_first = 0;  ///< first walk position of its stratum
-    uint32_t stratum_tiles = 0;  ///< M_h
-    uint32_t warmup = 0;         ///< warm-up tiles rendered just before it (not yet rendered)
-    uint32_t start_index = 0;    ///< index into SamplePlan::positions of its first tile
-    uint32_t end_index = 0;      ///< index one past its last tile
+/// The default block: two tiles per pipeline, so that every pipeline works on the block.
+uint32_t defaultBlockTiles(uint32_t pipelines);
+/// The default warm-up before a measured block: one block (see README, "Sampled simulation":
+/// how it was chosen).
+uint32_t defaultWarmupTiles(uint32_t block_tiles);
+
+/// A stratum of blocks.
+struct SampleStratum {
+    uint32_t blocks = 0;    ///< N_h
+    uint32_t sampled = 0;   ///< n_h (= N_h for the certainty stratum)
+    double aux = 0.0;       ///< X_h: the blocks' auxiliary total
+    bool certain = false;   ///< every block measured
+};
+
+/// One measured block.
+struct SampleBlock {
+    uint32_t block = 0;    ///< its index: tiles [block x L, min((block + 1) x L, N))
+    uint32_t first = 0;    ///< its first tile's walk position
+    uint32_t tiles = 0;    ///< its tiles
+    uint32_t stratum = 0;  ///< index into SamplePlan::strata
+    double aux = 0.0;      ///< x: its tiles' auxiliary
 };
 
 /// Which tiles to render and how to read the result.
 struct SamplePlan {
-    uint32_t frame_tiles = 0;             ///< N
-    uint32_t chunk = 0;                   ///< L
-    uint32_t warmup = 0;                  ///< W
+    uint32_t frame_tiles = 0;  ///< N
+    uint32_t chunk = 0;        ///< L
+    uint32_t warmup = 0;       ///< W
+    uint32_t tail_tiles = 0;   ///< the frame's last tiles, always measured (the drain's)
     uint64_t seed = 1;
-    std::vector<uint32_t> positions;      ///< walk positions rendered, ascending
-    std::vector<SampleChunk> chunks;      ///< one per stratum, in walk order
+    std::vector<uint32_t> positions;     ///< walk positions rendered, ascending
+    std::vector<SampleStratum> strata;   ///< the certainty stratum first
+    std::vector<SampleBlock> measured;   ///< in walk order
+    std::vector<uint32_t> block_stratum; ///< per block of the frame: its stratum (0: certain)
     uint32_t measuredTiles() const;
-    /// Phase starts for the chip: every chunk's start_index and end_index, ascending (a chunk's
-    /// end may equal the next one's start: given once).
-    std::vector<uint32_t> phaseStarts() const;
+    /// Whether walk position k is a tile of a measured block.
+    std::vector<char> measuredMask() const;
 };
 
-/// Draw the plan for a frame of `frame_tiles` tiles; `in_flight` is the chip's ray-tree
-/// capacity (packets_in_flight x pipelines), which sets the default chunk and warm-up.
-/// Throws std::invalid_argument when the sample is larger than the frame.
-SamplePlan planSample(uint32_t frame_tiles, const SampleSpec& spec, uint32_t in_flight);
+/// Draw the plan for a frame whose tiles (by walk position) have auxiliary `tile_aux` (the
+/// golden model's work; its size is the frame's tile count) on a chip of `pipelines`
+/// pipelines holding `in_flight` ray trees in all. Throws std::invalid_argument when the
+/// sample is larger than the frame.
+SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spec,
+                      uint32_t pipelines, uint32_t in_flight);
 
-/// One estimate: value and 95% interval (low = high = value when H = 1: no interval).
+/// One estimate: value and 95% interval (finite; low = high when nothing is extrapolated).
 struct Estimate {
     double value = 0.0;
     double low = 0.0, high = 0.0;
-    bool has_interval = false;
-    nlohmann::json toJson() const;  ///< {"value", "ci95_low", "ci95_high"} (nulls: no interval)
+    nlohmann::json toJson() const;  ///< {"value", "ci95_low", "ci95_high"}
+    /// Half the interval's width relative to the value (0 when the value is 0).
+    double relativeHalfWidth() const;
+};
+
+/// What the sampled run measured.
+struct SampledRun {
+    const traces::TileShares* shares = nullptr;  ///< per rendered tile (index into positions)
+    traces::SeriesSnapshot final_snapshot;       ///< the run's totals (cycle = its cycles)
+    uint32_t pipelines = 1;
+    double clock_mhz = 1.0;
+    std::vector<std::string> cache_names;  ///< kinds, as in the snapshots' layout
 };
 
 /// The extrapolated frame.
@@ -93,29 +133,21 @@ struct SampleEstimate {
     Estimate dram_read_gbps, dram_write_gbps;
     Estimate dram_gbps;  ///< read + write
     Estimate dram_bytes_read, dram_bytes_written;
-    std::vector<std::string> cache_names;  ///< kinds, as in the snapshots' layout
-    std::vector<Estimate> hit_rate;        ///< per kind
+    std::vector<std::string> cache_names;  ///< kinds
+    std::vector<Estimate> hit_rate;        ///< per kind (NaN value: never read)
     std::vector<Estimate> cache_reads;     ///< per kind: read accesses of the frame
     uint64_t simulated_cycles = 0;         ///< cycles of the sampled run
-    std::vector<uint64_t> chunk_cycles;    ///< each chunk's window, in cycles
-    uint64_t drain_cycles = 0;             ///< after its last tile started
+    double drain_cycles = 0.0;             ///< the sampled run's cycles no tile's share holds
+    uint32_t degrees_of_freedom = 0;       ///< of the intervals' t quantile (0: none needed)
     nlohmann::json toJson(const SamplePlan& plan) const;
 };
 
-/// Extrapolate from the chip's phase snapshots (one per SamplePlan::phaseStarts entry) and
-/// its final snapshot, at chip clock `clock_mhz`. `tile_work` (per walk position, or empty)
-/// is the golden model's work of each tile (GoldenImage::work summed): totals are then ratio
-/// estimates against it. `tile_pixels` (per walk position, or empty) are the pixels of each
-/// tile: the DRAM bytes written (the framebuffer, a fixed number of bytes per pixel) are then
-/// a ratio estimate against them instead (write GB/s: those bytes over the cycles' estimate,
-/// read + write GB/s the sum). Throws std::logic_error when snapshots are missing (the run did
-/// not reach every phase) or tile_work or tile_pixels does not cover the frame.
-SampleEstimate estimateFrame(const SamplePlan& plan,
-                             const std::vector<traces::SeriesSnapshot>& phases,
-                             const traces::SeriesSnapshot& final_snapshot, double clock_mhz,
-                             const std::vector<std::string>& cache_names,
-                             const std::vector<double>& tile_work = {},
-                             const std::vector<double>& tile_pixels = {});
+/// Extrapolate the frame from a sampled run of `plan`. `tile_aux` and `tile_pixels` are per
+/// walk position of the frame (the design's auxiliary and each tile's pixels). Throws
+/// std::logic_error when the run's shares do not cover the plan's tiles.
+SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
+                             const std::vector<double>& tile_aux,
+                             const std::vector<double>& tile_pixels);
 
 /// Two-sided 95% Student t quantile for `dof` degrees of freedom (dof >= 1).
 double studentT95(uint32_t dof);

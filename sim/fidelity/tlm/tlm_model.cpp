@@ -143,6 +143,7 @@ struct Packet {
 
 /// A ray tree in flight: its packets not yet done, the tile's writes.
 struct Tree {
+    uint32_t index = 0;  ///< its tile's position in the frame's walk
     uint32_t outstanding = 0;
     std::vector<rtl::LineAccess> writes;
 };
@@ -172,7 +173,6 @@ struct Pipe {
     double generator_busy = 0;  ///< cycles the primary generator worked
     double thread_busy = 0;     ///< cycles threads held packets, summed
     uint32_t trees_in_flight = 0;
-    uint64_t tiles_started = 0;  ///< primary packets whose generation has started
     bool generating = false;    ///< the generator is working on or holding a packet
     bool tiles_left = true;
     Packet* held = nullptr;     ///< a generated primary packet waiting for a thread
@@ -245,7 +245,9 @@ public:
         t.packets.assign(n, 0);
         t.latency.assign(n, analytic::AnalyticTotals::Latency{});
         t.dram_latency_cycles = analytic::dramReadLatencyCycles(cfg_);
-        checkPhases(0.0);
+        if (options_.tile_shares)
+            shares_ = std::make_unique<traces::TileShares>(options_.tile_shares, n,
+                                                           2 + 2 * kinds_.size());
         for (uint32_t p = 0; p < n; ++p) generate(p, 0.0);
         uint64_t events = 0;
         while (!queue_.empty()) {
@@ -256,7 +258,7 @@ public:
             handle(e);
         }
         out.final_snapshot = snapshot(end_);
-        out.phases = std::move(phases_);
+        out.shares = std::move(shares_);
         analytic::collectTotals(t, cfg_, kinds_, caches_);
         out.cycles = end_;
         t.frame.frame_cycles = uint64_t(std::ceil(end_));
@@ -272,8 +274,8 @@ private:
     fidelity::PacketModel& model_;
     const TlmOptions& options_;
     MemorySide mem_;
-    size_t next_phase_ = 0;                 ///< next options_.phase_starts entry
-    std::vector<traces::SeriesSnapshot> phases_;
+    std::unique_ptr<traces::TileShares> shares_;  ///< TlmOptions::tile_shares
+    size_t next_warm_ = 0;                        ///< next of TlmOptions::warming
     uint64_t fb_bytes_sent_ = 0;            ///< framebuffer bytes written so far
     bool shared_ = false;
     analytic::CacheModels caches_;
@@ -334,7 +336,7 @@ private:
         return store_.back().get();
     }
 
-    /// The counters at chip time t (TlmTotals::phases).
+    /// The counters at chip time t (TlmTotals::final_snapshot, TileShares' counters).
     traces::SeriesSnapshot snapshot(double t) const {
         traces::SeriesSnapshot s;
         s.cycle = uint64_t(std::ceil(t));
@@ -359,19 +361,6 @@ private:
         }
         s.packets_finished = s.packets_issued;
         return s;
-    }
-
-    /// Snapshot every phase whose earlier walk positions have all started by t (the chip's
-    /// rule, rgs::positionsStarted).
-    void checkPhases(double t) {
-        const std::vector<uint32_t>& starts = options_.phase_starts;
-        while (next_phase_ < starts.size()) {
-            if (!rgs::positionsStarted(starts[next_phase_], pipes_.size(),
-                                       [&](uint64_t p) { return pipes_[p].tiles_started; }))
-                return;
-            phases_.push_back(snapshot(t));
-            ++next_phase_;
-        }
     }
 
     void forget(double t) {
@@ -429,10 +418,16 @@ private:
             by_seq.emplace(s->work.seq, s);
             ++tr.outstanding;
         }
+        tr.index = uint32_t(root->work.tree) * uint32_t(pipes_.size()) + p;
+        if (shares_) shares_->start(tr.index, p, t, traces::shareCounters(snapshot(t)));
+        const CacheWarming& warming = options_.warming;
+        while (next_warm_ < warming.size() && warming[next_warm_].start_index <= tr.index) {
+            for (const WarmAccess& a : warming[next_warm_].accesses)
+                caches_[int(a.kind)].at(shared_ ? 0 : a.pipeline).warm(a.addr);
+            ++next_warm_;
+        }
         ++pl.trees_in_flight;
-        ++pl.tiles_started;
         pl.generating = true;
-        checkPhases(t);
         const uint32_t rays = uint32_t(__builtin_popcountll(root->work.lane_mask));
         const double cycles = std::max<uint32_t>(1, rgs::generationCycles(cfg_.shading, rays));
         pl.generator_busy += cycles;
@@ -715,6 +710,8 @@ private:
         }
         case EventKind::TreeDone:
             end_ = std::max(end_, e.t);
+            if (shares_)
+                shares_->finish(pl.trees[e.tree].index, e.t, traces::shareCounters(snapshot(e.t)));
             --pl.trees_in_flight;
             pl.free_trees.push_back(e.tree);
             generate(e.pipe, e.t);

@@ -43,11 +43,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "memory/dram_tlm.h"
+#include "sim/config/cache_warming.h"
 #include "sim/fidelity/analytic/analytic_model.h"
+#include "traces/tile_shares.h"
 #include "traces/time_series.h"
 
 namespace rtsim::tlm {
@@ -65,10 +68,12 @@ struct Occupancy {
 
 /// What a tlm run records besides its totals.
 struct TlmOptions {
-    /// Snapshot the counters when every walk position below each of these (ascending; indices
-    /// into the frame's walk, as ChipTraceOptions::phase_starts) has started, i.e. its ray
-    /// tree has taken a slot (sampled runs: SamplePlan::phaseStarts).
-    std::vector<uint32_t> phase_starts;
+    /// Measure the occupancy shares (traces/tile_shares.h) of the frame's walk, which has this
+    /// many tiles (the rendered ones of a sampled frame); 0: off.
+    uint32_t tile_shares = 0;
+    /// Sampled simulation's functional warming (sim/config/cache_warming.h): each group's lines
+    /// are warmed in the cache models when its tile's tree takes a slot. Empty: none.
+    CacheWarming warming;
 };
 
 /// What a tlm run measured.
@@ -80,12 +85,12 @@ struct TlmTotals {
     std::vector<Occupancy> occupancy;  ///< every shared resource, per pipeline and channel
     mem::DramTlmStats dram;            ///< the DRAM's requests and row outcomes
     uint64_t events = 0;               ///< events the loop processed
-    /// One per TlmOptions::phase_starts entry reached: the chip time, the caches' reads and
-    /// hits (in the order of the `kinds` run), DRAM bytes read (fills) and written
-    /// (framebuffer writes sent), and the rays, packets and pixels of the packets whose
-    /// traversal has finished.
-    std::vector<traces::SeriesSnapshot> phases;
-    traces::SeriesSnapshot final_snapshot;  ///< the same at the frame's end
+    /// The counters at the frame's end: the chip time, the caches' reads and hits (in the
+    /// order of the `kinds` run), DRAM bytes read (fills) and written (framebuffer writes
+    /// sent), and the rays, packets and pixels of the packets whose traversal has finished.
+    traces::SeriesSnapshot final_snapshot;
+    /// Every tile's occupancy shares (TlmOptions::tile_shares; null when off).
+    std::unique_ptr<traces::TileShares> shares;
 };
 
 /// Simulate the frame: every pipeline's packets from `model`, through caches of `kinds`.

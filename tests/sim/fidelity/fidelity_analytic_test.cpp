@@ -153,6 +153,28 @@ TEST(AnalyticCacheModel, LruKeepsTheRecentlyUsedLine) {
     EXPECT_EQ(c.stats().hits + c.stats().misses + c.stats().merged, c.stats().accesses);
 }
 
+// The error band: from the tightest bound (the busiest unit hides the rest) to that plus the
+// largest bound of another unit (the two busiest do not overlap).
+TEST(AnalyticBand, FromFullOverlapToNoneOfTheTwoBusiestUnits) {
+    const nlohmann::json b = {{"dram_bandwidth", 10.0}, {"dram_row_misses", 10.0},
+                              {"tu_latency", 12.0}, {"tu_step_starts", 11.0}, {"iu_issue", 5.0}};
+    EXPECT_EQ(analytic::analyticBand(b), std::make_pair(12.0, 22.0));
+    const nlohmann::json one = {{"tu_latency", 12.0}, {"traversal_steps", 3.0}};
+    EXPECT_EQ(analytic::analyticBand(one), std::make_pair(12.0, 12.0));
+}
+
+// Functional warming: a warmed line is present and most recently used, as a read leaves it,
+// but nothing is counted.
+TEST(AnalyticCacheModel, WarmingIsAnUncountedRead) {
+    mem::CacheModel c(oneSet(mem::ReplacementKind::Lru));
+    for (char l : std::string("ABCD")) c.warm(uint64_t(l - 'A') * 256);
+    EXPECT_EQ(c.stats().accesses, 0u);
+    EXPECT_EQ(c.stats().fills, 0u);
+    c.warm(0);  // A becomes the most recent: E replaces B
+    EXPECT_EQ(pattern(c, "EAB"), "mhm");
+    EXPECT_EQ(c.stats().accesses, 3u);
+}
+
 TEST(AnalyticCacheModel, FifoReplacesTheOldestFill) {
     mem::CacheModel c(oneSet(mem::ReplacementKind::Fifo));
     // The hit on A does not save it: E replaces A, the first filled; then A misses.

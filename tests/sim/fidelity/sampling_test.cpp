@@ -1,11 +1,17 @@
-// Sampled simulation (sim/fidelity/sampling/sampling.h, rtsim run --sample) and rtsim fidelity: the plan draws
-// one chunk per stratum with its warm-up before it; the estimator is exact when every tile is
-// measured or every chunk costs the same per unit of work, and its intervals shrink to the
-// value then; a sampled chip run renders its tiles bit-exact, and sampling every tile
-// reproduces the full frame's cycles, DRAM bytes and hit rates; bad input is an error.
+// Sampled simulation (sim/fidelity/sampling/sampling.h, rtsim run --sample) and rtsim fidelity:
+// the design stratifies blocks by work (equal-work strata, two blocks each, the last block and
+// outsized blocks certain) with each measured block's warm-up before it; the estimator is
+// exact when cost is an affine function of work or every tile is measured, unbiased on noisy
+// synthetic frames with intervals that cover the truth at their level; a sampled chip run
+// renders its tiles bit-exact, and sampling every tile reproduces the full frame's cycles,
+// DRAM bytes and hit rates; bad input is an error.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <memory>
+#include <numeric>
+#include <random>
 #include <set>
 #include <string>
 
@@ -28,181 +34,186 @@ TEST(SampleSpec, ParsesFractionsAndCountsAndRejectsTheRest) {
         EXPECT_THROW(parseSampleSpec(bad), std::invalid_argument) << bad;
 }
 
-TEST(SamplePlan, OneChunkPerStratumWithItsWarmupBeforeIt) {
+/// A frame's tiles' work: lumpy, like an image's (runs of cheap background, bursts of costly
+/// geometry), from a seeded generator.
+std::vector<double> lumpyWork(uint32_t tiles, uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::vector<double> w(tiles);
+    double level = 100;
+    for (uint32_t t = 0; t < tiles; ++t) {
+        if (rng() % 16 == 0) level = double(rng() % 2000);
+        w[t] = level * (0.5 + double(rng() % 1000) / 1000.0);
+    }
+    return w;
+}
+
+TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
+    const std::vector<double> work = lumpyWork(4096, 5);
     SampleSpec spec = parseSampleSpec("1/16");
     spec.seed = 7;
-    const SamplePlan p = planSample(4096, spec, 16);
-    EXPECT_EQ(p.chunk, 64u);
-    EXPECT_EQ(p.warmup, 32u);
-    ASSERT_EQ(p.chunks.size(), 4u);
+    const SamplePlan p = planSample(work, spec, 4, 16);
+    EXPECT_EQ(p.chunk, 8u);   // two tiles per pipeline
+    EXPECT_EQ(p.warmup, 8u);  // one block
     EXPECT_EQ(p.measuredTiles(), 256u);
+    ASSERT_GE(p.strata.size(), 2u);
+    EXPECT_TRUE(p.strata[0].certain);
+    // The frame's tail (its last 16 tiles, in flight when it drains) is measured, with
+    // certainty.
+    ASSERT_GE(p.measured.size(), 2u);
+    EXPECT_EQ(p.tail_tiles, 16u);
+    for (int k = 1; k <= 2; ++k) {
+        EXPECT_EQ(p.measured.end()[-k].block, 4096u / 8 - k);
+        EXPECT_EQ(p.measured.end()[-k].stratum, 0u);
+    }
+    // Strata: at least two blocks, two or more measured; about equal totals of work.
+    uint32_t blocks = 0;
+    double lo = 1e300, hi = 0;
+    for (size_t h = 0; h < p.strata.size(); ++h) {
+        blocks += p.strata[h].blocks;
+        if (h == 0) continue;
+        EXPECT_GE(p.strata[h].blocks, 2u);
+        EXPECT_GE(p.strata[h].sampled, 2u);
+        lo = std::min(lo, p.strata[h].aux);
+        hi = std::max(hi, p.strata[h].aux);
+    }
+    EXPECT_EQ(blocks, 4096u / 8);
+    EXPECT_LT(hi, 2.5 * lo) << "strata of very unequal work";
+    std::vector<uint32_t> per_stratum(p.strata.size(), 0);
+    for (const SampleBlock& b : p.measured) ++per_stratum[b.stratum];
+    for (size_t h = 0; h < p.strata.size(); ++h) EXPECT_EQ(per_stratum[h], p.strata[h].sampled);
+    // Each measured block is rendered with its warm-up tiles before it; nothing else is.
     std::set<uint32_t> rendered(p.positions.begin(), p.positions.end());
     EXPECT_EQ(rendered.size(), p.positions.size());
+    std::set<uint32_t> expect;
+    for (const SampleBlock& b : p.measured) {
+        EXPECT_EQ(b.first, b.block * 8);
+        for (uint32_t t = b.first >= 8 ? b.first - 8 : 0; t < b.first + b.tiles; ++t) expect.insert(t);
+    }
+    EXPECT_EQ(rendered, expect);
     EXPECT_TRUE(std::is_sorted(p.positions.begin(), p.positions.end()));
-    for (const SampleChunk& c : p.chunks) {
-        EXPECT_GE(c.first, c.stratum_first);
-        EXPECT_LE(c.first + c.tiles, c.stratum_first + c.stratum_tiles);
-        EXPECT_EQ(p.positions[c.start_index], c.first);
-        EXPECT_EQ(p.positions[c.end_index - 1], c.first + c.tiles - 1);
-        EXPECT_EQ(c.end_index - c.start_index, c.tiles);
-        for (uint32_t t = c.first >= p.warmup ? c.first - p.warmup : 0; t < c.first; ++t)
-            EXPECT_TRUE(rendered.count(t)) << "warm-up tile " << t << " of chunk " << c.first;
-    }
-    // The strata cover the frame.
-    EXPECT_EQ(p.chunks.front().stratum_first, 0u);
-    EXPECT_EQ(p.chunks.back().stratum_first + p.chunks.back().stratum_tiles, 4096u);
-    // Seeded: the same seed draws the same plan, another seed another one.
-    EXPECT_EQ(planSample(4096, spec, 16).positions, p.positions);
+    // The draw is the seed's.
+    EXPECT_EQ(planSample(work, spec, 4, 16).positions, p.positions);
     spec.seed = 8;
-    EXPECT_NE(planSample(4096, spec, 16).positions, p.positions);
-    // A phase start for every chunk start and end, ascending.
-    const std::vector<uint32_t> starts = p.phaseStarts();
-    EXPECT_TRUE(std::is_sorted(starts.begin(), starts.end()));
-    EXPECT_EQ(starts.back(), p.positions.size());
+    EXPECT_NE(planSample(work, spec, 4, 16).positions, p.positions);
 }
 
-TEST(SamplePlan, SmallSamplesAndErrors) {
-    const SamplePlan one = planSample(100, parseSampleSpec("1"), 16);
-    EXPECT_EQ(one.chunks.size(), 1u);
-    EXPECT_EQ(one.measuredTiles(), 1u);
-    // Small samples still get two strata, so that an interval can be given.
-    EXPECT_EQ(planSample(100, parseSampleSpec("8"), 16).chunks.size(), 2u);
-    EXPECT_THROW(planSample(100, parseSampleSpec("101"), 16), std::invalid_argument);
-    EXPECT_THROW(planSample(0, parseSampleSpec("1/2"), 16), std::invalid_argument);
+TEST(SamplePlan, SmallSamplesWholeFramesAndErrors) {
+    const std::vector<double> work = lumpyWork(100, 1);
+    // A tiny sample still gets the frame's tail (its last 16 tiles: 8 blocks of 2) and 16
+    // blocks drawn at random (8 strata of 2), so that the interval means something.
+    const SamplePlan tiny = planSample(work, parseSampleSpec("1"), 1, 16);
+    EXPECT_GE(tiny.strata.size(), 9u);
+    EXPECT_EQ(tiny.tail_tiles, 16u);
+    EXPECT_EQ(tiny.strata[0].blocks, 8u);
+    EXPECT_EQ(tiny.measured.size(), 8u + 16u);
+    // The whole frame: every block certain.
+    const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
+    EXPECT_EQ(all.strata.size(), 1u);
+    EXPECT_EQ(all.measuredTiles(), 100u);
+    EXPECT_EQ(all.positions.size(), 100u);
+    // A block far costlier than a stratum's share is measured with certainty.
+    std::vector<double> spike(400, 10.0);
+    for (uint32_t t = 80; t < 82; ++t) spike[t] = 1e6;
+    const SamplePlan sp = planSample(spike, parseSampleSpec("1/10"), 1, 16);
+    bool spike_certain = false;
+    for (const SampleBlock& b : sp.measured) spike_certain |= b.first == 80 && b.stratum == 0;
+    EXPECT_TRUE(spike_certain);
+    EXPECT_THROW(planSample(work, parseSampleSpec("101"), 1, 16), std::invalid_argument);
+    EXPECT_THROW(planSample({}, parseSampleSpec("1/2"), 1, 16), std::invalid_argument);
 }
 
-/// Snapshots of a run in which chunk h's window costs cost(h) cycles (spread evenly over its
-/// tiles), reads as many node cache lines of which half hit, and moves 2 DRAM bytes per cycle;
-/// a warm-up tile costs 5 cycles and nothing else; the drain adds 10 cycles.
-/// With `pixels` (per walk position), a tile also writes 16 bytes per pixel to the DRAM.
-std::vector<traces::SeriesSnapshot> fakeRun(const SamplePlan& p,
-                                            const std::function<double(size_t)>& cost,
-                                            traces::SeriesSnapshot& fin,
-                                            const std::vector<double>& pixels = {}) {
-    std::vector<double> per_index(p.positions.size(), -1.0);
-    for (size_t h = 0; h < p.chunks.size(); ++h)
-        for (uint32_t i = p.chunks[h].start_index; i < p.chunks[h].end_index; ++i)
-            per_index[i] = cost(h) / p.chunks[h].tiles;
-    const std::vector<uint32_t> starts = p.phaseStarts();
-    std::vector<traces::SeriesSnapshot> snaps;
-    traces::SeriesSnapshot s;
-    s.cache_reads = {0};
-    s.cache_hits = {0};
-    double cycles = 0, reads = 0, written = 0;
-    size_t next = 0;
-    for (uint32_t i = 0; i <= p.positions.size(); ++i) {
-        s.cycle = uint64_t(std::llround(cycles));
-        s.dram_bytes_read = uint64_t(std::llround(2 * reads));
-        s.dram_bytes_written = uint64_t(std::llround(written));
-        s.cache_reads[0] = uint64_t(std::llround(reads));
-        s.cache_hits[0] = uint64_t(std::llround(reads / 2));
-        if (next < starts.size() && starts[next] == i) {
-            snaps.push_back(s);
-            ++next;
-        }
-        if (i == p.positions.size()) break;
-        if (!pixels.empty()) written += 16.0 * pixels[p.positions[i]];
-        if (per_index[i] < 0) {
-            cycles += 5;
-        } else {
-            cycles += per_index[i];
-            reads += per_index[i];
-        }
+/// The shares of a sampled run on one pipeline whose tiles run one after the other, tile k
+/// costing cost[k] cycles and reading 10 bytes per cycle (its share of both is its cost), and
+/// that run's totals.
+struct FakeRun {
+    std::unique_ptr<traces::TileShares> shares;
+    traces::SeriesSnapshot fin;
+};
+FakeRun sequentialRun(const SamplePlan& p, const std::vector<double>& cost) {
+    FakeRun r;
+    r.shares = std::make_unique<traces::TileShares>(uint32_t(p.positions.size()), 1, 4);
+    double t = 0;
+    uint64_t bytes = 0;
+    for (uint32_t j = 0; j < p.positions.size(); ++j) {
+        const double c = cost[p.positions[j]];
+        r.shares->start(j, 0, t, {bytes, 0, 0, 0});
+        t += c;
+        bytes += uint64_t(std::llround(10 * c));
+        r.shares->finish(j, t, {bytes, 0, 0, 0});
     }
-    fin = s;
-    fin.cycle += 10;
-    return snaps;
+    r.fin.cycle = uint64_t(std::llround(t));
+    r.fin.dram_bytes_read = bytes;
+    r.fin.cache_reads = {0};
+    r.fin.cache_hits = {0};
+    return r;
 }
 
-TEST(SampleEstimate, ExactWhenEveryChunkCostsTheSame) {
-    SampleSpec spec = parseSampleSpec("64");
-    spec.chunk = 8;
-    spec.warmup = 0;  // disjoint chunks: one phase start each for start and end
-    const SamplePlan p = planSample(512, spec, 16);
-    ASSERT_EQ(p.chunks.size(), 8u);
-    traces::SeriesSnapshot fin;
-    const auto snaps = fakeRun(p, [](size_t) { return 800.0; }, fin);
-    const SampleEstimate e = estimateFrame(p, snaps, fin, 100.0, {"node"});
-    // 512 tiles at 100 cycles each, plus the drain.
-    EXPECT_NEAR(e.cycles.value, 512 * 100 + 10, 1e-6);
-    EXPECT_TRUE(e.cycles.has_interval);
-    EXPECT_NEAR(e.cycles.low, e.cycles.value, 1e-6);
-    EXPECT_NEAR(e.cycles.high, e.cycles.value, 1e-6);
-    EXPECT_NEAR(e.hit_rate[0].value, 0.5, 1e-9);
-    EXPECT_NEAR(e.dram_read_gbps.value, 2.0 * 100e6 / 1e9, 1e-3);
-    EXPECT_NEAR(e.fps.value, 100e6 / e.cycles.value, 1e-6);
+SampleEstimate estimateSequential(const SamplePlan& p, const FakeRun& r,
+                                  const std::vector<double>& work) {
+    SampledRun run;
+    run.shares = r.shares.get();
+    run.final_snapshot = r.fin;
+    run.pipelines = 1;
+    run.clock_mhz = 100.0;
+    run.cache_names = {"node"};
+    return estimateFrame(p, run, work, std::vector<double>(work.size(), 64.0));
 }
 
-TEST(SampleEstimate, RatioToWorkRemovesTheVarianceWorkExplains) {
-    SampleSpec spec = parseSampleSpec("64");
-    spec.chunk = 8;
-    spec.warmup = 0;
-    const SamplePlan p = planSample(512, spec, 16);
-    // Tiles cost 3 cycles per unit of work, and work varies wildly from tile to tile.
-    std::vector<double> work(512);
-    for (size_t t = 0; t < work.size(); ++t) work[t] = double(1 + (t * 37) % 101);
-    double frame_work = 0;
-    for (double w : work) frame_work += w;
-    traces::SeriesSnapshot fin;
-    const auto snaps = fakeRun(
-        p,
-        [&](size_t h) {
-            double w = 0;
-            for (uint32_t t = p.chunks[h].first; t < p.chunks[h].first + p.chunks[h].tiles; ++t)
-                w += work[t];
-            return 3.0 * w;  // whole cycles: the fake run's counters are integers
-        },
-        fin);
-    const SampleEstimate with = estimateFrame(p, snaps, fin, 100.0, {"node"}, work);
-    EXPECT_NEAR(with.cycles.value, 3.0 * frame_work + 10, 1.0);
-    EXPECT_NEAR(with.cycles.high - with.cycles.low, 0.0, 1.0);
-    const SampleEstimate without = estimateFrame(p, snaps, fin, 100.0, {"node"});
-    EXPECT_GT(without.cycles.high - without.cycles.low, 100.0);
-    EXPECT_LE(without.cycles.low, with.cycles.value);
-    EXPECT_GE(without.cycles.high, with.cycles.value);
-    EXPECT_THROW(estimateFrame(p, snaps, fin, 100.0, {"node"}, std::vector<double>(3, 1.0)),
-                 std::logic_error);
-    EXPECT_THROW(estimateFrame(p, {}, fin, 100.0, {"node"}), std::logic_error);
+// Costs that follow the work exactly (an affine law: a fixed cost per tile plus one per unit of
+// work) are estimated exactly, with an interval of no width.
+TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
+    const std::vector<double> work = lumpyWork(2048, 3);
+    std::vector<double> cost(work.size());
+    for (size_t t = 0; t < work.size(); ++t) cost[t] = 40.0 + 3.0 * work[t];
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    SampleSpec spec = parseSampleSpec("1/16");
+    const SamplePlan p = planSample(work, spec, 1, 16);
+    const FakeRun r = sequentialRun(p, cost);
+    const SampleEstimate e = estimateSequential(p, r, work);
+    EXPECT_NEAR(e.cycles.value / truth, 1.0, 1e-3);
+    EXPECT_LT(e.cycles.relativeHalfWidth(), 1e-3);
+    EXPECT_GT(e.degrees_of_freedom, 10u);
+    EXPECT_NEAR(e.dram_bytes_read.value / (10 * truth), 1.0, 1e-3);
+    EXPECT_NEAR(e.dram_read_gbps.value, 10.0 * 100e6 / 1e9, 1e-2);
+    EXPECT_NEAR(e.fps.value, 100e6 / e.cycles.value, 1e-9);
+    // Sampling all of it: the sampled run's own totals.
+    const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
+    const FakeRun ra = sequentialRun(all, cost);
+    const SampleEstimate ea = estimateSequential(all, ra, work);
+    EXPECT_DOUBLE_EQ(ea.cycles.value, double(ra.fin.cycle));
+    EXPECT_DOUBLE_EQ(ea.cycles.low, ea.cycles.high);
+    // Shares that do not cover the plan are a logic error, not an estimate.
+    SampledRun bad;
+    bad.cache_names = {"node"};
+    EXPECT_THROW(estimateFrame(p, bad, work, work), std::logic_error);
 }
 
-// The framebuffer writes follow the pixels, not the work: against the tiles' pixels they are
-// estimated exactly even where work and pixels disagree (full tiles of little work, partial
-// tiles of much).
-TEST(SampleEstimate, WritesAreEstimatedAgainstThePixels) {
-    SampleSpec spec = parseSampleSpec("64");
-    spec.chunk = 8;
-    spec.warmup = 0;
-    const SamplePlan p = planSample(512, spec, 16);
-    std::vector<double> work(512), pixels(512);
-    for (size_t t = 0; t < 512; ++t) {
-        work[t] = double(1 + (t * 37) % 101);
-        pixels[t] = t % 64 == 63 ? 16.0 : 64.0;  // the last tile of each row is partial
+// Noisy costs: over many draws the estimate is unbiased, and its 95% interval covers the
+// truth in about 95% of them (at least 90%).
+TEST(SampleEstimate, IntervalsCoverTheTruthAtTheirLevel) {
+    const std::vector<double> work = lumpyWork(4096, 11);
+    std::mt19937_64 rng(99);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::vector<double> cost(work.size());
+    for (size_t t = 0; t < work.size(); ++t)
+        cost[t] = std::max(1.0, 40.0 + 3.0 * work[t] * (1.0 + 0.25 * noise(rng)) + 30 * noise(rng));
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    int covered = 0;
+    const int draws = 300;
+    double mean_error = 0, worst = 0;
+    for (int seed = 1; seed <= draws; ++seed) {
+        SampleSpec spec = parseSampleSpec("1/16");
+        spec.seed = uint64_t(seed);
+        const SamplePlan p = planSample(work, spec, 1, 16);
+        const SampleEstimate e = estimateSequential(p, sequentialRun(p, cost), work);
+        covered += e.cycles.low <= truth && truth <= e.cycles.high;
+        const double err = e.cycles.value / truth - 1.0;
+        mean_error += err / draws;
+        worst = std::max(worst, std::fabs(err));
     }
-    double frame_pixels = 0;
-    for (double px : pixels) frame_pixels += px;
-    traces::SeriesSnapshot fin;
-    const auto snaps = fakeRun(p, [](size_t) { return 800.0; }, fin, pixels);
-    const SampleEstimate by_pixels = estimateFrame(p, snaps, fin, 100.0, {"node"}, work, pixels);
-    // Only the measured chunks' writes fall in windows; the estimate scales them by pixels.
-    double chunk_px = 0, chunk_w = 0, frame_w = 0;
-    for (const SampleChunk& c : p.chunks)
-        for (uint32_t t = c.first; t < c.first + c.tiles; ++t) chunk_px += pixels[t], chunk_w += work[t];
-    for (double w : work) frame_w += w;
-    double windows = 0;
-    for (const SampleChunk& c : p.chunks)
-        for (uint32_t t = c.first; t < c.first + c.tiles; ++t) windows += 16.0 * pixels[t];
-    EXPECT_NEAR(by_pixels.dram_bytes_written.value, windows / chunk_px * frame_pixels, 1e-6);
-    EXPECT_NEAR(by_pixels.dram_bytes_written.value, 16.0 * frame_pixels, 1e-6);
-    const SampleEstimate by_work = estimateFrame(p, snaps, fin, 100.0, {"node"}, work);
-    EXPECT_NEAR(by_work.dram_bytes_written.value, windows / chunk_w * frame_w, 1e-6);
-    EXPECT_GT(std::fabs(by_work.dram_bytes_written.value - 16.0 * frame_pixels), 1.0);
-    // Write GB/s: the bytes over the cycles' estimate; read + write: the sum.
-    EXPECT_NEAR(by_pixels.dram_write_gbps.value,
-                by_pixels.dram_bytes_written.value / by_pixels.cycles.value * 100e6 / 1e9, 1e-9);
-    EXPECT_NEAR(by_pixels.dram_gbps.value,
-                by_pixels.dram_read_gbps.value + by_pixels.dram_write_gbps.value, 1e-12);
-    EXPECT_THROW(estimateFrame(p, snaps, fin, 100.0, {"node"}, work, std::vector<double>(3, 1.0)),
-                 std::logic_error);
+    EXPECT_GE(covered, int(0.90 * draws)) << "coverage " << covered << "/" << draws;
+    EXPECT_LT(std::fabs(mean_error), 0.005);  // a draw's own error is ~1.6%
+    EXPECT_LT(worst, 0.08);
 }
 
 TEST(SampleEstimate, StudentT) {
@@ -212,11 +223,13 @@ TEST(SampleEstimate, StudentT) {
     EXPECT_THROW(studentT95(0), std::invalid_argument);
 }
 
-/// `rtsim run` of cornell at 64x48 with `extra` arguments; its stats.json.
-nlohmann::json runCornell(const std::string& tag, const std::string& extra, int expect = 0) {
+/// `rtsim run` of cornell at 64x48 (`size`: other --width and --height) with `extra` arguments;
+/// its stats.json.
+nlohmann::json runCornell(const std::string& tag, const std::string& extra, int expect = 0,
+                          const std::string& size = "--width 64 --height 48") {
     const std::string out = test::makeTempDir(tag);
     const test::RunResult r = test::runRtsim(
-        "run cornell --tessellation 0 --width 64 --height 48 --max-depth 3 --sample-every 0 "
+        "run cornell --tessellation 0 " + size + " --max-depth 3 --sample-every 0 "
         "--set shading.packets_in_flight=4 " + extra + " --out " + out);
     EXPECT_EQ(r.status, expect) << r.output;
     return r.status == 0 ? test::readJsonFile(out + "/stats.json") : nlohmann::json();
@@ -244,12 +257,15 @@ TEST(SampledRun, EveryTileSampledReproducesTheFullFrame) {
 }
 
 TEST(SampledRun, RendersItsTilesExactlyAndGivesIntervals) {
-    const nlohmann::json full = runCornell("sampled_ref", "");
-    const nlohmann::json s = runCornell("sampled_quarter", "--sample 1/4 --seed 3");
+    // 192 tiles: a quarter is 24 blocks of 2 (the tail of 4 tiles and 22 drawn).
+    const std::string size = "--width 128 --height 96";
+    const nlohmann::json full = runCornell("sampled_ref", "", 0, size);
+    const nlohmann::json s = runCornell("sampled_quarter", "--sample 1/4 --seed 3", 0, size);
     ASSERT_TRUE(full.is_object() && s.is_object());
     EXPECT_TRUE(s["comparison"]["bit_exact"].get<bool>());
     const auto& sm = s["sampling"];
-    EXPECT_GE(sm["chunks"].get<int>(), 2);
+    EXPECT_GE(sm["blocks_measured"].get<int>(), 5);
+    EXPECT_GT(sm["degrees_of_freedom"].get<int>(), 0);
     EXPECT_LT(sm["simulated_cycles"].get<uint64_t>(), full["frame"]["cycles"].get<uint64_t>());
     EXPECT_LT(sm["rendered_tiles"].get<uint64_t>(), sm["frame_tiles"].get<uint64_t>());
     const auto& c = sm["estimates"]["cycles"];
@@ -261,6 +277,53 @@ TEST(SampledRun, RendersItsTilesExactlyAndGivesIntervals) {
     EXPECT_GT(ratio, 0.5);
     EXPECT_LT(ratio, 2.0);
     EXPECT_EQ(s["fidelity"]["mode"], "cycle-sampled");
+}
+
+// Functional warming changes what the caches hold when a segment starts, never the image; the
+// tlm model warms its cache models alike.
+TEST(SampledRun, FunctionalWarmingWarmsTheCachesNotTheImage) {
+    for (const std::string mode : {"", " --fidelity tlm"}) {
+        const std::string base = "--sample 1/4 --seed 3 --sample-warmup 0" + mode;
+        const std::string size = "--width 128 --height 96";
+        const nlohmann::json cold = runCornell("sampled_cold", base, 0, size);
+        const nlohmann::json warm = runCornell("sampled_warm", base + " --sample-warming 32", 0, size);
+        ASSERT_TRUE(cold.is_object() && warm.is_object());
+        if (mode.empty()) EXPECT_TRUE(warm["comparison"]["bit_exact"].get<bool>());
+        EXPECT_EQ(warm["sampling"]["rendered_tiles"], cold["sampling"]["rendered_tiles"]);
+        uint64_t cold_hits = 0, warm_hits = 0;
+        for (const char* c : {"node", "list", "triangle", "shading"}) {
+            cold_hits += cold["sampling"]["simulated"]["caches"][c]["hits"].get<uint64_t>();
+            warm_hits += warm["sampling"]["simulated"]["caches"][c]["hits"].get<uint64_t>();
+        }
+        EXPECT_NE(warm_hits, cold_hits) << mode;
+    }
+}
+
+// --sample-ci: the sample grows until the cycles' interval is as narrow as asked, or every tile
+// is measured; every attempt is recorded.
+TEST(SampledRun, SampleCiGrowsTheSampleUntilTheIntervalIsMet) {
+    const std::string out = test::makeTempDir("sample_ci");
+    const test::RunResult r = test::runRtsim(
+        "run cornell --tessellation 0 --width 64 --height 48 --max-depth 3 --sample-every 0 "
+        "--set shading.packets_in_flight=4 --sample 1/16 --sample-ci 0.5 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = test::readJsonFile(out + "/stats.json");
+    const auto& ci = j["sample_ci"];
+    ASSERT_GE(ci["attempts"].size(), 2u) << ci.dump();
+    uint64_t last = 0;
+    for (const auto& a : ci["attempts"]) {
+        EXPECT_GT(a["measured_tiles"].get<uint64_t>(), last);
+        last = a["measured_tiles"].get<uint64_t>();
+    }
+    const double hw = ci["attempts"].back()["ci95_half_width"].get<double>();
+    EXPECT_TRUE(ci["met"].get<bool>() ? hw <= 0.005 : last == j["sampling"]["frame_tiles"].get<uint64_t>());
+    EXPECT_EQ(j["sampling"]["measured_tiles"].get<uint64_t>(), last);
+    EXPECT_TRUE(std::filesystem::exists(out + "/sample-ci/1/stats.json"));
+    EXPECT_TRUE(std::filesystem::exists(out + "/chip.png"));
+    // One run's traces do not go with repeated runs.
+    const test::RunResult bad = test::runRtsim(
+        "run cornell --width 16 --height 16 --sample-ci 5 --vcd " + out + "/x.vcd --out " + out + "/bad");
+    EXPECT_EQ(bad.status, 2) << bad.output;
 }
 
 TEST(SampledRun, BadSampleArgumentsAreErrors) {
@@ -305,8 +368,41 @@ TEST(FidelityCommand, TabulatesEveryModeAgainstCycle) {
     EXPECT_NE(r.output.find("cycle-sampled"), std::string::npos);
 }
 
+// --seeds: each sampled mode runs with every seed against the one cycle run, and the summary
+// gives the per-seed errors, the worst and how many intervals held the cycle value.
+TEST(FidelityCommand, SeedsShareOneCycleReference) {
+    const std::string out = test::makeTempDir("fidelity_seeds");
+    const test::RunResult r = test::runRtsim(
+        "fidelity cornell --tessellation 0 --width 48 --height 32 --max-depth 2 "
+        "--modes cycle,cycle-sampled --sample 1/2 --seed 4 --seeds 3 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (const char* d : {"cycle", "cycle-sampled.s4", "cycle-sampled.s5", "cycle-sampled.s6"})
+        EXPECT_TRUE(std::filesystem::exists(out + "/" + d + "/stats.json")) << d;
+    EXPECT_FALSE(std::filesystem::exists(out + "/cycle-sampled"));
+    const nlohmann::json j = test::readJsonFile(out + "/fidelity.json");
+    ASSERT_EQ(j["modes"].size(), 4u);
+    ASSERT_EQ(j["seed_summaries"].size(), 1u);
+    const auto& s = j["seed_summaries"][0];
+    EXPECT_EQ(s["mode"], "cycle-sampled");
+    EXPECT_EQ(s["runs"], 3);
+    ASSERT_EQ(s["fps_errors"].size(), 3u);
+    double worst = 0;
+    uint32_t covered = 0;
+    const double ref = j["modes"][0]["fps"]["value"].get<double>();
+    for (size_t k = 1; k < 4; ++k) {
+        const auto& m = j["modes"][k];
+        EXPECT_DOUBLE_EQ(s["fps_errors"][k - 1].get<double>(), m["fps"]["error"].get<double>());
+        if (std::fabs(m["fps"]["error"].get<double>()) > std::fabs(worst)) worst = m["fps"]["error"];
+        covered += m["fps"]["ci95"][0].get<double>() <= ref && ref <= m["fps"]["ci95"][1].get<double>();
+    }
+    EXPECT_DOUBLE_EQ(s["worst_fps_error"].get<double>(), worst);
+    EXPECT_EQ(s["covered"].get<uint32_t>(), covered);
+    EXPECT_NE(r.output.find("cycle-sampled over 3 seed(s)"), std::string::npos) << r.output;
+}
+
 TEST(FidelityCommand, BadModesAreErrors) {
-    for (const char* bad : {"--modes cycle,warp", "--modes cycle-sampled", "--sample 7/2"}) {
+    for (const char* bad : {"--modes cycle,warp", "--modes cycle-sampled", "--sample 7/2",
+                            "--seeds 0"}) {
         const std::string out = test::makeTempDir("fidelity_bad");
         const test::RunResult r =
             test::runRtsim(std::string("fidelity cornell --width 16 --height 16 ") + bad +
