@@ -1,17 +1,17 @@
 #!/usr/bin/env python3
-"""What accuracy costs in time: the `rtsim fidelity` table on the default scene and on a
-~1M-triangle scene.
+"""What accuracy costs in time: `rtsim fidelity --seeds N` over scenes x configurations.
 
-For each scene it runs `rtsim fidelity SCENE --width W --height H --modes MODES --sample S`
-(every mode a child process of its own, one after the other so that wall times compare) SEEDS
-times with seeds 1..SEEDS, and reports per mode the medians of the wall time, speed-up over
-the cycle mode and the errors of fps, DRAM GB/s and cache hit rates against it, plus how often
-the 95% interval of the sampled mode covered the cycle mode's value. The tables of every run
-and the summary go to --out (JSON, CSV, and each run's fidelity.png).
+For every scene and configuration it runs `rtsim fidelity SCENE --config C --width W --height H
+--modes MODES --sample S --seeds N` (the cycle reference once, each sampled mode N times with
+seeds 1..N against it, every mode a child process of its own, one after the other so that wall
+times compare) and reports per mode: the wall time and speed-up over the cycle mode, the fps
+error against it (for the sampled modes: median |error|, the worst error and every seed's), and
+how many of the sampled runs' 95% intervals held the cycle mode's fps. The per-case tables go
+to --out/<scene>__<config>/, the summary to --out/summary.json, summary.csv and summary.md (the
+README's table).
 
-  bench/fidelity.py --rtsim build/default/rtsim                        # cornell 512x512, terrain:708
-  bench/fidelity.py --scenes cornell --seeds 5 --out out/bench-fidelity
-  bench/fidelity.py --scenes terrain:708 --width 256 --height 192
+  bench/fidelity.py                                                     # the README's table
+  bench/fidelity.py --scenes gears.nff,cornell --configs saarcor --seeds 5 --width 512 --height 384
 """
 import argparse
 import csv
@@ -21,95 +21,135 @@ import statistics
 import subprocess
 import sys
 
+SHARED = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                       "shared", "scenes"))
+DEFAULT_SCENES = ("nff/balls.nff,nff/gears.nff,nff/mount.nff,nff/rings.nff,nff/teapot.nff,"
+                  "nff/tetra.nff,nff/tree.nff,obj/cornell_box.obj,cornell")
 
-def run_fidelity(rtsim, scene, width, height, modes, sample, seed, config, out):
-    cmd = [rtsim, "fidelity", scene, "--modes", modes, "--sample", sample, "--seed", str(seed),
+
+def scene_path(s):
+    """A shared scene's path (nff/gears.nff), else the name as given (built-ins, paths)."""
+    p = os.path.join(SHARED, s)
+    return p if os.path.exists(p) else s
+
+
+def run_case(a, scene, config, out):
+    cmd = [a.rtsim, "fidelity", scene_path(scene), "--modes", a.modes, "--sample", a.sample,
+           "--seeds", str(a.seeds), "--width", str(a.width), "--height", str(a.height),
            "--out", out]
-    if width:
-        cmd += ["--width", str(width)]
-    if height:
-        cmd += ["--height", str(height)]
-    if config:
+    if config != "default":
         cmd += ["--config", config]
     env = dict(os.environ, SYSTEMC_DISABLE_COPYRIGHT_MESSAGE="1")
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if proc.returncode not in (0, 1):
         sys.exit(f"fidelity bench: {' '.join(cmd)} failed ({proc.returncode}):\n"
                  f"{proc.stdout}{proc.stderr}")
-    print(proc.stdout, end="")
     with open(os.path.join(out, "fidelity.json")) as f:
         return json.load(f)
 
 
-def covers(ci, value):
-    return ci is not None and ci[0] <= value <= ci[1]
+def summarise(scene, config, table):
+    """One row per mode of a case: the full modes as they are, the sampled ones over seeds."""
+    rows = []
+    modes = table["modes"]
+    ref = modes[0]
+    for m in modes:
+        base = m["mode"].split(".s")[0]
+        if base != m["mode"] or base.endswith("-sampled"):
+            continue  # the sampled modes come from their seed summaries below
+        r = {"scene": scene, "config": config, "mode": m["mode"], "ok": m["ok"]}
+        if m["ok"]:
+            r.update(wall_seconds=m["wall_seconds"], speedup=m["speedup"],
+                     fps_error=m["fps"]["error"], worst_fps_error=m["fps"]["error"])
+            band = m["fps"]["ci95"]  # the analytic mode's error band
+            if band and m is not ref:
+                r.update(runs=1, median_abs_fps_error=abs(m["fps"]["error"]), fps_errors=[m["fps"]["error"]],
+                         covered=int(band[0] <= ref["fps"]["value"] <= band[1]),
+                         ci_half_width=(band[1] - band[0]) / 2 / m["fps"]["value"])
+        rows.append(r)
+    for s in table.get("seed_summaries", []):
+        runs = [m for m in modes if m["mode"].split(".s")[0] == s["mode"] and m["ok"]]
+        rows.append({"scene": scene, "config": config, "mode": s["mode"], "ok": s["runs"] > 0,
+                     "runs": s["runs"],
+                     "wall_seconds": statistics.median([m["wall_seconds"] for m in runs]),
+                     "speedup": s["median_speedup"],
+                     "median_abs_fps_error": s["median_abs_fps_error"],
+                     "worst_fps_error": s["worst_fps_error"],
+                     "fps_errors": s["fps_errors"],
+                     "covered": s["covered"],
+                     "ci_half_width": statistics.median(
+                         [(m["fps"]["ci95"][1] - m["fps"]["ci95"][0]) / 2 / m["fps"]["value"]
+                          for m in runs if m["fps"]["ci95"]])})
+    return rows
+
+
+def pct(v):
+    return "-" if v is None else f"{100 * v:+.1f}%"
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rtsim", default="build/default/rtsim")
-    ap.add_argument("--scenes", default="cornell,terrain:708")
-    ap.add_argument("--width", type=int, default=0, help="0: the scene's (512x512 for cornell)")
-    ap.add_argument("--height", type=int, default=0)
-    ap.add_argument("--config", default="", help="preset or TOML file (default: built-in)")
+    ap.add_argument("--scenes", default=DEFAULT_SCENES,
+                    help="comma-separated: shared scenes (nff/gears.nff), built-ins, paths")
+    ap.add_argument("--configs", default="default,saarcor,rpu")
+    ap.add_argument("--width", type=int, default=256)
+    ap.add_argument("--height", type=int, default=256)
     ap.add_argument("--modes", default="cycle,cycle-sampled,tlm,tlm-sampled,analytic")
     ap.add_argument("--sample", default="1/16")
-    ap.add_argument("--seeds", type=int, default=3, help="runs with seeds 1..SEEDS")
+    ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--out", default="out/bench-fidelity")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    summary = []
-    for scene in a.scenes.split(","):
-        runs = []
-        for seed in range(1, a.seeds + 1):
-            d = os.path.join(a.out, scene.replace(":", "_").replace("/", "_"), f"seed{seed}")
-            runs.append(run_fidelity(a.rtsim, scene, a.width, a.height, a.modes, a.sample, seed,
-                                     a.config, d))
-        modes = [m["mode"] for m in runs[0]["modes"]]
-        for mi, mode in enumerate(modes):
-            rows = [r["modes"][mi] for r in runs if r["modes"][mi]["ok"]]
-            if not rows:
-                summary.append({"scene": scene, "mode": mode, "ok": False})
-                continue
-            ref = [r["modes"][0] for r in runs if r["modes"][mi]["ok"]]
-            med = lambda xs: statistics.median(xs) if xs else None
-            s = {"scene": scene, "mode": mode, "ok": True, "runs": len(rows),
-                 "wall_seconds": med([r["wall_seconds"] for r in rows]),
-                 "speedup": med([r["speedup"] for r in rows]),
-                 "fps": med([r["fps"]["value"] for r in rows]),
-                 "fps_error": med([r["fps"]["error"] for r in rows if r["fps"]["error"] is not None]),
-                 "fps_abs_error_max": max([abs(r["fps"]["error"] or 0.0) for r in rows]),
-                 "dram_error": med([r["dram_gbps"]["error"] for r in rows
-                                    if r["dram_gbps"]["error"] is not None]),
-                 "fps_ci_runs": sum(r["fps"]["ci95"] is not None for r in rows),
-                 "fps_ci_covers": sum(covers(r["fps"]["ci95"], f["fps"]["value"])
-                                      for r, f in zip(rows, ref)),
-                 "image_exact": all(bool(r["image_exact"]) for r in rows
-                                    if r["image_exact"] is not None)}
-            for kind, h in rows[0].get("hit_rates", {}).items():
-                s[f"hit_{kind}_error"] = med([r["hit_rates"][kind]["error"] for r in rows
-                                              if r["hit_rates"][kind]["error"] is not None])
-            summary.append(s)
+    rows = []
+    cases = [(s, c) for s in a.scenes.split(",") for c in a.configs.split(",")]
+    for k, (scene, config) in enumerate(cases, 1):
+        tag = f"{scene}__{config}".replace("/", "_").replace(":", "_")
+        print(f"[{k}/{len(cases)}] {scene} {config}", file=sys.stderr, flush=True)
+        rows += summarise(scene, config, run_case(a, scene, config, os.path.join(a.out, tag)))
     with open(os.path.join(a.out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2)
-    keys = sorted({k for s in summary for k in s}, key=lambda k: (k not in ("scene", "mode"), k))
+        json.dump({"width": a.width, "height": a.height, "sample": a.sample, "seeds": a.seeds,
+                   "rows": rows}, f, indent=2)
+    keys = ["scene", "config", "mode", "ok", "runs", "wall_seconds", "speedup", "fps_error",
+            "median_abs_fps_error", "worst_fps_error", "covered", "ci_half_width"]
     with open(os.path.join(a.out, "summary.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
+        w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
-        w.writerows(summary)
-    print(f"\nmedians over {a.seeds} seed(s); errors against the cycle mode")
-    print(f"{'scene':<14} {'mode':<14} {'wall s':>8} {'speed-up':>9} {'fps':>9} {'fps err':>8} "
-          f"{'max|err|':>8} {'DRAM err':>8} {'CI covers':>9}")
-    for s in summary:
-        if not s["ok"]:
-            print(f"{s['scene']:<14} {s['mode']:<14} FAILED")
+        w.writerows(rows)
+    lines = [f"{a.width}x{a.height}, --sample {a.sample}, seeds 1-{a.seeds}; fps errors against "
+             "the cycle mode of the same frame (sampled: median |error| / worst over the seeds)",
+             "",
+             "| scene | config | mode | speed-up | fps error | worst | 95% CI (analytic: band) held | half-width |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if not r["ok"]:
+            lines.append(f"| {r['scene']} | {r['config']} | {r['mode']} | FAILED | | | | |")
             continue
-        err = lambda v: "-" if v is None else f"{100 * v:+.2f}%"
-        cov = "-" if not s["fps_ci_runs"] else f"{s['fps_ci_covers']}/{s['fps_ci_runs']}"
-        print(f"{s['scene']:<14} {s['mode']:<14} {s['wall_seconds']:8.3f} {s['speedup']:8.1f}x "
-              f"{s['fps']:9.2f} {err(s['fps_error']):>8} {100 * s['fps_abs_error_max']:7.2f}% "
-              f"{err(s['dram_error']):>8} {cov:>9}")
+        if "runs" in r:
+            lines.append(f"| {r['scene']} | {r['config']} | {r['mode']} | {r['speedup']:.1f}x | "
+                         f"{100 * r['median_abs_fps_error']:.1f}% | {pct(r['worst_fps_error'])} | "
+                         f"{r['covered']}/{r['runs']} | {100 * r['ci_half_width']:.1f}% |")
+        else:
+            lines.append(f"| {r['scene']} | {r['config']} | {r['mode']} | {r['speedup']:.1f}x | "
+                         f"{pct(r['fps_error'])} | | | |")
+    # The worst cases beside the medians, over every case.
+    for mode in ("cycle-sampled", "tlm-sampled", "tlm", "analytic"):
+        sel = [r for r in rows if r["mode"] == mode and r["ok"]]
+        if not sel:
+            continue
+        worst = max(sel, key=lambda r: abs(r["worst_fps_error"]))
+        held = sum(r.get("covered", 0) for r in sel)
+        runs = sum(r.get("runs", 0) for r in sel)
+        lines.append("")
+        lines.append(f"- {mode}: median speed-up {statistics.median([r['speedup'] for r in sel]):.1f}x "
+                     f"(worst {min(r['speedup'] for r in sel):.1f}x); worst fps error "
+                     f"{pct(worst['worst_fps_error'])} ({worst['scene']}, {worst['config']})"
+                     + (f"; intervals held the cycle value in {held} of {runs} runs" if runs else ""))
+    text = "\n".join(lines) + "\n"
+    with open(os.path.join(a.out, "summary.md"), "w") as f:
+        f.write(text)
+    print(text)
     return 0
 
 

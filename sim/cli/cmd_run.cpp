@@ -42,6 +42,7 @@ struct RunArgs {
     uint32_t sample_chunk = 0;  ///< --sample-chunk (0: automatic)
     int32_t sample_warmup = -1;  ///< --sample-warmup (-1: automatic)
     int32_t sample_warming = -1;  ///< --sample-warming (-1: not given, none)
+    int32_t sample_cooldown = -1;  ///< --sample-cooldown (-1: automatic)
     std::string fidelity = "cycle";  ///< --fidelity
     double sample_ci = 0.0;  ///< --sample-ci: the cycles' 95% half-width wanted, % (0: off)
 };
@@ -72,7 +73,8 @@ int runRun(const RunArgs& a) {
     r.max_depth = a.max_depth;
     r.golden_threads = a.golden_threads;
     r.fidelity = a.fidelity;
-    r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming};
+    r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming,
+                a.sample_cooldown};
     r.traces = traceOptions(a);
     const RunResult res = runFrame(r);
     printRunSummary(r.out, res.stats);
@@ -105,6 +107,7 @@ int runToInterval(const RunArgs& a) {
     if (a.sample_chunk) common.insert(common.end(), {"--sample-chunk", std::to_string(a.sample_chunk)});
     if (a.sample_warmup >= 0) common.insert(common.end(), {"--sample-warmup", std::to_string(a.sample_warmup)});
     if (a.sample_warming >= 0) common.insert(common.end(), {"--sample-warming", std::to_string(a.sample_warming)});
+    if (a.sample_cooldown >= 0) common.insert(common.end(), {"--sample-cooldown", std::to_string(a.sample_cooldown)});
     const std::string exe = selfExecutable();
     ensureDirectory(a.out);
     nlohmann::json attempts = nlohmann::json::array();
@@ -206,17 +209,22 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "the tiles rendered");
     cmd->add_option("--seed", a->seed, "seed of the --sample draw")->capture_default_str();
     cmd->add_option("--sample-chunk", a->sample_chunk,
-                    "--sample: consecutive tiles per block, the unit measured (default 2 x "
-                    "pipelines)")
+                    "--sample: consecutive tiles per block, the unit measured (default the "
+                    "ray trees in flight, packets_in_flight x pipelines)")
         ->check(CLI::Range(1u, 1u << 24));
     cmd->add_option("--sample-warmup", a->sample_warmup,
-                    "--sample: tiles simulated before each measured block to warm the caches "
-                    "(default one block)")
+                    "--sample: tiles simulated before each measured block, unmeasured, so "
+                    "that it starts among its neighbours (default half a block)")
+        ->check(CLI::Range(0, 1 << 24));
+    cmd->add_option("--sample-cooldown", a->sample_cooldown,
+                    "--sample: tiles simulated after each measured block, unmeasured, so that "
+                    "its last tiles share the chip with their neighbours (default half a "
+                    "block)")
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--sample-warming", a->sample_warming,
                     "--sample: skipped tiles before each rendered segment whose reads warm the "
-                    "caches functionally, without time (default 0: none; see README, "
-                    "\"Sampled simulation\", for what it was measured to do)")
+                    "caches functionally, without time (default 0: none; README, \"Fidelity "
+                    "modes\", says what it was measured to do)")
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--fidelity", a->fidelity,
                     "cycle: simulate the clocked chip; tlm: time the chip's packets as "

@@ -77,8 +77,8 @@ std::string sampledFiguresText(const nlohmann::json& sm) {
     char line[512];
     std::snprintf(line, sizeof line,
                   "  sampled          %llu of %llu tiles measured (%llu blocks of %llu tiles in %llu "
-                  "strata, %llu certain; %llu warm-up tiles before each; seed %llu), %llu "
-                  "rendered; %llu cycles simulated\n",
+                  "strata, %llu certain; %llu warm-up tiles before each, %llu after; seed "
+                  "%llu), %llu rendered; %llu cycles simulated\n",
                   (unsigned long long)sm["measured_tiles"].get<uint64_t>(),
                   (unsigned long long)sm["frame_tiles"].get<uint64_t>(),
                   (unsigned long long)sm["blocks_measured"].get<uint64_t>(),
@@ -86,6 +86,7 @@ std::string sampledFiguresText(const nlohmann::json& sm) {
                   (unsigned long long)sm["strata"].get<uint64_t>(),
                   (unsigned long long)sm["blocks_certain"].get<uint64_t>(),
                   (unsigned long long)sm["warmup_tiles"].get<uint64_t>(),
+                  (unsigned long long)sm["cooldown_tiles"].get<uint64_t>(),
                   (unsigned long long)sm["seed"].get<uint64_t>(),
                   (unsigned long long)sm["rendered_tiles"].get<uint64_t>(),
                   (unsigned long long)sm["simulated_cycles"].get<uint64_t>());

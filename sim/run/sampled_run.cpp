@@ -29,7 +29,7 @@ uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos) {
 
 std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
     if (a.sample.empty()) {
-        if (a.chunk || a.warmup >= 0 || a.warming >= 0)
+        if (a.chunk || a.warmup >= 0 || a.warming >= 0 || a.cooldown >= 0)
             throw std::invalid_argument(
                 "--sample-chunk, --sample-warmup and --sample-warming need --sample");
         return std::nullopt;
@@ -39,6 +39,7 @@ std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
     spec.chunk = a.chunk;
     spec.warmup = a.warmup;
     spec.warming = a.warming;
+    spec.cooldown = a.cooldown;
     if (spec.tiles > tiles)
         throw std::invalid_argument("--sample: " + std::to_string(spec.tiles) +
                                     " tiles asked, the frame has " + std::to_string(tiles));

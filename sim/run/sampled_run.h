@@ -24,6 +24,7 @@ struct SampleArgs {
     uint32_t chunk = 0;          ///< --sample-chunk (0: automatic)
     int32_t warmup = -1;         ///< --sample-warmup (-1: automatic)
     int32_t warming = -1;        ///< --sample-warming (-1: not given, none)
+    int32_t cooldown = -1;       ///< --sample-cooldown (-1: automatic)
 };
 
 /// The position in the frame's tile order of every pixel's tile (row-major), the one map from

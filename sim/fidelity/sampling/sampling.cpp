@@ -88,13 +88,17 @@ SampleSpec parseSampleSpec(const std::string& text) {
     return s;
 }
 
-// The fewest blocks drawn at random (8 strata of 2): fewer leave the interval a guess (the
-// t quantile of 1 to 5 degrees of freedom) and the regression slope unstable.
-constexpr uint32_t kMinSampledBlocks = 16;
+// The fewest blocks drawn at random (4 strata of 2): fewer leave the interval a guess (the t
+// quantile of 1 to 3 degrees of freedom).
+constexpr uint32_t kMinSampledBlocks = 8;
 
-uint32_t defaultBlockTiles(uint32_t pipelines) { return 2 * std::max<uint32_t>(1, pipelines); }
+uint32_t defaultBlockTiles(uint32_t pipelines, uint32_t in_flight) {
+    return std::max(2 * std::max<uint32_t>(1, pipelines), in_flight);
+}
 
-uint32_t defaultWarmupTiles(uint32_t block_tiles) { return block_tiles; }
+uint32_t defaultWarmupTiles(uint32_t block_tiles) { return block_tiles / 2; }
+
+uint32_t defaultCooldownTiles(uint32_t block_tiles) { return block_tiles / 2; }
 
 uint32_t SamplePlan::measuredTiles() const {
     uint32_t n = 0;
@@ -122,8 +126,9 @@ SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spe
     SamplePlan p;
     p.frame_tiles = N;
     p.seed = spec.seed;
-    p.chunk = std::min<uint32_t>(N, spec.chunk ? spec.chunk : defaultBlockTiles(pipelines));
+    p.chunk = std::min<uint32_t>(N, spec.chunk ? spec.chunk : defaultBlockTiles(pipelines, in_flight));
     p.warmup = spec.warmup >= 0 ? uint32_t(spec.warmup) : defaultWarmupTiles(p.chunk);
+    p.cooldown = spec.cooldown >= 0 ? uint32_t(spec.cooldown) : defaultCooldownTiles(p.chunk);
     const uint32_t L = p.chunk;
     const uint32_t blocks = (N + L - 1) / L;
     std::vector<double> x(blocks, 0.0);
@@ -136,7 +141,8 @@ SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spe
     // in flight when the pipelines drain) is always measured; the others need at least two
     // strata of two blocks for an interval.
     std::vector<char> certain(blocks, 0);
-    const uint32_t tail = std::min(blocks, std::max<uint32_t>(1, (in_flight + L - 1) / L));
+    uint32_t tail = 1;  // the last blocks holding at least in_flight tiles (the last may be partial)
+    while (tail < blocks && N - (blocks - tail) * L < in_flight) ++tail;
     for (uint32_t b = blocks - tail; b < blocks; ++b) certain[b] = 1;
     p.tail_tiles = N - (blocks - tail) * L;
     const uint32_t rest_blocks = blocks - tail;
@@ -234,7 +240,8 @@ SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spe
         sb.aux = x[b];
         p.measured.push_back(sb);
         const uint32_t warm_first = sb.first >= p.warmup ? sb.first - p.warmup : 0;
-        for (uint32_t t = warm_first; t < sb.first + sb.tiles; ++t) rendered[t] = 1;
+        const uint32_t cool_end = std::min<uint64_t>(N, uint64_t(sb.first) + sb.tiles + p.cooldown);
+        for (uint32_t t = warm_first; t < cool_end; ++t) rendered[t] = 1;
     }
     for (uint32_t t = 0; t < N; ++t)
         if (rendered[t]) p.positions.push_back(t);
@@ -487,6 +494,7 @@ nlohmann::json SampleEstimate::toJson(const SamplePlan& plan) const {
     j["fraction_rendered"] = double(plan.positions.size()) / double(plan.frame_tiles);
     j["block_tiles"] = plan.chunk;
     j["warmup_tiles"] = plan.warmup;
+    j["cooldown_tiles"] = plan.cooldown;
     j["tail_tiles"] = plan.tail_tiles;
     j["seed"] = plan.seed;
     j["blocks_measured"] = plan.measured.size();

@@ -3,34 +3,36 @@
 // with a 95% confidence interval.
 //
 // Units. The frame's walk (its N tiles in tile order) is cut into blocks of L consecutive
-// tiles; a block is the unit that is measured. The chip renders the measured blocks, each
-// after W warm-up tiles (the tiles just before it, which refill the caches with its
-// neighbourhood), in walk order (rgs::ShadingFrame::sample_positions), and measures every
-// rendered tile's occupancy share of the cycles and counters (traces/tile_shares.h). A tile's
-// share is its cost in a full pipeline whatever else is in flight with it, so a block needs no
-// pipeline-filling warm-up, only cache warm-up, and many small blocks can be measured.
+// tiles, L the tiles the chip holds in flight; a block is the unit that is measured. The chip
+// renders the measured blocks, each between W warm-up tiles before it and C cool-down tiles
+// after it (its neighbours, so that the block's tiles are in flight with the tiles they share
+// the chip with in the full frame), in walk order (rgs::ShadingFrame::sample_positions), and
+// measures every rendered tile's occupancy share of the cycles and counters
+// (traces/tile_shares.h). A tile's share is its cost in a full pipeline.
 //
 // Design (planSample). Each block's auxiliary x is the golden model's work of its tiles
 // (traversal steps, leaves and tests of every ray of their pixels), which the chip's cost
 // follows. The frame's tail (the blocks of its last packets_in_flight x pipelines tiles: those
 // in flight when the pipelines drain, whose shares the drain truncates) and every block too
 // expensive for any stratum (x above a stratum's share of the total) are measured with
-// certainty, so the sampled run ends as the frame does. The other blocks are sorted by x and cut into H strata of equal
-// total x' = x + mean x / 4 (a block with no work still costs its generation and writes);
-// each stratum gets two measured blocks, drawn at random (seeded) without replacement. Equal
-// x'-totals with equal allocation is the optimal (Neyman) allocation when a block's cost spread
-// grows with its work, and sorting by x makes the strata as homogeneous as x can.
+// certainty, so the sampled run ends as the frame does. The other blocks are sorted by x and
+// cut into H strata of equal total x' = x + mean x / 4 (a block with no work still costs its
+// generation and writes); each stratum gets two measured blocks, drawn at random (seeded)
+// without replacement, and at least 8 are drawn. Equal x'-totals with equal allocation is the
+// optimal (Neyman) allocation when a block's cost spread grows with its work, and sorting by x
+// makes the strata as homogeneous as x can.
 //
 // Estimator (estimateFrame). A quantity's total over the blocks is the combined regression
 // estimate sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) + the certain blocks' sum, b the pooled
-// within-strata slope of y on x; its variance is sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the
-// residuals e = y - ybar_h - b (x - xbar_h), and its 95% interval uses Student's t with
-// n - H - 1 degrees of freedom (n measured sampled blocks). The sampled run's own total is
-// then corrected: frame = sampled run - the warm-up tiles' shares + (estimated blocks' total -
-// the measured blocks' shares), the cycle shares divided by the pipelines. So the drain, the
-// start and the pipelines' imbalance are the sampled run's (measured once at its end, on the
-// frame's own last block). Ratios (hit rates, GB/s) use the linearised ratio estimator. The
-// framebuffer writes are estimated against the tiles' pixels instead of their work.
+// within-strata slope of y on x (0 below 8 residual degrees of freedom); its variance is
+// sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the residuals e = y - ybar_h - b (x - xbar_h), and
+// its 95% interval uses Student's t with n - H - 1 degrees of freedom (n measured sampled
+// blocks). The sampled run's own total is then corrected: frame = sampled run - the unmeasured
+// rendered tiles' shares + (estimated blocks' total - the measured blocks' shares), the cycle
+// shares divided by the pipelines. So the drain, the start and the pipelines' imbalance are the
+// sampled run's (measured once at its end, on the frame's own tail). Ratios (hit rates, GB/s)
+// use the linearised ratio estimator. The framebuffer writes are estimated against the tiles'
+// pixels instead of their work.
 #pragma once
 
 #include <cstdint>
@@ -51,9 +53,11 @@ struct SampleSpec {
     uint64_t seed = 1;      ///< seed of the draw
     uint32_t chunk = 0;     ///< L: tiles per block (0: defaultBlockTiles)
     int32_t warmup = -1;    ///< W: warm-up tiles before a measured block (-1: defaultWarmupTiles)
+    int32_t cooldown = -1;  ///< C: tiles rendered after a measured block, unmeasured
+                            ///< (-1: defaultCooldownTiles)
     /// Skipped tiles before each rendered segment whose reads warm the caches functionally
     /// (sim/fidelity/sampling/functional_warming.h; 0 or -1: none, the default: measured to
-    /// hurt, see README "Sampled simulation").
+    /// hurt, see README "Fidelity modes").
     int32_t warming = -1;
     bool enabled() const { return fraction > 0.0 || tiles > 0; }
 };
@@ -62,11 +66,15 @@ struct SampleSpec {
 /// std::invalid_argument naming the expected forms.
 SampleSpec parseSampleSpec(const std::string& text);
 
-/// The default block: two tiles per pipeline, so that every pipeline works on the block.
-uint32_t defaultBlockTiles(uint32_t pipelines);
-/// The default warm-up before a measured block: one block (see README, "Sampled simulation":
-/// how it was chosen).
+/// The default block: the tiles the chip holds in flight (`in_flight`, packets_in_flight x
+/// pipelines), at least two per pipeline: a tile's cost depends on the tiles in flight with it,
+/// so a block smaller than that is measured among strangers (README, "Fidelity modes": how it
+/// was chosen and measured).
+uint32_t defaultBlockTiles(uint32_t pipelines, uint32_t in_flight);
+/// The default warm-up before a measured block, and cool-down after it: half a block each, so
+/// that the block's first and last tiles are in flight with their neighbours.
 uint32_t defaultWarmupTiles(uint32_t block_tiles);
+uint32_t defaultCooldownTiles(uint32_t block_tiles);
 
 /// A stratum of blocks.
 struct SampleStratum {
@@ -90,6 +98,7 @@ struct SamplePlan {
     uint32_t frame_tiles = 0;  ///< N
     uint32_t chunk = 0;        ///< L
     uint32_t warmup = 0;       ///< W
+    uint32_t cooldown = 0;     ///< C
     uint32_t tail_tiles = 0;   ///< the frame's last tiles, always measured (the drain's)
     uint64_t seed = 1;
     std::vector<uint32_t> positions;     ///< walk positions rendered, ascending

@@ -52,8 +52,9 @@ TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
     SampleSpec spec = parseSampleSpec("1/16");
     spec.seed = 7;
     const SamplePlan p = planSample(work, spec, 4, 16);
-    EXPECT_EQ(p.chunk, 8u);   // two tiles per pipeline
-    EXPECT_EQ(p.warmup, 8u);  // one block
+    EXPECT_EQ(p.chunk, 16u);   // the tiles in flight
+    EXPECT_EQ(p.warmup, 8u);   // half a block before
+    EXPECT_EQ(p.cooldown, 8u); // and after
     EXPECT_EQ(p.measuredTiles(), 256u);
     ASSERT_GE(p.strata.size(), 2u);
     EXPECT_TRUE(p.strata[0].certain);
@@ -61,10 +62,8 @@ TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
     // certainty.
     ASSERT_GE(p.measured.size(), 2u);
     EXPECT_EQ(p.tail_tiles, 16u);
-    for (int k = 1; k <= 2; ++k) {
-        EXPECT_EQ(p.measured.end()[-k].block, 4096u / 8 - k);
-        EXPECT_EQ(p.measured.end()[-k].stratum, 0u);
-    }
+    EXPECT_EQ(p.measured.back().block, 4096u / 16 - 1);
+    EXPECT_EQ(p.measured.back().stratum, 0u);
     // Strata: at least two blocks, two or more measured; about equal totals of work.
     uint32_t blocks = 0;
     double lo = 1e300, hi = 0;
@@ -76,18 +75,19 @@ TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
         lo = std::min(lo, p.strata[h].aux);
         hi = std::max(hi, p.strata[h].aux);
     }
-    EXPECT_EQ(blocks, 4096u / 8);
+    EXPECT_EQ(blocks, 4096u / 16);
     EXPECT_LT(hi, 2.5 * lo) << "strata of very unequal work";
     std::vector<uint32_t> per_stratum(p.strata.size(), 0);
     for (const SampleBlock& b : p.measured) ++per_stratum[b.stratum];
     for (size_t h = 0; h < p.strata.size(); ++h) EXPECT_EQ(per_stratum[h], p.strata[h].sampled);
-    // Each measured block is rendered with its warm-up tiles before it; nothing else is.
+    // Each measured block is rendered between its warm-up and cool-down tiles; nothing else is.
     std::set<uint32_t> rendered(p.positions.begin(), p.positions.end());
     EXPECT_EQ(rendered.size(), p.positions.size());
     std::set<uint32_t> expect;
     for (const SampleBlock& b : p.measured) {
-        EXPECT_EQ(b.first, b.block * 8);
-        for (uint32_t t = b.first >= 8 ? b.first - 8 : 0; t < b.first + b.tiles; ++t) expect.insert(t);
+        EXPECT_EQ(b.first, b.block * 16);
+        for (uint32_t t = b.first >= 8 ? b.first - 8 : 0; t < std::min(4096u, b.first + b.tiles + 8); ++t)
+            expect.insert(t);
     }
     EXPECT_EQ(rendered, expect);
     EXPECT_TRUE(std::is_sorted(p.positions.begin(), p.positions.end()));
@@ -99,13 +99,16 @@ TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
 
 TEST(SamplePlan, SmallSamplesWholeFramesAndErrors) {
     const std::vector<double> work = lumpyWork(100, 1);
-    // A tiny sample still gets the frame's tail (its last 16 tiles: 8 blocks of 2) and 16
-    // blocks drawn at random (8 strata of 2), so that the interval means something.
-    const SamplePlan tiny = planSample(work, parseSampleSpec("1"), 1, 16);
-    EXPECT_GE(tiny.strata.size(), 9u);
-    EXPECT_EQ(tiny.tail_tiles, 16u);
-    EXPECT_EQ(tiny.strata[0].blocks, 8u);
-    EXPECT_EQ(tiny.measured.size(), 8u + 16u);
+    // A tiny sample still gets the frame's tail (its last 16 tiles: blocks of 4, the frame's
+    // last one partial) and 8 blocks drawn at random (4 strata of 2), so that the interval
+    // means something.
+    SampleSpec tiny_spec = parseSampleSpec("1");
+    tiny_spec.chunk = 4;
+    const SamplePlan tiny = planSample(lumpyWork(98, 1), tiny_spec, 1, 14);
+    EXPECT_GE(tiny.strata.size(), 5u);
+    EXPECT_EQ(tiny.tail_tiles, 14u);
+    EXPECT_EQ(tiny.strata[0].blocks, 4u);
+    EXPECT_EQ(tiny.measured.size(), 4u + 8u);
     // The whole frame: every block certain.
     const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
     EXPECT_EQ(all.strata.size(), 1u);
@@ -167,6 +170,7 @@ TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
     for (size_t t = 0; t < work.size(); ++t) cost[t] = 40.0 + 3.0 * work[t];
     const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
     SampleSpec spec = parseSampleSpec("1/16");
+    spec.chunk = 4;  // many blocks: the estimator, not the default design, is under test
     const SamplePlan p = planSample(work, spec, 1, 16);
     const FakeRun r = sequentialRun(p, cost);
     const SampleEstimate e = estimateSequential(p, r, work);
@@ -204,6 +208,7 @@ TEST(SampleEstimate, IntervalsCoverTheTruthAtTheirLevel) {
     for (int seed = 1; seed <= draws; ++seed) {
         SampleSpec spec = parseSampleSpec("1/16");
         spec.seed = uint64_t(seed);
+        spec.chunk = 4;
         const SamplePlan p = planSample(work, spec, 1, 16);
         const SampleEstimate e = estimateSequential(p, sequentialRun(p, cost), work);
         covered += e.cycles.low <= truth && truth <= e.cycles.high;
