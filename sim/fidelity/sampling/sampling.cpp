@@ -439,9 +439,9 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
         return e;
     };
     // num / den x scale, linearised: the interval of the residual num - r den.
-    auto ratio = [&](const Quantity& num, const Quantity& den, double scale) {
+    auto ratio = [&](const Quantity& num, const Quantity& den, double scale, bool num_by_pixels) {
         Estimate e;
-        const double a = total(num, false).value, b = total(den, false).value;
+        const double a = total(num, num_by_pixels).value, b = total(den, false).value;
         if (b <= 0) {
             e.value = e.low = e.high = std::nan("");
             return e;
@@ -469,8 +469,8 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
     e.fps.high = e.cycles.low > 0 ? hz / e.cycles.low : std::numeric_limits<double>::max();
     e.dram_bytes_read = total(rd, false);
     e.dram_bytes_written = total(wr, true);
-    e.dram_read_gbps = ratio(rd, cyc, hz / 1e9);
-    e.dram_write_gbps = ratio(wr, cyc, hz / 1e9);
+    e.dram_read_gbps = ratio(rd, cyc, hz / 1e9, false);
+    e.dram_write_gbps = ratio(wr, cyc, hz / 1e9, true);  // the writes' total is the pixels'
     // Read + write: the sum, the intervals' half-widths added (conservative).
     e.dram_gbps.value = e.dram_read_gbps.value + e.dram_write_gbps.value;
     e.dram_gbps.low = e.dram_read_gbps.low + e.dram_write_gbps.low;
@@ -479,7 +479,7 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
     for (size_t k = 0; k < kinds; ++k) {
         const Quantity& reads = counters[2 + k];
         const Quantity& hits = counters[2 + kinds + k];
-        e.hit_rate.push_back(ratio(hits, reads, 1.0));
+        e.hit_rate.push_back(ratio(hits, reads, 1.0, false));
         e.cache_reads.push_back(total(reads, false));
     }
     return e;

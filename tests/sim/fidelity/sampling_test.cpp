@@ -125,9 +125,12 @@ TEST(SamplePlan, SmallSamplesWholeFramesAndErrors) {
     EXPECT_THROW(planSample({}, parseSampleSpec("1/2"), 1, 16), std::invalid_argument);
 }
 
+/// The pixels of tile t of a frame: every 8th tile is a partial one at the image's edge.
+double tilePixels(size_t t) { return t % 8 == 7 ? 16.0 : 64.0; }
+
 /// The shares of a sampled run on one pipeline whose tiles run one after the other, tile k
-/// costing cost[k] cycles and reading 10 bytes per cycle (its share of both is its cost), and
-/// that run's totals.
+/// costing cost[k] cycles, reading 10 bytes per cycle and writing 16 bytes per pixel (its
+/// share of each is its own), and that run's totals.
 struct FakeRun {
     std::unique_ptr<traces::TileShares> shares;
     traces::SeriesSnapshot fin;
@@ -136,16 +139,18 @@ FakeRun sequentialRun(const SamplePlan& p, const std::vector<double>& cost) {
     FakeRun r;
     r.shares = std::make_unique<traces::TileShares>(uint32_t(p.positions.size()), 1, 4);
     double t = 0;
-    uint64_t bytes = 0;
+    uint64_t bytes = 0, written = 0;
     for (uint32_t j = 0; j < p.positions.size(); ++j) {
         const double c = cost[p.positions[j]];
-        r.shares->start(j, 0, t, {bytes, 0, 0, 0});
+        r.shares->start(j, 0, t, {bytes, written, 0, 0});
         t += c;
         bytes += uint64_t(std::llround(10 * c));
-        r.shares->finish(j, t, {bytes, 0, 0, 0});
+        written += uint64_t(16 * tilePixels(p.positions[j]));
+        r.shares->finish(j, t, {bytes, written, 0, 0});
     }
     r.fin.cycle = uint64_t(std::llround(t));
     r.fin.dram_bytes_read = bytes;
+    r.fin.dram_bytes_written = written;
     r.fin.cache_reads = {0};
     r.fin.cache_hits = {0};
     return r;
@@ -159,7 +164,9 @@ SampleEstimate estimateSequential(const SamplePlan& p, const FakeRun& r,
     run.pipelines = 1;
     run.clock_mhz = 100.0;
     run.cache_names = {"node"};
-    return estimateFrame(p, run, work, std::vector<double>(work.size(), 64.0));
+    std::vector<double> pixels(work.size());
+    for (size_t t = 0; t < pixels.size(); ++t) pixels[t] = tilePixels(t);
+    return estimateFrame(p, run, work, pixels);
 }
 
 // Costs that follow the work exactly (an affine law: a fixed cost per tile plus one per unit of
@@ -179,6 +186,11 @@ TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
     EXPECT_GT(e.degrees_of_freedom, 10u);
     EXPECT_NEAR(e.dram_bytes_read.value / (10 * truth), 1.0, 1e-3);
     EXPECT_NEAR(e.dram_read_gbps.value, 10.0 * 100e6 / 1e9, 1e-2);
+    // The framebuffer writes follow the pixels, not the work: exact against them.
+    double pixels = 0;
+    for (size_t t = 0; t < work.size(); ++t) pixels += tilePixels(t);
+    EXPECT_NEAR(e.dram_bytes_written.value / (16 * pixels), 1.0, 1e-9);
+    EXPECT_NEAR(e.dram_write_gbps.value, e.dram_bytes_written.value / e.cycles.value * 100e6 / 1e9, 1e-6);
     EXPECT_NEAR(e.fps.value, 100e6 / e.cycles.value, 1e-9);
     // Sampling all of it: the sampled run's own totals.
     const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
