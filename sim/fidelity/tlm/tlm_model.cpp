@@ -340,7 +340,7 @@ private:
     traces::SeriesSnapshot snapshot(double t) const {
         traces::SeriesSnapshot s;
         s.cycle = uint64_t(std::ceil(t));
-        s.unit_busy.assign(4, 0);  // not tracked per phase
+        s.unit_busy.assign(4, 0);  // not tracked by the tlm model
         for (CacheKind k : kinds_) {
             uint64_t reads = 0, hits = 0;
             for (const mem::CacheModel& c : caches_[int(k)]) {
