@@ -56,10 +56,12 @@ fuzz_one() {
   touch "$started"
   echo "fuzz: $target for $seconds s (log: $log)" >&2
   local status=0
-  # leak detection on, 10 s an input, 2 GiB.
+  # leak detection on, 10 s an input, RTSIM_FUZZ_RSS_MB of memory (default 4 GiB: the ASan and
+  # libFuzzer runtime's own memory grows about 10 KB an execution on nff, while rtsim's heap, in
+  # the replay driver, stays flat; README "Fuzzing").
   RTSIM_FUZZ_TARGET=$target ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$build/rtsim_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    "$build/rtsim_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb="${RTSIM_FUZZ_RSS_MB:-4096}" \
     -max_len="$max_len" -print_final_stats=1 -close_fd_mask=1 \
     -artifact_prefix="$findings/" "$corpus" "$seeds" >"$log" 2>&1 || status=$?
   local execs found
