@@ -104,18 +104,26 @@ void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileSh
                   *f.plan);
 }
 
+/// The frame's tile grid (tile side, columns, rows), as the shading units cut it.
+rgs::TileCycles tileGrid(const Frame& f) {
+    const ChipConfig& cfg = f.pf.cc.chip;
+    const Camera& cam = f.pf.setup.prepared.camera;
+    rgs::TileCycles g;
+    g.tile_size = rgs::tileSide(cfg.shading.packet_rays);
+    g.columns = (uint32_t(cam.width) + g.tile_size - 1) / g.tile_size;
+    g.rows = (uint32_t(cam.height) + g.tile_size - 1) / g.tile_size;
+    g.cycles.assign(size_t(g.columns) * g.rows, 0);
+    return g;
+}
+
 /// Values by walk position (`values[j]` of position positions[j], or of position j when
 /// `positions` is empty) laid out by scanline tile like TileCycles::cycles (0 elsewhere).
-std::vector<double> byScanlineTile(const Frame& f, const rgs::TileCycles& grid,
-                                   const std::vector<double>& values,
+std::vector<double> byScanlineTile(const Frame& f, const std::vector<double>& values,
                                    const std::vector<uint32_t>& positions) {
-    std::vector<uint32_t> tile_at(f.frame_tiles, 0);  // walk position -> scanline tile
-    const uint32_t side = grid.tile_size, width = uint32_t(f.pf.setup.prepared.camera.width);
-    for (size_t i = 0; i < f.pixel_pos.size(); ++i)
-        tile_at[f.pixel_pos[i]] = (uint32_t(i) / width / side) * grid.columns + uint32_t(i) % width / side;
-    std::vector<double> by_tile(grid.cycles.size(), 0.0);
-    for (size_t j = 0; j < values.size(); ++j)
-        by_tile[tile_at[positions.empty() ? j : positions[j]]] = values[j];
+    const rgs::TileCycles g = tileGrid(f);
+    const std::vector<uint32_t> order = rgs::tileOrder(f.pf.cc.chip.shading.tile_order, g.columns, g.rows);
+    std::vector<double> by_tile(g.cycles.size(), 0.0);
+    for (size_t j = 0; j < values.size(); ++j) by_tile[order[positions.empty() ? j : positions[j]]] = values[j];
     return by_tile;
 }
 
@@ -232,9 +240,9 @@ RunResult runCycle(const RunRequest& r) {
                       {"rows", tiles.rows},
                       {"cycles", tiles.cycles},
                       {"share_cycles",
-                       byScanlineTile(f, tiles, chip.tileShares()->cycles(),
+                       byScanlineTile(f, chip.tileShares()->cycles(),
                                       f.plan ? f.plan->positions : std::vector<uint32_t>{})}};
-        if (f.plan) j["tiles"]["golden_work"] = byScanlineTile(f, tiles, f.tile_work, {});
+        if (f.plan) j["tiles"]["golden_work"] = byScanlineTile(f, f.tile_work, {});
     }
     writeRunResults(j, r.out, chip.timeSeries(), stats, files, res.status);
     if (!outcome.completed) res.error = outcome.error;
@@ -296,17 +304,12 @@ RunResult runModel(const RunRequest& r) {
     }
     j["tiles"] = nullptr;      // the units' activity and the tiles' cycles need a clock
     if (timed.shares) {        // a sampled tlm run: its tiles' occupancy shares
-        rgs::TileCycles grid;
-        grid.tile_size = rgs::tileSide(cfg.shading.packet_rays);
-        const auto& cam = setup.prepared.camera;
-        grid.columns = (uint32_t(cam.width) + grid.tile_size - 1) / grid.tile_size;
-        grid.rows = (uint32_t(cam.height) + grid.tile_size - 1) / grid.tile_size;
-        grid.cycles.assign(size_t(grid.columns) * grid.rows, 0);
+        const rgs::TileCycles grid = tileGrid(f);
         j["tiles"] = {{"tile_size", grid.tile_size},
                       {"columns", grid.columns},
                       {"rows", grid.rows},
-                      {"share_cycles", byScanlineTile(f, grid, timed.shares->cycles(), f.plan->positions)},
-                      {"golden_work", byScanlineTile(f, grid, f.tile_work, {})}};
+                      {"share_cycles", byScanlineTile(f, timed.shares->cycles(), f.plan->positions)},
+                      {"golden_work", byScanlineTile(f, f.tile_work, {})}};
     }
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
