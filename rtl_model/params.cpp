@@ -68,18 +68,26 @@ std::optional<toml::table> parseValueText(const std::string& text) {
     }
 }
 
-size_t editDistance(const std::string& a, const std::string& b) {
+/// The edit distance of a and b if it is below `limit`, else `limit`: rows stop once every
+/// entry has reached the limit, and strings whose lengths differ by the limit are not compared
+/// (a "did you mean" over a few hundred keys is then a few thousand steps, not a million).
+size_t editDistanceBelow(const std::string& a, const std::string& b, size_t limit) {
+    const size_t gap = a.size() > b.size() ? a.size() - b.size() : b.size() - a.size();
+    if (gap >= limit) return limit;
     std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
     for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
     for (size_t i = 1; i <= a.size(); ++i) {
         cur[0] = i;
+        size_t row_min = cur[0];
         for (size_t j = 1; j <= b.size(); ++j) {
             size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
             cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+            row_min = std::min(row_min, cur[j]);
         }
+        if (row_min >= limit) return limit;
         std::swap(prev, cur);
     }
-    return prev[b.size()];
+    return std::min(prev[b.size()], limit);
 }
 
 bool isBareKey(const std::string& k) {
@@ -383,17 +391,7 @@ void ParamRegistry::loadTomlText(const std::string& text, const std::string& sou
     };
     ctx.unknown_message = [this](const std::string& k) {
         std::string msg = "unknown key '" + k + "'";
-        std::string best;
-        size_t best_d = 4;
-        for (const auto& [other, e] : entries_) {
-            size_t d = editDistance(k, other);
-            if (d < best_d) {
-                best_d = d;
-                best = other;
-            }
-        }
-        if (!best.empty()) msg += " (did you mean '" + best + "'?)";
-        return msg;
+        return msg + didYouMean(k);
     };
     ctx.assign = [this](const std::string& k, const std::string& value, const std::string& w) {
         entries_.at(k).assign(value, w);
@@ -417,6 +415,20 @@ void ParamRegistry::loadTomlFile(const std::string& path) {
     loadTomlText(text, path);
 }
 
+std::string ParamRegistry::didYouMean(const std::string& key) const {
+    // The nearest key within 3 edits, the first in key order among equals.
+    std::string best;
+    size_t best_d = 4;
+    for (const auto& entry : entries_) {
+        const size_t d = editDistanceBelow(key, entry.first, best_d);
+        if (d < best_d) {
+            best_d = d;
+            best = entry.first;
+        }
+    }
+    return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
 void ParamRegistry::set(const std::string& key_equals_value) {
     size_t eq = key_equals_value.find('=');
     if (eq == std::string::npos)
@@ -426,17 +438,7 @@ void ParamRegistry::set(const std::string& key_equals_value) {
     auto it = entries_.find(key);
     if (it == entries_.end()) {
         std::string msg = "--set: unknown key '" + key + "'";
-        std::string best;
-        size_t best_d = 4;
-        for (const auto& [other, e] : entries_) {
-            size_t d = editDistance(key, other);
-            if (d < best_d) {
-                best_d = d;
-                best = other;
-            }
-        }
-        if (!best.empty()) msg += " (did you mean '" + best + "'?)";
-        throw ConfigError(msg);
+        throw ConfigError(msg + didYouMean(key));
     }
     if (value.empty()) throw ConfigError("--set: " + key + ": missing value");
     // A TOML string ('lru' or "lru") reaches the assign function double-quoted; a bare word

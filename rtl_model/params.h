@@ -153,6 +153,8 @@ private:
     void addInteger(const std::string& key, T& field, int64_t def, int64_t lo, int64_t hi,
                     const std::string& unit, const std::string& description,
                     const IntRule& rule);
+    /// " (did you mean 'K'?)" for the key nearest an unknown `key`, or "" if none is near.
+    std::string didYouMean(const std::string& key) const;
     std::vector<ParamInfo> infos_;
     std::map<std::string, Entry> entries_;
 };
