@@ -24,6 +24,7 @@ DramDdr::DramDdr(const sc_core::sc_module_name& name, const DramConfig& cfg, Mem
         ch.banks.resize(size_t(cfg_.ranks) * cfg_.banks);
         ch.next_act_rank.assign(cfg_.ranks, 0);
         ch.bank_pending.resize(ch.banks.size());
+        ch.bank_head.assign(ch.banks.size(), UINT64_MAX);
     }
     perCycle(&cycle_);
     for (ChannelState& ch : channels_) perCycle(&ch.stats.queue_occupancy_sum);
@@ -72,7 +73,9 @@ void DramDdr::accept(uint32_t c) {
     r.resp.write = req.write;
     for (const Request& o : ch.queue)
         if (!o.performed && overlaps(o.req, r.req)) ++r.blockers;
-    ch.bank_pending[r.bank].push_back(r.seq);
+    std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
+    pending.push_back(r.seq);
+    ch.bank_head[r.bank] = pending.front();
     ch.queue.push_back(r);
 }
 
@@ -110,11 +113,6 @@ void DramDdr::respond(uint32_t c) {
     ch.queue.erase(best);
     --ch.completed;
 }
-
-bool DramDdr::blockedByOlder(const Request& r) const {
-    return r.blockers > 0;
-}
-
 
 bool DramDdr::rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const {
     for (const Request& r : ch.queue)
@@ -163,6 +161,7 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
         ch.next_done = std::min(ch.next_done, end);
         std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
         pending.erase(std::find(pending.begin(), pending.end(), r.seq));
+        ch.bank_head[r.bank] = pending.empty() ? UINT64_MAX : pending.front();
     }
 }
 
@@ -191,39 +190,48 @@ void DramDdr::issuePre(ChannelState& ch, uint32_t bank) {
 
 void DramDdr::schedule(uint32_t c) {
     ChannelState& ch = channels_[c];
-    bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
+    const bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
     // A request may be served if it has bursts left, waits for no older request to the same
     // bytes and, under FCFS, is its bank's oldest one with bursts left.
     auto eligible = [&](const Request& r) {
-        return r.bursts_left != 0 && !blockedByOlder(r) &&
-               (!fcfs || ch.bank_pending[r.bank].front() == r.seq);
+        return r.bursts_left != 0 && r.blockers == 0 && (!fcfs || ch.bank_head[r.bank] == r.seq);
     };
-    // 1. A column command that can issue now, oldest first.
+    // One pass in queue order (oldest first) finds both what rule 1 issues (the oldest eligible
+    // request whose column command can issue now) and what rule 2 would (the oldest eligible
+    // request whose ACT or PRE can issue now); rule 1 wins. No column command can issue while
+    // the channel's tCCD or its data bus forbids every request's.
+    const bool col_possible =
+        cycle_ >= ch.next_col_cmd &&
+        cycle_ + std::max(cfg_.tCL, cfg_.tCWL) >= ch.data_bus_free;
+    Request* act_pre = nullptr;
     for (Request& r : ch.queue) {
         if (!eligible(r)) continue;
-        if (colReady(ch, r)) {
+        if (col_possible && colReady(ch, r)) {
             issueCol(ch, r);
             return;
         }
+        if (act_pre) continue;
+        const Bank& b = ch.banks[r.bank];
+        if (!b.open) {
+            if (cycle_ >= b.next_act && cycle_ >= ch.next_act_rank[r.rank]) act_pre = &r;
+        } else if (b.row != r.row && cycle_ >= b.next_pre) {
+            if (fcfs || !rowWanted(ch, r.bank, b.row)) act_pre = &r;
+        }
+        if (act_pre && !col_possible) break;  // nothing later can take rule 1's place
     }
     // 2. The ACT or PRE the oldest eligible request needs, if it can issue now.
-    for (Request& r : ch.queue) {
-        if (!eligible(r)) continue;
-        Bank& b = ch.banks[r.bank];
-        if (!b.open) {
-            if (cycle_ >= b.next_act && cycle_ >= ch.next_act_rank[r.rank]) {
-                issueAct(ch, r);
-                return;
-            }
-        } else if (b.row != r.row && cycle_ >= b.next_pre) {
-            if (!fcfs && rowWanted(ch, r.bank, b.row)) continue;
+    if (act_pre) {
+        Request& r = *act_pre;
+        if (!ch.banks[r.bank].open) {
+            issueAct(ch, r);
+        } else {
             issuePre(ch, r.bank);
             if (!r.served) {
                 r.served = true;
                 ++ch.stats.row_conflicts;
             }
-            return;
         }
+        return;
     }
     // 3. Closed-row policy: precharge a bank whose open row nobody queued wants.
     if (cfg_.row_policy == DramRowPolicy::Closed) {

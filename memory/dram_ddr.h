@@ -100,6 +100,7 @@ class DramDdr : public Dram {
         /// Per bank: the seq of its queued requests with bursts left, oldest first (the index
         /// behind the FCFS rule: only a bank's oldest such request may be served).
         std::vector<std::deque<uint64_t>> bank_pending;
+        std::vector<uint64_t> bank_head;  ///< per bank: bank_pending's front (UINT64_MAX: none)
         uint32_t completed = 0;  ///< queued requests with every burst issued (to answer)
         uint64_t next_done = 0;  ///< no complete request's data ends before this cycle
         uint64_t next_col_cmd = 0;            ///< tCCD
@@ -111,7 +112,6 @@ class DramDdr : public Dram {
     void accept(uint32_t c);
     void respond(uint32_t c);
     void schedule(uint32_t c);
-    bool blockedByOlder(const Request& r) const;
     bool rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const;
     bool colReady(const ChannelState& ch, const Request& r) const;
     void issueCol(ChannelState& ch, Request& r);
