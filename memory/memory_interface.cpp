@@ -45,6 +45,8 @@ MemoryInterface::MemoryInterface(const sc_core::sc_module_name& name,
         response_arbiters_.emplace_back(dram_.channels(), rtl::ArbiterPolicy::RoundRobin);
     channel_stats_.resize(dram_.channels());
     requester_stats_.resize(requests_.size());
+    for (size_t r = 0; r < requests_.size(); ++r)
+        requests_[r]->trackItemsIn(&requests_with_items_, uint64_t(1) << r, !requests_[r]->peekAll().empty());
     perCycle(&cycle_);  // the stall and full-crossing counts repeat in repeatOwn()
     SC_METHOD(tick);
     sensitive << clk.pos();
@@ -62,7 +64,13 @@ void MemoryInterface::forwardRequests() {
     std::vector<uint64_t>& want = want_;  // per DRAM channel: requesters' bits
     want.assign(dram_.channels(), 0);
     uint64_t waiting = 0, full = 0;
-    for (uint32_t r = 0; r < n; ++r) {
+    // The requesters with a request (the first edge looks at every channel, which makes the
+    // interface their consumer: rtl_model/channel.h).
+    const uint64_t candidates =
+        looked_at_all_ ? requests_with_items_ : (n == 64 ? ~uint64_t(0) : (uint64_t(1) << n) - 1);
+    looked_at_all_ = true;
+    for (uint64_t cm = candidates; cm; cm &= cm - 1) {
+        const uint32_t r = uint32_t(__builtin_ctzll(cm));
         if (!requests_[r]->canPop()) continue;
         const rtl::MemRequest& q = requests_[r]->front();
         if (q.size == 0 || q.size > rtl::kMaxLineBytes || !map_.withinBlock(q.addr, q.size))

@@ -138,6 +138,8 @@ class MemoryInterface : public sc_core::sc_module, public rtl::Clocked {
     std::vector<MemIfRequesterStats> requester_stats_;
     uint64_t cycle_ = 0;
     std::vector<uint64_t> want_, offers_;  ///< scratch of forwardRequests / returnResponses
+    uint64_t requests_with_items_ = 0;  ///< bit r: requests[r] holds committed items
+    bool looked_at_all_ = false;        ///< the first edge looked at every request channel
     uint64_t last_waiting_ = 0;  ///< requesters that waited at the last edge (stall_cycles)
     uint64_t last_full_ = 0;     ///< DRAM channels whose crossing was full at the last edge
     void repeatOwn(uint64_t n) override;

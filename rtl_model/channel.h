@@ -80,8 +80,24 @@ class ChannelBase : public sc_core::sc_prim_channel {
         if (committed_pops_) room_watched_ = false;
     }
 
+    /// Keeps bit `bit` of `*mask` equal to "the channel holds committed items", from now on
+    /// and after every commit: a consumer of many channels then visits only those with items
+    /// (its first look at each still counts it among the channel's ends: see touch()).
+    void trackItemsIn(uint64_t* mask, uint64_t bit, bool has_items) {
+        items_mask_ = mask;
+        items_bit_ = bit;
+        noteItems(has_items);
+    }
+
   protected:
     explicit ChannelBase(const char* name) : sc_core::sc_prim_channel(name) {}
+    void noteItems(bool has_items) {
+        if (!items_mask_) return;
+        if (has_items)
+            *items_mask_ |= items_bit_;
+        else
+            *items_mask_ &= ~items_bit_;
+    }
     void touch(uint8_t role) const {
         if (current && (current != last_toucher_ || !(last_roles_ & role))) noteEnd(role);
     }
@@ -115,6 +131,8 @@ class ChannelBase : public sc_core::sc_prim_channel {
         ends_.push_back({current, role});
         last_roles_ = role;
     }
+    uint64_t* items_mask_ = nullptr;  ///< trackItemsIn()
+    uint64_t items_bit_ = 0;
     mutable std::vector<End> ends_;
     mutable Clocked* last_toucher_ = nullptr;
     mutable uint8_t last_roles_ = 0;
@@ -204,6 +222,7 @@ protected:
         staged_ = 0;
         update_requested_ = false;
         if (count_ > counters_.max_occupancy) counters_.max_occupancy = count_;
+        noteItems(count_ != 0);
     }
 
 private:
