@@ -12,8 +12,13 @@
 # (2 GiB), with the reproducer in fuzz-findings/TARGET/ (crash-*, leak-*, timeout-*, oom-*).
 # Replay one with build/fuzz/rtsim_fuzz_replay TARGET FILE; once fixed, copy it to
 # tests/data/fuzz/TARGET/ so that the default test tier keeps it fixed.
-# Each run appends a line of JSON (target, seconds, executions, findings) to
+# Each run appends a line of JSON (target, seconds it ran, executions, findings) to
 # fuzz-findings/runs.jsonl.
+#
+# Environment: RTSIM_FUZZ_RUNS=N stops after N executions (or SECONDS, whichever comes first);
+# RTSIM_FUZZ_JOB=NAME lets several runs of one target share its corpus at once, each with its
+# own seeds folder and log (fuzz-findings/TARGET/last-run-NAME.log); RTSIM_FUZZ_RSS_MB sets the
+# memory limit (default 4096).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 build="$root/build/fuzz"
@@ -42,7 +47,8 @@ list_targets() {
 
 fuzz_one() {
   local target=$1 seconds=$2
-  local seeds="$build/seeds/$target" corpus="$build/corpus/$target" findings="$root/fuzz-findings/$target"
+  local job=${RTSIM_FUZZ_JOB:+-$RTSIM_FUZZ_JOB}
+  local seeds="$build/seeds/$target$job" corpus="$build/corpus/$target" findings="$root/fuzz-findings/$target"
   mkdir -p "$corpus" "$findings"
   rm -rf "$seeds"
   # Inputs up to 4 KiB (glTF and traces: 16 KiB; the glTF samples hold base64 buffers):
@@ -52,16 +58,16 @@ fuzz_one() {
   local max_len=4096
   case $target in gltf|glb|ray_trace|mem_trace) max_len=16384 ;; esac
   python3 "$root/scripts/fuzz_seeds.py" "$target" "$seeds" --rtsim "$build/rtsim" --max-bytes "$max_len" >&2
-  local log="$findings/last-run.log" started="$findings/.started"
+  local log="$findings/last-run$job.log" started="$findings/.started$job"
   touch "$started"
   echo "fuzz: $target for $seconds s (log: $log)" >&2
-  local status=0
+  local status=0 t0=$SECONDS
   # leak detection on, 10 s an input, RTSIM_FUZZ_RSS_MB of memory (default 4 GiB: the ASan and
   # libFuzzer runtime's own memory grows about 10 KB an execution on nff, while rtsim's heap, in
   # the replay driver, stays flat; README "Fuzzing").
   RTSIM_FUZZ_TARGET=$target ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 \
     UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$build/rtsim_fuzz" -max_total_time="$seconds" -timeout=10 -rss_limit_mb="${RTSIM_FUZZ_RSS_MB:-4096}" \
+    "$build/rtsim_fuzz" -max_total_time="$seconds" ${RTSIM_FUZZ_RUNS:+-runs=$RTSIM_FUZZ_RUNS} -timeout=10 -rss_limit_mb="${RTSIM_FUZZ_RSS_MB:-4096}" \
     -max_len="$max_len" -print_final_stats=1 -close_fd_mask=1 \
     -artifact_prefix="$findings/" "$corpus" "$seeds" >"$log" 2>&1 || status=$?
   local execs found
@@ -69,9 +75,9 @@ fuzz_one() {
   # Reproducers written by this run (older ones in the folder are earlier runs').
   found=$(find "$findings" -maxdepth 1 -type f -newer "$started" \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
   printf '{"target": "%s", "seconds": %s, "executions": %s, "status": %s, "findings": %s, "corpus": %s}\n' \
-    "$target" "$seconds" "${execs:-0}" "$status" "$found" "$(find "$corpus" -type f | wc -l)" \
+    "$target" "$((SECONDS - t0))" "${execs:-0}" "$status" "$found" "$(find "$corpus" -type f | wc -l)" \
     >>"$root/fuzz-findings/runs.jsonl"
-  echo "fuzz: $target: ${execs:-0} executions in $seconds s, exit $status, $found new reproducer(s) in $findings" >&2
+  echo "fuzz: $target: ${execs:-0} executions in $((SECONDS - t0)) s, exit $status, $found new reproducer(s) in $findings" >&2
   if ((status != 0)); then
     grep -m1 -E 'ERROR: |==[0-9]+==|runtime error|Test unit written' "$log" >&2 || tail -20 "$log" >&2
     grep -E 'Test unit written to' "$log" >&2 || true
@@ -81,7 +87,7 @@ fuzz_one() {
 
 case "${1:-}" in
   --list) list_targets ;;
-  ""|-h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  ""|-h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
   *)
     [[ $# -eq 2 && $2 =~ ^[0-9]+$ ]] || { echo "usage: scripts/fuzz.sh TARGET|all SECONDS | --list" >&2; exit 2; }
     build_fuzz
