@@ -46,7 +46,7 @@ MemoryInterface::MemoryInterface(const sc_core::sc_module_name& name,
     channel_stats_.resize(dram_.channels());
     requester_stats_.resize(requests_.size());
     for (size_t r = 0; r < requests_.size(); ++r)
-        requests_[r]->trackItemsIn(&requests_with_items_, uint64_t(1) << r, !requests_[r]->peekAll().empty());
+        requests_[r]->trackItemsIn(&requests_with_items_, uint64_t(1) << r);
     perCycle(&cycle_);  // the stall and full-crossing counts repeat in repeatOwn()
     SC_METHOD(tick);
     sensitive << clk.pos();

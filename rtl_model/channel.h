@@ -80,17 +80,13 @@ class ChannelBase : public sc_core::sc_prim_channel {
         if (committed_pops_) room_watched_ = false;
     }
 
-    /// Keeps bit `bit` of `*mask` equal to "the channel holds committed items", from now on
-    /// and after every commit: a consumer of many channels then visits only those with items
-    /// (its first look at each still counts it among the channel's ends: see touch()).
-    void trackItemsIn(uint64_t* mask, uint64_t bit, bool has_items) {
-        items_mask_ = mask;
-        items_bit_ = bit;
-        noteItems(has_items);
-    }
-
   protected:
     explicit ChannelBase(const char* name) : sc_core::sc_prim_channel(name) {}
+    void setItemsMask(uint64_t* mask, uint64_t bit) {
+        items_mask_ = mask;
+        items_bit_ = bit;
+    }
+    /// trackItemsIn()'s bit: set while the channel holds committed items.
     void noteItems(bool has_items) {
         if (!items_mask_) return;
         if (has_items)
@@ -131,7 +127,7 @@ class ChannelBase : public sc_core::sc_prim_channel {
         ends_.push_back({current, role});
         last_roles_ = role;
     }
-    uint64_t* items_mask_ = nullptr;  ///< trackItemsIn()
+    uint64_t* items_mask_ = nullptr;  ///< Channel::trackItemsIn()
     uint64_t items_bit_ = 0;
     mutable std::vector<End> ends_;
     mutable Clocked* last_toucher_ = nullptr;
@@ -195,6 +191,14 @@ public:
     }
 
     const ChannelCounters& counters() const { return counters_; }
+
+    /// Keeps bit `bit` of `*mask` equal to "the channel holds committed items", from now on
+    /// and after every commit: a consumer of many channels then visits only those with items
+    /// (its first look at each still counts it among the channel's ends: see touch()).
+    void trackItemsIn(uint64_t* mask, uint64_t bit) {
+        setItemsMask(mask, bit);
+        noteItems(count_ != 0);
+    }
 
     /// Called once per cycle by the clock's observer (sim/) so that occupancy statistics count
     /// idle cycles too; harmless if never called.
