@@ -63,7 +63,7 @@ TEST(DiskSpace, TracesThatCannotFitAreRefusedBeforeTheRun) {
     const std::string dir = test::makeTempDir("disk_trace");
     const uint64_t free = traces::freeDiskBytes(dir + "/x");
     const std::string base = "run cornell --width 16 --height 16 --no-cache ";
-    for (const std::string trace : {"--mem-trace " + dir + "/m/mem.rtmt", "--record-rays " + dir + "/r/rays.rtrays"}) {
+    for (const std::string& trace : {"--mem-trace " + dir + "/m/mem.rtmt", "--record-rays " + dir + "/r/rays.rtrays"}) {
         const std::string out = dir + (trace[2] == 'm' ? "/m" : "/r");
         const auto r = test::runShell("RTSIM_DISK_RESERVE_BYTES=" + std::to_string(free + (1ull << 30)) + " " +
                                       test::rtsimBinary() + " " + base + trace + " --out " + out);

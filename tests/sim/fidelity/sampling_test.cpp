@@ -305,7 +305,9 @@ TEST(SampledRun, FunctionalWarmingWarmsTheCachesNotTheImage) {
         const nlohmann::json cold = runCornell("sampled_cold", base, 0, size);
         const nlohmann::json warm = runCornell("sampled_warm", base + " --sample-warming 32", 0, size);
         ASSERT_TRUE(cold.is_object() && warm.is_object());
-        if (mode.empty()) EXPECT_TRUE(warm["comparison"]["bit_exact"].get<bool>());
+        if (mode.empty()) {
+            EXPECT_TRUE(warm["comparison"]["bit_exact"].get<bool>());
+        }
         EXPECT_EQ(warm["sampling"]["rendered_tiles"], cold["sampling"]["rendered_tiles"]);
         uint64_t cold_hits = 0, warm_hits = 0;
         for (const char* c : {"node", "list", "triangle", "shading"}) {
