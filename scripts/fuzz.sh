@@ -8,8 +8,9 @@
 # Builds the `fuzz` preset when needed (clang: scripts/install-deps.sh --fuzz), writes the seed
 # corpus (scripts/fuzz_seeds.py: shared scenes, configs, test data, recorded traces) into
 # build/fuzz/seeds/TARGET, keeps the corpus it grows in build/fuzz/corpus/TARGET, and exits
-# non-zero on any crash, leak, sanitizer report, timeout (10 s an input) or out-of-memory
-# (2 GiB), with the reproducer in fuzz-findings/TARGET/ (crash-*, leak-*, timeout-*, oom-*).
+# non-zero on any crash, leak, sanitizer report, timeout (10 s an input, wall-clock time) or
+# out-of-memory (RTSIM_FUZZ_RSS_MB, default 4 GiB), with the reproducer in
+# fuzz-findings/TARGET/ (crash-*, leak-*, timeout-*, oom-*).
 # Replay one with build/fuzz/rtsim_fuzz_replay TARGET FILE; once fixed, copy it to
 # tests/data/fuzz/TARGET/ so that the default test tier keeps it fixed.
 # Each run appends a line of JSON (target, seconds it ran, executions, findings) to
@@ -58,8 +59,7 @@ fuzz_one() {
   local max_len=4096
   case $target in gltf|glb|ray_trace|mem_trace) max_len=16384 ;; esac
   python3 "$root/scripts/fuzz_seeds.py" "$target" "$seeds" --rtsim "$build/rtsim" --max-bytes "$max_len" >&2
-  local log="$findings/last-run$job.log" started="$findings/.started$job"
-  touch "$started"
+  local log="$findings/last-run$job.log"
   echo "fuzz: $target for $seconds s (log: $log)" >&2
   local status=0 t0=$SECONDS
   # leak detection on, 10 s an input, RTSIM_FUZZ_RSS_MB of memory (default 4 GiB: the ASan and
@@ -72,8 +72,9 @@ fuzz_one() {
     -artifact_prefix="$findings/" "$corpus" "$seeds" >"$log" 2>&1 || status=$?
   local execs found
   execs=$(grep -oP 'stat::number_of_executed_units:\s*\K[0-9]+' "$log" | tail -1 || true)
-  # Reproducers written by this run (older ones in the folder are earlier runs').
-  found=$(find "$findings" -maxdepth 1 -type f -newer "$started" \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' -o -name 'oom-*' \) | wc -l)
+  # Reproducers written by this run, as its own log names them (another job of the same target
+  # may write into the folder at the same time).
+  found=$(grep -c 'Test unit written to' "$log" || true)
   printf '{"target": "%s", "seconds": %s, "executions": %s, "status": %s, "findings": %s, "corpus": %s}\n' \
     "$target" "$((SECONDS - t0))" "${execs:-0}" "$status" "$found" "$(find "$corpus" -type f | wc -l)" \
     >>"$root/fuzz-findings/runs.jsonl"
