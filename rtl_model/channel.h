@@ -82,11 +82,7 @@ class ChannelBase : public sc_core::sc_prim_channel {
 
   protected:
     explicit ChannelBase(const char* name) : sc_core::sc_prim_channel(name) {}
-    void setItemsMask(uint64_t* mask, uint64_t bit) {
-        items_mask_ = mask;
-        items_bit_ = bit;
-    }
-    /// trackItemsIn()'s bit: set while the channel holds committed items.
+    /// Channel::trackItemsIn()'s bit: set while the channel holds committed items.
     void noteItems(bool has_items) {
         if (!items_mask_) return;
         if (has_items)
@@ -114,6 +110,8 @@ class ChannelBase : public sc_core::sc_prim_channel {
             request_update();
     }
     bool update_requested_ = false;
+    uint64_t* items_mask_ = nullptr;  ///< Channel::trackItemsIn()
+    uint64_t items_bit_ = 0;
 
   private:
     void noteEnd(uint8_t role) const {
@@ -127,8 +125,6 @@ class ChannelBase : public sc_core::sc_prim_channel {
         ends_.push_back({current, role});
         last_roles_ = role;
     }
-    uint64_t* items_mask_ = nullptr;  ///< Channel::trackItemsIn()
-    uint64_t items_bit_ = 0;
     mutable std::vector<End> ends_;
     mutable Clocked* last_toucher_ = nullptr;
     mutable uint8_t last_roles_ = 0;
@@ -196,7 +192,8 @@ public:
     /// and after every commit: a consumer of many channels then visits only those with items
     /// (its first look at each still counts it among the channel's ends: see touch()).
     void trackItemsIn(uint64_t* mask, uint64_t bit) {
-        setItemsMask(mask, bit);
+        items_mask_ = mask;
+        items_bit_ = bit;
         noteItems(count_ != 0);
     }
 
