@@ -49,6 +49,7 @@
 #include "intersection_unit/iu_config.h"
 #include "rtl_model/channel.h"
 #include "rtl_model/clocked.h"
+#include "rtl_model/fifo.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/unit_activity.h"
@@ -142,7 +143,7 @@ private:
     const rtl::RayBuffer& rays_;
     std::vector<Slot> slots_;
     std::deque<int> complete_order_;  ///< slots with complete records, oldest first
-    std::deque<InFlight> pipe_;       ///< results in the test pipeline, oldest first
+    rtl::Fifo<InFlight> pipe_;        ///< results in the test pipeline, oldest first
     uint64_t pipe_clock_ = 0;         ///< cycles the pipeline advanced (not frozen by a full output)
     bool frozen_ = false;             ///< this cycle: the pipe froze (its oldest result had no room)
     IntersectionUnitStats stats_;

@@ -44,7 +44,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
@@ -58,6 +57,7 @@
 #include "memory/replacement.h"
 #include "rtl_model/channel.h"
 #include "rtl_model/clocked.h"
+#include "rtl_model/fifo.h"
 #include "rtl_model/payloads.h"
 
 namespace rtsim::rtl {
@@ -209,7 +209,7 @@ private:
     /// Response buffer (the data pipeline and output queue), completion order. Not an
     /// rtl::DelayLine: a fill completes up to mshr_targets requests in one cycle, more than a
     /// delay line's fixed width, and each entry only needs its ready cycle.
-    std::deque<PendingResponse> responses_;
+    rtl::Fifo<PendingResponse> responses_;
     bool fill_waiting_ = false;              ///< a fill waits for response-buffer room
     uint64_t cycle_ = 0;
     FunctionalRead read_below_;

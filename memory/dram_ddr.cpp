@@ -25,6 +25,9 @@ DramDdr::DramDdr(const sc_core::sc_module_name& name, const DramConfig& cfg, Mem
         ch.next_act_rank.assign(cfg_.ranks, 0);
         ch.bank_pending.resize(ch.banks.size());
         ch.bank_head.assign(ch.banks.size(), UINT64_MAX);
+        ch.slots.resize(cfg_.queue_depth);
+        for (uint32_t k = cfg_.queue_depth; k > 0; --k) ch.free_slots.push_back(k - 1);
+        ch.queue.reserve(cfg_.queue_depth);
     }
     perCycle(&cycle_);
     for (ChannelState& ch : channels_) perCycle(&ch.stats.queue_occupancy_sum);
@@ -55,7 +58,9 @@ void DramDdr::accept(uint32_t c) {
                                " bytes at " + std::to_string(req.addr) + " on channel " +
                                std::to_string(c) + " does not fit one interleave block of it");
     DramLocation loc = map_.decode(req.addr);
-    Request r;
+    const uint32_t slot = ch.free_slots.back();
+    Request& r = ch.slots[slot];
+    r = Request{};
     r.req = req;
     r.seq = next_seq_++;
     r.rank = loc.rank;
@@ -71,12 +76,15 @@ void DramDdr::accept(uint32_t c) {
     r.resp.tag = req.tag;
     r.resp.source = req.source;
     r.resp.write = req.write;
-    for (const Request& o : ch.queue)
+    for (const uint32_t k : ch.queue) {
+        const Request& o = ch.slots[k];
         if (!o.performed && overlaps(o.req, r.req)) ++r.blockers;
+    }
     std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
     pending.push_back(r.seq);
     ch.bank_head[r.bank] = pending.front();
-    ch.queue.push_back(r);
+    ch.free_slots.pop_back();
+    ch.queue.push_back(slot);
 }
 
 void DramDdr::respond(uint32_t c) {
@@ -85,19 +93,22 @@ void DramDdr::respond(uint32_t c) {
     if (ch.completed == 0 || cycle_ < ch.next_done || !out.canPush()) return;
     // The earliest data end among the complete requests (the first in queue order of equal
     // ones), and the next one after it (next_done: no answer is due before it).
-    auto best = ch.queue.end();
+    const Request* best = nullptr;
+    size_t best_at = 0;
     uint64_t second = UINT64_MAX;
-    for (auto it = ch.queue.begin(); it != ch.queue.end(); ++it) {
-        if (it->bursts_left != 0) continue;
-        if (best == ch.queue.end() || it->done < best->done) {
-            if (best != ch.queue.end()) second = best->done;
-            best = it;
+    for (size_t i = 0; i < ch.queue.size(); ++i) {
+        const Request& q = ch.slots[ch.queue[i]];
+        if (q.bursts_left != 0) continue;
+        if (!best || q.done < best->done) {
+            if (best) second = best->done;
+            best = &q;
+            best_at = i;
         } else {
-            second = std::min(second, it->done);
+            second = std::min(second, q.done);
         }
     }
-    if (best == ch.queue.end() || best->done > cycle_) {
-        ch.next_done = best == ch.queue.end() ? UINT64_MAX : best->done;
+    if (!best || best->done > cycle_) {
+        ch.next_done = best ? best->done : UINT64_MAX;
         return;
     }
     ch.next_done = second;
@@ -110,13 +121,16 @@ void DramDdr::respond(uint32_t c) {
         ++ch.stats.reads;
         ch.stats.bytes_read += r.req.size;
     }
-    ch.queue.erase(best);
+    ch.free_slots.push_back(ch.queue[best_at]);
+    ch.queue.erase(ch.queue.begin() + std::ptrdiff_t(best_at));
     --ch.completed;
 }
 
 bool DramDdr::rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const {
-    for (const Request& r : ch.queue)
+    for (const uint32_t k : ch.queue) {
+        const Request& r = ch.slots[k];
         if (r.bursts_left != 0 && r.bank == bank && r.row == row) return true;
+    }
     return false;
 }
 
@@ -147,8 +161,10 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
     }
     if (!r.performed) {
         r.performed = true;
-        for (Request& y : ch.queue)
+        for (const uint32_t k : ch.queue) {
+            Request& y = ch.slots[k];
             if (y.seq > r.seq && overlaps(r.req, y.req)) --y.blockers;
+        }
         if (write)
             memory_.write(r.req.addr, r.req.size, r.req.data.data());
         else
@@ -204,7 +220,8 @@ void DramDdr::schedule(uint32_t c) {
         cycle_ >= ch.next_col_cmd &&
         cycle_ + std::max(cfg_.tCL, cfg_.tCWL) >= ch.data_bus_free;
     Request* act_pre = nullptr;
-    for (Request& r : ch.queue) {
+    for (const uint32_t k : ch.queue) {
+        Request& r = ch.slots[k];
         if (!eligible(r)) continue;
         if (col_possible && colReady(ch, r)) {
             issueCol(ch, r);
@@ -265,8 +282,8 @@ uint64_t DramDdr::quietCycles() const {
         flip.at(ch.next_col_cmd);
         flip.at(minus(ch.data_bus_free, cfg_.tCL));   // cycle_ + tCL >= data_bus_free
         flip.at(minus(ch.data_bus_free, cfg_.tCWL));  // cycle_ + tCWL >= data_bus_free
-        for (const Request& r : ch.queue)
-            if (r.bursts_left == 0) flip.at(r.done);  // answered once done <= cycle_
+        for (const uint32_t k : ch.queue)
+            if (ch.slots[k].bursts_left == 0) flip.at(ch.slots[k].done);  // answered once done <= cycle_
     }
     return flip.quietCycles();
 }

@@ -96,7 +96,11 @@ class DramDdr : public Dram {
     struct ChannelState {
         std::vector<Bank> banks;
         std::vector<uint64_t> next_act_rank;  ///< tRRD per rank
-        std::deque<Request> queue;            ///< oldest first
+        /// The queued requests: queue_depth slots (a request stays in its slot while queued,
+        /// so the line-sized payloads are not moved), the free ones, and the queue's order.
+        std::vector<Request> slots;
+        std::vector<uint32_t> free_slots;
+        std::vector<uint32_t> queue;  ///< slots, oldest first
         /// Per bank: the seq of its queued requests with bursts left, oldest first (the index
         /// behind the FCFS rule: only a bank's oldest such request may be served).
         std::vector<std::deque<uint64_t>> bank_pending;
