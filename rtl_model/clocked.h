@@ -19,6 +19,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -60,15 +61,18 @@ class Clocked {
     // ---- used by the Scheduler --------------------------------------------------------------
     /// Remembers the perCycle() counters before an edge.
     void markCounters() {
-        for (size_t i = 0; i < per_cycle_.size(); ++i) before_[i] = *per_cycle_[i];
+        for (const Span& s : spans_)
+            std::memcpy(&before_[s.at], s.first, s.n * sizeof(uint64_t));
     }
     /// After the edge: the increments it made become the repeat of a quiet cycle.
     void settleCounters() {
-        for (size_t i = 0; i < per_cycle_.size(); ++i) step_[i] = *per_cycle_[i] - before_[i];
+        for (const Span& s : spans_)
+            for (uint32_t k = 0; k < s.n; ++k) step_[s.at + k] = at(s, k) - before_[s.at + k];
     }
     /// Accounts `n` quiet cycles not run: each perCycle() counter grows n times its last step.
     void repeatQuiet(uint64_t n) {
-        for (size_t i = 0; i < per_cycle_.size(); ++i) *per_cycle_[i] += step_[i] * n;
+        for (const Span& s : spans_)
+            for (uint32_t k = 0; k < s.n; ++k) at(s, k) += step_[s.at + k] * n;
         repeatOwn(n);
     }
 
@@ -79,9 +83,14 @@ class Clocked {
 
   public:
     /// Declares a counter that a quiet edge may increment (call in the constructor; the counter
-    /// must stay at its address for the process's life).
+    /// must stay at its address for the process's life). Counters declared one after another
+    /// at adjacent addresses (the fields of a counter struct) form one span, copied at once.
     void perCycle(uint64_t* counter) {
-        per_cycle_.push_back(counter);
+        unsigned char* b = reinterpret_cast<unsigned char*>(counter);
+        if (!spans_.empty() && spans_.back().first + spans_.back().n * sizeof(uint64_t) == b)
+            ++spans_.back().n;
+        else
+            spans_.push_back({b, 1, uint32_t(before_.size())});
         before_.push_back(0);
         step_.push_back(0);
     }
@@ -89,7 +98,16 @@ class Clocked {
   private:
     friend class Scheduler;
     size_t sched_index_ = SIZE_MAX;  ///< its entry in the Scheduler driving it
-    std::vector<uint64_t*> per_cycle_;
+    /// perCycle() counters: n adjacent ones from `first`, their values at before_[at...].
+    struct Span {
+        unsigned char* first;
+        uint32_t n;
+        uint32_t at;
+    };
+    static uint64_t& at(const Span& s, uint32_t k) {
+        return *reinterpret_cast<uint64_t*>(s.first + k * sizeof(uint64_t));
+    }
+    std::vector<Span> spans_;
     std::vector<uint64_t> before_, step_;
 };
 

@@ -26,6 +26,7 @@ int Scheduler::addDomain(sc_core::sc_time period) {
     if (d.period == 0) throw std::invalid_argument(std::string(name()) + ": zero clock period");
     domains_.push_back(d);
     next_edge_.push_back(0);
+    next_edge_time_.push_back(0);
     return int(domains_.size()) - 1;
 }
 
@@ -63,12 +64,19 @@ void Scheduler::catchUp(uint64_t cycle) {
         if (pr.domain == observed_) catchUpProcess(pr, cycle);
 }
 
-uint64_t Scheduler::nextTime() {
+uint64_t Scheduler::earliestWake() {
     // The calendar holds an entry for every wake time set; entries no longer a process's wake
     // time are dropped here.
     while (!calendar_.empty() && calendar_.top().time != wake_time_[calendar_.top().proc])
         calendar_.pop();
     uint64_t best = calendar_.empty() ? kNever : calendar_.top().time;
+    for (size_t d = 0; d < domains_.size(); ++d)
+        if (soon_any_[d]) best = std::min(best, next_edge_time_[d]);
+    return best;
+}
+
+uint64_t Scheduler::nextTime() {
+    uint64_t best = earliestWake();
     if (observer_) {
         const Domain& o = domains_[size_t(observed_)];
         if (neg_cycle_ != kNever) best = std::min(best, neg_cycle_ * o.period + o.neg);
@@ -81,6 +89,10 @@ uint64_t Scheduler::nextTime() {
 
 void Scheduler::run() {
     try {
+        words_ = (procs_.size() + 63) / 64;
+        soon_.assign(domains_.size() * words_, 0);
+        soon_any_.assign(domains_.size(), 0);
+        due_bits_.assign(words_, 0);
         if (observer_) {
             next_must_ = observer_->mustSee(0);
             next_sync_ = observer_->syncCycle(0);
@@ -101,10 +113,10 @@ void Scheduler::run() {
                 while (next_yield_ <= t) next_yield_ += yield_every_;
             }
             now_ = t;
-            step(t);
+            step(t);  // (now_ may move on to the falling edge it saw)
             if (stopped_) {
-                syncTime(t);
-                stop_time_ = t;
+                syncTime(now_);
+                stop_time_ = now_;
                 sc_core::sc_stop();
                 return;
             }
@@ -123,23 +135,53 @@ void Scheduler::run() {
 void Scheduler::setWake(size_t i, uint64_t cycle) {
     procs_[i].wake = cycle;
     wake_time_[i] = edgeTime(procs_[i].domain, cycle);
-    if (cycle != kNever) calendar_.push({wake_time_[i], uint32_t(i)});
+    if (cycle == kNever) return;
+    const size_t d = size_t(procs_[i].domain);
+    if (cycle == next_edge_[d]) {  // the common case: the next edge
+        soon_[d * words_ + i / 64] |= uint64_t(1) << (i % 64);
+        soon_any_[d] = 1;
+    } else {
+        calendar_.push({wake_time_[i], uint32_t(i)});
+    }
 }
 
 void Scheduler::step(uint64_t t) {
     uint64_t obs_cycle = kNever;
     bool obs_ran = false;
     watched_now_.clear();
-    // The processes due now, in the order they were added (as SystemC runs them).
-    due_.clear();
+    // The processes due now: the next-edge sets of the domains with an edge now, and the
+    // calendar's entries for now; run in the order they were added (as SystemC runs them).
+    for (size_t d = 0; d < domains_.size(); ++d) {
+        if (next_edge_time_[d] != t || !soon_any_[d]) continue;
+        uint64_t* set = &soon_[d * words_];
+        for (size_t w = 0; w < words_; ++w) {
+            due_bits_[w] |= set[w];
+            set[w] = 0;
+        }
+        soon_any_[d] = 0;
+    }
     while (!calendar_.empty() && calendar_.top().time == t) {
         const uint32_t i = calendar_.top().proc;
         calendar_.pop();
-        if (wake_time_[i] != t) continue;  // stale
-        wake_time_[i] = kRunning;          // a second entry for the same time is stale now
-        due_.push_back(i);
+        if (wake_time_[i] == t) due_bits_[i / 64] |= uint64_t(1) << (i % 64);  // else stale
     }
-    std::sort(due_.begin(), due_.end());
+    due_.clear();
+    for (size_t w = 0; w < words_; ++w) {
+        for (uint64_t m = due_bits_[w]; m; m &= m - 1) {
+            const uint32_t i = uint32_t(w * 64 + unsigned(__builtin_ctzll(m)));
+            wake_time_[i] = kRunning;  // any other calendar entry for now is stale
+            due_.push_back(i);
+        }
+        due_bits_[w] = 0;
+    }
+    // Each domain's next edge after t: where the processes run now and the ends of the
+    // channels they change wake next.
+    for (size_t d = 0; d < domains_.size(); ++d) {
+        if (t < next_edge_time_[d]) continue;
+        const uint64_t p = domains_[d].period;
+        next_edge_[d] = t - next_edge_time_[d] < p ? next_edge_[d] + 1 : t / p + 1;
+        next_edge_time_[d] = next_edge_[d] * p;
+    }
     for (const uint32_t i : due_) {
         Process& pr = procs_[i];
         const uint64_t c = pr.wake;
@@ -166,8 +208,6 @@ void Scheduler::step(uint64_t t) {
     }
     // The update phase: commit, and wake every end of a changed channel for its next edge
     // (each domain's next edge after t).
-    if (!pending_.empty())
-        for (size_t d = 0; d < domains_.size(); ++d) next_edge_[d] = t / domains_[d].period + 1;
     for (ChannelBase* ch : pending_) {
         ch->commit();
         for (const ChannelBase::End& e : ch->ends()) {
@@ -181,7 +221,8 @@ void Scheduler::step(uint64_t t) {
     pending_.clear();
     if (!observer_) return;
     const Domain& o = domains_[size_t(observed_)];
-    if (t % o.period == 0) obs_cycle = t / o.period;
+    const size_t od = size_t(observed_);
+    if (next_edge_time_[od] - o.period == t) obs_cycle = next_edge_[od] - 1;  // a rising edge
     if (obs_cycle != kNever) {
         if (obs_ran || obs_cycle == next_must_) {
             neg_cycle_ = obs_cycle;
@@ -193,10 +234,18 @@ void Scheduler::step(uint64_t t) {
             next_sync_ = observer_->syncCycle(obs_cycle + 1);
         }
     }
-    if (neg_cycle_ != kNever && t == neg_cycle_ * o.period + o.neg) {
-        if (neg_cycle_ == next_must_) syncTime(t);  // the watchdog may fire: its report's time
-        fallingEdge();
+    if (neg_cycle_ == kNever) return;
+    const uint64_t tn = neg_cycle_ * o.period + o.neg;
+    if (t != tn) {
+        // The falling edge is seen now, without a step of its own, if that step would do
+        // nothing else: no process wakes up to it, and SystemC need not stop before it.
+        if (tn >= next_yield_ || (pending_obs_ != kNever && tn > pending_obs_) ||
+            earliestWake() <= tn)
+            return;
+        now_ = tn;
     }
+    if (neg_cycle_ == next_must_) syncTime(tn);  // the watchdog may fire: its report's time
+    fallingEdge();
 }
 
 void Scheduler::fallingEdge() {

@@ -110,6 +110,8 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     void run();
     void step(uint64_t t);
     uint64_t nextTime();
+    /// The earliest wake time of any process (kNever: none), dropping stale calendar entries.
+    uint64_t earliestWake();
     uint64_t edgeTime(int d, uint64_t cycle) const {
         return cycle == kNever ? kNever : cycle * domains_[size_t(d)].period;
     }
@@ -123,8 +125,9 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     std::vector<Domain> domains_;
     std::vector<Process> procs_;
     std::vector<uint64_t> wake_time_;  ///< per process: the time of procs_[i].wake (dense)
-    std::vector<uint64_t> next_edge_;  ///< per domain: its next edge after the step's time
-    /// The wake-up calendar: (time, process) for every wake time set, earliest first; an
+    /// Per domain: its first cycle whose edge is after the last step's time, and that time.
+    std::vector<uint64_t> next_edge_, next_edge_time_;
+    /// The wake-up calendar: (time, process) for every other wake time set, earliest first; an
     /// entry whose time is no longer the process's wake time is stale and skipped.
     struct Entry {
         uint64_t time;
@@ -134,7 +137,14 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
         }
     };
     std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> calendar_;
-    std::vector<uint32_t> due_;  ///< scratch: the processes of one step
+    /// Per domain: the processes waking at its next edge (next_edge_), a bit set of words_
+    /// words — the common wake-up (the next cycle, a channel change), kept off the calendar;
+    /// soon_any_: the set is not empty.
+    std::vector<uint64_t> soon_;
+    std::vector<uint8_t> soon_any_;
+    size_t words_ = 0;
+    std::vector<uint64_t> due_bits_;  ///< scratch: the processes of one step, as a bit set
+    std::vector<uint32_t> due_;       ///< scratch: the same, in the order they were added
     static constexpr uint64_t kRunning = kNever - 1;  ///< wake_time_ of a process being run
     std::vector<ChannelBase*> pending_;
     int observed_ = -1;

@@ -241,9 +241,9 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     // edges (the scheduler shows every edge after which a unit ran, and the watchdog's).
     bool fallingEdge(uint64_t cycle, uint64_t idle_before,
                      const std::vector<size_t>& watched_ran) override;
-    std::vector<size_t> watch_unit_of;  ///< scheduler process id -> watchdog unit
-    std::vector<size_t> ran_units;      ///< scratch of fallingEdge
-    std::vector<bool> front_unit;       ///< scheduler process id -> is a shading unit / ray source
+    std::vector<size_t> watch_unit_of;   ///< scheduler process id -> watchdog unit
+    std::vector<size_t> ran_units;       ///< scratch of fallingEdge
+    std::vector<uint8_t> front_unit;     ///< scheduler process id -> is a shading unit / ray source
     uint64_t mustSee(uint64_t from) const override;
     uint64_t syncCycle(uint64_t from) const override;
     void buildTraces();
@@ -614,8 +614,8 @@ void Chip::Impl::build() {
         const std::string n = "pipeline" + std::to_string(p) + ".";
         const rtl::Clocked& front = withFront(pl, [](const auto& u) -> const rtl::Clocked& { return u; });
         watchOf(front);
-        front_unit.resize(watch_unit_of.size(), false);
-        front_unit[scheduler->idOf(front)] = true;
+        front_unit.resize(watch_unit_of.size(), 0);
+        front_unit[scheduler->idOf(front)] = 1;
         watchdog->addUnit(
             n + frontUnit(), [&pl] { return withFront(pl, [](const auto& u) { return u.progress(); }); },
             [&pl] { return withFront(pl, [](const auto& u) { return u.describe(); }); });
@@ -659,7 +659,11 @@ bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before,
     cycles_seen = cycle + 1;
     // Tiles start and frames end only in a cycle a shading unit (or ray source) ran in.
     bool front_ran = false;
-    for (size_t id : watched_ran) front_ran = front_ran || (id < front_unit.size() && front_unit[id]);
+    ran_units.clear();
+    for (size_t id : watched_ran) {
+        front_ran = front_ran || (id < front_unit.size() && front_unit[id]);
+        ran_units.push_back(watch_unit_of[id]);
+    }
     if (front_ran && shares) takeTileEvents(cycles_seen);
     bool stop = false;
     if (front_ran && !finished && allDone()) {
@@ -668,8 +672,6 @@ bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before,
         stop = true;
     }
     // A unit's progress counter moves only in a cycle the unit ran in: only those are read.
-    ran_units.clear();
-    for (size_t id : watched_ran) ran_units.push_back(watch_unit_of[id]);
     if (watchdog->observeUnits(ran_units)) stop = true;
     return stop;
 }
