@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 namespace rtsim::rtl {
@@ -62,12 +63,14 @@ class Clocked {
     /// Remembers the perCycle() counters before an edge.
     void markCounters() {
         for (const Span& s : spans_)
-            std::memcpy(&before_[s.at], s.first, s.n * sizeof(uint64_t));
+            bySize(s.n, [&](auto n) { std::memcpy(&before_[s.at], s.first, n * sizeof(uint64_t)); });
     }
     /// After the edge: the increments it made become the repeat of a quiet cycle.
     void settleCounters() {
         for (const Span& s : spans_)
-            for (uint32_t k = 0; k < s.n; ++k) step_[s.at + k] = at(s, k) - before_[s.at + k];
+            bySize(s.n, [&](auto n) {
+                for (uint32_t k = 0; k < n; ++k) step_[s.at + k] = at(s, k) - before_[s.at + k];
+            });
     }
     /// Accounts `n` quiet cycles not run: each perCycle() counter grows n times its last step.
     void repeatQuiet(uint64_t n) {
@@ -104,6 +107,16 @@ class Clocked {
         uint32_t n;
         uint32_t at;
     };
+    /// Calls f(n) with the span length as a constant for the common lengths (one counter, a
+    /// UnitActivity's seven), so that the copies above compile to a few moves, not a call.
+    template <class F>
+    static void bySize(uint32_t n, F&& f) {
+        switch (n) {
+            case 1: return f(std::integral_constant<uint32_t, 1>{});
+            case 7: return f(std::integral_constant<uint32_t, 7>{});
+            default: return f(n);
+        }
+    }
     static uint64_t& at(const Span& s, uint32_t k) {
         return *reinterpret_cast<uint64_t*>(s.first + k * sizeof(uint64_t));
     }
