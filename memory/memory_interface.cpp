@@ -45,6 +45,7 @@ MemoryInterface::MemoryInterface(const sc_core::sc_module_name& name,
         response_arbiters_.emplace_back(dram_.channels(), rtl::ArbiterPolicy::RoundRobin);
     channel_stats_.resize(dram_.channels());
     requester_stats_.resize(requests_.size());
+    front_channel_.resize(requests_.size());
     for (size_t r = 0; r < requests_.size(); ++r)
         requests_[r]->trackItemsIn(&requests_with_items_, uint64_t(1) << r);
     perCycle(&cycle_);  // the stall and full-crossing counts repeat in repeatOwn()
@@ -72,14 +73,19 @@ void MemoryInterface::forwardRequests() {
     for (uint64_t cm = candidates; cm; cm &= cm - 1) {
         const uint32_t r = uint32_t(__builtin_ctzll(cm));
         if (!requests_[r]->canPop()) continue;
-        const rtl::MemRequest& q = requests_[r]->front();
-        if (q.size == 0 || q.size > rtl::kMaxLineBytes || !map_.withinBlock(q.addr, q.size))
-            throw std::logic_error(std::string(name()) + ": requester " + std::to_string(r) +
-                                   " sent " + std::to_string(q.size) + " bytes at " +
-                                   std::to_string(q.addr) +
-                                   ", which is empty or crosses a DRAM interleave block");
-        want[map_.channelOf(q.addr)] |= uint64_t(1) << r;
-        waiting |= uint64_t(1) << r;
+        const uint64_t bit = uint64_t(1) << r;
+        if (!(front_known_ & bit)) {  // a new front: check it once
+            const rtl::MemRequest& q = requests_[r]->front();
+            if (q.size == 0 || q.size > rtl::kMaxLineBytes || !map_.withinBlock(q.addr, q.size))
+                throw std::logic_error(std::string(name()) + ": requester " + std::to_string(r) +
+                                       " sent " + std::to_string(q.size) + " bytes at " +
+                                       std::to_string(q.addr) +
+                                       ", which is empty or crosses a DRAM interleave block");
+            front_channel_[r] = map_.channelOf(q.addr);
+            front_known_ |= bit;
+        }
+        want[front_channel_[r]] |= bit;
+        waiting |= bit;
     }
     for (uint32_t c = 0; c < dram_.channels(); ++c) {
         if (want[c] == 0) continue;
@@ -91,6 +97,7 @@ void MemoryInterface::forwardRequests() {
         }
         int g = request_arbiters_[c].grant(want[c]);
         rtl::MemRequest q = requests_[g]->pop();
+        front_known_ &= ~(uint64_t(1) << g);
         q.source = uint16_t(g);
         out.push(q);
         if (observer_) observer_(cycle_, uint32_t(g), q);

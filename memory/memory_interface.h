@@ -140,6 +140,10 @@ class MemoryInterface : public sc_core::sc_module, public rtl::Clocked {
     std::vector<uint64_t> want_, offers_;  ///< scratch of forwardRequests / returnResponses
     uint64_t requests_with_items_ = 0;  ///< bit r: requests[r] holds committed items
     bool looked_at_all_ = false;        ///< the first edge looked at every request channel
+    /// Bit r: the request at requests[r]'s front was checked and its DRAM channel is
+    /// front_channel_[r] (a front changes only when this interface pops it).
+    uint64_t front_known_ = 0;
+    std::vector<uint32_t> front_channel_;
     uint64_t last_waiting_ = 0;  ///< requesters that waited at the last edge (stall_cycles)
     uint64_t last_full_ = 0;     ///< DRAM channels whose crossing was full at the last edge
     void repeatOwn(uint64_t n) override;
