@@ -69,13 +69,13 @@ class Clocked {
     void settleCounters() {
         for (const Span& s : spans_)
             bySize(s.n, [&](auto n) {
-                for (uint32_t k = 0; k < n; ++k) step_[s.at + k] = at(s, k) - before_[s.at + k];
+                for (uint32_t k = 0; k < n; ++k) step_[s.at + k] = s.first[k] - before_[s.at + k];
             });
     }
     /// Accounts `n` quiet cycles not run: each perCycle() counter grows n times its last step.
     void repeatQuiet(uint64_t n) {
         for (const Span& s : spans_)
-            for (uint32_t k = 0; k < s.n; ++k) at(s, k) += step_[s.at + k] * n;
+            for (uint32_t k = 0; k < s.n; ++k) s.first[k] += step_[s.at + k] * n;
         repeatOwn(n);
     }
 
@@ -89,11 +89,10 @@ class Clocked {
     /// must stay at its address for the process's life). Counters declared one after another
     /// at adjacent addresses (the fields of a counter struct) form one span, copied at once.
     void perCycle(uint64_t* counter) {
-        unsigned char* b = reinterpret_cast<unsigned char*>(counter);
-        if (!spans_.empty() && spans_.back().first + spans_.back().n * sizeof(uint64_t) == b)
+        if (!spans_.empty() && spans_.back().first + spans_.back().n == counter)
             ++spans_.back().n;
         else
-            spans_.push_back({b, 1, uint32_t(before_.size())});
+            spans_.push_back({counter, 1, uint32_t(before_.size())});
         before_.push_back(0);
         step_.push_back(0);
     }
@@ -103,7 +102,7 @@ class Clocked {
     size_t sched_index_ = SIZE_MAX;  ///< its entry in the Scheduler driving it
     /// perCycle() counters: n adjacent ones from `first`, their values at before_[at...].
     struct Span {
-        unsigned char* first;
+        uint64_t* first;
         uint32_t n;
         uint32_t at;
     };
@@ -116,9 +115,6 @@ class Clocked {
             case 7: return f(std::integral_constant<uint32_t, 7>{});
             default: return f(n);
         }
-    }
-    static uint64_t& at(const Span& s, uint32_t k) {
-        return *reinterpret_cast<uint64_t*>(s.first + k * sizeof(uint64_t));
     }
     std::vector<Span> spans_;
     std::vector<uint64_t> before_, step_;

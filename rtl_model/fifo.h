@@ -1,13 +1,13 @@
-// A growable first-in first-out queue in one ring buffer: a unit's internal queue (responses
-// waiting for their cycle, results in a pipeline, a DRAM controller's requests).
+// A growable first-in first-out queue in one ring buffer: a unit's internal queue (a cache's
+// responses waiting for their cycle, the results in an intersection unit's pipeline).
 //
 // Why not std::deque: its blocks hold max(512 bytes, one item), so a queue of line-sized
 // payloads (rtl::MemRequest / MemResponse, about 280 bytes) allocates and frees a block for
 // nearly every push and pop. Here the buffer only grows (to a power of two) and is reused:
 // once it has reached a queue's largest size, pushes and pops allocate nothing.
 //
-// Contract: items keep their order; index 0 is the oldest (front); erase(i) keeps the order
-// of the others; references stay valid until the next push or erase.
+// Contract: items keep their order; index 0 is the oldest (front); references stay valid
+// until the next push.
 #pragma once
 
 #include <cstddef>
@@ -45,14 +45,6 @@ class Fifo {
         if (count_ == 0) throw std::logic_error("Fifo: pop_back of an empty queue");
         --count_;
     }
-    /// Removes the i-th item; the younger ones move up by one, in order.
-    void erase(size_t i) {
-        if (i >= count_) throw std::out_of_range("Fifo: erase past the end");
-        for (size_t k = i; k + 1 < count_; ++k) buf_[slot(k)] = std::move(buf_[slot(k + 1)]);
-        --count_;
-    }
-    void clear() { head_ = count_ = 0; }
-
   private:
     size_t slot(size_t i) const { return (head_ + i) & (buf_.size() - 1); }
     void grow() {

@@ -151,14 +151,21 @@ void Scheduler::step(uint64_t t) {
     watched_now_.clear();
     // The processes due now: the next-edge sets of the domains with an edge now, and the
     // calendar's entries for now; run in the order they were added (as SystemC runs them).
+    // Each domain's next edge moves on past t: where the processes run now and the ends of
+    // the channels they change wake next.
     for (size_t d = 0; d < domains_.size(); ++d) {
-        if (next_edge_time_[d] != t || !soon_any_[d]) continue;
-        uint64_t* set = &soon_[d * words_];
-        for (size_t w = 0; w < words_; ++w) {
-            due_bits_[w] |= set[w];
-            set[w] = 0;
+        if (t < next_edge_time_[d]) continue;
+        if (t == next_edge_time_[d] && soon_any_[d]) {
+            uint64_t* set = &soon_[d * words_];
+            for (size_t w = 0; w < words_; ++w) {
+                due_bits_[w] |= set[w];
+                set[w] = 0;
+            }
+            soon_any_[d] = 0;
         }
-        soon_any_[d] = 0;
+        const uint64_t p = domains_[d].period;
+        next_edge_[d] = t - next_edge_time_[d] < p ? next_edge_[d] + 1 : t / p + 1;
+        next_edge_time_[d] = next_edge_[d] * p;
     }
     while (!calendar_.empty() && calendar_.top().time == t) {
         const uint32_t i = calendar_.top().proc;
@@ -173,14 +180,6 @@ void Scheduler::step(uint64_t t) {
             due_.push_back(i);
         }
         due_bits_[w] = 0;
-    }
-    // Each domain's next edge after t: where the processes run now and the ends of the
-    // channels they change wake next.
-    for (size_t d = 0; d < domains_.size(); ++d) {
-        if (t < next_edge_time_[d]) continue;
-        const uint64_t p = domains_[d].period;
-        next_edge_[d] = t - next_edge_time_[d] < p ? next_edge_[d] + 1 : t / p + 1;
-        next_edge_time_[d] = next_edge_[d] * p;
     }
     for (const uint32_t i : due_) {
         Process& pr = procs_[i];

@@ -29,7 +29,7 @@ TEST(Fifo, MatchesDequeOnRandomOperations) {
     Fifo<std::string> q;
     std::deque<std::string> ref;
     for (int step = 0; step < 20000; ++step) {
-        const unsigned op = rng() % 8;
+        const unsigned op = rng() % 7;
         if (op < 4 || ref.empty()) {
             const std::string v = std::to_string(step);
             q.push_back(v);
@@ -37,13 +37,9 @@ TEST(Fifo, MatchesDequeOnRandomOperations) {
         } else if (op < 6) {
             q.pop_front();
             ref.pop_front();
-        } else if (op == 6) {
+        } else {
             q.pop_back();
             ref.pop_back();
-        } else {
-            const size_t i = rng() % ref.size();
-            q.erase(i);
-            ref.erase(ref.begin() + std::ptrdiff_t(i));
         }
         ASSERT_EQ(q.size(), ref.size());
         if (!ref.empty()) {
@@ -54,16 +50,12 @@ TEST(Fifo, MatchesDequeOnRandomOperations) {
         }
     }
     for (size_t i = 0; i < ref.size(); ++i) EXPECT_EQ(q[i], ref[i]);
-    q.clear();
-    EXPECT_TRUE(q.empty());
 }
 
 TEST(Fifo, MisuseThrows) {
     Fifo<int> q;
     EXPECT_THROW(q.pop_front(), std::logic_error);
     EXPECT_THROW(q.pop_back(), std::logic_error);
-    q.push_back(1);
-    EXPECT_THROW(q.erase(1), std::out_of_range);
 }
 
 }  // namespace
