@@ -29,6 +29,8 @@ import subprocess
 import sys
 import tempfile
 
+from bench_frames import parse_frame
+
 
 DEFAULT_FRAMES = [
     "cornell,1024,768,saarcor",
@@ -38,12 +40,6 @@ DEFAULT_FRAMES = [
     "cornell,512,512,default",
 ]
 
-
-def parse_frame(spec, shared):
-    parts = spec.format(shared=shared).split(",")
-    if len(parts) != 4:
-        sys.exit(f"chip_speed: frame '{spec}': expected SCENE,WIDTH,HEIGHT,PRESET")
-    return parts[0], int(parts[1]), int(parts[2]), parts[3]
 
 
 def run_frame(rtsim, scene, preset, width, height, out):
@@ -97,7 +93,7 @@ def main():
     ap.add_argument("--top", type=int, default=25, help="functions shown by --callgrind")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
-    frames = [parse_frame(f, a.shared) for f in a.frames]
+    frames = [parse_frame(f, a.shared, "chip_speed") for f in a.frames]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n, (scene, width, height, preset) in enumerate(frames):

@@ -14,7 +14,7 @@ file per run (the normalised stats.json, the exit status and the SHA-256 of ever
                                                    keys that B adds)
 
 Wall-clock figures (golden and simulator times, rates per host second, the model's own wall
-time) are dropped before comparing; file paths are written relative to the source tree, the
+time and its thread count) are dropped before comparing; file paths are written relative to the source tree, the
 shared scenes and the run's folder, so recordings of two checkouts compare equal.
 """
 import argparse
@@ -36,6 +36,7 @@ WALL_CLOCK = [
     ("golden", "wall_seconds"), ("golden", "rays_per_second"), ("golden", "fps"),
     ("simulator", "*"),
     ("fidelity", "wall_seconds"), ("fidelity", "hit_check_seconds"),
+    ("fidelity", "model_threads"),  # the host's cores by default; the results are the same
     ("kdtree", "build_seconds"),
     ("kdtree", "cache"),  # the host's cache state (hit, miss or off), not the model
 ]

@@ -78,19 +78,20 @@ struct PacketWalk {
     bool any_hit = false;  ///< shadow packet: lanes retire at their first hit
     uint64_t lane_mask = 0;  ///< lanes holding a ray
     uint64_t active = 0;     ///< lanes still traversing (any-hit: not yet occluded)
-    PacketCell at;           ///< the current cell (node, lanes at it, their intervals)
-    /// Scratch of step(): the two children being built.
-    PacketCell side[2];
     std::array<TraversalRay, rtl::kMaxPacketLanes> ray{};  ///< per lane: prepared ray
     std::array<Hit, rtl::kMaxPacketLanes> best{};          ///< per lane: best hit so far
 
+    /// The current cell (node, lanes at it, their intervals).
+    PacketCell& at() { return cells_[at_]; }
+    const PacketCell& at() const { return cells_[at_]; }
+
     /// Load `packet`, every lane of `packet.lane_mask` inside the lanes of the unit. Returns
-    /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at.node = 0
-    /// (the root), at.mask = active = the lanes that enter the root cell.
+    /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at().node = 0
+    /// (the root), at().mask = active = the lanes that enter the root cell.
     uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds) {
         return beginWith(packet, [&](size_t l, const Ray& r) {
             ray[l] = makeTraversalRay(r, root_bounds);
-            return clipRayToBox(ray[l], root_bounds, at.tnear[l], at.tfar[l]);
+            return clipRayToBox(ray[l], root_bounds, at().tnear[l], at().tfar[l]);
         });
     }
     /// begin with the traversal datapath in `f.precision`: each lane prepared with
@@ -102,24 +103,26 @@ struct PacketWalk {
             f.ray[l] = makeFormatTraversalRay(r, root_bounds, f.precision);
             double tnear = 0.0, tfar = 0.0;
             const bool enters = clipRayToBox(f.ray[l], root_bounds, tnear, tfar);
-            at.tnear[l] = float(tnear);
-            at.tfar[l] = float(tfar);
+            at().tnear[l] = float(tnear);
+            at().tfar[l] = float(tfar);
             return enters;
         });
     }
 
-    /// The packet step at the inner node `n` (the node of `at`); lane steps = popcount of
-    /// at.mask before the call.
+    /// The packet step at the inner node `n` (the node of at()); lane steps = popcount of
+    /// at().mask before the call.
     PacketStep step(const KdNode& n) {
+        const PacketCell& cur = at();
         return stepWith(n, [&](size_t l) {
-            return kdTraversalStep(ray[l], n, at.tnear[l], at.tfar[l]);
+            return kdTraversalStep(ray[l], n, cur.tnear[l], cur.tfar[l]);
         });
     }
     /// step with every lane's kdTraversalStep in the format of `f` (given to beginInFormat).
     PacketStep stepInFormat(const KdNode& n, const FormatLanes& f) {
+        const PacketCell& cur = at();
         return stepWith(n, [&](size_t l) {
             const KdStepT<double> d =
-                kdTraversalStep(f.ray[l], n, double(at.tnear[l]), double(at.tfar[l]));
+                kdTraversalStep(f.ray[l], n, double(cur.tnear[l]), double(cur.tfar[l]));
             KdStep s;  // format values: exact as floats (floatHoldsFormat)
             s.first = d.first;
             s.second = d.second;
@@ -185,13 +188,18 @@ struct PacketWalk {
     }
 
   private:
+    /// The current cell and, while step() builds them, the two children: the three cells
+    /// rotate (the child descended into becomes the current cell, no lane copied).
+    PacketCell cells_[3];
+    uint8_t at_ = 0;  ///< index of the current cell in cells_
+
     /// begin's rules with the lane preparation `prepare(lane, ray) -> enters the root cell`
-    /// (which also writes at.tnear / at.tfar of the lane).
+    /// (which also writes at().tnear / at().tfar of the lane).
     template <class Prepare>
     uint64_t beginWith(const rtl::RayPacket& packet, Prepare&& prepare) {
         any_hit = packet.kind == rtl::RayKind::Shadow;
         active = 0;
-        at.node = 0;
+        at().node = 0;
         for (Hit& hh : best) hh = Hit{};
         lane_mask = packet.lane_mask;
         uint64_t traceable = 0;
@@ -202,7 +210,7 @@ struct PacketWalk {
             traceable |= uint64_t(1) << l;
             if (prepare(l, r)) active |= uint64_t(1) << l;
         }
-        at.mask = active;
+        at().mask = active;
         return traceable;
     }
 
@@ -211,26 +219,29 @@ struct PacketWalk {
     PacketStep stepWith(const KdNode& n, LaneStep&& lane_step) {
         PacketStep out;
         const uint32_t left = n.leftChild();
-        // side[0] the left child, side[1] the right child
-        side[0].node = left;
-        side[0].mask = 0;
-        side[1].node = left + 1;
-        side[1].mask = 0;
+        const PacketCell& cur = at();
+        // side[0] the left child, side[1] the right child: the two cells other than at()
+        const uint8_t index[2] = {uint8_t(at_ == 0 ? 1 : 0), uint8_t(at_ == 2 ? 1 : 2)};
+        PacketCell* side[2] = {&cells_[index[0]], &cells_[index[1]]};
+        side[0]->node = left;
+        side[0]->mask = 0;
+        side[1]->node = left + 1;
+        side[1]->mask = 0;
         int votes = 0, votes_left = 0;
-        for (uint64_t m = at.mask; m; m &= m - 1) {
+        for (uint64_t m = cur.mask; m; m &= m - 1) {
             const int l = __builtin_ctzll(m);
             const size_t li = size_t(l);
             const uint64_t bit = uint64_t(1) << l;
             const KdStep s = lane_step(li);
             const int first_side = s.first == left ? 0 : 1;
             if (s.visit_first) {
-                PacketCell& e = side[first_side];
+                PacketCell& e = *side[first_side];
                 e.mask |= bit;
                 e.tnear[li] = s.first_tnear;
                 e.tfar[li] = s.first_tfar;
             }
             if (s.visit_second) {
-                PacketCell& e = side[1 - first_side];
+                PacketCell& e = *side[1 - first_side];
                 e.mask |= bit;
                 e.tnear[li] = s.second_tnear;
                 e.tfar[li] = s.second_tfar;
@@ -241,17 +252,17 @@ struct PacketWalk {
             }
         }
         int near = -1;
-        if (side[0].mask && side[1].mask) {
+        if (side[0]->mask && side[1]->mask) {
             near = 2 * votes_left >= votes ? 0 : 1;
             out.push = true;
-            out.deferred.assign(side[1 - near], side[1 - near].mask);
-        } else if (side[0].mask) {
+            out.deferred.assign(*side[1 - near], side[1 - near]->mask);
+        } else if (side[0]->mask) {
             near = 0;
-        } else if (side[1].mask) {
+        } else if (side[1]->mask) {
             near = 1;
         }
         if (near < 0) return out;  // no lane visits a child (the margins make this unreachable)
-        at.assign(side[near], side[near].mask);
+        at_ = index[near];
         out.descend = true;
         return out;
     }
@@ -273,7 +284,7 @@ struct PacketWalk {
                 }
             }
             if (keep == 0) continue;
-            at.assign(e, keep);
+            at().assign(e, keep);
             return true;
         }
         return false;

@@ -96,7 +96,7 @@ void TraversalUnit::takeNodeResponses() {
             throw std::logic_error(std::string(name()) + ": node response with unknown tag " +
                                    std::to_string(r.tag));
         Thread& th = threads_[r.tag];
-        if (r.write || r.size != 8 || r.addr != cfg_.nodes_base + 8 * uint64_t(th.walk.at.node))
+        if (r.write || r.size != 8 || r.addr != cfg_.nodes_base + 8 * uint64_t(th.walk.at().node))
             throw std::logic_error(std::string(name()) + ": node response does not match");
         th.node_data = decodeKdNode(r.data.data());
         th.state = State::WaitStep;
@@ -148,13 +148,13 @@ void TraversalUnit::step(int t) {
             th.action = Action::Pop;
         } else {
             ++stats_.leaves_visited;
-            stats_.lane_leaf_visits += uint64_t(popcount(th.walk.at.mask));
+            stats_.lane_leaf_visits += uint64_t(popcount(th.walk.at().mask));
             th.action = Action::LeafRequest;
         }
         return;
     }
     ++stats_.traversal_steps;
-    stats_.lane_steps += uint64_t(popcount(th.walk.at.mask));
+    stats_.lane_steps += uint64_t(popcount(th.walk.at().mask));
     const PacketStep s =
         precision_ ? th.walk.stepInFormat(n, format_lanes_[size_t(t)]) : th.walk.step(n);
     if (s.push) {
@@ -187,7 +187,7 @@ void TraversalUnit::doActions() {
                     q.thread = uint16_t(t);
                     q.first = th.node_data.firstTriangle();
                     q.count = th.node_data.triangleCount();
-                    q.lane_mask = th.walk.at.mask;
+                    q.lane_mask = th.walk.at().mask;
                     q.tag = uint32_t(t);
                     leaf_queue_.push_back(q);
                     th.state = State::WaitLeaf;
@@ -307,7 +307,7 @@ void TraversalUnit::sendRequests() {
         const int t = node_queue_.front();
         node_queue_.pop_front();
         rtl::MemRequest q;
-        q.addr = cfg_.nodes_base + 8 * uint64_t(threads_[size_t(t)].walk.at.node);
+        q.addr = cfg_.nodes_base + 8 * uint64_t(threads_[size_t(t)].walk.at().node);
         q.size = 8;
         q.tag = uint32_t(t);
         node_req_out->push(q);
@@ -366,14 +366,14 @@ std::string TraversalUnit::describe() const {
         if (th.state == State::Free) continue;
         std::string line = "thread " + std::to_string(i) + " packet " +
                            std::to_string(th.packet_id) + " (" + rtl::rayKindName(th.kind) + ", " +
-                           std::to_string(popcount(th.walk.at.mask)) + " lanes at node " +
-                           std::to_string(th.walk.at.node) + ", stack " +
+                           std::to_string(popcount(th.walk.at().mask)) + " lanes at node " +
+                           std::to_string(th.walk.at().node) + ", stack " +
                            std::to_string(stack_.size(unsigned(i))) + "): ";
         const bool queued =
             std::find(node_queue_.begin(), node_queue_.end(), int(i)) != node_queue_.end();
         switch (th.state) {
             case State::WaitNode:
-                line += "waiting node " + std::to_string(th.walk.at.node) +
+                line += "waiting node " + std::to_string(th.walk.at().node) +
                         (queued ? " (request not sent: node_req_out full)" : "");
                 break;
             case State::WaitStep:

@@ -30,6 +30,7 @@ struct RunArgs {
     std::string out = "out/run";
     int max_depth = 5;
     int golden_threads = 1;
+    int model_threads = 0;
     uint64_t sample_every = 10000;
     std::string mem_trace;
     bool mem_trace_caches = false;
@@ -72,6 +73,7 @@ int runRun(const RunArgs& a) {
     r.out = a.out;
     r.max_depth = a.max_depth;
     r.golden_threads = a.golden_threads;
+    r.model_threads = a.model_threads;
     r.fidelity = a.fidelity;
     r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming,
                 a.sample_cooldown};
@@ -184,6 +186,12 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
         ->capture_default_str();
     cmd->add_option("--golden-threads", a->golden_threads,
                     "threads of the golden render (0 = all cores; 1 = the single-thread figure)")
+        ->check(CLI::Range(0, 1024))
+        ->capture_default_str();
+    cmd->add_option("--model-threads", a->model_threads,
+                    "threads of the tlm and analytic modes' packet model: they walk the frame's "
+                    "ray trees ahead, the results the same for any count (0 = all cores; 1 = "
+                    "the single-thread figure)")
         ->check(CLI::Range(0, 1024))
         ->capture_default_str();
     cmd->add_option("--sample-every", a->sample_every,

@@ -4,11 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
-#include <unordered_map>
+#include <thread>
 #include <unordered_set>
 
 #include "datapath/camera.h"
@@ -30,6 +33,11 @@ namespace rtsim::fidelity {
 
 namespace {
 
+/// Threads for a request of `t` (0: every core).
+unsigned hostThreads(unsigned t) {
+    return t > 0 ? t : std::max(1u, std::thread::hardware_concurrency());
+}
+
 uint32_t popcount(uint64_t m) {
     return uint32_t(__builtin_popcountll(m));
 }
@@ -50,53 +58,25 @@ void forEachLinePiece(uint64_t addr, uint64_t size, uint32_t line, Fn&& fn) {
 
 // ---- the packet model ------------------------------------------------------------------------
 
-struct PacketModel::Impl {
-    /// A packet formed, not yet traced: its rays and each lane's ray-tree depth.
-    struct Pending {
-        rtl::RayPacket packet;
-        uint32_t tree = 0;
-        uint64_t parent = UINT64_MAX;
-        std::array<uint8_t, rtl::kMaxPacketLanes> depth{};
-    };
-    /// One pipeline's shading unit: its tiles and its queued secondary packets.
-    struct Pipe {
-        rgs::ShadingFrame frame;
-        std::vector<uint32_t> walk;
-        size_t next_tile = 0;
-        uint64_t seq = 0;
-        std::deque<Pending> secondary;
-    };
-
+/// The packet model's fixed part: the chip, the image and the frame's geometry, copied into
+/// every walker (read only).
+struct PacketModel::Setup {
     const ChipConfig& cfg;
     const MemoryImage& image;
     CameraBasis basis;
     uint32_t side = 1, tiles_x = 0, tiles_y = 0;
     uint64_t nodes_base = 0, lists_base = 0, triangles_base = 0;
     uint32_t line[kCacheKinds] = {};
-    std::vector<Pipe> pipes;
-    PacketHitObserver observer;
-
     /// traversal.format / intersection.format: the chip's datapaths in a number format (none:
     /// the float datapaths), computed as the TU and IU compute them.
     std::optional<TraversalPrecision> precision;
     std::optional<NumberFormat> test_format;
 
-    // Scratch reused for every packet.
-    tu::PacketWalk walk;
-    tu::FormatLanes format_lanes;
-    std::array<FormatPreparedRay, rtl::kMaxPacketLanes> format_prepared{};
-    std::vector<tu::PacketCell> stack;
-    std::array<PreparedRay, rtl::kMaxPacketLanes> prepared{};
-    std::array<Hit, rtl::kMaxPacketLanes> candidates{};
-    std::unordered_set<uint64_t> fetched;
-    rgs::LaneShade shaded;
-
-    Impl(const ChipConfig& c, const MemoryImage& img, const rgs::ShadingFrame& frame)
+    Setup(const ChipConfig& c, const MemoryImage& img, const rgs::ShadingFrame& frame)
         : cfg(c),
           image(img),
           precision(chipTraversalPrecision(c.traversal.format, c.intersection.format)),
           test_format(parseChipFormat(c.intersection.format)) {
-        if (precision) format_lanes.precision = *precision;
         basis = makeCameraBasis(frame.camera);
         side = rgs::tileSide(cfg.shading.packet_rays);
         const uint32_t w = uint32_t(std::max(0, frame.camera.width));
@@ -107,17 +87,62 @@ struct PacketModel::Impl {
         lists_base = image.section("lists").base;
         triangles_base = image.section("triangles").base;
         for (int k = 0; k < kCacheKinds; ++k) line[k] = cfg.caches[k].line_bytes;
-        pipes.resize(cfg.pipelines);
-        for (uint32_t p = 0; p < cfg.pipelines; ++p) {
-            Pipe& pl = pipes[p];
-            pl.frame = frame;
-            pl.frame.pipeline = p;
-            pl.frame.pipelines = cfg.pipelines;
-            pl.frame.max_depth = std::max(1, pl.frame.max_depth);
-            pl.walk = rgs::tileWalk(cfg.shading.tile_order, tiles_x, tiles_y, p, cfg.pipelines,
-                                    frame.sample_positions);
-        }
     }
+};
+
+struct PacketModel::Impl {
+    /// A packet formed, not yet traced: its rays and each lane's ray-tree depth.
+    struct Pending {
+        rtl::RayPacket packet;
+        uint32_t tree = 0;
+        uint64_t parent = UINT64_MAX;
+        std::array<uint8_t, rtl::kMaxPacketLanes> depth{};
+    };
+    /// One ray tree walked: a primary tile's packet and every packet its shading spawns, in
+    /// the order the shading unit sends them (seq and parent numbered within the tree), and
+    /// after each, how many of the tree's packets were spawned and not yet sent.
+    struct Tree {
+        std::vector<PacketWork> works;    ///< the first `count` are the tree's (the rest spare)
+        std::vector<size_t> queued_after;  ///< per packet: secondary packets queued after it
+        size_t count = 0;                  ///< packets of the tree
+        std::exception_ptr error;          ///< the walk failed (rethrown when it is taken)
+    };
+    /// A tree claimed by a thread (done: walked into `tree`).
+    struct Slot {
+        bool done = false;
+        Tree tree;
+    };
+    /// One pipeline's shading unit: its tiles and the trees handed out.
+    struct Pipe {
+        rgs::ShadingFrame frame;  ///< the pipeline's registers (read only once built)
+        std::vector<uint32_t> walk;  ///< its tiles in walk order (read only once built)
+        // The caller's thread only:
+        Tree current;       ///< the tree being handed out
+        size_t pos = 0;     ///< its next packet
+        uint64_t seq = 0;   ///< seq of the current tree's first packet
+        size_t queued = 0;  ///< secondary packets queued after the last packet handed out
+        // Under the mutex:
+        size_t next_tree = 0;     ///< walk position of the next tree to hand out
+        size_t claimed = 0;       ///< trees [0, claimed) are walked or being walked
+        std::deque<Slot> ahead;   ///< trees [next_tree, claimed), claimed by a thread
+    };
+
+    /// A walker: one thread's scratch and the rules of the units, walking a tree at a time.
+    struct Walker : Setup {
+        const PacketHitObserver* observer = nullptr;
+        tu::PacketWalk walk;
+        tu::FormatLanes format_lanes;
+        std::array<FormatPreparedRay, rtl::kMaxPacketLanes> format_prepared{};
+        std::vector<tu::PacketCell> stack;
+        std::array<PreparedRay, rtl::kMaxPacketLanes> prepared{};
+        std::array<Hit, rtl::kMaxPacketLanes> candidates{};
+        std::unordered_set<uint64_t> fetched;
+        rgs::LaneShade shaded;
+        std::deque<Pending> secondary;  ///< the tree's packets spawned, not yet walked
+
+        Walker(const Setup& s, const PacketHitObserver* obs) : Setup(s), observer(obs) {
+            if (precision) format_lanes.precision = *precision;
+        }
 
     template <class Record>
     Record read(uint64_t addr) const {
@@ -176,7 +201,7 @@ struct PacketModel::Impl {
     /// unit's record reads and tests, and the traversal unit's taking of the results.
     void leaf(const KdNode& n, PacketWork& w) {
         WorkCounters& c = w.counters;
-        const uint64_t mask = walk.at.mask;
+        const uint64_t mask = walk.at().mask;
         const uint32_t count = n.triangleCount(), first = n.firstTriangle();
         ++c.tu.leaves_visited;
         c.tu.lane_leaf_visits += popcount(mask);
@@ -251,7 +276,7 @@ struct PacketModel::Impl {
                 const uint32_t g =
                     newGroup(w, StepKind::Node, tu::stepToAction(cfg.traversal), 1,
                              Resource::StepDatapath);
-                const uint64_t addr = nodes_base + 8ull * walk.at.node;
+                const uint64_t addr = nodes_base + 8ull * walk.at().node;
                 access(w, CacheKind::Node, addr, 8, g);
                 ++c.tu.node_requests;
                 c.tu.node_bytes_requested += 8;
@@ -261,7 +286,7 @@ struct PacketModel::Impl {
                 bool descend = false;
                 if (!n.isLeaf()) {
                     ++c.tu.traversal_steps;
-                    c.tu.lane_steps += popcount(walk.at.mask);
+                    c.tu.lane_steps += popcount(walk.at().mask);
                     const tu::PacketStep s =
                         precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
                     if (s.push) {
@@ -308,10 +333,10 @@ struct PacketModel::Impl {
 
     /// The shading unit's work on a closest-hit result: record reads and shading of every
     /// hit lane; the spawned packets are queued on the pipeline.
-    void shade(Pipe& pl, const Pending& pk, const rtl::PacketResult& r, PacketWork& w) {
+    void shade(const rgs::ShadingFrame& f, const Pending& pk, const rtl::PacketResult& r,
+               PacketWork& w) {
         const uint64_t hits = r.hit_mask & r.lane_mask;
         if (!hits) return;
-        const rgs::ShadingFrame& f = pl.frame;
         w.counters.rgs.lanes_shaded += popcount(hits);
         fetched.clear();
         const size_t first_access = w.accesses.size();
@@ -381,7 +406,7 @@ struct PacketModel::Impl {
             s.packet.kind = kind;
             s.tree = pk.tree;
             s.parent = w.seq;
-            pl.secondary.push_back(std::move(s));
+            secondary.push_back(std::move(s));
         };
         // Issue order: every lane's records of one stage before the next stage's.
         std::stable_sort(w.accesses.begin() + std::ptrdiff_t(first_access), w.accesses.end(),
@@ -391,46 +416,188 @@ struct PacketModel::Impl {
         queue(refr, rtl::RayKind::Refraction);
     }
 
+    /// Walk the ray tree of walk position `k` of pipeline `p` (`pl`) into `out`: its primary
+    /// packet, then the packets each shaded packet spawns, in the order the shading unit sends
+    /// them (queued secondary packets first: a tree's packets are sent before the next tile's).
+    void walkTree(const Pipe& pl, uint32_t p, size_t k, Tree& out) {
+        out.count = 0;
+        out.queued_after.clear();
+        out.error = nullptr;
+        secondary.clear();
+        do {
+            if (out.works.size() == out.count) out.works.emplace_back();
+            PacketWork& w = out.works[out.count];
+            w.pipeline = p;
+            w.counters = WorkCounters{};
+            w.groups.clear();
+            w.accesses.clear();
+            w.framebuffer_writes.clear();
+            Pending pk;
+            if (out.count == 0) {
+                pk = primary(pl, k, w.counters, w.framebuffer_writes);
+            } else {
+                pk = std::move(secondary.front());
+                secondary.pop_front();
+            }
+            w.seq = out.count;
+            w.tree = pk.tree;
+            w.parent = pk.parent;
+            w.kind = pk.packet.kind;
+            w.lane_mask = pk.packet.lane_mask;
+            WorkCounters& c = w.counters;
+            const size_t kind = size_t(pk.packet.kind);
+            ++c.rgs.packets[kind];
+            c.rgs.rays[kind] += popcount(pk.packet.lane_mask);
+            ++c.rgs.results;  // every packet sent comes back with its result
+            ++c.tu.packets;
+            ++c.tu.results;
+            c.tu.rays += popcount(pk.packet.lane_mask);
+            pk.packet.id = uint32_t(w.seq);
+            const rtl::PacketResult r = traverse(pk, w);
+            if (*observer) (*observer)(pk.packet, r);
+            if (pk.packet.kind != rtl::RayKind::Shadow) shade(pl.frame, pk, r, w);
+            ++out.count;
+            out.queued_after.push_back(secondary.size());
+        } while (!secondary.empty());
+    }
+    };
+
+    Setup setup;
+    std::vector<Pipe> pipes;
+    PacketHitObserver observer;
+    unsigned threads = 1;
+    Walker own;  ///< the caller's walker
+
+    // The helpers (threads - 1 of them, started by the first next()) walk trees ahead of the
+    // caller, each pipeline at most `window` trees ahead of what it has handed out.
+    size_t window = 0;
+    std::mutex mu;
+    std::condition_variable wake_helpers;  ///< a pipeline has room, or stop
+    std::condition_variable tree_done;     ///< a helper finished a tree
+    bool started = false, stop = false;
+    std::vector<Tree> spare;  ///< trees handed out, their buffers kept for reuse
+    std::vector<std::thread> helpers;
+
+    Impl(const ChipConfig& c, const MemoryImage& img, const rgs::ShadingFrame& frame,
+         unsigned t)
+        : setup(c, img, frame), threads(std::max(1u, t)), own(setup, &observer) {
+        window = 2 * size_t(threads);
+        pipes.resize(c.pipelines);
+        for (uint32_t p = 0; p < c.pipelines; ++p) {
+            Pipe& pl = pipes[p];
+            pl.frame = frame;
+            pl.frame.pipeline = p;
+            pl.frame.pipelines = c.pipelines;
+            pl.frame.max_depth = std::max(1, pl.frame.max_depth);
+            pl.walk = rgs::tileWalk(c.shading.tile_order, setup.tiles_x, setup.tiles_y, p,
+                                    c.pipelines, frame.sample_positions);
+        }
+    }
+
+    ~Impl() {
+        {
+            std::lock_guard<std::mutex> lock(mu);
+            stop = true;
+        }
+        wake_helpers.notify_all();
+        for (std::thread& h : helpers) h.join();
+    }
+
+    /// Claim a tree and walk it with `walker` into its slot: the next of pipeline `prefer`
+    /// when it is unclaimed (the caller's own next tree), else one of the pipeline least far
+    /// ahead, within the window. False when no tree can be claimed now. `lock` holds `mu` on
+    /// entry and on return (it is released during the walk).
+    bool walkOne(std::unique_lock<std::mutex>& lock, Walker& walker, int prefer) {
+        int best = -1;
+        for (uint32_t p = 0; p < pipes.size(); ++p) {
+            const Pipe& pl = pipes[p];
+            if (pl.claimed >= pl.walk.size() || pl.claimed - pl.next_tree >= window) continue;
+            if (int(p) == prefer && pl.claimed == pl.next_tree) {
+                best = int(p);
+                break;
+            }
+            if (best < 0 || pl.claimed - pl.next_tree <
+                                pipes[size_t(best)].claimed - pipes[size_t(best)].next_tree)
+                best = int(p);
+        }
+        if (best < 0) return false;
+        Pipe& pl = pipes[size_t(best)];
+        const size_t k = pl.claimed++;
+        pl.ahead.emplace_back();
+        Tree tree;
+        if (!spare.empty()) {
+            tree = std::move(spare.back());
+            spare.pop_back();
+        }
+        lock.unlock();
+        try {
+            walker.walkTree(pl, uint32_t(best), k, tree);
+        } catch (...) {
+            tree.error = std::current_exception();
+            tree.count = 0;
+        }
+        lock.lock();
+        Slot& slot = pl.ahead[k - pl.next_tree];
+        slot.tree = std::move(tree);
+        slot.done = true;
+        tree_done.notify_all();
+        return true;
+    }
+
+    /// A helper's loop: walk trees ahead until every tree is claimed or the model stops.
+    void help() {
+        Walker walker(setup, &observer);
+        std::unique_lock<std::mutex> lock(mu);
+        while (!stop) {
+            if (walkOne(lock, walker, -1)) continue;
+            bool left = false;
+            for (const Pipe& pl : pipes) left |= pl.claimed < pl.walk.size();
+            if (!left) return;
+            wake_helpers.wait(lock);
+        }
+    }
+
+    /// Make the next tree of `pl` (pipeline p) current, walking trees here while it is not
+    /// ready (it first, when no helper has claimed it). False when the pipeline has none left.
+    bool takeTree(Pipe& pl, uint32_t p) {
+        if (threads > 1 && !started) {
+            started = true;
+            for (unsigned i = 1; i < threads; ++i) helpers.emplace_back([this] { help(); });
+        }
+        std::unique_lock<std::mutex> lock(mu);
+        if (pl.next_tree >= pl.walk.size()) return false;
+        while (pl.ahead.empty() || !pl.ahead.front().done)
+            if (!walkOne(lock, own, int(p))) tree_done.wait(lock);
+        spare.push_back(std::move(pl.current));
+        pl.current = std::move(pl.ahead.front().tree);
+        pl.ahead.pop_front();
+        ++pl.next_tree;
+        lock.unlock();
+        wake_helpers.notify_all();
+        pl.pos = 0;
+        if (pl.current.error) std::rethrow_exception(pl.current.error);
+        return true;
+    }
+
     bool next(uint32_t p, PacketWork& w) {
         Pipe& pl = pipes.at(p);
-        w.pipeline = p;
-        w.counters = WorkCounters{};
-        w.groups.clear();
-        w.accesses.clear();
-        w.framebuffer_writes.clear();
-        Pending pk;
-        if (!pl.secondary.empty()) {
-            pk = std::move(pl.secondary.front());
-            pl.secondary.pop_front();
-        } else if (pl.next_tile < pl.walk.size()) {
-            pk = primary(pl, pl.next_tile++, w.counters, w.framebuffer_writes);
-        } else {
-            return false;
+        if (pl.pos >= pl.current.count) {
+            pl.seq += pl.current.count;
+            pl.current.count = 0;
+            if (!takeTree(pl, p)) return false;
         }
-        w.seq = pl.seq++;
-        w.tree = pk.tree;
-        w.parent = pk.parent;
-        w.kind = pk.packet.kind;
-        w.lane_mask = pk.packet.lane_mask;
-        WorkCounters& c = w.counters;
-        const size_t kind = size_t(pk.packet.kind);
-        ++c.rgs.packets[kind];
-        c.rgs.rays[kind] += popcount(pk.packet.lane_mask);
-        ++c.rgs.results;  // every packet sent comes back with its result
-        ++c.tu.packets;
-        ++c.tu.results;
-        c.tu.rays += popcount(pk.packet.lane_mask);
-        pk.packet.id = uint32_t(w.seq);
-        const rtl::PacketResult r = traverse(pk, w);
-        if (observer) observer(pk.packet, r);
-        if (pk.packet.kind != rtl::RayKind::Shadow) shade(pl, pk, r, w);
+        std::swap(w, pl.current.works[pl.pos]);  // the caller's old buffers go to the tree's
+        w.seq += pl.seq;
+        if (w.parent != UINT64_MAX) w.parent += pl.seq;
+        pl.queued = pl.current.queued_after[pl.pos];
+        ++pl.pos;
         return true;
     }
 };
 
 PacketModel::PacketModel(const ChipConfig& cfg, const MemoryImage& image,
-                         const rgs::ShadingFrame& frame)
-    : impl_(std::make_unique<Impl>(cfg, image, frame)) {}
+                         const rgs::ShadingFrame& frame, unsigned threads)
+    : impl_(std::make_unique<Impl>(cfg, image, frame, hostThreads(threads))) {}
 
 PacketModel::~PacketModel() = default;
 
@@ -443,7 +610,11 @@ bool PacketModel::next(uint32_t p, PacketWork& work) {
 }
 
 size_t PacketModel::queuedSecondary(uint32_t p) const {
-    return impl_->pipes.at(p).secondary.size();
+    return impl_->pipes.at(p).queued;
+}
+
+unsigned PacketModel::threads() const {
+    return impl_->threads;
 }
 
 void PacketModel::setHitObserver(PacketHitObserver observer) {

@@ -118,7 +118,12 @@ public:
     /// The chip of `cfg` rendering `frame` (pipeline / pipelines set per pipeline here; only
     /// the walk positions frame.sample_positions when it has any, as the chip does) over
     /// `image` (read only; its bytes are what the units would read). Both must outlive it.
-    PacketModel(const ChipConfig& cfg, const MemoryImage& image, const rgs::ShadingFrame& frame);
+    /// `threads` (0: every core) walk the frame's ray trees: the caller's thread and
+    /// threads - 1 helpers, started by the first next(), which walk the trees ahead of it (at
+    /// most 2 x threads per pipeline). The packets, their order and their work are the same for
+    /// any count; only the observer then runs on several threads at once.
+    PacketModel(const ChipConfig& cfg, const MemoryImage& image, const rgs::ShadingFrame& frame,
+                unsigned threads = 1);
     ~PacketModel();
     PacketModel(const PacketModel&) = delete;
     PacketModel& operator=(const PacketModel&) = delete;
@@ -133,10 +138,16 @@ public:
     /// Secondary packets of pipeline `p` queued (spawned by packets already walked, not yet
     /// handed out by next()).
     size_t queuedSecondary(uint32_t p) const;
-    /// Called with every packet and its result (e.g. to compare hits with the golden model).
+    /// Called with every packet and its result (e.g. to compare hits with the golden model),
+    /// on the thread that walks it: with threads > 1, from several threads at once and not in
+    /// the order next() hands the packets out (the packet's id is its position in its ray
+    /// tree). Set it before the first next().
     void setHitObserver(PacketHitObserver observer);
+    /// Threads walking the trees (the constructor's, 0 resolved to the cores).
+    unsigned threads() const;
 
 private:
+    struct Setup;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

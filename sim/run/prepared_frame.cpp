@@ -2,6 +2,8 @@
 #include "sim/run/prepared_frame.h"
 
 #include <chrono>
+#include <memory>
+#include <mutex>
 
 #include "sim/config/chip_frame.h"
 
@@ -20,8 +22,11 @@ void prepareFrame(PreparedFrame& m, const SceneArgs& scene, const std::string& c
 
 void checkHitsAgainstGolden(fidelity::PacketModel& model, const GoldenTracer& tracer,
                             HitCheck& check) {
-    model.setHitObserver([&tracer, &check](const rtl::RayPacket& pk, const rtl::PacketResult& r) {
+    auto tally = std::make_shared<std::mutex>();  // the model's threads check at once
+    model.setHitObserver([&tracer, &check, tally](const rtl::RayPacket& pk,
+                                                  const rtl::PacketResult& r) {
         const auto t0 = std::chrono::steady_clock::now();
+        uint64_t lanes = 0, differing = 0;
         for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
             const size_t l = size_t(__builtin_ctzll(m));
             const bool hit = (r.hit_mask >> l) & 1u;
@@ -32,11 +37,15 @@ void checkHitsAgainstGolden(fidelity::PacketModel& model, const GoldenTracer& tr
                 const Hit g = tracer.intersect(pk.rays[l]);
                 same = g.valid() == hit && (!hit || (g.t == r.hits[l].t && g.prim == r.hits[l].prim));
             }
-            ++check.lanes;
-            check.differing += same ? 0 : 1;
+            ++lanes;
+            differing += same ? 0 : 1;
         }
-        check.seconds +=
+        const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::lock_guard<std::mutex> lock(*tally);
+        check.lanes += lanes;
+        check.differing += differing;
+        check.seconds += seconds;
     });
 }
 

@@ -32,12 +32,12 @@ void prepareFrame(PreparedFrame& m, const SceneArgs& scene, const std::string& c
 struct HitCheck {
     uint64_t lanes = 0;      ///< lanes checked
     uint64_t differing = 0;  ///< lanes whose hit (or, for shadow rays, occlusion) differs
-    double seconds = 0;      ///< wall time spent checking
+    double seconds = 0;      ///< time spent checking, summed over the model's threads
 };
 
 /// Install on `model` an observer comparing every lane's result with `tracer` (closest hit: the
 /// same t and primitive; shadow rays: occlusion), counted in `check`; both must outlive the
-/// model's run.
+/// model's run. Safe with a model of several threads (the counts are kept under a lock).
 void checkHitsAgainstGolden(fidelity::PacketModel& model, const GoldenTracer& tracer,
                             HitCheck& check);
 

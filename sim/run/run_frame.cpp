@@ -261,7 +261,7 @@ RunResult runModel(const RunRequest& r) {
     const FrameSetup& setup = f.pf.setup;
 
     // The model's run, timed on its own; the hit check against the golden model beside it.
-    fidelity::PacketModel model(cfg, setup.image, f.pf.frame);
+    fidelity::PacketModel model(cfg, setup.image, f.pf.frame, unsigned(r.model_threads));
     const GoldenTracer tracer(setup.prepared.scene, setup.tree, cfg.intersection.test,
                               DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format));
     HitCheck check;
@@ -286,7 +286,9 @@ RunResult runModel(const RunRequest& r) {
     // bounds say how close to each limit it runs.
     const uint64_t cycles = tlm ? totals.frame.frame_cycles : uint64_t(std::ceil(best));
     totals.frame.frame_cycles = cycles;
-    const double wall = secondsSince(t0) - check.seconds;
+    // The check's share of the wall: its thread-seconds spread over the model's threads
+    // (exact with one thread; with more, exact when they are evenly loaded).
+    const double wall = secondsSince(t0) - check.seconds / double(model.threads());
     const std::string unit = tlm ? tlm::busiestResource(timed) : analytic::boundingUnit(bound);
 
     startRunResults(r.out, f.pf.cc);
@@ -323,6 +325,7 @@ RunResult runModel(const RunRequest& r) {
                      {"bound", tlm ? "busiest resource" : bound},
                      {"wall_seconds", wall},
                      {"hit_check_seconds", check.seconds},
+                     {"model_threads", model.threads()},
                      {"dram_latency_cycles", totals.dram_latency_cycles},
                      {"threads_in_flight", cfg.traversal.threads},
                      {"null_fields", {"units.*", "tiles", "simulator"}}};

@@ -34,6 +34,7 @@ struct RunRequest {
     std::string out;                 ///< output directory
     int max_depth = 5;               ///< ray tree depth bound
     int golden_threads = 1;          ///< threads of the golden render
+    int model_threads = 0;           ///< threads of the tlm / analytic packet model (0: all)
     std::string fidelity = "cycle";  ///< cycle | tlm | analytic
     SampleArgs sample;               ///< --sample (cycle and tlm)
     /// The cycle model's traces (time series, memory trace, VCD, ray recording); the other

@@ -9,7 +9,7 @@ pid_t launchRunChild(const std::string& exe, const std::vector<std::string>& run
                      const std::string& dir, const std::string& who) {
     std::vector<std::string> args = {exe, "run"};
     args.insert(args.end(), run_args.begin(), run_args.end());
-    args.insert(args.end(), {"--out", dir, "--golden-threads", "1"});
+    args.insert(args.end(), {"--out", dir, "--golden-threads", "1", "--model-threads", "1"});
     ChildOptions o;
     o.log = dir + "/log.txt";
     o.own_process_group = true;
