@@ -30,4 +30,10 @@ if [[ -f $shared/gltf/BoxTextured.gltf ]]; then
 else
   "$build/rtsim" run sphereflake:1 --width 24 --height 24 --config rpu --no-cache --out "$out/rpu" >/dev/null
 fi
-echo "sanitizer smoke: every fuzz input replayed, three chip runs bit-exact, no sanitizer report"
+# The packet model's helper threads and the hit check they share (tlm and analytic).
+"$build/rtsim" run cornell --width 48 --height 40 --set pipelines=2 --fidelity tlm --model-threads 3 \
+  --no-cache --out "$out/tlm" >/dev/null
+"$build/rtsim" run cornell --width 48 --height 40 --fidelity analytic --model-threads 3 --no-cache \
+  --out "$out/analytic" >/dev/null
+echo "sanitizer smoke: every fuzz input replayed, three chip runs bit-exact, tlm and analytic on" \
+  "three threads with every hit as the golden model's, no sanitizer report"
