@@ -76,7 +76,7 @@ void startFrame(Frame& f, const RunRequest& r) {
         f.plan = planSample(f.tile_work, *spec, cfg.pipelines, in_flight);
         if (spec->warming > 0)
             f.warming = functionalWarming(*f.plan, uint32_t(spec->warming), cfg, f.pf.setup.image,
-                                          f.pf.frame, f.pf.kinds);
+                                          f.pf.frame, f.pf.kinds, unsigned(r.model_threads));
         f.pf.frame.sample_positions = f.plan->positions;
     }
 }

@@ -10,7 +10,7 @@ namespace rtsim {
 
 CacheWarming functionalWarming(const SamplePlan& plan, uint32_t warm_tiles, const ChipConfig& cfg,
                                const MemoryImage& image, const rgs::ShadingFrame& frame,
-                               const std::vector<CacheKind>& kinds) {
+                               const std::vector<CacheKind>& kinds, unsigned threads) {
     CacheWarming out;
     if (warm_tiles == 0 || plan.positions.empty()) return out;
     std::vector<char> rendered(plan.frame_tiles, 0);
@@ -37,7 +37,7 @@ CacheWarming functionalWarming(const SamplePlan& plan, uint32_t warm_tiles, cons
     for (CacheKind k : kinds) built[size_t(k)] = true;
     rgs::ShadingFrame f = frame;
     f.sample_positions = warm;
-    fidelity::PacketModel model(cfg, image, f);
+    fidelity::PacketModel model(cfg, image, f, threads);
     const uint32_t P = model.pipelines();
     const bool shared = cfg.cache_sharing == CacheSharing::Shared;
     std::map<uint32_t, std::vector<WarmAccess>> by_tile;

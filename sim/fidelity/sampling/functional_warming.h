@@ -23,9 +23,10 @@
 namespace rtsim {
 
 /// The warming of `plan`'s segments by the `warm_tiles` skipped tiles before each; `frame` is
-/// the whole frame's registers (its sample_positions are ignored), `kinds` the caches built.
+/// the whole frame's registers (its sample_positions are ignored), `kinds` the caches built;
+/// `threads` walk the warm tiles' packets (fidelity::PacketModel: the same for any count).
 CacheWarming functionalWarming(const SamplePlan& plan, uint32_t warm_tiles, const ChipConfig& cfg,
                                const MemoryImage& image, const rgs::ShadingFrame& frame,
-                               const std::vector<CacheKind>& kinds);
+                               const std::vector<CacheKind>& kinds, unsigned threads = 1);
 
 }  // namespace rtsim
