@@ -30,6 +30,7 @@
 #include "datapath/kd_node.h"
 #include "datapath/kd_traversal.h"
 #include "datapath/kd_traversal_format.h"
+#include "datapath/kd_traversal_lanes.h"
 #include "datapath/ray.h"
 #include "datapath/ray_box.h"
 #include "rtl_model/payloads.h"
@@ -91,6 +92,7 @@ struct PacketWalk {
     uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds) {
         return beginWith(packet, [&](size_t l, const Ray& r) {
             ray[l] = makeTraversalRay(r, root_bounds);
+            lanes_.set(l, ray[l]);
             return clipRayToBox(ray[l], root_bounds, at().tnear[l], at().tfar[l]);
         });
     }
@@ -113,6 +115,13 @@ struct PacketWalk {
     /// at().mask before the call.
     PacketStep step(const KdNode& n) {
         const PacketCell& cur = at();
+#if RTSIM_KD_TRAVERSAL_LANES
+        // Four lanes at a time where the active lanes fill the groups of four they touch to
+        // two or more on average (a group costs about what one lane stepped alone costs).
+        const uint64_t m = cur.mask;
+        const uint64_t groups = (m | (m >> 1) | (m >> 2) | (m >> 3)) & 0x1111111111111111ull;
+        if (__builtin_popcountll(m) >= 2 * __builtin_popcountll(groups)) return stepLanes(n);
+#endif
         return stepWith(n, [&](size_t l) {
             return kdTraversalStep(ray[l], n, cur.tnear[l], cur.tfar[l]);
         });
@@ -190,8 +199,75 @@ struct PacketWalk {
   private:
     /// The current cell and, while step() builds them, the two children: the three cells
     /// rotate (the child descended into becomes the current cell, no lane copied).
-    PacketCell cells_[3];
+    PacketCell cells_[3]{};
     uint8_t at_ = 0;  ///< index of the current cell in cells_
+    /// The lanes' rays for the four-lane step (datapath/kd_traversal_lanes.h), set by begin().
+    KdLaneRays<rtl::kMaxPacketLanes> lanes_;
+
+    /// The cells step() builds: side[0] the left child, side[1] the right child, the two
+    /// cells other than at(); `index` their places in cells_.
+    void children(const KdNode& n, uint8_t index[2], PacketCell* side[2]) {
+        index[0] = uint8_t(at_ == 0 ? 1 : 0);
+        index[1] = uint8_t(at_ == 2 ? 1 : 2);
+        side[0] = &cells_[index[0]];
+        side[1] = &cells_[index[1]];
+        side[0]->node = n.leftChild();
+        side[1]->node = n.leftChild() + 1;
+    }
+
+    /// The end of a step whose children `side` (at `index`) hold their lanes: descend into
+    /// the one the majority of the visiting lanes visit first (votes_left of votes; ties:
+    /// left), deferring the other when both are visited.
+    PacketStep descend(uint8_t index[2], PacketCell* side[2], int votes, int votes_left) {
+        PacketStep out;
+        int near = -1;
+        if (side[0]->mask && side[1]->mask) {
+            near = 2 * votes_left >= votes ? 0 : 1;
+            out.push = true;
+            out.deferred.assign(*side[1 - near], side[1 - near]->mask);
+        } else if (side[0]->mask) {
+            near = 0;
+        } else if (side[1]->mask) {
+            near = 1;
+        }
+        if (near < 0) return out;  // no lane visits a child (the margins make this unreachable)
+        at_ = index[near];
+        out.descend = true;
+        return out;
+    }
+
+#if RTSIM_KD_TRAVERSAL_LANES
+    /// step() four lanes at a time (kdTraversalStep4, the same result per lane): every group
+    /// of four holding an active lane is stepped, and the children's masks keep the active
+    /// lanes that visit them.
+    PacketStep stepLanes(const KdNode& n) {
+        const PacketCell& cur = at();
+        uint8_t index[2];
+        PacketCell* side[2];
+        children(n, index, side);
+        uint64_t visits_left = 0, visits_right = 0;
+        for (uint64_t m = cur.mask; m;) {
+            const unsigned l0 = unsigned(__builtin_ctzll(m)) & ~3u;
+            const uint64_t bits =
+                kdTraversalStep4(lanes_, n, l0, cur.tnear.data(), cur.tfar.data(),
+                                 side[0]->tnear.data(), side[0]->tfar.data(),
+                                 side[1]->tnear.data(), side[1]->tfar.data());
+            visits_left |= (bits & 0xFu) << l0;
+            visits_right |= (bits >> 4) << l0;
+            m &= ~(uint64_t(0xF) << l0);
+        }
+        visits_left &= cur.mask;
+        visits_right &= cur.mask;
+        side[0]->mask = visits_left;
+        side[1]->mask = visits_right;
+        // A lane's first child is the right one on a negative direction; it votes for the
+        // first child it visits.
+        const uint64_t right_first = lanes_.negative_bits[n.axis()];
+        const int votes = __builtin_popcountll(visits_left | visits_right);
+        const int votes_left = __builtin_popcountll(visits_left & ~(right_first & visits_right));
+        return descend(index, side, votes, votes_left);
+    }
+#endif
 
     /// begin's rules with the lane preparation `prepare(lane, ray) -> enters the root cell`
     /// (which also writes at().tnear / at().tfar of the lane).
@@ -217,15 +293,12 @@ struct PacketWalk {
     /// step's rules with the lane step `lane_step(lane) -> KdStep` at the current cell.
     template <class LaneStep>
     PacketStep stepWith(const KdNode& n, LaneStep&& lane_step) {
-        PacketStep out;
         const uint32_t left = n.leftChild();
         const PacketCell& cur = at();
-        // side[0] the left child, side[1] the right child: the two cells other than at()
-        const uint8_t index[2] = {uint8_t(at_ == 0 ? 1 : 0), uint8_t(at_ == 2 ? 1 : 2)};
-        PacketCell* side[2] = {&cells_[index[0]], &cells_[index[1]]};
-        side[0]->node = left;
+        uint8_t index[2];
+        PacketCell* side[2];
+        children(n, index, side);
         side[0]->mask = 0;
-        side[1]->node = left + 1;
         side[1]->mask = 0;
         int votes = 0, votes_left = 0;
         for (uint64_t m = cur.mask; m; m &= m - 1) {
@@ -251,20 +324,7 @@ struct PacketWalk {
                 votes_left += (s.visit_first ? first_side : 1 - first_side) == 0;
             }
         }
-        int near = -1;
-        if (side[0]->mask && side[1]->mask) {
-            near = 2 * votes_left >= votes ? 0 : 1;
-            out.push = true;
-            out.deferred.assign(*side[1 - near], side[1 - near]->mask);
-        } else if (side[0]->mask) {
-            near = 0;
-        } else if (side[1]->mask) {
-            near = 1;
-        }
-        if (near < 0) return out;  // no lane visits a child (the margins make this unreachable)
-        at_ = index[near];
-        out.descend = true;
-        return out;
+        return descend(index, side, votes, votes_left);
     }
 
     /// pop's rules with the early-termination test `past(lane, entry tnear)`: the lane's best
