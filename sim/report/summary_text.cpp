@@ -118,18 +118,21 @@ std::string modelFiguresText(const nlohmann::json& j) {
     const std::string unit = fid["bounding_unit"].get<std::string>();
     char line[512];
     std::string s;
+    // Runs recorded before the packet model had threads carry no count.
+    const int threads = fid.contains("model_threads") ? fid["model_threads"].get<int>() : 1;
     if (fid.contains("events"))
         std::snprintf(line, sizeof line,
                       "  estimate         tlm event model, %llu events; busiest %s (%.0f%% "
-                      "busy); model %.3f s wall\n",
+                      "busy); model %.3f s wall on %d thread(s)\n",
                       (unsigned long long)fid["events"].get<uint64_t>(), unit.c_str(),
                       100.0 * fid["occupancy"][unit]["utilisation"].get<double>(),
-                      fid["wall_seconds"].get<double>());
+                      fid["wall_seconds"].get<double>(), threads);
     else
         std::snprintf(line, sizeof line,
-                      "  estimate         the tightest bound, %s (unit %s); model %.3f s wall\n",
+                      "  estimate         the tightest bound, %s (unit %s); model %.3f s wall on "
+                      "%d thread(s)\n",
                       fid["bound"].get<std::string>().c_str(), unit.c_str(),
-                      fid["wall_seconds"].get<double>());
+                      fid["wall_seconds"].get<double>(), threads);
     s += line;
     const auto& c = j["comparison"];
     std::snprintf(line, sizeof line,

@@ -130,5 +130,42 @@ TEST(PacketModelThreads, AWalkErrorReachesTheCaller) {
     }
 }
 
+/// stats.json of `rtsim run ARGS --out DIR` with every wall-clock figure removed.
+nlohmann::json runWithoutWallClock(const std::string& tag, const std::string& args) {
+    const std::string dir = test::makeTempDir(tag);
+    const test::RunResult r = test::runRtsim(args + " --out " + dir);
+    EXPECT_EQ(r.status, 0) << r.output;
+    nlohmann::json j = test::readJsonFile(dir + "/stats.json");
+    for (const char* k : {"wall_seconds", "hit_check_seconds", "model_threads"})
+        j["fidelity"].erase(k);
+    j.erase("golden");
+    j.erase("timing");
+    j.erase("kdtree");
+    j.erase("files");
+    return j;
+}
+
+// The command line: --model-threads K is reported and changes no figure; a negative count is
+// refused as bad input.
+TEST(PacketModelThreads, TheCommandLineCountChangesNoFigure) {
+    const std::string frame = "run cornell --width 40 --height 32 --set pipelines=2 ";
+    for (const char* mode : {"tlm", "analytic"}) {
+        const std::string args = frame + "--fidelity " + mode;
+        const std::string dir = test::makeTempDir(std::string("model_threads_") + mode);
+        const test::RunResult r = test::runRtsim(args + " --model-threads 3 --out " + dir);
+        ASSERT_EQ(r.status, 0) << r.output;
+        EXPECT_EQ(test::readJsonFile(dir + "/stats.json")["fidelity"]["model_threads"], 3);
+        EXPECT_NE(r.output.find("on 3 thread(s)"), std::string::npos) << r.output;
+        EXPECT_EQ(runWithoutWallClock(std::string("model_threads_1_") + mode,
+                                      args + " --model-threads 1"),
+                  runWithoutWallClock(std::string("model_threads_3_") + mode,
+                                      args + " --model-threads 3"))
+            << mode;
+    }
+    const test::RunResult bad = test::runRtsim(frame + "--fidelity tlm --model-threads -1");
+    EXPECT_EQ(bad.status, 2) << bad.output;
+    EXPECT_NE(bad.output.find("--model-threads"), std::string::npos) << bad.output;
+}
+
 }  // namespace
 }  // namespace rtsim
