@@ -100,7 +100,7 @@ bool IntersectionUnit::issue() {
         return true;
     }
     Slot& s = slots_[complete_order_.front()];
-    int left = __builtin_popcountll(s.remaining);
+    int left = int(rtl::laneCount(s.remaining));
     int count = std::min<int>(left, int(testsPerBeat(cfg_)));
     bool last = left <= int(testsPerBeat(cfg_));
     // With latency 1 the result is pushed in its last issue cycle: hold the beat if it cannot.

@@ -66,6 +66,19 @@ inline int splitIntoLineAccesses(uint64_t addr, uint32_t size, uint32_t line_byt
 /// Most rays in a packet (lanes); lane masks are 64-bit.
 inline constexpr int kMaxPacketLanes = 64;
 
+/// Lanes set in a lane mask (its population count): the POPCNT instruction where the target
+/// has it, else a few shifts and one multiply, never a library call.
+constexpr uint32_t laneCount(uint64_t m) {
+#if defined(__POPCNT__)
+    return uint32_t(__builtin_popcountll(m));
+#else
+    m = m - ((m >> 1) & 0x5555555555555555ull);
+    m = (m & 0x3333333333333333ull) + ((m >> 2) & 0x3333333333333333ull);
+    m = (m + (m >> 4)) & 0x0f0f0f0f0f0f0f0full;
+    return uint32_t((m * 0x0101010101010101ull) >> 56);
+#endif
+}
+
 /// Traversal → list unit: the leaf a packet reached. The list unit reads the `count` triangle
 /// ids at list entries first .. first + count - 1 (4 bytes each, at lists base + 4 * index) and
 /// sends one IntersectionJob per id, in list order, with this request's thread, lanes and tag.

@@ -33,10 +33,6 @@ constexpr int kTexPort = 1;
 /// Lane work stages of a hit lane (which record it waits for).
 enum class Stage : uint8_t { Records, Material, MaterialDone, Header, Texels, Ready };
 
-uint32_t popcount64(uint64_t m) {
-    return uint32_t(__builtin_popcountll(m));
-}
-
 }  // namespace
 
 struct ShadingUnit::Impl {
@@ -402,7 +398,7 @@ struct ShadingUnit::Impl {
             Job& job = jobs[job_id];
             job.tree = rec.tree;
             job.hit_mask = hits;
-            job.lanes_left = popcount64(hits);
+            job.lanes_left = rtl::laneCount(hits);
             for (uint64_t m = hits; m; m &= m - 1) {
                 const uint8_t lane = uint8_t(__builtin_ctzll(m));
                 LaneWork& w = job.lanes[lane];
@@ -598,7 +594,7 @@ struct ShadingUnit::Impl {
         pk.packet.id = next_packet_id++;
         const auto kind = size_t(pk.packet.kind);
         ++st.packets[kind];
-        st.rays[kind] += popcount64(pk.packet.lane_mask);
+        st.rays[kind] += rtl::laneCount(pk.packet.lane_mask);
         if (pk.packet.kind == rtl::RayKind::Primary) trees.at(pk.tree).issue_cycle = cycle;
         u.packet_out->push(pk.packet);
         in_flight.emplace(pk.packet.id, std::move(pk));

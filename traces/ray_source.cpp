@@ -63,7 +63,7 @@ void RaySource::tick() {
             packet_out->push(p);
             outstanding_.insert(p.id);
             ++stats_.packets[size_t(p.kind)];
-            stats_.rays[size_t(p.kind)] += uint64_t(__builtin_popcountll(p.lane_mask));
+            stats_.rays[size_t(p.kind)] += uint64_t(rtl::laneCount(p.lane_mask));
             ++next_;
             ++progress_;
             busy = true;

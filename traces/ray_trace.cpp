@@ -24,8 +24,6 @@ uint64_t fnv1aWord(uint64_t h, uint64_t v) {
     return fnv1a(h, b, 8);
 }
 
-int popcount64(uint64_t m) { return __builtin_popcountll(m); }
-
 }  // namespace
 
 uint64_t traversalImageHash(const std::vector<HashedSection>& sections) {
@@ -131,7 +129,7 @@ RayTrace readRayTrace(const std::string& path) {
                  std::to_string(r.pipeline) + " of " + std::to_string(id.pipelines));
         r.kind = rtl::RayKind(kind);
         r.first_ray = t.rays.size();
-        const size_t lanes = size_t(popcount64(r.lane_mask));
+        const size_t lanes = size_t(rtl::laneCount(r.lane_mask));
         const size_t size = kRayTracePacketBytes + kRayTraceRayBytes * lanes;
         if (n - off < size) fail("truncated packet at byte " + std::to_string(off));
         const uint8_t* q = p + off + kRayTracePacketBytes;

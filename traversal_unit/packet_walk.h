@@ -120,7 +120,7 @@ struct PacketWalk {
         // two or more on average (a group costs about what one lane stepped alone costs).
         const uint64_t m = cur.mask;
         const uint64_t groups = (m | (m >> 1) | (m >> 2) | (m >> 3)) & 0x1111111111111111ull;
-        if (__builtin_popcountll(m) >= 2 * __builtin_popcountll(groups)) return stepLanes(n);
+        if (rtl::laneCount(m) >= 2 * rtl::laneCount(groups)) return stepLanes(n);
 #endif
         return stepWith(n, [&](size_t l) {
             return kdTraversalStep(ray[l], n, cur.tnear[l], cur.tfar[l]);
@@ -263,8 +263,8 @@ struct PacketWalk {
         // A lane's first child is the right one on a negative direction; it votes for the
         // first child it visits.
         const uint64_t right_first = lanes_.negative_bits[n.axis()];
-        const int votes = __builtin_popcountll(visits_left | visits_right);
-        const int votes_left = __builtin_popcountll(visits_left & ~(right_first & visits_right));
+        const int votes = int(rtl::laneCount(visits_left | visits_right));
+        const int votes_left = int(rtl::laneCount(visits_left & ~(right_first & visits_right)));
         return descend(index, side, votes, votes_left);
     }
 #endif

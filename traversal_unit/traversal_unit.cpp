@@ -12,9 +12,6 @@ namespace rtsim::tu {
 
 namespace {
 
-int popcount(uint64_t m) {
-    return __builtin_popcountll(m);
-}
 int lowestLane(uint64_t m) {
     return __builtin_ctzll(m);
 }
@@ -148,13 +145,13 @@ void TraversalUnit::step(int t) {
             th.action = Action::Pop;
         } else {
             ++stats_.leaves_visited;
-            stats_.lane_leaf_visits += uint64_t(popcount(th.walk.at().mask));
+            stats_.lane_leaf_visits += uint64_t(rtl::laneCount(th.walk.at().mask));
             th.action = Action::LeafRequest;
         }
         return;
     }
     ++stats_.traversal_steps;
-    stats_.lane_steps += uint64_t(popcount(th.walk.at().mask));
+    stats_.lane_steps += uint64_t(rtl::laneCount(th.walk.at().mask));
     const PacketStep s =
         precision_ ? th.walk.stepInFormat(n, format_lanes_[size_t(t)]) : th.walk.step(n);
     if (s.push) {
@@ -284,7 +281,7 @@ void TraversalUnit::accept() {
     }
     packet_in->pop();
     ++stats_.packets;
-    stats_.rays += uint64_t(popcount(th.walk.lane_mask));
+    stats_.rays += uint64_t(rtl::laneCount(th.walk.lane_mask));
     ++progress_;
     if (th.walk.active)
         requestNode(t);
@@ -366,7 +363,7 @@ std::string TraversalUnit::describe() const {
         if (th.state == State::Free) continue;
         std::string line = "thread " + std::to_string(i) + " packet " +
                            std::to_string(th.packet_id) + " (" + rtl::rayKindName(th.kind) + ", " +
-                           std::to_string(popcount(th.walk.at().mask)) + " lanes at node " +
+                           std::to_string(rtl::laneCount(th.walk.at().mask)) + " lanes at node " +
                            std::to_string(th.walk.at().node) + ", stack " +
                            std::to_string(stack_.size(unsigned(i))) + "): ";
         const bool queued =

@@ -38,10 +38,6 @@ unsigned hostThreads(unsigned t) {
     return t > 0 ? t : std::max(1u, std::thread::hardware_concurrency());
 }
 
-uint32_t popcount(uint64_t m) {
-    return uint32_t(__builtin_popcountll(m));
-}
-
 /// Call fn(addr, size) for every piece of [addr, addr + size) split at line boundaries.
 template <class Fn>
 void forEachLinePiece(uint64_t addr, uint64_t size, uint32_t line, Fn&& fn) {
@@ -204,7 +200,7 @@ struct PacketModel::Impl {
         const uint64_t mask = walk.at().mask;
         const uint32_t count = n.triangleCount(), first = n.firstTriangle();
         ++c.tu.leaves_visited;
-        c.tu.lane_leaf_visits += popcount(mask);
+        c.tu.lane_leaf_visits += rtl::laneCount(mask);
         ++c.lu.leaf_requests;
         const uint32_t list_group = newGroup(w, StepKind::List, 1);
         forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
@@ -213,7 +209,7 @@ struct PacketModel::Impl {
                              ++c.lu.line_requests;
                              c.lu.list_bytes_requested += s;
                          });
-        const uint32_t lanes = popcount(mask);
+        const uint32_t lanes = rtl::laneCount(mask);
         const uint32_t beats = iu::issueBeats(cfg.intersection, lanes);
         const uint32_t emit = tu::emitCycles(cfg.list, count);
         const uint32_t tri_group =
@@ -251,7 +247,7 @@ struct PacketModel::Impl {
             ++c.iu.jobs;
             ++c.iu.results;  // every job's result goes back to the TU
             c.iu.lane_tests += lanes;
-            c.iu.hits += popcount(hit_mask);
+            c.iu.hits += rtl::laneCount(hit_mask);
             c.iu_issue_cycles += beats;
             ++c.tu.intersection_results;
             walk.takeResult(hit_mask, candidates);
@@ -286,7 +282,7 @@ struct PacketModel::Impl {
                 bool descend = false;
                 if (!n.isLeaf()) {
                     ++c.tu.traversal_steps;
-                    c.tu.lane_steps += popcount(walk.at().mask);
+                    c.tu.lane_steps += rtl::laneCount(walk.at().mask);
                     const tu::PacketStep s =
                         precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
                     if (s.push) {
@@ -337,7 +333,7 @@ struct PacketModel::Impl {
                PacketWork& w) {
         const uint64_t hits = r.hit_mask & r.lane_mask;
         if (!hits) return;
-        w.counters.rgs.lanes_shaded += popcount(hits);
+        w.counters.rgs.lanes_shaded += rtl::laneCount(hits);
         fetched.clear();
         const size_t first_access = w.accesses.size();
         const uint32_t g_rec = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
@@ -345,7 +341,7 @@ struct PacketModel::Impl {
         const uint32_t g_hdr = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
         const uint32_t g_tex = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
         newGroup(w, StepKind::Shade, cfg.shading.shade_latency,
-                 rgs::shadeEntryCycles(cfg.shading, popcount(hits)), Resource::Shading, false);
+                 rgs::shadeEntryCycles(cfg.shading, rtl::laneCount(hits)), Resource::Shading, false);
         const size_t n_lights = f.lights.size();
         std::vector<Pending> shadow(n_lights);
         Pending refl, refr;
@@ -447,11 +443,11 @@ struct PacketModel::Impl {
             WorkCounters& c = w.counters;
             const size_t kind = size_t(pk.packet.kind);
             ++c.rgs.packets[kind];
-            c.rgs.rays[kind] += popcount(pk.packet.lane_mask);
+            c.rgs.rays[kind] += rtl::laneCount(pk.packet.lane_mask);
             ++c.rgs.results;  // every packet sent comes back with its result
             ++c.tu.packets;
             ++c.tu.results;
-            c.tu.rays += popcount(pk.packet.lane_mask);
+            c.tu.rays += rtl::laneCount(pk.packet.lane_mask);
             pk.packet.id = uint32_t(w.seq);
             const rtl::PacketResult r = traverse(pk, w);
             if (*observer) (*observer)(pk.packet, r);

@@ -428,7 +428,7 @@ private:
         }
         ++pl.trees_in_flight;
         pl.generating = true;
-        const uint32_t rays = uint32_t(__builtin_popcountll(root->work.lane_mask));
+        const uint32_t rays = rtl::laneCount(root->work.lane_mask);
         const double cycles = std::max<uint32_t>(1, rgs::generationCycles(cfg_.shading, rays));
         pl.generator_busy += cycles;
         schedule(t + cycles, p, EventKind::Generated, root);
