@@ -71,8 +71,11 @@ RTSIM_FORCE_INLINE unsigned kdTraversalStep4(const KdLaneRays<N>& r, const KdNod
     const __m128 inv = _mm_load_ps(&r.inv_dir[a][l0]);
     const __m128 margin = _mm_load_ps(&r.t_margin[a][l0]);
     const __m128 space = _mm_load_ps(&r.space_margin[l0]);
-    const __m128 par = _mm_castsi128_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(&r.parallel[a][l0])));
-    const __m128 neg = _mm_castsi128_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(&r.negative[a][l0])));
+    auto mask = [](const uint32_t* m) {  // four all-ones / all-zeros lanes
+        return _mm_castsi128_ps(_mm_load_si128(reinterpret_cast<const __m128i*>(m)));
+    };
+    const __m128 par = mask(&r.parallel[a][l0]);
+    const __m128 neg = mask(&r.negative[a][l0]);
     const __m128 tn = _mm_loadu_ps(tnear + l0);
     const __m128 tf = _mm_loadu_ps(tfar + l0);
     const __m128 all = _mm_castsi128_ps(_mm_set1_epi32(-1));

@@ -140,322 +140,330 @@ struct PacketModel::Impl {
             if (precision) format_lanes.precision = *precision;
         }
 
-    template <class Record>
-    Record read(uint64_t addr) const {
-        if (addr + sizeof(Record) > image.bytes.size())
-            throw std::out_of_range("analytic model: read beyond the memory image");
-        return decodeRecord<Record>(image.bytes.data() + addr);
-    }
-
-    /// The primary packet of walk position `k` of pipeline `pl`; its rows' framebuffer writes
-    /// go to `writes`.
-    Pending primary(const Pipe& pl, size_t k, WorkCounters& c,
-                    std::vector<rtl::LineAccess>& writes) const {
-        Pending pk;
-        const uint32_t t = pl.walk[k];
-        const int x0 = int((t % tiles_x) * side), y0 = int((t / tiles_x) * side);
-        pk.packet.kind = rtl::RayKind::Primary;
-        pk.tree = uint32_t(k);
-        const Camera& cam = pl.frame.camera;
-        for (uint32_t ly = 0; ly < side; ++ly) {
-            const int y = y0 + int(ly);
-            if (y >= cam.height) continue;
-            const uint32_t width = std::min<uint32_t>(side, uint32_t(cam.width - x0));
-            for (uint32_t lx = 0; lx < width; ++lx) {
-                const size_t lane = ly * side + lx;
-                pk.packet.rays[lane] = primaryRay(basis, x0 + int(lx), y);
-                pk.packet.lane_mask |= uint64_t(1) << lane;
-                pk.depth[lane] = 1;
-            }
-            c.rgs.pixels += width;
-            c.rgs.framebuffer_bytes += 16ull * width;
-            rtl::LineAccess pieces[16];
-            const int n = rtl::splitIntoLineAccesses(
-                pl.frame.framebuffer_base + 16ull * (uint64_t(y) * uint64_t(cam.width) + uint64_t(x0)),
-                16 * width, cfg.framebufferWriteBytes(), pieces, 16);
-            writes.insert(writes.end(), pieces, pieces + n);
+        template <class Record>
+        Record read(uint64_t addr) const {
+            if (addr + sizeof(Record) > image.bytes.size())
+                throw std::out_of_range("analytic model: read beyond the memory image");
+            return decodeRecord<Record>(image.bytes.data() + addr);
         }
-        return pk;
-    }
 
-    uint32_t newGroup(PacketWork& w, StepKind kind, uint32_t fixed, uint32_t busy = 0,
-                      Resource resource = Resource::None, bool traversal = true) {
-        WorkGroup g;
-        g.fixed = fixed;
-        g.busy = busy;
-        g.resource = resource;
-        g.traversal = traversal;
-        g.kind = kind;
-        w.groups.push_back(g);
-        return uint32_t(w.groups.size() - 1);
-    }
-    void access(PacketWork& w, CacheKind kind, uint64_t addr, uint32_t size, uint32_t group) {
-        w.accesses.push_back({kind, addr, size, group});
-    }
-
-    /// The leaf `n` at the packet's current cell: the list unit's reads, the intersection
-    /// unit's record reads and tests, and the traversal unit's taking of the results.
-    void leaf(const KdNode& n, PacketWork& w) {
-        WorkCounters& c = w.counters;
-        const uint64_t mask = walk.at().mask;
-        const uint32_t count = n.triangleCount(), first = n.firstTriangle();
-        ++c.tu.leaves_visited;
-        c.tu.lane_leaf_visits += rtl::laneCount(mask);
-        ++c.lu.leaf_requests;
-        const uint32_t list_group = newGroup(w, StepKind::List, 1);
-        forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
-                         [&](uint64_t a, uint32_t s) {
-                             access(w, CacheKind::List, a, s, list_group);
-                             ++c.lu.line_requests;
-                             c.lu.list_bytes_requested += s;
-                         });
-        const uint32_t lanes = rtl::laneCount(mask);
-        const uint32_t beats = iu::issueBeats(cfg.intersection, lanes);
-        const uint32_t emit = tu::emitCycles(cfg.list, count);
-        const uint32_t tri_group =
-            newGroup(w, StepKind::Triangles, cfg.intersection.latency,
-                     std::max(emit, count * beats), Resource::Intersection);
-        w.groups[tri_group].jobs = count;
-        w.groups[tri_group].beats = beats;
-        for (uint32_t i = 0; i < count; ++i) {
-            const uint32_t tri = read<uint32_t>(lists_base + 4ull * (first + i));
-            const uint64_t rec = triangles_base + uint64_t(kTriangleRecordBytes) * tri;
-            forEachLinePiece(rec, kTriangleRecordBytes, line[int(CacheKind::Triangle)],
-                             [&](uint64_t a, uint32_t s) {
-                                 access(w, CacheKind::Triangle, a, s, tri_group);
-                                 ++c.iu.record_requests;
-                                 c.iu.record_bytes_requested += s;
-                             });
-            if (rec + kTriangleRecordBytes > image.bytes.size())
-                throw std::out_of_range("analytic model: triangle record beyond the image");
-            const uint8_t* bytes = image.bytes.data() + rec;
-            uint64_t hit_mask = 0;
-            for (uint64_t m = mask; m; m &= m - 1) {
-                const size_t l = size_t(__builtin_ctzll(m));
-                Hit h;
-                const bool crossed =
-                    test_format ? iu::testTriangleLaneInFormat(cfg.intersection.test,
-                                                               format_prepared[l], bytes, tri, h)
-                                : iu::testTriangleLane(cfg.intersection.test, prepared[l], bytes,
-                                                       tri, h);
-                if (crossed) {
-                    hit_mask |= uint64_t(1) << l;
-                    candidates[l] = h;
-                }
-            }
-            ++c.lu.ids;
-            ++c.iu.jobs;
-            ++c.iu.results;  // every job's result goes back to the TU
-            c.iu.lane_tests += lanes;
-            c.iu.hits += rtl::laneCount(hit_mask);
-            c.iu_issue_cycles += beats;
-            ++c.tu.intersection_results;
-            walk.takeResult(hit_mask, candidates);
-        }
-    }
-
-    /// Walk the packet through the tree (the traversal unit's rules) and return its result.
-    rtl::PacketResult traverse(const Pending& pk, PacketWork& w) {
-        WorkCounters& c = w.counters;
-        const uint64_t traceable =
-            precision ? walk.beginInFormat(pk.packet, image.kd_bounds, format_lanes)
-                      : walk.begin(pk.packet, image.kd_bounds);
-        for (uint64_t m = traceable; m; m &= m - 1) {
-            const size_t l = size_t(__builtin_ctzll(m));
-            prepared[l] = prepareRay(pk.packet.rays[l]);
-            if (test_format) format_prepared[l] = prepareRayInFormat(prepared[l].ray, *test_format);
-        }
-        stack.clear();
-        if (!walk.active) newGroup(w, StepKind::Start, 1);  // no lane enters the tree: done at once
-        if (walk.active) {
-            for (;;) {
-                const uint32_t g =
-                    newGroup(w, StepKind::Node, tu::stepToAction(cfg.traversal), 1,
-                             Resource::StepDatapath);
-                const uint64_t addr = nodes_base + 8ull * walk.at().node;
-                access(w, CacheKind::Node, addr, 8, g);
-                ++c.tu.node_requests;
-                c.tu.node_bytes_requested += 8;
-                if (addr + 8 > image.bytes.size())
-                    throw std::out_of_range("analytic model: node beyond the memory image");
-                const KdNode n = decodeKdNode(image.bytes.data() + addr);
-                bool descend = false;
-                if (!n.isLeaf()) {
-                    ++c.tu.traversal_steps;
-                    c.tu.lane_steps += rtl::laneCount(walk.at().mask);
-                    const tu::PacketStep s =
-                        precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
-                    if (s.push) {
-                        if (stack.size() >= cfg.traversal.stack_depth)
-                            throw std::length_error("analytic model: traversal stack overflow");
-                        stack.push_back(s.deferred);
-                        ++c.tu.stack_pushes;
-                        c.tu.max_stack_depth =
-                            std::max<uint64_t>(c.tu.max_stack_depth, stack.size());
-                    }
-                    descend = s.descend;
-                } else if (n.triangleCount() == 0) {
-                    ++c.tu.empty_leaves_visited;
-                } else {
-                    leaf(n, w);
-                }
-                if (descend) continue;
-                const bool more =
-                    walk.pop([&] { return !stack.empty(); },
-                             [&] {
-                                 const tu::PacketCell e = stack.back();
-                                 stack.pop_back();
-                                 ++c.tu.stack_pops;
-                                 return e;
-                             },
-                             c.tu.early_terminated_lanes, precision ? &format_lanes : nullptr);
-                if (!more) break;
-            }
-        }
-        return walk.result(0, pk.packet.kind);
-    }
-
-    /// Read a record through the shading (port 0) or texture (port 1) cache once per packet.
-    void fetch(PacketWork& w, bool texture, uint64_t addr, uint32_t size, uint32_t group) {
-        if (!fetched.insert((uint64_t(texture) << 63) | addr).second) return;
-        WorkCounters& c = w.counters;
-        const CacheKind kind = texture ? CacheKind::Texture : CacheKind::Shading;
-        forEachLinePiece(addr, size, line[int(kind)], [&](uint64_t a, uint32_t s) {
-            access(w, kind, a, s, group);
-            ++(texture ? c.rgs.texture_requests : c.rgs.shading_requests);
-            (texture ? c.rgs.texture_bytes_requested : c.rgs.shading_bytes_requested) += s;
-        });
-    }
-
-    /// The shading unit's work on a closest-hit result: record reads and shading of every
-    /// hit lane; the spawned packets are queued on the pipeline.
-    void shade(const rgs::ShadingFrame& f, const Pending& pk, const rtl::PacketResult& r,
-               PacketWork& w) {
-        const uint64_t hits = r.hit_mask & r.lane_mask;
-        if (!hits) return;
-        w.counters.rgs.lanes_shaded += rtl::laneCount(hits);
-        fetched.clear();
-        const size_t first_access = w.accesses.size();
-        const uint32_t g_rec = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
-        const uint32_t g_mat = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
-        const uint32_t g_hdr = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
-        const uint32_t g_tex = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
-        newGroup(w, StepKind::Shade, cfg.shading.shade_latency,
-                 rgs::shadeEntryCycles(cfg.shading, rtl::laneCount(hits)), Resource::Shading, false);
-        const size_t n_lights = f.lights.size();
-        std::vector<Pending> shadow(n_lights);
-        Pending refl, refr;
-        for (uint64_t m = hits; m; m &= m - 1) {
-            const size_t lane = size_t(__builtin_ctzll(m));
-            const Hit& hit = r.hits[lane];
-            const uint64_t va = rgs::vertexRecordAddr(f, hit.prim);
-            const uint64_t sa = rgs::shadingRecordAddr(f, hit.prim);
-            fetch(w, false, va, rgs::kVertexRecordBytes, g_rec);
-            fetch(w, false, sa, rgs::kShadingRecordBytes, g_rec);
-            const TriangleRecord vert = read<TriangleRecord>(va);
-            const ShadingRecord sh = read<ShadingRecord>(sa);
-            MaterialRecord mat = rgs::defaultMaterialRecord();
-            if (rgs::readsMaterial(f, sh)) {
-                const uint64_t ma = rgs::materialRecordAddr(f, sh.material);
-                fetch(w, false, ma, rgs::kMaterialRecordBytes, g_mat);
-                mat = read<MaterialRecord>(ma);
-            }
-            glm::vec3 albedo = mat.diffuse;
-            if (rgs::readsTexture(f, mat)) {
-                const uint64_t ha = rgs::textureHeaderAddr(f, mat);
-                fetch(w, true, ha, rgs::kTextureHeaderBytes, g_hdr);
-                const TextureRecord hdr = read<TextureRecord>(ha);
-                if (rgs::samplesTexels(hdr)) {
-                    const glm::vec4 texel = sampleBilinear(
-                        int(hdr.width), int(hdr.height), rgs::hitUv(sh, hit), [&](int x, int y) {
-                            const uint64_t ta = rgs::texelAddr(f, hdr, x, y);
-                            fetch(w, true, ta, rgs::kTexelBytes, g_tex);
-                            const uint32_t v = read<uint32_t>(ta);
-                            std::array<uint8_t, 4> b;
-                            std::memcpy(b.data(), &v, 4);
-                            return b;
-                        });
-                    albedo = mat.diffuse * glm::vec3(texel);
-                }
-            }
-            const int depth = pk.depth[lane];
-            rgs::shadeLane(f, vert, sh, mat, albedo, hit, pk.packet.rays[lane].dir, depth, shaded);
-            const uint64_t bit = uint64_t(1) << lane;
-            for (size_t l = 0; l < shaded.light_state.size(); ++l) {
-                if (shaded.light_state[l] != rgs::LightState::Pending) continue;
-                shadow[l].packet.rays[lane] = shaded.shadow[l];
-                shadow[l].packet.lane_mask |= bit;
-            }
-            if (shaded.reflect) {
-                refl.packet.rays[lane] = shaded.reflection;
-                refl.packet.lane_mask |= bit;
-                refl.depth[lane] = uint8_t(depth + 1);
-            }
-            if (shaded.refract) {
-                refr.packet.rays[lane] = shaded.refraction;
-                refr.packet.lane_mask |= bit;
-                refr.depth[lane] = uint8_t(depth + 1);
-            }
-        }
-        auto queue = [&](Pending& s, rtl::RayKind kind) {
-            if (!s.packet.lane_mask) return;
-            s.packet.kind = kind;
-            s.tree = pk.tree;
-            s.parent = w.seq;
-            secondary.push_back(std::move(s));
-        };
-        // Issue order: every lane's records of one stage before the next stage's.
-        std::stable_sort(w.accesses.begin() + std::ptrdiff_t(first_access), w.accesses.end(),
-                         [](const CacheAccess& x, const CacheAccess& y) { return x.group < y.group; });
-        for (Pending& s : shadow) queue(s, rtl::RayKind::Shadow);
-        queue(refl, rtl::RayKind::Reflection);
-        queue(refr, rtl::RayKind::Refraction);
-    }
-
-    /// Walk the ray tree of walk position `k` of pipeline `p` (`pl`) into `out`: its primary
-    /// packet, then the packets each shaded packet spawns, in the order the shading unit sends
-    /// them (queued secondary packets first: a tree's packets are sent before the next tile's).
-    void walkTree(const Pipe& pl, uint32_t p, size_t k, Tree& out) {
-        out.count = 0;
-        out.queued_after.clear();
-        out.error = nullptr;
-        secondary.clear();
-        do {
-            if (out.works.size() == out.count) out.works.emplace_back();
-            PacketWork& w = out.works[out.count];
-            w.pipeline = p;
-            w.counters = WorkCounters{};
-            w.groups.clear();
-            w.accesses.clear();
-            w.framebuffer_writes.clear();
+        /// The primary packet of walk position `k` of pipeline `pl`; its rows' framebuffer writes
+        /// go to `writes`.
+        Pending primary(const Pipe& pl, size_t k, WorkCounters& c,
+                        std::vector<rtl::LineAccess>& writes) const {
             Pending pk;
-            if (out.count == 0) {
-                pk = primary(pl, k, w.counters, w.framebuffer_writes);
-            } else {
-                pk = std::move(secondary.front());
-                secondary.pop_front();
+            const uint32_t t = pl.walk[k];
+            const int x0 = int((t % tiles_x) * side), y0 = int((t / tiles_x) * side);
+            pk.packet.kind = rtl::RayKind::Primary;
+            pk.tree = uint32_t(k);
+            const Camera& cam = pl.frame.camera;
+            for (uint32_t ly = 0; ly < side; ++ly) {
+                const int y = y0 + int(ly);
+                if (y >= cam.height) continue;
+                const uint32_t width = std::min<uint32_t>(side, uint32_t(cam.width - x0));
+                for (uint32_t lx = 0; lx < width; ++lx) {
+                    const size_t lane = ly * side + lx;
+                    pk.packet.rays[lane] = primaryRay(basis, x0 + int(lx), y);
+                    pk.packet.lane_mask |= uint64_t(1) << lane;
+                    pk.depth[lane] = 1;
+                }
+                c.rgs.pixels += width;
+                c.rgs.framebuffer_bytes += 16ull * width;
+                rtl::LineAccess pieces[16];
+                const uint64_t row =
+                    pl.frame.framebuffer_base +
+                    16ull * (uint64_t(y) * uint64_t(cam.width) + uint64_t(x0));
+                const int n = rtl::splitIntoLineAccesses(row, 16 * width,
+                                                         cfg.framebufferWriteBytes(), pieces, 16);
+                writes.insert(writes.end(), pieces, pieces + n);
             }
-            w.seq = out.count;
-            w.tree = pk.tree;
-            w.parent = pk.parent;
-            w.kind = pk.packet.kind;
-            w.lane_mask = pk.packet.lane_mask;
+            return pk;
+        }
+
+        uint32_t newGroup(PacketWork& w, StepKind kind, uint32_t fixed, uint32_t busy = 0,
+                          Resource resource = Resource::None, bool traversal = true) {
+            WorkGroup g;
+            g.fixed = fixed;
+            g.busy = busy;
+            g.resource = resource;
+            g.traversal = traversal;
+            g.kind = kind;
+            w.groups.push_back(g);
+            return uint32_t(w.groups.size() - 1);
+        }
+        void access(PacketWork& w, CacheKind kind, uint64_t addr, uint32_t size, uint32_t group) {
+            w.accesses.push_back({kind, addr, size, group});
+        }
+
+        /// The leaf `n` at the packet's current cell: the list unit's reads, the intersection
+        /// unit's record reads and tests, and the traversal unit's taking of the results.
+        void leaf(const KdNode& n, PacketWork& w) {
             WorkCounters& c = w.counters;
-            const size_t kind = size_t(pk.packet.kind);
-            ++c.rgs.packets[kind];
-            c.rgs.rays[kind] += rtl::laneCount(pk.packet.lane_mask);
-            ++c.rgs.results;  // every packet sent comes back with its result
-            ++c.tu.packets;
-            ++c.tu.results;
-            c.tu.rays += rtl::laneCount(pk.packet.lane_mask);
-            pk.packet.id = uint32_t(w.seq);
-            const rtl::PacketResult r = traverse(pk, w);
-            if (*observer) (*observer)(pk.packet, r);
-            if (pk.packet.kind != rtl::RayKind::Shadow) shade(pl.frame, pk, r, w);
-            ++out.count;
-            out.queued_after.push_back(secondary.size());
-        } while (!secondary.empty());
-    }
+            const uint64_t mask = walk.at().mask;
+            const uint32_t count = n.triangleCount(), first = n.firstTriangle();
+            ++c.tu.leaves_visited;
+            c.tu.lane_leaf_visits += rtl::laneCount(mask);
+            ++c.lu.leaf_requests;
+            const uint32_t list_group = newGroup(w, StepKind::List, 1);
+            forEachLinePiece(lists_base + 4ull * first, 4ull * count, line[int(CacheKind::List)],
+                             [&](uint64_t a, uint32_t s) {
+                                 access(w, CacheKind::List, a, s, list_group);
+                                 ++c.lu.line_requests;
+                                 c.lu.list_bytes_requested += s;
+                             });
+            const uint32_t lanes = rtl::laneCount(mask);
+            const uint32_t beats = iu::issueBeats(cfg.intersection, lanes);
+            const uint32_t emit = tu::emitCycles(cfg.list, count);
+            const uint32_t tri_group =
+                newGroup(w, StepKind::Triangles, cfg.intersection.latency,
+                         std::max(emit, count * beats), Resource::Intersection);
+            w.groups[tri_group].jobs = count;
+            w.groups[tri_group].beats = beats;
+            for (uint32_t i = 0; i < count; ++i) {
+                const uint32_t tri = read<uint32_t>(lists_base + 4ull * (first + i));
+                const uint64_t rec = triangles_base + uint64_t(kTriangleRecordBytes) * tri;
+                forEachLinePiece(rec, kTriangleRecordBytes, line[int(CacheKind::Triangle)],
+                                 [&](uint64_t a, uint32_t s) {
+                                     access(w, CacheKind::Triangle, a, s, tri_group);
+                                     ++c.iu.record_requests;
+                                     c.iu.record_bytes_requested += s;
+                                 });
+                if (rec + kTriangleRecordBytes > image.bytes.size())
+                    throw std::out_of_range("analytic model: triangle record beyond the image");
+                const uint8_t* bytes = image.bytes.data() + rec;
+                uint64_t hit_mask = 0;
+                for (uint64_t m = mask; m; m &= m - 1) {
+                    const size_t l = size_t(__builtin_ctzll(m));
+                    Hit h;
+                    const TriangleTestKind test = cfg.intersection.test;
+                    const bool crossed =
+                        test_format
+                            ? iu::testTriangleLaneInFormat(test, format_prepared[l], bytes, tri, h)
+                            : iu::testTriangleLane(test, prepared[l], bytes, tri, h);
+                    if (crossed) {
+                        hit_mask |= uint64_t(1) << l;
+                        candidates[l] = h;
+                    }
+                }
+                ++c.lu.ids;
+                ++c.iu.jobs;
+                ++c.iu.results;  // every job's result goes back to the TU
+                c.iu.lane_tests += lanes;
+                c.iu.hits += rtl::laneCount(hit_mask);
+                c.iu_issue_cycles += beats;
+                ++c.tu.intersection_results;
+                walk.takeResult(hit_mask, candidates);
+            }
+        }
+
+        /// Walk the packet through the tree (the traversal unit's rules) and return its result.
+        rtl::PacketResult traverse(const Pending& pk, PacketWork& w) {
+            WorkCounters& c = w.counters;
+            const uint64_t traceable =
+                precision ? walk.beginInFormat(pk.packet, image.kd_bounds, format_lanes)
+                          : walk.begin(pk.packet, image.kd_bounds);
+            for (uint64_t m = traceable; m; m &= m - 1) {
+                const size_t l = size_t(__builtin_ctzll(m));
+                prepared[l] = prepareRay(pk.packet.rays[l]);
+                if (test_format)
+                    format_prepared[l] = prepareRayInFormat(prepared[l].ray, *test_format);
+            }
+            stack.clear();
+            // No lane enters the tree: the packet is done at once.
+            if (!walk.active) newGroup(w, StepKind::Start, 1);
+            if (walk.active) {
+                for (;;) {
+                    const uint32_t g =
+                        newGroup(w, StepKind::Node, tu::stepToAction(cfg.traversal), 1,
+                                 Resource::StepDatapath);
+                    const uint64_t addr = nodes_base + 8ull * walk.at().node;
+                    access(w, CacheKind::Node, addr, 8, g);
+                    ++c.tu.node_requests;
+                    c.tu.node_bytes_requested += 8;
+                    if (addr + 8 > image.bytes.size())
+                        throw std::out_of_range("analytic model: node beyond the memory image");
+                    const KdNode n = decodeKdNode(image.bytes.data() + addr);
+                    bool descend = false;
+                    if (!n.isLeaf()) {
+                        ++c.tu.traversal_steps;
+                        c.tu.lane_steps += rtl::laneCount(walk.at().mask);
+                        const tu::PacketStep s =
+                            precision ? walk.stepInFormat(n, format_lanes) : walk.step(n);
+                        if (s.push) {
+                            if (stack.size() >= cfg.traversal.stack_depth)
+                                throw std::length_error("analytic model: traversal stack overflow");
+                            stack.push_back(s.deferred);
+                            ++c.tu.stack_pushes;
+                            c.tu.max_stack_depth =
+                                std::max<uint64_t>(c.tu.max_stack_depth, stack.size());
+                        }
+                        descend = s.descend;
+                    } else if (n.triangleCount() == 0) {
+                        ++c.tu.empty_leaves_visited;
+                    } else {
+                        leaf(n, w);
+                    }
+                    if (descend) continue;
+                    const bool more =
+                        walk.pop([&] { return !stack.empty(); },
+                                 [&] {
+                                     const tu::PacketCell e = stack.back();
+                                     stack.pop_back();
+                                     ++c.tu.stack_pops;
+                                     return e;
+                                 },
+                                 c.tu.early_terminated_lanes, precision ? &format_lanes : nullptr);
+                    if (!more) break;
+                }
+            }
+            return walk.result(0, pk.packet.kind);
+        }
+
+        /// Read a record through the shading (port 0) or texture (port 1) cache once per packet.
+        void fetch(PacketWork& w, bool texture, uint64_t addr, uint32_t size, uint32_t group) {
+            if (!fetched.insert((uint64_t(texture) << 63) | addr).second) return;
+            WorkCounters& c = w.counters;
+            const CacheKind kind = texture ? CacheKind::Texture : CacheKind::Shading;
+            forEachLinePiece(addr, size, line[int(kind)], [&](uint64_t a, uint32_t s) {
+                access(w, kind, a, s, group);
+                ++(texture ? c.rgs.texture_requests : c.rgs.shading_requests);
+                (texture ? c.rgs.texture_bytes_requested : c.rgs.shading_bytes_requested) += s;
+            });
+        }
+
+        /// The shading unit's work on a closest-hit result: record reads and shading of every
+        /// hit lane; the spawned packets are queued on the pipeline.
+        void shade(const rgs::ShadingFrame& f, const Pending& pk, const rtl::PacketResult& r,
+                   PacketWork& w) {
+            const uint64_t hits = r.hit_mask & r.lane_mask;
+            if (!hits) return;
+            w.counters.rgs.lanes_shaded += rtl::laneCount(hits);
+            fetched.clear();
+            const size_t first_access = w.accesses.size();
+            const uint32_t g_rec = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+            const uint32_t g_mat = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+            const uint32_t g_hdr = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+            const uint32_t g_tex = newGroup(w, StepKind::Fetch, 0, 0, Resource::None, false);
+            newGroup(w, StepKind::Shade, cfg.shading.shade_latency,
+                     rgs::shadeEntryCycles(cfg.shading, rtl::laneCount(hits)), Resource::Shading,
+                     false);
+            const size_t n_lights = f.lights.size();
+            std::vector<Pending> shadow(n_lights);
+            Pending refl, refr;
+            for (uint64_t m = hits; m; m &= m - 1) {
+                const size_t lane = size_t(__builtin_ctzll(m));
+                const Hit& hit = r.hits[lane];
+                const uint64_t va = rgs::vertexRecordAddr(f, hit.prim);
+                const uint64_t sa = rgs::shadingRecordAddr(f, hit.prim);
+                fetch(w, false, va, rgs::kVertexRecordBytes, g_rec);
+                fetch(w, false, sa, rgs::kShadingRecordBytes, g_rec);
+                const TriangleRecord vert = read<TriangleRecord>(va);
+                const ShadingRecord sh = read<ShadingRecord>(sa);
+                MaterialRecord mat = rgs::defaultMaterialRecord();
+                if (rgs::readsMaterial(f, sh)) {
+                    const uint64_t ma = rgs::materialRecordAddr(f, sh.material);
+                    fetch(w, false, ma, rgs::kMaterialRecordBytes, g_mat);
+                    mat = read<MaterialRecord>(ma);
+                }
+                glm::vec3 albedo = mat.diffuse;
+                if (rgs::readsTexture(f, mat)) {
+                    const uint64_t ha = rgs::textureHeaderAddr(f, mat);
+                    fetch(w, true, ha, rgs::kTextureHeaderBytes, g_hdr);
+                    const TextureRecord hdr = read<TextureRecord>(ha);
+                    if (rgs::samplesTexels(hdr)) {
+                        const glm::vec2 uv = rgs::hitUv(sh, hit);
+                        const glm::vec4 texel = sampleBilinear(
+                            int(hdr.width), int(hdr.height), uv, [&](int x, int y) {
+                                const uint64_t ta = rgs::texelAddr(f, hdr, x, y);
+                                fetch(w, true, ta, rgs::kTexelBytes, g_tex);
+                                const uint32_t v = read<uint32_t>(ta);
+                                std::array<uint8_t, 4> b;
+                                std::memcpy(b.data(), &v, 4);
+                                return b;
+                            });
+                        albedo = mat.diffuse * glm::vec3(texel);
+                    }
+                }
+                const int depth = pk.depth[lane];
+                rgs::shadeLane(f, vert, sh, mat, albedo, hit, pk.packet.rays[lane].dir, depth,
+                               shaded);
+                const uint64_t bit = uint64_t(1) << lane;
+                for (size_t l = 0; l < shaded.light_state.size(); ++l) {
+                    if (shaded.light_state[l] != rgs::LightState::Pending) continue;
+                    shadow[l].packet.rays[lane] = shaded.shadow[l];
+                    shadow[l].packet.lane_mask |= bit;
+                }
+                if (shaded.reflect) {
+                    refl.packet.rays[lane] = shaded.reflection;
+                    refl.packet.lane_mask |= bit;
+                    refl.depth[lane] = uint8_t(depth + 1);
+                }
+                if (shaded.refract) {
+                    refr.packet.rays[lane] = shaded.refraction;
+                    refr.packet.lane_mask |= bit;
+                    refr.depth[lane] = uint8_t(depth + 1);
+                }
+            }
+            auto queue = [&](Pending& s, rtl::RayKind kind) {
+                if (!s.packet.lane_mask) return;
+                s.packet.kind = kind;
+                s.tree = pk.tree;
+                s.parent = w.seq;
+                secondary.push_back(std::move(s));
+            };
+            // Issue order: every lane's records of one stage before the next stage's.
+            std::stable_sort(
+                w.accesses.begin() + std::ptrdiff_t(first_access), w.accesses.end(),
+                [](const CacheAccess& x, const CacheAccess& y) { return x.group < y.group; });
+            for (Pending& s : shadow) queue(s, rtl::RayKind::Shadow);
+            queue(refl, rtl::RayKind::Reflection);
+            queue(refr, rtl::RayKind::Refraction);
+        }
+
+        /// Walk the ray tree of walk position `k` of pipeline `p` (`pl`) into `out`: its primary
+        /// packet, then the packets each shaded packet spawns, in the order the shading unit sends
+        /// them (queued secondary packets first: a tree's packets are sent before the next tile's).
+        void walkTree(const Pipe& pl, uint32_t p, size_t k, Tree& out) {
+            out.count = 0;
+            out.queued_after.clear();
+            out.error = nullptr;
+            secondary.clear();
+            do {
+                if (out.works.size() == out.count) out.works.emplace_back();
+                PacketWork& w = out.works[out.count];
+                w.pipeline = p;
+                w.counters = WorkCounters{};
+                w.groups.clear();
+                w.accesses.clear();
+                w.framebuffer_writes.clear();
+                Pending pk;
+                if (out.count == 0) {
+                    pk = primary(pl, k, w.counters, w.framebuffer_writes);
+                } else {
+                    pk = std::move(secondary.front());
+                    secondary.pop_front();
+                }
+                w.seq = out.count;
+                w.tree = pk.tree;
+                w.parent = pk.parent;
+                w.kind = pk.packet.kind;
+                w.lane_mask = pk.packet.lane_mask;
+                WorkCounters& c = w.counters;
+                const size_t kind = size_t(pk.packet.kind);
+                ++c.rgs.packets[kind];
+                c.rgs.rays[kind] += rtl::laneCount(pk.packet.lane_mask);
+                ++c.rgs.results;  // every packet sent comes back with its result
+                ++c.tu.packets;
+                ++c.tu.results;
+                c.tu.rays += rtl::laneCount(pk.packet.lane_mask);
+                pk.packet.id = uint32_t(w.seq);
+                const rtl::PacketResult r = traverse(pk, w);
+                if (*observer) (*observer)(pk.packet, r);
+                if (pk.packet.kind != rtl::RayKind::Shadow) shade(pl.frame, pk, r, w);
+                ++out.count;
+                out.queued_after.push_back(secondary.size());
+            } while (!secondary.empty());
+        }
     };
 
     Setup setup;

@@ -10,8 +10,8 @@
 namespace rtsim {
 
 /// fork + exec `exe run ARGS --out DIR --golden-threads 1 --model-threads 1` (single-thread
-/// figures, comparable between modes and with children running side by side), its stdout and stderr to
-/// DIR/log.txt (DIR must exist); the child gets its own process group so that a terminal's
+/// figures, comparable between modes and with children running side by side), its stdout and
+/// stderr to DIR/log.txt (DIR must exist); the child gets its own process group so that a terminal's
 /// Ctrl-C reaches only the parent. `who` prefixes the message if exec fails (exit 127).
 /// Throws std::runtime_error if fork fails.
 pid_t launchRunChild(const std::string& exe, const std::vector<std::string>& run_args,
