@@ -60,10 +60,11 @@ struct Row {
     double bvh_build_s = 0.0;
     int threads = 1;
     uint64_t rays = 0;
-    Timing golden, embree1, embree16;
+    Timing golden, golden_packet, embree1, embree16;  ///< golden_packet: intersectPacket
     uint64_t prim_disagreements = 0;    ///< pixels where golden and Embree-1 report other prims
     uint64_t hit_disagreements = 0;     ///< pixels where one hits and the other misses
     uint64_t packet_disagreements = 0;  ///< pixels where Embree-16 and Embree-1 differ
+    uint64_t golden_packet_disagreements = 0;  ///< pixels where golden's packets and rays differ
 };
 
 /// The default scenes: the built-in scalable scene nearest to 1M triangles and SPD balls.
@@ -122,32 +123,36 @@ Timing timeScalar(const std::vector<Ray>& rays, int width, int height, int threa
     return t;
 }
 
-/// Times rtcIntersect16 over 4x4 pixel packets, bands of 4 rows handed out to the threads.
-Timing timePackets(const EmbreeTracer& embree, const std::vector<Ray>& rays, int width, int height,
-                   int threads, int repeat, std::vector<uint32_t>& prims) {
+/// Times a packet tracer over kW x kH pixel packets, bands of kH rows handed out to the
+/// threads. trace(rays, mask, hits) traces the packet's rays (row-major in the packet,
+/// bit k of mask: ray k is in the frame) and writes hits[k].
+template <int kW, int kH, typename Hit, typename TraceFn>
+Timing timePackets(const std::vector<Ray>& rays, int width, int height, int threads, int repeat,
+                   std::vector<uint32_t>& prims, TraceFn trace) {
+    constexpr int kSize = kW * kH;
     prims.assign(rays.size(), kNoHit);
-    int bands = (height + kPacketSide - 1) / kPacketSide;
+    int bands = (height + kH - 1) / kH;
     Timing t;
     t.seconds = medianSeconds(repeat, [&] {
         std::atomic<int> next_band{0};
         runThreads(threads, [&](int) {
-            Ray packet[kEmbreePacketSize];
-            EmbreeHit hits[kEmbreePacketSize];
+            Ray packet[kSize];
+            Hit hits[kSize];
             for (int band = next_band++; band < bands; band = next_band++) {
-                int y0 = band * kPacketSide;
-                for (int x0 = 0; x0 < width; x0 += kPacketSide) {
+                int y0 = band * kH;
+                for (int x0 = 0; x0 < width; x0 += kW) {
                     uint32_t mask = 0;
-                    for (int k = 0; k < kEmbreePacketSize; ++k) {
-                        int x = x0 + k % kPacketSide, y = y0 + k / kPacketSide;
+                    for (int k = 0; k < kSize; ++k) {
+                        int x = x0 + k % kW, y = y0 + k / kW;
                         if (x < width && y < height) {
                             packet[k] = rays[size_t(y) * size_t(width) + size_t(x)];
                             mask |= 1u << k;
                         }
                     }
-                    embree.intersect16(packet, mask, hits);
-                    for (int k = 0; k < kEmbreePacketSize; ++k)
+                    trace(packet, mask, hits);
+                    for (int k = 0; k < kSize; ++k)
                         if ((mask >> k) & 1u) {
-                            int x = x0 + k % kPacketSide, y = y0 + k / kPacketSide;
+                            int x = x0 + k % kW, y = y0 + k / kW;
                             prims[size_t(y) * size_t(width) + size_t(x)] = hits[k].prim;
                         }
                 }
@@ -195,43 +200,57 @@ std::vector<Row> benchScene(const std::string& name, const BenchArgs& args, int 
         row.bvh_build_s = embree.buildSeconds();
         row.threads = threads;
         row.rays = rays.size();
-        std::vector<uint32_t> golden_prims, embree_prims, packet_prims;
+        std::vector<uint32_t> golden_prims, embree_prims, packet_prims, packet_golden_prims;
         row.golden = timeScalar(rays, args.width, args.height, threads, args.repeat, golden_prims,
                                 [&](const Ray& r) { return golden.intersect(r).prim; });
         row.embree1 = timeScalar(rays, args.width, args.height, threads, args.repeat, embree_prims,
                                  [&](const Ray& r) { return embree.intersect1(r).prim; });
-        row.embree16 =
-            timePackets(embree, rays, args.width, args.height, threads, args.repeat, packet_prims);
+        row.embree16 = timePackets<kPacketSide, kPacketSide, EmbreeHit>(
+            rays, args.width, args.height, threads, args.repeat, packet_prims,
+            [&](const Ray* packet, uint32_t mask, EmbreeHit* hits) {
+                embree.intersect16(packet, mask, hits);
+            });
+        constexpr int kGw = GoldenTracer::kPacketWidth, kGh = GoldenTracer::kPacketHeight;
+        row.golden_packet = timePackets<kGw, kGh, Hit>(
+            rays, args.width, args.height, threads, args.repeat, packet_golden_prims,
+            [&](const Ray* packet, uint32_t mask, Hit* hits) {
+                golden.intersectPacket(packet, mask, hits);
+            });
         for (size_t i = 0; i < rays.size(); ++i) {
             if ((golden_prims[i] == kNoHit) != (embree_prims[i] == kNoHit))
                 ++row.hit_disagreements;
             else if (golden_prims[i] != embree_prims[i])
                 ++row.prim_disagreements;
         }
-        for (size_t i = 0; i < rays.size(); ++i)
+        for (size_t i = 0; i < rays.size(); ++i) {
             if (embree_prims[i] != packet_prims[i]) ++row.packet_disagreements;
+            if (golden_prims[i] != packet_golden_prims[i]) ++row.golden_packet_disagreements;
+        }
         rows.push_back(row);
     }
     return rows;
 }
 
 void printTable(const std::vector<Row>& rows) {
-    std::printf("%-12s %9s %8s %8s %3s %9s %9s %9s %7s %7s %8s %8s %6s %6s %6s\n", "scene",
-                "triangles", "kd_s", "bvh_s", "thr", "golden", "embree1", "embree16", "g/e1",
-                "g/e16", "hits_g", "hits_e", "d_hit", "d_prim", "d_e16");
-    std::printf("%-12s %9s %8s %8s %3s %9s %9s %9s %7s %7s %8s %8s %6s %6s %6s\n", "", "", "", "",
-                "", "Mrays/s", "Mrays/s", "Mrays/s", "", "", "", "", "", "", "");
+    std::printf("%-12s %9s %8s %8s %3s %9s %9s %9s %9s %7s %7s %7s %8s %8s %6s %6s %6s %6s\n",
+                "scene", "triangles", "kd_s", "bvh_s", "thr", "golden", "goldenP", "embree1",
+                "embree16", "g/e1", "gP/e1", "gP/e16", "hits_g", "hits_e", "d_hit", "d_prim",
+                "d_e16", "d_gP");
+    std::printf("%-12s %9s %8s %8s %3s %9s %9s %9s %9s %7s %7s %7s %8s %8s %6s %6s %6s %6s\n",
+                "", "", "", "", "", "Mrays/s", "Mrays/s", "Mrays/s", "Mrays/s", "", "", "", "",
+                "", "", "", "", "");
     for (const Row& r : rows) {
-        double g = r.golden.mrays(r.rays), e1 = r.embree1.mrays(r.rays),
-               e16 = r.embree16.mrays(r.rays);
+        double g = r.golden.mrays(r.rays), gp = r.golden_packet.mrays(r.rays),
+               e1 = r.embree1.mrays(r.rays), e16 = r.embree16.mrays(r.rays);
         std::printf(
-            "%-12s %9llu %8.2f %8.2f %3d %9.2f %9.2f %9.2f %7.3f %7.3f %8llu %8llu %6llu "
-            "%6llu %6llu\n",
+            "%-12s %9llu %8.2f %8.2f %3d %9.2f %9.2f %9.2f %9.2f %7.3f %7.3f %7.3f %8llu %8llu "
+            "%6llu %6llu %6llu %6llu\n",
             r.scene.c_str(), (unsigned long long)r.triangles, r.kd_build_s, r.bvh_build_s,
-            r.threads, g, e1, e16, e1 > 0 ? g / e1 : 0.0, e16 > 0 ? g / e16 : 0.0,
-            (unsigned long long)r.golden.hits, (unsigned long long)r.embree1.hits,
-            (unsigned long long)r.hit_disagreements, (unsigned long long)r.prim_disagreements,
-            (unsigned long long)r.packet_disagreements);
+            r.threads, g, gp, e1, e16, e1 > 0 ? g / e1 : 0.0, e1 > 0 ? gp / e1 : 0.0,
+            e16 > 0 ? gp / e16 : 0.0, (unsigned long long)r.golden.hits,
+            (unsigned long long)r.embree1.hits, (unsigned long long)r.hit_disagreements,
+            (unsigned long long)r.prim_disagreements, (unsigned long long)r.packet_disagreements,
+            (unsigned long long)r.golden_packet_disagreements);
     }
 }
 
@@ -239,11 +258,14 @@ void printLegend() {
     std::printf(
         "kd_s / bvh_s: build wall time of the golden SAH kd-tree / the Embree BVH "
         "(Embree builds with all TBB threads)\n"
-        "golden / embree1 / embree16: primary rays per second (GoldenTracer::intersect, "
-        "rtcIntersect1, rtcIntersect16 on 4x4 pixels)\n"
-        "g/e1, g/e16: golden throughput over Embree's; hits_g / hits_e: rays that hit; "
+        "golden / goldenP / embree1 / embree16: primary rays per second (GoldenTracer::intersect, "
+        "GoldenTracer::intersectPacket on %dx%d pixels, rtcIntersect1, rtcIntersect16 on 4x4 "
+        "pixels)\n"
+        "g/e1, gP/e1, gP/e16: golden throughput over Embree's; hits_g / hits_e: rays that hit; "
         "d_hit: hit/miss differences golden vs embree1; d_prim: both hit, other "
-        "triangle id; d_e16: embree16 vs embree1 differences\n");
+        "triangle id; d_e16: embree16 vs embree1 differences; d_gP: golden packets vs golden "
+        "differences\n",
+        GoldenTracer::kPacketWidth, GoldenTracer::kPacketHeight);
 }
 
 void writeJson(const std::vector<Row>& rows, const BenchArgs& args, const std::string& path) {
@@ -271,6 +293,12 @@ void writeJson(const std::vector<Row>& rows, const BenchArgs& args, const std::s
              {"embree16", timing(r.embree16)},
              {"golden_over_embree1", r.golden.mrays(r.rays) / r.embree1.mrays(r.rays)},
              {"golden_over_embree16", r.golden.mrays(r.rays) / r.embree16.mrays(r.rays)},
+             {"golden_packet", timing(r.golden_packet)},
+             {"golden_packet_over_embree1",
+              r.golden_packet.mrays(r.rays) / r.embree1.mrays(r.rays)},
+             {"golden_packet_over_embree16",
+              r.golden_packet.mrays(r.rays) / r.embree16.mrays(r.rays)},
+             {"golden_packet_disagreements", r.golden_packet_disagreements},
              {"hit_disagreements", r.hit_disagreements},
              {"prim_disagreements", r.prim_disagreements},
              {"packet_disagreements", r.packet_disagreements}});
@@ -323,19 +351,22 @@ int main(int argc, char** argv) {
         // may pick other ids (d_prim); a hit/miss difference beyond 0.01% means a bug.
         bool sane = true;
         for (const Row& r : rows) {
-            if (r.hit_disagreements * 10000 > r.rays || r.packet_disagreements != 0) {
+            if (r.hit_disagreements * 10000 > r.rays || r.packet_disagreements != 0 ||
+                r.golden_packet_disagreements != 0) {
                 std::printf(
-                    "WARNING: %s (%d threads): %llu hit/miss and %llu packet "
-                    "disagreements\n",
+                    "WARNING: %s (%d threads): %llu hit/miss, %llu Embree packet and %llu "
+                    "golden packet disagreements\n",
                     r.scene.c_str(), r.threads, (unsigned long long)r.hit_disagreements,
-                    (unsigned long long)r.packet_disagreements);
+                    (unsigned long long)r.packet_disagreements,
+                    (unsigned long long)r.golden_packet_disagreements);
                 sane = false;
             }
         }
         if (sane)
             std::printf(
                 "sanity: golden and Embree agree on hit/miss for >= 99.99%% of rays; "
-                "rtcIntersect16 equals rtcIntersect1 on every ray\n");
+                "rtcIntersect16 equals rtcIntersect1 and golden's packets its single rays on "
+                "every ray\n");
         if (!args.json.empty()) writeJson(rows, args, args.json);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "golden_vs_embree: error: %s\n", e.what());

@@ -56,17 +56,23 @@ struct KdLaneRays {
 
 #if RTSIM_KD_TRAVERSAL_LANES
 
-/// The step of lanes l0 .. l0 + 3 (l0 a multiple of 4) inside [tnear[l], tfar[l]] at the inner
-/// node `node`: writes each lane's interval in the left child (left_tnear / left_tfar) and in
-/// the right child, and returns the visits, bit i for lane l0 + i: the left child's in bits
-/// 0-3, the right child's in bits 4-7. A lane's intervals are written whether it visits or not.
+/// The outcome of kdTraversalStepLanes for four lanes: each lane's interval in the left and in
+/// the right child (written whether the lane visits or not), and the visits as masks (all ones
+/// in a lane that visits).
+struct KdStepLanes4 {
+    __m128 left_tnear, left_tfar;
+    __m128 right_tnear, right_tfar;
+    __m128 visit_left, visit_right;
+};
+
+/// The step of four lanes inside [tn, tf] at an inner node splitting `axis` at `split`, from
+/// lanes l0 .. l0 + 3 (l0 a multiple of 4) of `r`: the four-lane form of kdTraversalStep.
 template <size_t N>
-RTSIM_FORCE_INLINE unsigned kdTraversalStep4(const KdLaneRays<N>& r, const KdNode& node,
-                                             size_t l0, const float* tnear, const float* tfar,
-                                             float* left_tnear, float* left_tfar,
-                                             float* right_tnear, float* right_tfar) {
-    const int a = node.axis();
-    const __m128 split = _mm_set1_ps(node.split());
+RTSIM_FORCE_INLINE KdStepLanes4 kdTraversalStepLanes(const KdLaneRays<N>& r, int axis,
+                                                     float split_value, size_t l0, __m128 tn,
+                                                     __m128 tf) {
+    const int a = axis;
+    const __m128 split = _mm_set1_ps(split_value);
     const __m128 o = _mm_load_ps(&r.org[a][l0]);
     const __m128 inv = _mm_load_ps(&r.inv_dir[a][l0]);
     const __m128 margin = _mm_load_ps(&r.t_margin[a][l0]);
@@ -76,8 +82,6 @@ RTSIM_FORCE_INLINE unsigned kdTraversalStep4(const KdLaneRays<N>& r, const KdNod
     };
     const __m128 par = mask(&r.parallel[a][l0]);
     const __m128 neg = mask(&r.negative[a][l0]);
-    const __m128 tn = _mm_loadu_ps(tnear + l0);
-    const __m128 tf = _mm_loadu_ps(tfar + l0);
     const __m128 all = _mm_castsi128_ps(_mm_set1_epi32(-1));
     auto select = [](__m128 m, __m128 x, __m128 y) {  // m ? x : y, per lane
         return _mm_or_ps(_mm_and_ps(m, x), _mm_andnot_ps(m, y));
@@ -101,17 +105,37 @@ RTSIM_FORCE_INLINE unsigned kdTraversalStep4(const KdLaneRays<N>& r, const KdNod
 
     // The first child is the right one on a negative direction.
     const __m128 split_lane = _mm_andnot_ps(par, finite);  // crosses the plane at a finite t
-    const __m128 left_visit =
+    KdStepLanes4 s;
+    s.visit_left =
         select(par, visit_left_par, select(finite, select(neg, visit_second, visit_first), all));
-    const __m128 right_visit =
+    s.visit_right =
         select(par, visit_right_par, select(finite, select(neg, visit_first, visit_second), all));
     const __m128 cut_left_near = _mm_and_ps(split_lane, neg);      // left is the second child
     const __m128 cut_right_near = _mm_andnot_ps(neg, split_lane);  // right is the second child
-    _mm_storeu_ps(left_tnear + l0, select(cut_left_near, second_tnear, tn));
-    _mm_storeu_ps(left_tfar + l0, select(cut_right_near, first_tfar, tf));
-    _mm_storeu_ps(right_tnear + l0, select(cut_right_near, second_tnear, tn));
-    _mm_storeu_ps(right_tfar + l0, select(cut_left_near, first_tfar, tf));
-    return unsigned(_mm_movemask_ps(left_visit)) | (unsigned(_mm_movemask_ps(right_visit)) << 4);
+    s.left_tnear = select(cut_left_near, second_tnear, tn);
+    s.left_tfar = select(cut_right_near, first_tfar, tf);
+    s.right_tnear = select(cut_right_near, second_tnear, tn);
+    s.right_tfar = select(cut_left_near, first_tfar, tf);
+    return s;
+}
+
+/// The step of lanes l0 .. l0 + 3 (l0 a multiple of 4) inside [tnear[l], tfar[l]] at the inner
+/// node `node`: writes each lane's interval in the left child (left_tnear / left_tfar) and in
+/// the right child, and returns the visits, bit i for lane l0 + i: the left child's in bits
+/// 0-3, the right child's in bits 4-7. A lane's intervals are written whether it visits or not.
+template <size_t N>
+RTSIM_FORCE_INLINE unsigned kdTraversalStep4(const KdLaneRays<N>& r, const KdNode& node,
+                                             size_t l0, const float* tnear, const float* tfar,
+                                             float* left_tnear, float* left_tfar,
+                                             float* right_tnear, float* right_tfar) {
+    const KdStepLanes4 s = kdTraversalStepLanes(r, node.axis(), node.split(), l0,
+                                                _mm_loadu_ps(tnear + l0), _mm_loadu_ps(tfar + l0));
+    _mm_storeu_ps(left_tnear + l0, s.left_tnear);
+    _mm_storeu_ps(left_tfar + l0, s.left_tfar);
+    _mm_storeu_ps(right_tnear + l0, s.right_tnear);
+    _mm_storeu_ps(right_tfar + l0, s.right_tfar);
+    return unsigned(_mm_movemask_ps(s.visit_left)) |
+           (unsigned(_mm_movemask_ps(s.visit_right)) << 4);
 }
 
 #endif  // RTSIM_KD_TRAVERSAL_LANES

@@ -75,20 +75,25 @@ struct ThreadTally {
     }
 };
 
-/// Runs `trace`, timing it if it is a sampled ray of `timer`'s kind (see KindTimer).
+/// Runs `trace`, which traces `rays` rays of `timer`'s kind at once (1, or a packet), timing
+/// it if one of them is a sampled ray (see KindTimer): the batch holding the 1st,
+/// (kTimingStride+1)-th, ... ray of the kind is timed, and counts as `rays` sampled rays.
 template <class Fn>
-auto timed(KindTimer& timer, Fn&& trace) {
-    if (timer.traced++ % kTimingStride != 0) return trace();
+auto timed(KindTimer& timer, Fn&& trace, uint64_t rays = 1) {
+    const uint64_t first = timer.traced;
+    timer.traced += rays;
+    const uint64_t last = timer.traced - 1;
+    if ((last / kTimingStride) * kTimingStride < first) return trace();
     const auto t0 = std::chrono::steady_clock::now();
     auto result = trace();
     timer.sampled_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++timer.sampled;
+    timer.sampled += rays;
     return result;
 }
 
-/// The trace-time accumulator of a ray at `depth` of kind `kind` (primary rays: depth 1).
-enum class RayKind { Primary, Reflection, Refraction };
+/// The kind of a secondary ray (its trace-time accumulator).
+enum class RayKind { Reflection, Refraction };
 
 glm::vec3 diffuseAlbedo(const FrameContext& ctx, const Material& m, const Triangle& tri, float u,
                         float v) {
@@ -107,15 +112,13 @@ glm::vec3 diffuseAlbedo(const FrameContext& ctx, const Material& m, const Triang
     return m.diffuse * glm::vec3(texel);
 }
 
-/// Radiance along `ray` (unit direction), the ray being at depth `depth` of the tree
-/// (primary = 1). `first_hit` receives the ray's own hit (for the primary AOVs).
 glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayKind kind,
-                        ThreadTally& tally, Hit* first_hit) {
-    KindTimer& kind_timer = kind == RayKind::Primary      ? tally.primary
-                            : kind == RayKind::Reflection ? tally.reflection
-                                                          : tally.refraction;
-    Hit hit = timed(kind_timer, [&] { return ctx.tracer.intersect(ray, &tally.counters); });
-    if (first_hit) *first_hit = hit;
+                        ThreadTally& tally);
+
+/// Radiance along `ray` (unit direction) that met `hit`, the ray being at depth `depth` of the
+/// tree (primary = 1): the shading, with the shadow and secondary rays it spawns.
+glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int depth,
+                   ThreadTally& tally) {
     if (!hit.valid()) return missRadiance(ctx.scene.background);
 
     static const Material kDefaultMaterial;
@@ -165,15 +168,23 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
     if (can_spawn && ctx.effects.reflection && mat.reflectivity > 0.0f) {
         const Ray r = reflectionRay(p, d, ns, ng_f, ctx.test_format);
         ++tally.rays.reflection;
-        reflected = traceRadiance(ctx, r, depth + 1, RayKind::Reflection, tally, nullptr);
+        reflected = traceRadiance(ctx, r, depth + 1, RayKind::Reflection, tally);
     }
     if (can_spawn && ctx.effects.refraction && mat.transmission > 0.0f) {
         const Ray r = refractionRay(p, d, ns, ng_f, entering, mat.ior, ctx.test_format);
         ++tally.rays.refraction;
-        refracted = traceRadiance(ctx, r, depth + 1, RayKind::Refraction, tally, nullptr);
+        refracted = traceRadiance(ctx, r, depth + 1, RayKind::Refraction, tally);
     }
     return combineRadiance(mat.emission, direct, mat.reflectivity, mat.transmission, reflected,
                            refracted);
+}
+
+/// Radiance along the secondary ray `ray` of kind `kind` at depth `depth`: trace, then shade.
+glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayKind kind,
+                        ThreadTally& tally) {
+    KindTimer& kind_timer = kind == RayKind::Reflection ? tally.reflection : tally.refraction;
+    const Hit hit = timed(kind_timer, [&] { return ctx.tracer.intersect(ray, &tally.counters); });
+    return shadeHit(ctx, ray, hit, depth, tally);
 }
 
 }  // namespace
@@ -212,28 +223,58 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
     std::mutex mutex;
     std::condition_variable done_cv;
 
+    // A tile's primary rays go in blocks of kPacketWidth x kPacketHeight pixels, one packet
+    // query each (GoldenTracer::intersectPacket: each ray's hit and counters as if traced
+    // alone); each pixel's hit is then shaded on its own.
+    constexpr int kPw = GoldenTracer::kPacketWidth, kPh = GoldenTracer::kPacketHeight;
     auto renderTile = [&](int t, ThreadTally& tally) {
         const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
         const int x1 = std::min(img.width, x0 + tile), y1 = std::min(img.height, y0 + tile);
-        for (int y = y0; y < y1; ++y)
-            for (int x = x0; x < x1; ++x) {
-                const size_t i = size_t(y) * size_t(img.width) + size_t(x);
-                Ray ray = primaryRay(basis, x, y);
-                ++tally.rays.primary;
-                Hit hit;
-                const TraceCounters before = options.work ? tally.counters : TraceCounters{};
-                img.rgb[i] = traceRadiance(ctx, ray, 1, RayKind::Primary, tally, &hit);
-                if (options.work)
-                    img.work[i] = uint32_t(
-                        (tally.counters.traversal_steps - before.traversal_steps) +
-                        (tally.counters.leaves_visited - before.leaves_visited) +
-                        (tally.counters.intersection_tests - before.intersection_tests));
-                if (options.aov && hit.valid()) {
-                    const Triangle& tri = scene.triangles[hit.prim];
-                    img.z[i] = hit.t;
-                    img.normal[i] =
-                        glm::normalize(glm::cross(tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
-                    img.primid[i] = hit.prim;
+        for (int qy = y0; qy < y1; qy += kPh)
+            for (int qx = x0; qx < x1; qx += kPw) {
+                Ray rays[GoldenTracer::kPacketLanes];
+                Hit hits[GoldenTracer::kPacketLanes];
+                TraceCounters lane_work[GoldenTracer::kPacketLanes];
+                size_t pixel[GoldenTracer::kPacketLanes] = {};
+                uint32_t lanes = 0;
+                for (int l = 0; l < GoldenTracer::kPacketLanes; ++l) {
+                    const int x = qx + l % kPw, y = qy + l / kPw;
+                    if (x >= x1 || y >= y1) continue;
+                    pixel[l] = size_t(y) * size_t(img.width) + size_t(x);
+                    rays[l] = primaryRay(basis, x, y);
+                    lanes |= 1u << l;
+                }
+                const uint64_t quad_rays = uint64_t(__builtin_popcount(lanes));
+                tally.rays.primary += quad_rays;
+                timed(
+                    tally.primary,
+                    [&] {
+                        ctx.tracer.intersectPacket(rays, lanes, hits, lane_work);
+                        return 0;
+                    },
+                    quad_rays);
+                for (int l = 0; l < GoldenTracer::kPacketLanes; ++l) {
+                    if (!(lanes >> l & 1u)) continue;
+                    const size_t i = pixel[l];
+                    const Hit& hit = hits[l];
+                    tally.counters += lane_work[l];
+                    const TraceCounters before = tally.counters;
+                    img.rgb[i] = shadeHit(ctx, rays[l], hit, 1, tally);
+                    if (options.work) {
+                        const TraceCounters& w = lane_work[l];
+                        img.work[i] = uint32_t(
+                            w.traversal_steps + w.leaves_visited + w.intersection_tests +
+                            (tally.counters.traversal_steps - before.traversal_steps) +
+                            (tally.counters.leaves_visited - before.leaves_visited) +
+                            (tally.counters.intersection_tests - before.intersection_tests));
+                    }
+                    if (options.aov && hit.valid()) {
+                        const Triangle& tri = scene.triangles[hit.prim];
+                        img.z[i] = hit.t;
+                        img.normal[i] =
+                            glm::normalize(glm::cross(tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
+                        img.primid[i] = hit.prim;
+                    }
                 }
             }
     };

@@ -113,6 +113,22 @@ public:
     Hit intersect(const Ray& ray, TraceCounters* counters = nullptr) const;
     /// Any hit in [ray.tmin, ray.tmax] (shadow rays).
     bool occluded(const Ray& ray, TraceCounters* counters = nullptr) const;
+    /// The packet queries' pixel block: kPacketWidth x kPacketHeight primary rays, lane
+    /// l = x + kPacketWidth * y (the shape that traced fastest, bench/golden_vs_embree).
+    static constexpr int kPacketWidth = 4;
+    static constexpr int kPacketHeight = 2;
+    static constexpr int kPacketLanes = kPacketWidth * kPacketHeight;
+    /// Closest hits of up to kPacketLanes rays: for each lane l set in `lanes`, hits[l] is
+    /// intersect(rays[l]) and lane l's work is added to counters[l], bit for bit what
+    /// intersect(rays[l], &counters[l]) gives (golden/tracer_packets.cpp). Coherent rays (one
+    /// sign of the direction per axis) are traced together, four lanes at a time in SIMD; the
+    /// others one by one. `rays`, `hits` and (if not null) `counters` have kPacketLanes
+    /// entries; lanes not in `lanes` are left alone.
+    void intersectPacket(const Ray* rays, uint32_t lanes, Hit* hits,
+                         TraceCounters* counters = nullptr) const;
+    /// occluded() of up to kPacketLanes rays, as intersectPacket is intersect() of each.
+    void occludedPacket(const Ray* rays, uint32_t lanes, bool* occluded,
+                        TraceCounters* counters = nullptr) const;
     /// Closest hit by testing every triangle (the reference for tree tests).
     Hit intersectBruteForce(const Ray& ray) const;
 
@@ -123,6 +139,9 @@ public:
     const std::optional<DatapathFormats>& formats() const { return formats_; }
 
 private:
+    /// The packet queries (golden/tracer_packets.cpp); kAnyHit: occludedPacket.
+    template <bool kAnyHit>
+    void tracePacket(const Ray* rays, uint32_t lanes, Hit* hits, TraceCounters* counters) const;
     /// The queries in formats_ (golden/tracer_formats.cpp).
     Hit traceInFormats(const Ray& ray, bool any_hit, TraceCounters* counters) const;
     /// Traversal steps + intersection tests of the chip's float datapath for `ray` (the work

@@ -1,0 +1,256 @@
+// GoldenTracer's packet queries (intersectPacket, occludedPacket) against the single-ray
+// queries they stand in for: every lane's hit (t, u, v and triangle, bit for bit) and every
+// lane's counters (steps, leaves, tests) must be the same, on every shipped scene, with every
+// triangle test, for primary rays in the packets' pixel blocks, shadow rays, and adversarial
+// lanes (mixed direction signs, axis-parallel and signed-zero directions, origins on split
+// planes, untraceable rays, rays outside the scene, partial lane masks).
+#include <cstring>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "datapath/camera.h"
+#include "golden/tracer.h"
+#include "scene/kdtree.h"
+#include "scene/loader.h"
+#include "scene/scene.h"
+#include "support/test_support.h"
+
+namespace rtsim {
+namespace {
+
+constexpr int kLanes = GoldenTracer::kPacketLanes;
+
+bool sameHit(const Hit& a, const Hit& b) {
+    return std::memcmp(&a, &b, sizeof(Hit)) == 0;
+}
+
+bool sameCounters(const TraceCounters& a, const TraceCounters& b) {
+    return a.traversal_steps == b.traversal_steps && a.leaves_visited == b.leaves_visited &&
+           a.intersection_tests == b.intersection_tests && a.capped_rays == b.capped_rays;
+}
+
+/// Compares intersectPacket / occludedPacket of `rays` (in packets of kLanes consecutive rays,
+/// with every lane mask in `masks`) with the single-ray queries; returns the number of lanes
+/// that differ and adds the lanes' work to `work` (so the caller can see the packets did work).
+size_t comparePackets(const GoldenTracer& tracer, const std::vector<Ray>& rays,
+                      const std::vector<uint32_t>& masks, TraceCounters& work,
+                      const std::string& what) {
+    size_t differing = 0;
+    for (size_t p = 0; p + kLanes <= rays.size(); p += kLanes) {
+        for (uint32_t mask : masks) {
+            Hit hits[kLanes];
+            TraceCounters counters[kLanes];
+            bool occluded[kLanes] = {};
+            TraceCounters occluded_counters[kLanes];
+            // Lanes outside the mask must be left alone.
+            const Hit marker{1.5f, 0.25f, 0.5f, 12345u};
+            for (int l = 0; l < kLanes; ++l) hits[l] = marker;
+            tracer.intersectPacket(&rays[p], mask, hits, counters);
+            tracer.occludedPacket(&rays[p], mask, occluded, occluded_counters);
+            for (int l = 0; l < kLanes; ++l) {
+                if (!(mask >> l & 1u)) {
+                    if (!sameHit(hits[l], marker) || !sameCounters(counters[l], TraceCounters{}))
+                        ++differing;
+                    continue;
+                }
+                TraceCounters single, single_occluded;
+                const Hit hit = tracer.intersect(rays[p + l], &single);
+                const bool occ = tracer.occluded(rays[p + l], &single_occluded);
+                const bool ok = sameHit(hit, hits[l]) && sameCounters(single, counters[l]) &&
+                                occ == occluded[l] &&
+                                sameCounters(single_occluded, occluded_counters[l]);
+                if (!ok) {
+                    if (++differing <= 5)
+                        ADD_FAILURE() << what << ": ray " << p + l << " mask " << mask
+                                      << ": single t " << hit.t << " prim " << hit.prim
+                                      << " steps " << single.traversal_steps << " tests "
+                                      << single.intersection_tests << "; packet t "
+                                      << hits[l].t << " prim " << hits[l].prim << " steps "
+                                      << counters[l].traversal_steps << " tests "
+                                      << counters[l].intersection_tests << "; occluded "
+                                      << occ << " / " << occluded[l] << ", steps "
+                                      << single_occluded.traversal_steps << " / "
+                                      << occluded_counters[l].traversal_steps;
+                }
+                work += counters[l];
+            }
+        }
+    }
+    return differing;
+}
+
+/// The primary rays of a w x h frame of `scene`, in the packets' pixel blocks (kLanes
+/// consecutive rays each).
+std::vector<Ray> quadRays(const Scene& scene, int w, int h) {
+    Camera cam = scene.camera.value_or(frameBounds(scene.bounds(), w, h));
+    cam.width = w;
+    cam.height = h;
+    const CameraBasis basis = makeCameraBasis(cam);
+    constexpr int kW = GoldenTracer::kPacketWidth, kH = GoldenTracer::kPacketHeight;
+    std::vector<Ray> rays;
+    for (int y = 0; y + kH <= h; y += kH)
+        for (int x = 0; x + kW <= w; x += kW)
+            for (int k = 0; k < kLanes; ++k)
+                rays.push_back(primaryRay(basis, x + k % kW, y + k / kW));
+    return rays;
+}
+
+/// Shadow-like rays: from the primary hits towards one point above the scene, in the same
+/// quads (the misses' lanes get a ray from the camera's origin).
+std::vector<Ray> shadowRays(const GoldenTracer& tracer, const Scene& scene,
+                            const std::vector<Ray>& primary) {
+    const Aabb b = scene.bounds();
+    const glm::vec3 light = 0.5f * (b.lo + b.hi) + glm::vec3(0.0f, 2.0f * (b.hi.y - b.lo.y), 0.0f);
+    std::vector<Ray> rays;
+    for (const Ray& r : primary) {
+        const Hit h = tracer.intersect(r);
+        const glm::vec3 o = h.valid() ? r.org + h.t * r.dir * 0.999f : r.org;
+        const glm::vec3 d = light - o;
+        rays.push_back(makeRay(o, glm::normalize(d), 0.0f, glm::length(d)));
+    }
+    return rays;
+}
+
+constexpr uint32_t kFull = kLanes == 32 ? ~0u : (1u << kLanes) - 1u;
+const std::vector<uint32_t> kAllLanes{kFull};
+/// Every lane, one lane, a few lanes in one group of four, lanes across groups, none.
+const std::vector<uint32_t> kSomeMasks{kFull, 1u, 6u, 0x9u | (kFull & 0x30u), kFull & ~1u, 0u};
+
+class PacketsOnScene : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PacketsOnScene, EveryLaneAsTheSingleRayQuery) {
+    LoadOptions lo;
+    lo.tessellation = 0;
+    Scene scene = loadScene(GetParam(), lo);
+    KdTree tree = buildKdTree(scene.triangles);
+    for (TriangleTestKind test : {TriangleTestKind::Watertight, TriangleTestKind::MollerTrumbore,
+                                  TriangleTestKind::UnitTriangle}) {
+        GoldenTracer tracer(scene, tree, test);
+        const std::string what = GetParam() + " " + triangleTestName(test);
+        const std::vector<Ray> primary = quadRays(scene, 48, 36);
+        TraceCounters work;
+        EXPECT_EQ(comparePackets(tracer, primary, kAllLanes, work, what + " primary"), 0u);
+        EXPECT_EQ(comparePackets(tracer, shadowRays(tracer, scene, primary), kAllLanes, work,
+                                 what + " shadow"),
+                  0u);
+        // A few partial masks on the first quads.
+        const size_t head_rays = std::min<size_t>(primary.size(), 16 * kLanes);
+        const std::vector<Ray> head(primary.begin(), primary.begin() + head_rays);
+        EXPECT_EQ(comparePackets(tracer, head, kSomeMasks, work, what + " masks"), 0u);
+        EXPECT_GT(work.intersection_tests, 0u) << what;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllScenes, PacketsOnScene,
+                         ::testing::ValuesIn([] {
+                             std::vector<std::string> s = test::allSharedScenes();
+                             s.push_back("cornell");
+                             s.push_back("terrain:48");
+                             return s;
+                         }()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                             std::string n = std::to_string(info.index) + "_";
+                             for (char c : info.param.substr(info.param.find_last_of('/') + 1))
+                                 n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+                             return n;
+                         });
+
+/// Rays built to break a packet: random origins inside and outside the scene, directions of
+/// mixed signs, axis-parallel with +0 and -0 components, origins exactly on split planes of
+/// the tree, untraceable lanes, empty and reversed intervals.
+std::vector<Ray> adversarialRays(const Scene& scene, const KdTree& tree, uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    const Aabb b = scene.bounds();
+    const glm::vec3 ext = b.hi - b.lo;
+    auto inside = [&] {
+        return b.lo + glm::vec3(unit(rng), unit(rng), unit(rng)) * ext;
+    };
+    std::vector<float> splits;
+    for (const KdNode& n : tree.nodes)
+        if (!n.isLeaf() && splits.size() < 256) splits.push_back(n.split());
+    std::vector<Ray> rays;
+    const glm::vec3 base_dir = glm::normalize(glm::vec3(0.3f, -0.5f, 0.8f));
+    for (int p = 0; p < 600; ++p) {
+        const glm::vec3 org = inside() - 0.6f * ext;  // many start outside the scene
+        const int kind = p % 6;
+        for (int l = 0; l < kLanes; ++l) {
+            glm::vec3 o = org + 0.01f * ext * glm::vec3(unit(rng), unit(rng), unit(rng));
+            glm::vec3 d = base_dir + 0.05f * glm::vec3(unit(rng), unit(rng), unit(rng));
+            float tmin = 0.0f, tmax = kInfinity;
+            switch (kind) {
+                case 0:  // coherent
+                    break;
+                case 1:  // mixed signs in the packet
+                    d = glm::vec3(unit(rng) - 0.5f, unit(rng) - 0.5f, unit(rng) - 0.5f);
+                    o = inside();
+                    break;
+                case 2: {  // axis-parallel lanes with signed zeros
+                    const int a = int(rng() % 3);
+                    d = glm::vec3(0.0f);
+                    d[a] = (rng() & 1) ? 1.0f : -1.0f;
+                    d[(a + 1) % 3] = (rng() & 1) ? 0.0f : -0.0f;
+                    d[(a + 2) % 3] = (l & 1) ? 0.0f : -0.0f;
+                    o = inside();
+                    break;
+                }
+                case 3:  // origins on split planes, one axis of the direction zero
+                    o = inside();
+                    if (!splits.empty()) {
+                        const int a = int(rng() % 3);
+                        o[a] = splits[rng() % splits.size()];
+                        d[a] = (l & 1) ? 0.0f : -0.0f;
+                    }
+                    break;
+                case 4:  // intervals: short, empty, reversed (untraceable)
+                    o = inside();
+                    tmin = unit(rng) * ext.x;
+                    tmax = l == 3 ? tmin * 0.5f : tmin + unit(rng) * ext.x;
+                    break;
+                case 5:  // an untraceable lane beside good ones
+                    o = inside();
+                    if (l == 1) d = glm::vec3(0.0f);
+                    if (l == 2) o.x = std::numeric_limits<float>::quiet_NaN();
+                    break;
+            }
+            if (kind != 2 && kind != 3 && kind != 5) d = glm::normalize(d);
+            rays.push_back(makeRay(o, d, tmin, tmax));
+        }
+    }
+    return rays;
+}
+
+TEST(GoldenPackets, AdversarialLanesAsTheSingleRayQuery) {
+    for (const std::string& name : {std::string("cornell"), test::sharedScene("nff/teapot.nff"),
+                                    test::sharedScene("gltf/OrientationTest.gltf")}) {
+        LoadOptions lo;
+        lo.tessellation = 0;
+        Scene scene = loadScene(name, lo);
+        KdTree tree = buildKdTree(scene.triangles);
+        for (TriangleTestKind test :
+             {TriangleTestKind::Watertight, TriangleTestKind::MollerTrumbore}) {
+            GoldenTracer tracer(scene, tree, test);
+            TraceCounters work;
+            EXPECT_EQ(comparePackets(tracer, adversarialRays(scene, tree, 7), kSomeMasks, work,
+                                     name + " adversarial"),
+                      0u);
+            EXPECT_GT(work.intersection_tests, 0u);
+        }
+    }
+}
+
+TEST(GoldenPackets, EmulatedFormatsTakeTheSingleRayPath) {
+    Scene scene = loadScene("cornell", LoadOptions{});
+    KdTree tree = buildKdTree(scene.triangles);
+    GoldenTracer tracer(scene, tree, TriangleTestKind::Watertight,
+                        DatapathFormats::both(NumberFormat::fp16()));
+    TraceCounters work;
+    EXPECT_EQ(comparePackets(tracer, quadRays(scene, 16, 12), kSomeMasks, work, "fp16"), 0u);
+    EXPECT_GT(work.traversal_steps, 0u);
+}
+
+}  // namespace
+}  // namespace rtsim
