@@ -92,6 +92,21 @@ auto timed(KindTimer& timer, Fn&& trace, uint64_t rays = 1) {
     return result;
 }
 
+/// Runs the packet query `trace` of the rays `lanes` of one kind: counts them in `rays` and
+/// times the query as `timed` does (one batch of that many rays).
+template <class Fn>
+void timedPacket(uint64_t& rays, KindTimer& timer, uint32_t lanes, Fn&& trace) {
+    const uint64_t n = uint64_t(__builtin_popcount(lanes));
+    rays += n;
+    timed(
+        timer,
+        [&] {
+            trace();
+            return 0;
+        },
+        n);
+}
+
 /// The kind of a secondary ray (its trace-time accumulator).
 enum class RayKind { Reflection, Refraction };
 
@@ -115,68 +130,177 @@ glm::vec3 diffuseAlbedo(const FrameContext& ctx, const Material& m, const Triang
 glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayKind kind,
                         ThreadTally& tally);
 
-/// Radiance along `ray` (unit direction) that met `hit`, the ray being at depth `depth` of the
-/// tree (primary = 1): the shading, with the shadow and secondary rays it spawns.
-glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int depth,
-                   ThreadTally& tally) {
-    if (!hit.valid()) return missRadiance(ctx.scene.background);
+/// What the shading of a hit reads of the surface: the material, the facing geometric normal,
+/// the point, the shading normal and the albedo there.
+struct Surface {
+    const Material* mat = nullptr;
+    glm::vec3 d{0.0f};     ///< the ray's direction
+    glm::vec3 ng_f{0.0f};  ///< geometric normal, facing the ray
+    glm::vec3 p{0.0f};
+    glm::vec3 ns{0.0f};
+    glm::vec3 wo{0.0f};
+    glm::vec3 albedo{0.0f};
+    bool entering = false;  ///< the ray meets the side the geometric normal points to
+};
 
+/// The surface `ray` met at `hit` (a valid hit).
+Surface surfaceAt(const FrameContext& ctx, const Ray& ray, const Hit& hit) {
     static const Material kDefaultMaterial;
     const Triangle& tri = ctx.scene.triangles[hit.prim];
-    const Material& mat = tri.material < ctx.scene.materials.size()
-                              ? ctx.scene.materials[tri.material]
-                              : kDefaultMaterial;
-    const glm::vec3 d = ray.dir;
+    Surface s;
+    s.mat = tri.material < ctx.scene.materials.size() ? &ctx.scene.materials[tri.material]
+                                                      : &kDefaultMaterial;
+    s.d = ray.dir;
     const glm::vec3 ng = glm::normalize(glm::cross(tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
-    const bool entering = glm::dot(d, ng) < 0.0f;
-    const glm::vec3 ng_f = entering ? ng : -ng;
-    const glm::vec3 p = (1.0f - hit.u - hit.v) * tri.p[0] + hit.u * tri.p[1] + hit.v * tri.p[2];
-    const glm::vec3 ns = shadingNormal(tri.n[0], tri.n[1], tri.n[2], hit.u, hit.v, ng_f);
-    const glm::vec3 wo = -d;
-    const glm::vec3 albedo = diffuseAlbedo(ctx, mat, tri, hit.u, hit.v);
+    s.entering = glm::dot(s.d, ng) < 0.0f;
+    s.ng_f = s.entering ? ng : -ng;
+    s.p = (1.0f - hit.u - hit.v) * tri.p[0] + hit.u * tri.p[1] + hit.v * tri.p[2];
+    s.ns = shadingNormal(tri.n[0], tri.n[1], tri.n[2], hit.u, hit.v, s.ng_f);
+    s.wo = -s.d;
+    s.albedo = diffuseAlbedo(ctx, *s.mat, tri, hit.u, hit.v);
+    return s;
+}
 
-    glm::vec3 direct(0.0f);
-    if (ctx.effects.head_light) {
-        direct = headLightRadiance(ns, d, albedo, mat.specular, mat.shininess);
-    } else {
-        const glm::vec3 shadow_org = offsetRayOrigin(p, ng_f, ctx.test_format);
-        for (const ShadingLight& light : ctx.lights) {
-            LightSample s = illuminate(light, p);
-            if (!(s.irradiance.x > 0.0f || s.irradiance.y > 0.0f || s.irradiance.z > 0.0f))
-                continue;
-            // A light behind the surface (geometrically) cannot reach the facing side.
-            if (!(glm::dot(ng_f, s.wi) > 0.0f)) continue;
-            glm::vec3 f = lambertBlinnPhong(ns, s.wi, wo, albedo, mat.specular, mat.shininess);
-            if (!(f.x > 0.0f || f.y > 0.0f || f.z > 0.0f)) continue;
-            if (ctx.effects.shadows) {
-                Ray shadow;
-                shadow.org = shadow_org;
-                shadow.dir = s.wi;
-                shadow.tmin = 0.0f;
-                shadow.tmax = s.distance;
-                ++tally.rays.shadow;
-                if (timed(tally.shadow,
-                          [&] { return ctx.tracer.occluded(shadow, &tally.counters); }))
-                    continue;
-            }
-            direct += s.irradiance * f;
-        }
-    }
+/// What one light adds at a surface: `value` (irradiance times the BRDF) if the light can
+/// reach the facing side with a non-zero contribution, and then the shadow ray that decides
+/// whether it does (traced when effects.shadows).
+struct LightTerm {
+    bool reaches = false;
+    glm::vec3 value{0.0f};
+    Ray shadow;
+};
 
+LightTerm lightTerm(const Surface& s, const ShadingLight& light, const glm::vec3& shadow_org) {
+    LightTerm t;
+    const LightSample ls = illuminate(light, s.p);
+    if (!(ls.irradiance.x > 0.0f || ls.irradiance.y > 0.0f || ls.irradiance.z > 0.0f)) return t;
+    // A light behind the surface (geometrically) cannot reach the facing side.
+    if (!(glm::dot(s.ng_f, ls.wi) > 0.0f)) return t;
+    const glm::vec3 f =
+        lambertBlinnPhong(s.ns, ls.wi, s.wo, s.albedo, s.mat->specular, s.mat->shininess);
+    if (!(f.x > 0.0f || f.y > 0.0f || f.z > 0.0f)) return t;
+    t.reaches = true;
+    t.value = ls.irradiance * f;
+    t.shadow.org = shadow_org;
+    t.shadow.dir = ls.wi;
+    t.shadow.tmin = 0.0f;
+    t.shadow.tmax = ls.distance;
+    return t;
+}
+
+/// The radiance of surface `s` at depth `depth` given its direct light: the reflection and
+/// refraction rays it spawns, traced and shaded, combined with emission and `direct`.
+glm::vec3 finishRadiance(const FrameContext& ctx, const Surface& s, const glm::vec3& direct,
+                         int depth, ThreadTally& tally) {
+    const Material& mat = *s.mat;
     glm::vec3 reflected(0.0f), refracted(0.0f);
     const bool can_spawn = depth < ctx.max_depth;
     if (can_spawn && ctx.effects.reflection && mat.reflectivity > 0.0f) {
-        const Ray r = reflectionRay(p, d, ns, ng_f, ctx.test_format);
+        const Ray r = reflectionRay(s.p, s.d, s.ns, s.ng_f, ctx.test_format);
         ++tally.rays.reflection;
         reflected = traceRadiance(ctx, r, depth + 1, RayKind::Reflection, tally);
     }
     if (can_spawn && ctx.effects.refraction && mat.transmission > 0.0f) {
-        const Ray r = refractionRay(p, d, ns, ng_f, entering, mat.ior, ctx.test_format);
+        const Ray r = refractionRay(s.p, s.d, s.ns, s.ng_f, s.entering, mat.ior, ctx.test_format);
         ++tally.rays.refraction;
         refracted = traceRadiance(ctx, r, depth + 1, RayKind::Refraction, tally);
     }
     return combineRadiance(mat.emission, direct, mat.reflectivity, mat.transmission, reflected,
                            refracted);
+}
+
+/// Radiance along `ray` (unit direction) that met `hit`, the ray being at depth `depth` of the
+/// tree (primary = 1): the shading, with the shadow and secondary rays it spawns.
+glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int depth,
+                   ThreadTally& tally) {
+    if (!hit.valid()) return missRadiance(ctx.scene.background);
+    const Surface s = surfaceAt(ctx, ray, hit);
+    glm::vec3 direct(0.0f);
+    if (ctx.effects.head_light) {
+        direct = headLightRadiance(s.ns, s.d, s.albedo, s.mat->specular, s.mat->shininess);
+    } else {
+        const glm::vec3 shadow_org = offsetRayOrigin(s.p, s.ng_f, ctx.test_format);
+        for (const ShadingLight& light : ctx.lights) {
+            const LightTerm t = lightTerm(s, light, shadow_org);
+            if (!t.reaches) continue;
+            if (ctx.effects.shadows) {
+                ++tally.rays.shadow;
+                if (timed(tally.shadow,
+                          [&] { return ctx.tracer.occluded(t.shadow, &tally.counters); }))
+                    continue;
+            }
+            direct += t.value;
+        }
+    }
+    return finishRadiance(ctx, s, direct, depth, tally);
+}
+
+constexpr int kLanes = GoldenTracer::kPacketLanes;
+
+/// shadeHit of the primary rays of a packet (the lanes `lanes`, with hits `hits`), written to
+/// rgb[l]: each pixel's shadow rays towards one light go as one packet query
+/// (occludedPacket), so a lane's shading and its counts are shadeHit's. Lane l's primary and
+/// shadow work is added to lane_work[l] (not to tally.counters); its secondary rays' work goes
+/// to tally.counters, which secondary_work[l] receives the increase of.
+void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hits,
+                        uint32_t lanes, ThreadTally& tally, TraceCounters* lane_work,
+                        TraceCounters* secondary_work, glm::vec3* rgb) {
+    Surface surf[kLanes];
+    glm::vec3 direct[kLanes];
+    glm::vec3 shadow_org[kLanes];
+    uint32_t shaded = 0;
+    for (int l = 0; l < kLanes; ++l) {
+        if (!(lanes >> l & 1u)) continue;
+        if (!hits[l].valid()) {
+            rgb[l] = missRadiance(ctx.scene.background);
+            continue;
+        }
+        shaded |= 1u << l;
+        surf[l] = surfaceAt(ctx, rays[l], hits[l]);
+        direct[l] = glm::vec3(0.0f);
+        if (ctx.effects.head_light)
+            direct[l] = headLightRadiance(surf[l].ns, surf[l].d, surf[l].albedo,
+                                          surf[l].mat->specular, surf[l].mat->shininess);
+        else
+            shadow_org[l] = offsetRayOrigin(surf[l].p, surf[l].ng_f, ctx.test_format);
+    }
+    if (!ctx.effects.head_light) {
+        for (const ShadingLight& light : ctx.lights) {
+            LightTerm t[kLanes];
+            uint32_t reach = 0;
+            for (int l = 0; l < kLanes; ++l)
+                if (shaded >> l & 1u) {
+                    t[l] = lightTerm(surf[l], light, shadow_org[l]);
+                    if (t[l].reaches) reach |= 1u << l;
+                }
+            if (ctx.effects.shadows && reach) {
+                Ray shadow[kLanes];
+                bool occluded[kLanes] = {};
+                TraceCounters work[kLanes];
+                for (int l = 0; l < kLanes; ++l)
+                    if (reach >> l & 1u) shadow[l] = t[l].shadow;
+                timedPacket(tally.rays.shadow, tally.shadow, reach, [&] {
+                    ctx.tracer.occludedPacket(shadow, reach, occluded, work);
+                });
+                for (int l = 0; l < kLanes; ++l)
+                    if (reach >> l & 1u) {
+                        lane_work[l] += work[l];
+                        if (occluded[l]) reach &= ~(1u << l);
+                    }
+            }
+            for (int l = 0; l < kLanes; ++l)
+                if (reach >> l & 1u) direct[l] += t[l].value;
+        }
+    }
+    for (int l = 0; l < kLanes; ++l) {
+        if (!(shaded >> l & 1u)) continue;
+        const TraceCounters before = tally.counters;
+        rgb[l] = finishRadiance(ctx, surf[l], direct[l], 1, tally);
+        TraceCounters& w = secondary_work[l];
+        w.traversal_steps += tally.counters.traversal_steps - before.traversal_steps;
+        w.leaves_visited += tally.counters.leaves_visited - before.leaves_visited;
+        w.intersection_tests += tally.counters.intersection_tests - before.intersection_tests;
+    }
 }
 
 /// Radiance along the secondary ray `ray` of kind `kind` at depth `depth`: trace, then shade.
@@ -225,7 +349,8 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
 
     // A tile's primary rays go in blocks of kPacketWidth x kPacketHeight pixels, one packet
     // query each (GoldenTracer::intersectPacket: each ray's hit and counters as if traced
-    // alone); each pixel's hit is then shaded on its own.
+    // alone), and so do the block's shadow rays towards each light (shadePrimaryPacket);
+    // reflection and refraction rays, and their shadow rays, are traced one by one.
     constexpr int kPw = GoldenTracer::kPacketWidth, kPh = GoldenTracer::kPacketHeight;
     auto renderTile = [&](int t, ThreadTally& tally) {
         const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
@@ -244,29 +369,24 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                     rays[l] = primaryRay(basis, x, y);
                     lanes |= 1u << l;
                 }
-                const uint64_t quad_rays = uint64_t(__builtin_popcount(lanes));
-                tally.rays.primary += quad_rays;
-                timed(
-                    tally.primary,
-                    [&] {
-                        ctx.tracer.intersectPacket(rays, lanes, hits, lane_work);
-                        return 0;
-                    },
-                    quad_rays);
+                timedPacket(tally.rays.primary, tally.primary, lanes, [&] {
+                    ctx.tracer.intersectPacket(rays, lanes, hits, lane_work);
+                });
+                glm::vec3 rgb[GoldenTracer::kPacketLanes];
+                TraceCounters secondary_work[GoldenTracer::kPacketLanes];
+                shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work, rgb);
                 for (int l = 0; l < GoldenTracer::kPacketLanes; ++l) {
                     if (!(lanes >> l & 1u)) continue;
                     const size_t i = pixel[l];
                     const Hit& hit = hits[l];
+                    img.rgb[i] = rgb[l];
                     tally.counters += lane_work[l];
-                    const TraceCounters before = tally.counters;
-                    img.rgb[i] = shadeHit(ctx, rays[l], hit, 1, tally);
                     if (options.work) {
                         const TraceCounters& w = lane_work[l];
-                        img.work[i] = uint32_t(
-                            w.traversal_steps + w.leaves_visited + w.intersection_tests +
-                            (tally.counters.traversal_steps - before.traversal_steps) +
-                            (tally.counters.leaves_visited - before.leaves_visited) +
-                            (tally.counters.intersection_tests - before.intersection_tests));
+                        const TraceCounters& sw = secondary_work[l];
+                        img.work[i] = uint32_t(w.traversal_steps + w.leaves_visited +
+                                               w.intersection_tests + sw.traversal_steps +
+                                               sw.leaves_visited + sw.intersection_tests);
                     }
                     if (options.aov && hit.valid()) {
                         const Triangle& tri = scene.triangles[hit.prim];
@@ -278,6 +398,7 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                 }
             }
     };
+
     auto worker = [&](int w) {
         for (int t = next_tile++; t < tiles; t = next_tile++) {
             renderTile(t, tallies[size_t(w)]);
