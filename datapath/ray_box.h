@@ -55,11 +55,12 @@ RTSIM_FORCE_INLINE TraversalRay makeTraversalRay(const Ray& ray, const Aabb& bou
     r.tmax = ray.tmax;
     float dist = 0.0f;
     float max_dir = 0.0f;
+    const bool has_bounds = !bounds.empty();
     for (int a = 0; a < 3; ++a) {
         r.inv_dir[a] = 1.0f / ray.dir[a];
         r.parallel_axis[a] = !std::isfinite(r.inv_dir[a]);
         r.dir_negative[a] = std::signbit(ray.dir[a]);
-        if (!bounds.empty()) {
+        if (has_bounds) {
             dist = std::max(dist, std::fabs(bounds.lo[a] - ray.org[a]));
             dist = std::max(dist, std::fabs(bounds.hi[a] - ray.org[a]));
         }
