@@ -39,8 +39,9 @@ struct RayCounts {
 /// Time spent tracing rays (traversal + intersection, not shading), by kind, summed over the
 /// worker threads: rays / seconds of a kind is that kind's rate on one thread. renderGolden
 /// estimates it by sampling, to keep the clock out of the per-ray cost: in each thread every
-/// 16th ray of a kind (the first included) is timed, and the kind's time is the sampled time
-/// times rays traced / rays timed (golden/render.cpp, KindTimer).
+/// 16th ray of a kind (the first included) is timed, with the packet it is traced in, and the
+/// kind's time is the sampled time times rays traced / rays timed (golden/render.cpp,
+/// KindTimer).
 struct RayTimes {
     double primary = 0.0;
     double shadow = 0.0;
