@@ -15,6 +15,7 @@ const std::vector<Target>& targets() {
         {"sweep", "a sweep file (TOML, rtsim sweep)", &sweep::fuzzOne},
         {"ray_trace", "a ray-trace file (rtsim trace rays)", &ray_trace::fuzzOne},
         {"mem_trace", "a memory-trace file (rtsim trace mem)", &mem_trace::fuzzOne},
+        {"golden_packets", "triangles and packets of rays: the golden tracer's packet queries against its single-ray queries", &golden_packets::fuzzOne},
     };
     return all;
 }

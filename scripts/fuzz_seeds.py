@@ -118,6 +118,11 @@ def seeds(target, rtsim):
         yield from recorded_traces(rtsim, "--record-rays", "rays.rtrays")
     elif target == "mem_trace":
         yield from recorded_traces(rtsim, "--mem-trace", "mem.rtmt")
+    elif target == "golden_packets":
+        # Binary triangles-and-packets inputs (fuzz/targets/golden_packets.cpp): the hand-made
+        # ones of the regression folder.
+        for f in files(ROOT / "tests" / "data" / "fuzz" / "golden_packets", "*"):
+            yield f.name, f.read_bytes()
     else:
         sys.exit(f"fuzz_seeds: no target '{target}'")
 
