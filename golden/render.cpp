@@ -236,6 +236,7 @@ glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int 
     return finishRadiance(ctx, s, direct, depth, tally);
 }
 
+/// Lanes of the golden tracer's packet queries (a tile's primary rays go in blocks of this many).
 constexpr int kLanes = GoldenTracer::kPacketLanes;
 
 /// shadeHit of the primary rays of a packet (the lanes `lanes`, with hits `hits`), written to
@@ -358,12 +359,12 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
         const int x1 = std::min(img.width, x0 + tile), y1 = std::min(img.height, y0 + tile);
         for (int qy = y0; qy < y1; qy += kPh)
             for (int qx = x0; qx < x1; qx += kPw) {
-                Ray rays[GoldenTracer::kPacketLanes];
-                Hit hits[GoldenTracer::kPacketLanes];
-                TraceCounters lane_work[GoldenTracer::kPacketLanes];
-                size_t pixel[GoldenTracer::kPacketLanes] = {};
+                Ray rays[kLanes];
+                Hit hits[kLanes];
+                TraceCounters lane_work[kLanes];
+                size_t pixel[kLanes] = {};
                 uint32_t lanes = 0;
-                for (int l = 0; l < GoldenTracer::kPacketLanes; ++l) {
+                for (int l = 0; l < kLanes; ++l) {
                     const int x = qx + l % kPw, y = qy + l / kPw;
                     if (x >= x1 || y >= y1) continue;
                     pixel[l] = size_t(y) * size_t(img.width) + size_t(x);
@@ -373,10 +374,10 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                 timedPacket(tally.rays.primary, tally.primary, lanes, [&] {
                     ctx.tracer.intersectPacket(rays, lanes, hits, lane_work);
                 });
-                glm::vec3 rgb[GoldenTracer::kPacketLanes];
-                TraceCounters secondary_work[GoldenTracer::kPacketLanes];
+                glm::vec3 rgb[kLanes];
+                TraceCounters secondary_work[kLanes];
                 shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work, rgb);
-                for (int l = 0; l < GoldenTracer::kPacketLanes; ++l) {
+                for (int l = 0; l < kLanes; ++l) {
                     if (!(lanes >> l & 1u)) continue;
                     const size_t i = pixel[l];
                     const Hit& hit = hits[l];
