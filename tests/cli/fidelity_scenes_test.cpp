@@ -23,7 +23,9 @@ TEST_P(FidelityScenes, EveryModeRunsAndTheImagesAreExact) {
     for (const auto& m : j["modes"]) {
         EXPECT_TRUE(m["ok"].get<bool>()) << m.dump();
         EXPECT_GT(m["fps"]["value"].get<double>(), 0.0) << m.dump();
-        if (!m["image_exact"].is_null()) EXPECT_TRUE(m["image_exact"].get<bool>()) << m.dump();
+        if (!m["image_exact"].is_null()) {
+            EXPECT_TRUE(m["image_exact"].get<bool>()) << m.dump();
+        }
     }
 }
 

@@ -18,8 +18,9 @@ namespace {
 
 TEST(LongSoak, RandomConfigurationsAreBitExactOnEveryScene) {
     uint64_t first = 1, last = 33;
-    if (const char* e = std::getenv("RTSIM_SOAK_SEEDS"))
+    if (const char* e = std::getenv("RTSIM_SOAK_SEEDS")) {
         ASSERT_EQ(std::sscanf(e, "%lu:%lu", &first, &last), 2) << "RTSIM_SOAK_SEEDS=A:B";
+    }
     std::vector<std::string> scenes = {"cornell", "sphereflake:1", "terrain:32"};
     for (const std::string& s : test::allSharedScenes()) scenes.push_back(s);
     const std::vector<std::string> bases = {"", "saarcor", "saarcor-fpga", "rpu"};
