@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <embree3/rtcore.h>
 
@@ -44,56 +45,104 @@ glm::vec3 unitNormal(float x, float y, float z) {
     return len > 0.0f ? n / len : n;
 }
 
+/// Commits one Embree scene holding `triangles` as one triangle geometry (primID = index):
+/// unshared vertices (each Triangle owns its three), so Embree sees exactly the coordinates
+/// the golden model's records are made from.
+RTCScene triangleScene(RTCDevice device, const std::vector<Triangle>& triangles) {
+    RTCScene scene = rtcNewScene(device);
+    checkDevice(device, "rtcNewScene");
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    checkDevice(device, "rtcNewGeometry");
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    const size_t n = triangles.size();
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
+    auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), n));
+    checkDevice(device, "rtcSetNewGeometryBuffer");
+    for (size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) {
+            const glm::vec3& p = triangles[i].p[k];
+            vertices[9 * i + 3 * k + 0] = p.x;
+            vertices[9 * i + 3 * k + 1] = p.y;
+            vertices[9 * i + 3 * k + 2] = p.z;
+            indices[3 * i + k] = uint32_t(3 * i + k);
+        }
+    }
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(scene, geom);
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(scene);
+    checkDevice(device, "rtcCommitScene");
+    return scene;
+}
+
 }  // namespace
 
-EmbreeTracer::EmbreeTracer(const Scene& scene) : triangles_(scene.triangles.size()) {
+EmbreeTracer::EmbreeTracer(const Scene& scene, bool instanced)
+    : triangles_(scene.triangles.size()) {
     device_ = rtcNewDevice(nullptr);
     if (!device_)
         throw std::runtime_error(std::string("Embree: rtcNewDevice failed: ") +
                                  embreeErrorName(rtcGetDeviceError(nullptr)));
     try {
         auto start = std::chrono::steady_clock::now();
-        scene_ = rtcNewScene(device_);
-        checkDevice(device_, "rtcNewScene");
-        rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
-        rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
-
-        RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-        checkDevice(device_, "rtcNewGeometry");
-        rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-        size_t n = scene.triangles.size();
-        // Unshared vertices (each Triangle owns its three), so primID == triangle index and
-        // Embree sees exactly the coordinates the golden model's records are made from.
-        auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 3 * n));
-        auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-            geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), n));
-        checkDevice(device_, "rtcSetNewGeometryBuffer");
-        for (size_t i = 0; i < n; ++i) {
-            for (int k = 0; k < 3; ++k) {
-                const glm::vec3& p = scene.triangles[i].p[k];
-                vertices[9 * i + 3 * k + 0] = p.x;
-                vertices[9 * i + 3 * k + 1] = p.y;
-                vertices[9 * i + 3 * k + 2] = p.z;
-                indices[3 * i + k] = uint32_t(3 * i + k);
+        if (!instanced || scene.instances.empty()) {
+            scene_ = triangleScene(device_, scene.triangles);
+        } else {
+            for (const SceneObject& o : scene.objects)
+                objects_.push_back(triangleScene(device_, o.triangles));
+            scene_ = rtcNewScene(device_);
+            checkDevice(device_, "rtcNewScene");
+            rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
+            rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+            for (size_t i = 0; i < scene.instances.size(); ++i) {
+                const SceneInstance& in = scene.instances[i];
+                RTCGeometry geom = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+                checkDevice(device_, "rtcNewGeometry(instance)");
+                rtcSetGeometryInstancedScene(geom, objects_[in.object]);
+                rtcSetGeometryTransform(geom, 0, RTC_FORMAT_FLOAT3X4_ROW_MAJOR, &in.to_world.m[0][0]);
+                rtcCommitGeometry(geom);
+                rtcAttachGeometryByID(scene_, geom, unsigned(i));
+                rtcReleaseGeometry(geom);
+                instances_.push_back({in.first_triangle, in.to_object});
             }
+            rtcCommitScene(scene_);
+            checkDevice(device_, "rtcCommitScene");
         }
-        rtcCommitGeometry(geom);
-        rtcAttachGeometry(scene_, geom);
-        rtcReleaseGeometry(geom);
-        rtcCommitScene(scene_);
-        checkDevice(device_, "rtcCommitScene");
         build_seconds_ =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     } catch (...) {
         if (scene_) rtcReleaseScene(scene_);
+        for (RTCScene o : objects_) rtcReleaseScene(o);
         rtcReleaseDevice(device_);
         throw;
     }
 }
 
+EmbreeHit EmbreeTracer::hitOf(unsigned inst, unsigned prim, float t, float u, float v, float nx,
+                              float ny, float nz) const {
+    EmbreeHit h;
+    h.t = t;
+    h.u = u;
+    h.v = v;
+    glm::vec3 n(nx, ny, nz);
+    if (instances_.empty() || inst == RTC_INVALID_GEOMETRY_ID) {
+        h.prim = prim;
+    } else {
+        // An instance's hit: the primitive of its object, the normal in object space.
+        h.prim = instances_[inst].first_triangle + prim;
+        n = transformNormal(instances_[inst].to_object, n);
+    }
+    h.normal = unitNormal(n.x, n.y, n.z);
+    return h;
+}
+
 EmbreeTracer::~EmbreeTracer() {
     if (scene_) rtcReleaseScene(scene_);
+    for (RTCScene o : objects_) rtcReleaseScene(o);
     if (device_) rtcReleaseDevice(device_);
 }
 
@@ -120,12 +169,8 @@ EmbreeHit EmbreeTracer::intersect1(const Ray& ray) const {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene_, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return out;
-    out.t = rh.ray.tfar;
-    out.u = rh.hit.u;
-    out.v = rh.hit.v;
-    out.prim = rh.hit.primID;
-    out.normal = unitNormal(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
-    return out;
+    return hitOf(rh.hit.instID[0], rh.hit.primID, rh.ray.tfar, rh.hit.u, rh.hit.v, rh.hit.Ng_x,
+                 rh.hit.Ng_y, rh.hit.Ng_z);
 }
 
 void EmbreeTracer::intersect16(const Ray rays[kEmbreePacketSize], uint32_t active_mask,
@@ -165,11 +210,8 @@ void EmbreeTracer::intersect16(const Ray rays[kEmbreePacketSize], uint32_t activ
         EmbreeHit& h = hits[i];
         h = EmbreeHit{};
         if (valid[i] == 0 || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-        h.t = rh.ray.tfar[i];
-        h.u = rh.hit.u[i];
-        h.v = rh.hit.v[i];
-        h.prim = rh.hit.primID[i];
-        h.normal = unitNormal(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+        h = hitOf(rh.hit.instID[0][i], rh.hit.primID[i], rh.ray.tfar[i], rh.hit.u[i],
+                  rh.hit.v[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
     }
 }
 

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include <glm/glm.hpp>
 
+#include "datapath/affine_transform.h"
 #include "datapath/ray.h"
 #include "scene/scene.h"
 
@@ -37,7 +39,11 @@ inline constexpr int kEmbreePacketSize = 16;
 class EmbreeTracer {
   public:
     /// Builds the BVH now; throws std::runtime_error naming the Embree error if it fails.
-    explicit EmbreeTracer(const Scene& scene);
+    /// `instanced` with a scene that has instances: Embree's own two-level form instead, one
+    /// scene per object under instance geometries (RTC_GEOMETRY_TYPE_INSTANCE, geomID =
+    /// instance index, the float to_world transform); hits are reported in the flattened
+    /// numbering (first_triangle + primID) with the normal taken to world space.
+    explicit EmbreeTracer(const Scene& scene, bool instanced = false);
     ~EmbreeTracer();
     EmbreeTracer(const EmbreeTracer&) = delete;
     EmbreeTracer& operator=(const EmbreeTracer&) = delete;
@@ -58,8 +64,18 @@ class EmbreeTracer {
     uint64_t triangleCount() const { return triangles_; }
 
   private:
+    struct InstanceInfo {
+        uint32_t first_triangle;
+        AffineTransform to_object;
+    };
+    /// A hit in the golden model's terms from Embree's instance and primitive ids.
+    EmbreeHit hitOf(unsigned inst, unsigned prim, float t, float u, float v, float nx, float ny,
+                    float nz) const;
+
     RTCDeviceTy* device_ = nullptr;
     RTCSceneTy* scene_ = nullptr;
+    std::vector<RTCSceneTy*> objects_;      ///< instanced: one scene per object
+    std::vector<InstanceInfo> instances_;   ///< instanced: by geomID
     double build_seconds_ = 0.0;
     uint64_t triangles_ = 0;
 };

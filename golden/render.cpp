@@ -147,7 +147,12 @@ struct Surface {
 /// The surface `ray` met at `hit` (a valid hit).
 Surface surfaceAt(const FrameContext& ctx, const Ray& ray, const Hit& hit) {
     static const Material kDefaultMaterial;
-    const Triangle& tri = ctx.scene.triangles[hit.prim];
+    // A two-level tracer's hit is on its instance's object triangle, taken to world space
+    // here (the transformation unit's shading job); a flattened scene's triangle is as stored.
+    Triangle instanced;
+    const Triangle& tri = ctx.tracer.instanced()
+                              ? (instanced = ctx.tracer.worldTriangle(hit.prim))
+                              : ctx.scene.triangles[hit.prim];
     Surface s;
     s.mat = tri.material < ctx.scene.materials.size() ? &ctx.scene.materials[tri.material]
                                                       : &kDefaultMaterial;
@@ -243,10 +248,10 @@ constexpr int kLanes = GoldenTracer::kPacketLanes;
 /// rgb[l]: each pixel's shadow rays towards one light go as one packet query
 /// (occludedPacket), so a lane's shading and its counts are shadeHit's. Lane l's primary and
 /// shadow work is added to lane_work[l] (not to tally.counters); its secondary rays' work goes
-/// to tally.counters, which secondary_work[l] receives the increase of.
+/// to tally.counters, and secondary_work[l] gains its work (TraceCounters::work).
 void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hits,
                         uint32_t lanes, ThreadTally& tally, TraceCounters* lane_work,
-                        TraceCounters* secondary_work, glm::vec3* rgb) {
+                        uint64_t* secondary_work, glm::vec3* rgb) {
     Surface surf[kLanes];
     glm::vec3 direct[kLanes];
     glm::vec3 shadow_org[kLanes];
@@ -296,12 +301,9 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
     }
     for (int l = 0; l < kLanes; ++l) {
         if (!(shaded >> l & 1u)) continue;
-        const TraceCounters before = tally.counters;
+        const uint64_t before = tally.counters.work();
         rgb[l] = finishRadiance(ctx, surf[l], direct[l], 1, tally);
-        TraceCounters& w = secondary_work[l];
-        w.traversal_steps += tally.counters.traversal_steps - before.traversal_steps;
-        w.leaves_visited += tally.counters.leaves_visited - before.leaves_visited;
-        w.intersection_tests += tally.counters.intersection_tests - before.intersection_tests;
+        secondary_work[l] += tally.counters.work() - before;
     }
 }
 
@@ -313,11 +315,11 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
     return shadeHit(ctx, ray, hit, depth, tally);
 }
 
-}  // namespace
 
-GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& camera,
-                         const Effects& effects, const GoldenOptions& options) {
-    GoldenTracer tracer(scene, tree, options.test, options.formats);
+/// The frame through `tracer` (single- or two-level).
+GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const Effects& effects,
+                       const GoldenOptions& options) {
+    const Scene& scene = tracer.scene();
     FrameContext ctx{
         tracer, scene, effects, std::max(1, std::min(options.max_depth, effects.max_depth)), {}};
     for (const Light& l : scene.lights) ctx.lights.push_back(toShadingLight(l));
@@ -375,7 +377,7 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                     ctx.tracer.intersectPacket(rays, lanes, hits, lane_work);
                 });
                 glm::vec3 rgb[kLanes];
-                TraceCounters secondary_work[kLanes];
+                uint64_t secondary_work[kLanes] = {};
                 shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work, rgb);
                 for (int l = 0; l < kLanes; ++l) {
                     if (!(lanes >> l & 1u)) continue;
@@ -384,14 +386,10 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
                     img.rgb[i] = rgb[l];
                     tally.counters += lane_work[l];
                     if (options.work) {
-                        const TraceCounters& w = lane_work[l];
-                        const TraceCounters& sw = secondary_work[l];
-                        img.work[i] = uint32_t(w.traversal_steps + w.leaves_visited +
-                                               w.intersection_tests + sw.traversal_steps +
-                                               sw.leaves_visited + sw.intersection_tests);
+                        img.work[i] = uint32_t(lane_work[l].work() + secondary_work[l]);
                     }
                     if (options.aov && hit.valid()) {
-                        const Triangle& tri = scene.triangles[hit.prim];
+                        const Triangle tri = ctx.tracer.worldTriangle(hit.prim);
                         img.z[i] = hit.t;
                         img.normal[i] =
                             glm::normalize(glm::cross(tri.p[1] - tri.p[0], tri.p[2] - tri.p[0]));
@@ -436,6 +434,20 @@ GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& c
         img.trace_seconds += t.seconds();
     }
     return img;
+}
+
+}  // namespace
+
+GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& camera,
+                         const Effects& effects, const GoldenOptions& options) {
+    return renderWith(GoldenTracer(scene, tree, options.test, options.formats), camera, effects,
+                      options);
+}
+
+GoldenImage renderGolden(const Scene& scene, const InstancedTree& instanced, const Camera& camera,
+                         const Effects& effects, const GoldenOptions& options) {
+    return renderWith(GoldenTracer(scene, instanced, options.test, options.formats), camera,
+                      effects, options);
 }
 
 }  // namespace rtsim

@@ -24,6 +24,7 @@ GoldenTracer::GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestK
 }
 
 Hit GoldenTracer::intersectBruteForce(const Ray& ray) const {
+    if (instanced_) return bruteForceInstanced(ray);
     if (formats_) return bruteForceInFormats(ray);
     Hit hit;
     if (!isTraceable(ray)) return hit;
@@ -83,6 +84,7 @@ Hit traceTree(const KdTree& tree, TriangleTestKind test,
 }  // namespace
 
 Hit GoldenTracer::intersect(const Ray& ray, TraceCounters* counters) const {
+    if (instanced_) return traceInstanced<false>(ray, counters);
     if (formats_) return traceInFormats(ray, false, counters);
     return traceTree<false>(tree_, test_, vertex_records_, unit_records_, ray, counters);
 }
@@ -97,6 +99,7 @@ uint64_t GoldenTracer::floatTraversalWork(const Ray& ray, bool any_hit) const {
 }
 
 bool GoldenTracer::occluded(const Ray& ray, TraceCounters* counters) const {
+    if (instanced_) return traceInstanced<true>(ray, counters).valid();
     if (formats_) return traceInFormats(ray, true, counters).valid();
     return traceTree<true>(tree_, test_, vertex_records_, unit_records_, ray, counters).valid();
 }

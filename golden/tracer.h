@@ -18,6 +18,7 @@
 #include "datapath/traversal_counters.h"
 #include "datapath/triangle_test.h"
 #include "scene/effects.h"
+#include "scene/instanced_tree.h"
 #include "scene/kdtree.h"
 #include "scene/scene.h"
 
@@ -109,6 +110,16 @@ public:
     GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test,
                  std::optional<DatapathFormats> formats = std::nullopt);
 
+    /// The two-level tracer (golden/tracer_instances.cpp): the same queries over `instanced`'s
+    /// top-level tree and object trees, each instance entered with the ray in its object's
+    /// space (transformRay). Hits carry the triangle's id in the flattened scene (instance's
+    /// first_triangle + the object's triangle), so the tie-break "smaller t, then smaller
+    /// id" is "smaller t, then instance, then triangle"; (u, v) are of the object's corners.
+    /// The packet queries trace such rays one by one. Throws std::invalid_argument with
+    /// emulated formats (the two-level datapath is fp32 only).
+    GoldenTracer(const Scene& scene, const InstancedTree& instanced, TriangleTestKind test,
+                 std::optional<DatapathFormats> formats = std::nullopt);
+
     /// Closest hit in [ray.tmin, ray.tmax] with the deterministic tie-break (smaller t, then
     /// smaller triangle id). Untraceable rays (NaN/Inf, zero direction) miss.
     Hit intersect(const Ray& ray, TraceCounters* counters = nullptr) const;
@@ -138,6 +149,14 @@ public:
     const KdTree& tree() const { return tree_; }
     /// The emulated formats, if any.
     const std::optional<DatapathFormats>& formats() const { return formats_; }
+    /// The two-level structure of a two-level tracer, else null.
+    const InstancedTree* instanced() const { return instanced_; }
+    /// Triangle `prim` (a hit's id) in world space: the scene's flattened triangle, or for a
+    /// two-level tracer the instance's object triangle taken to world space
+    /// (InstancedTree::worldTriangle), which its (u, v) refer to.
+    Triangle worldTriangle(uint32_t prim) const {
+        return instanced_ ? instanced_->worldTriangle(prim) : scene_.triangles[prim];
+    }
 
 private:
     /// The packet queries (golden/tracer_packets.cpp); kAnyHit: occludedPacket.
@@ -149,6 +168,13 @@ private:
     /// cap's reference).
     uint64_t floatTraversalWork(const Ray& ray, bool any_hit) const;
     Hit bruteForceInFormats(const Ray& ray) const;
+    /// The two-level queries (golden/tracer_instances.cpp).
+    template <bool kAnyHit>
+    Hit traceInstanced(const Ray& ray, TraceCounters* counters) const;
+    Hit bruteForceInstanced(const Ray& ray) const;
+    /// Records of every object's triangles (vertex_records_ or unit_records_ per the test),
+    /// laid out object after object; object k's start at object_record_base_[k].
+    void buildObjectRecords();
 
     const Scene& scene_;
     const KdTree& tree_;
@@ -156,6 +182,8 @@ private:
     std::optional<DatapathFormats> formats_;
     std::vector<TriangleRecord> vertex_records_;
     std::vector<UnitTriangleRecord> unit_records_;
+    const InstancedTree* instanced_ = nullptr;
+    std::vector<uint32_t> object_record_base_;
 };
 
 struct GoldenOptions {
@@ -176,9 +204,10 @@ struct GoldenImage {
     std::vector<glm::vec3> rgb;       ///< linear radiance
     std::vector<float> z;             ///< AOV: hit distance along the normalised primary ray, +inf on a miss
     std::vector<glm::vec3> normal;    ///< AOV: geometric normal (unit, world space), 0 on a miss
-    std::vector<uint32_t> primid;     ///< AOV: triangle index, kNoHit on a miss
-    /// Per pixel (GoldenOptions::work): traversal steps + leaves visited + intersection tests
-    /// of the pixel's whole ray tree, the work a sampled simulation extrapolates by.
+    std::vector<uint32_t> primid;     ///< AOV: triangle index (flattened scene's), kNoHit on a miss
+    /// Per pixel (GoldenOptions::work): TraceCounters::work (traversal steps + leaves visited
+    /// + intersection tests, both levels) of the pixel's whole ray tree, the work a sampled
+    /// simulation extrapolates by.
     std::vector<uint32_t> work;
     RayCounts rays;
     TraceCounters counters;
@@ -190,6 +219,13 @@ struct GoldenImage {
 /// Render the frame seen by `camera` with exactly the given effects. The image is identical
 /// for any thread count.
 GoldenImage renderGolden(const Scene& scene, const KdTree& tree, const Camera& camera,
+                         const Effects& effects, const GoldenOptions& options);
+
+/// The same frame over the two-level form (scene/instanced_tree.h): every ray through the
+/// two-level GoldenTracer, every hit shaded on its object triangle taken to world space. The
+/// image equals the flattened one wherever the instance transforms are the identity; elsewhere
+/// it differs by the rounding of transforming rays instead of triangles.
+GoldenImage renderGolden(const Scene& scene, const InstancedTree& instanced, const Camera& camera,
                          const Effects& effects, const GoldenOptions& options);
 
 }  // namespace rtsim

@@ -130,7 +130,7 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
     PacketLanes p;
     uint32_t packet = 0;
     int lead = -1;
-    if (!formats_ && !tree_.nodes.empty()) {
+    if (!formats_ && !instanced_ && !tree_.nodes.empty()) {
         for (int l = 0; l < kLanes; ++l) {
             if (!(lanes >> l & 1u) || !isTraceable(rays[l])) continue;
             p.tr[l] = makeTraversalRay(rays[l], tree_.bounds);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "scene/animation.h"
 #include "scene/loader.h"
 #include "scene/scene_validate.h"
 #include "scene/tessellate.h"
@@ -14,6 +15,7 @@ namespace {
 
 constexpr int kSphereflakeDefault = 3, kSphereflakeMax = 5;
 constexpr int kTerrainDefault = 256, kTerrainMax = 4096;
+constexpr int kOrbitDefault = 8, kOrbitMax = 1000;
 
 struct BuiltinName {
     std::string base;
@@ -52,6 +54,18 @@ void addQuad(Scene& s, const glm::vec3& a, const glm::vec3& b, const glm::vec3& 
              const glm::vec3& d, uint32_t m) {
     s.triangles.push_back(quadTriangle(a, b, c, m));
     s.triangles.push_back(quadTriangle(a, c, d, m));
+}
+
+/// A Blinn-Phong material with an optional mirror weight.
+Material plainMaterial(const char* name, glm::vec3 diffuse, glm::vec3 specular = glm::vec3(0.0f),
+                       float shininess = 0.0f, float reflectivity = 0.0f) {
+    Material m;
+    m.name = name;
+    m.diffuse = diffuse;
+    m.specular = specular;
+    m.shininess = shininess;
+    m.reflectivity = reflectivity;
+    return m;
 }
 
 uint32_t addMaterial(Scene& s, Material m) {
@@ -136,15 +150,9 @@ Scene cornell(const LoadOptions& options) {
 Scene sphereflake(int level, const LoadOptions& options) {
     checkTessellation("builtin:sphereflake", options.tessellation, 0);
     Scene s;
-    Material floor, ball;
-    floor.name = "floor";
-    floor.diffuse = glm::vec3(0.8f, 0.6f, 0.26f);
-    ball.name = "ball";
-    ball.diffuse = glm::vec3(0.5f, 0.45f, 0.35f);
-    ball.specular = glm::vec3(0.5f);
-    ball.shininess = 30.0f;
-    ball.reflectivity = 0.5f;
-    const uint32_t fm = addMaterial(s, floor), bm = addMaterial(s, ball);
+    const uint32_t fm = addMaterial(s, plainMaterial("floor", {0.8f, 0.6f, 0.26f}));
+    const uint32_t bm =
+        addMaterial(s, plainMaterial("ball", {0.5f, 0.45f, 0.35f}, glm::vec3(0.5f), 30.0f, 0.5f));
     addQuad(s, {12, 12, -0.5f}, {-12, 12, -0.5f}, {-12, -12, -0.5f}, {12, -12, -0.5f}, fm);
 
     struct Item {
@@ -302,7 +310,7 @@ Scene terrain(int n) {
 }  // namespace
 
 std::vector<std::string> builtinSceneNames() {
-    return {"cornell", "sphereflake", "terrain"};
+    return {"cornell", "sphereflake", "terrain", "orbit"};
 }
 
 bool isBuiltinScene(const std::string& name) {
@@ -310,6 +318,90 @@ bool isBuiltinScene(const std::string& name) {
     for (const std::string& n : builtinSceneNames())
         if (base == n) return true;
     return false;
+}
+
+// ---- orbit ----
+
+/// A dynamic scene of two levels: a planet spinning on a floor and N moons, instances of one
+/// shared icosphere object, circling it on a pivot node that turns once every 4 s; each moon's
+/// own node also spins (a rotation channel of its own) and pulses in size (a step channel). A
+/// point light above and a camera looking down at the system.
+Scene orbit(int moons, const LoadOptions& options) {
+    checkTessellation("builtin:orbit", options.tessellation, 2);
+    Scene s;
+    const uint32_t fm = addMaterial(s, plainMaterial("floor", {0.6f, 0.6f, 0.65f}));
+    const uint32_t pm =
+        addMaterial(s, plainMaterial("planet", {0.2f, 0.35f, 0.8f}, glm::vec3(0.3f), 40.0f));
+    const uint32_t mm = addMaterial(
+        s, plainMaterial("moon", {0.75f, 0.7f, 0.6f}, glm::vec3(0.2f), 200.0f, 0.2f));
+    s.objects.resize(3);
+    s.objects[0].name = "floor";
+    Scene quad;
+    addQuad(quad, {12, -3, -12}, {-12, -3, -12}, {-12, -3, 12}, {12, -3, 12}, fm);
+    s.objects[0].triangles = quad.triangles;
+    s.objects[1].name = "planet";
+    appendIcosphere(s.objects[1].triangles, glm::vec3(0.0f), 2.0f, options.tessellation + 2, pm);
+    s.objects[2].name = "moon";
+    appendIcosphere(s.objects[2].triangles, glm::vec3(0.0f), 0.6f, options.tessellation + 1, mm);
+
+    auto node = [&](const std::string& name, int32_t parent, int32_t object) {
+        SceneNode n;
+        n.name = name;
+        n.parent = parent;
+        n.object = object;
+        s.nodes.push_back(n);
+        return uint32_t(s.nodes.size() - 1);
+    };
+    // A turn about +y in five keys a quarter turn apart (linear keys: slerp between them).
+    auto turn = [&](uint32_t target, double seconds, const std::string& name) {
+        AnimationChannel c;
+        c.name = name;
+        c.node = target;
+        c.path = AnimationPath::Rotation;
+        for (int k = 0; k <= 4; ++k) {
+            const double half = 0.25 * M_PI * double(k);  // half of k quarter turns
+            c.times.push_back(seconds * 0.25 * double(k));
+            c.values.push_back(glm::dvec4(0.0, std::sin(half), 0.0, std::cos(half)));
+        }
+        s.animations.push_back(c);
+    };
+    node("floor", -1, 0);
+    const uint32_t planet_node = node("planet", -1, 1);
+    turn(planet_node, 8.0, "planet spin");
+    const uint32_t pivot = node("pivot", -1, -1);
+    turn(pivot, 4.0, "orbit");
+    for (int i = 0; i < moons; ++i) {
+        const double a = 2.0 * M_PI * double(i) / double(moons);
+        const uint32_t m = node("moon " + std::to_string(i), int32_t(pivot), 2);
+        s.nodes[m].has_translation = true;
+        s.nodes[m].translation = glm::dvec3(6.0 * std::cos(a), 0.5 * std::sin(3.0 * a),
+                                            6.0 * std::sin(a));
+        turn(m, 1.0 + 0.25 * double(i % 4), "moon " + std::to_string(i) + " spin");
+        AnimationChannel pulse;
+        pulse.name = "moon " + std::to_string(i) + " pulse";
+        pulse.node = m;
+        pulse.path = AnimationPath::Scale;
+        pulse.interpolation = Interpolation::Step;
+        pulse.times = {0.0, 1.0, 2.0, 3.0};
+        const double big = 1.0 + 0.3 * double(i % 3);
+        pulse.values = {glm::dvec4(1.0), glm::dvec4(big, big, big, 0.0), glm::dvec4(1.0),
+                        glm::dvec4(big, big, big, 0.0)};
+        s.animations.push_back(pulse);
+    }
+    Light light;
+    light.type = LightType::Point;
+    light.position = {0.0f, 12.0f, 4.0f};
+    light.intensity = glm::vec3(150.0f);
+    s.lights.push_back(light);
+    Camera cam;
+    cam.from = {0.0f, 9.0f, 16.0f};
+    cam.at = {0.0f, -1.0f, 0.0f};
+    cam.up = {0.0f, 1.0f, 0.0f};
+    cam.fov_y_deg = 45.0f;
+    cam.width = 512;
+    cam.height = 384;
+    s.camera = cam;
+    return poseScene(s, 0.0);  // places every object by its node
 }
 
 Scene loadBuiltin(const std::string& name, const LoadOptions& options) {
@@ -337,6 +429,12 @@ Scene loadBuiltin(const std::string& name, const LoadOptions& options) {
             throw SceneError(label + ": terrain size " + std::to_string(n) + " out of range [1, " +
                              std::to_string(kTerrainMax) + "]");
         s = terrain(n);
+    } else if (bn.base == "orbit") {
+        const int n = size > 0 || bn.has_suffix ? size : kOrbitDefault;
+        if (n < 1 || n > kOrbitMax)
+            throw SceneError(label + ": orbit moons " + std::to_string(n) + " out of range [1, " +
+                             std::to_string(kOrbitMax) + "]");
+        s = orbit(n, options);
     } else {
         std::string names;
         for (const std::string& n : builtinSceneNames()) names += (names.empty() ? "" : ", ") + n;

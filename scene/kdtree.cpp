@@ -665,6 +665,24 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
     return tree;
 }
 
+KdTree buildKdTreeOverBoxes(const std::vector<Aabb>& boxes, KdBuildParams params) {
+    // Without perfect splits the builder knows a primitive only by its bounds and clips it
+    // to a cell as bounds ∩ cell, which for a box is its exact part in the cell; so a box
+    // enters as the flat "triangle" (lo, hi, lo) whose bounds it is.
+    params.perfect_splits = false;
+    std::vector<Triangle> proxies(boxes.size());
+    for (size_t i = 0; i < boxes.size(); ++i) {
+        const Aabb& b = boxes[i];
+        Triangle& t = proxies[i];
+        const bool usable = !b.empty() && std::isfinite(b.lo.x) && std::isfinite(b.lo.y) &&
+                            std::isfinite(b.lo.z) && std::isfinite(b.hi.x) &&
+                            std::isfinite(b.hi.y) && std::isfinite(b.hi.z);
+        t.p[0] = t.p[2] = usable ? b.lo : glm::vec3(kInfinity);  // non-finite: left out
+        t.p[1] = usable ? b.hi : glm::vec3(kInfinity);
+    }
+    return buildKdTree(proxies, params);
+}
+
 void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limit,
                         uint32_t max_depth, const KdBuildParams& params) {
     KdBuildStats& s = tree.stats;

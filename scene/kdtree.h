@@ -51,6 +51,12 @@ struct KdTree {
 /// cells, triangles in split planes, many coincident triangles, NaN-free garbage).
 KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& params = {});
 
+/// The kd-tree over axis-aligned boxes (the top level of a two-level scene, whose leaves list
+/// box indices): buildKdTree's SAH with a box clipped to a cell as the box's part inside it
+/// (exact for boxes, so `params.perfect_splits` is not used). Empty or non-finite boxes are
+/// left out.
+KdTree buildKdTreeOverBoxes(const std::vector<Aabb>& boxes, KdBuildParams params = {});
+
 /// Fill tree.stats from the finished tree (every field but build_seconds and cache).
 void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limit,
                         uint32_t max_depth, const KdBuildParams& params);

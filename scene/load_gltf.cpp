@@ -22,10 +22,16 @@
 // POSITION, NORMAL (absent: flat face normals), TEXCOORD_0 (float or normalized
 // unsigned byte / short); normals by the inverse transpose of the node matrix; winding
 // flipped where the matrix mirrors (negative determinant). Sparse accessors are applied.
+// Two-level form: each mesh a node references is one SceneObject (its triangles in mesh space,
+// stored once) and each such node a SceneInstance (world matrix and its inverse, in float);
+// the flattened triangles are the instances' copies, in node order. A node whose matrix is
+// singular (or whose inverse overflows float) is flattened only, with a warning.
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <optional>
 #include <sstream>
 
 #include <tiny_gltf.h>
@@ -33,6 +39,8 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "scene/animation.h"
+#include "scene/instances.h"
 #include "scene/loader.h"
 #include "scene/scene_validate.h"
 #include "scene/source_path.h"
@@ -62,6 +70,7 @@ class GltfReader {
         for (size_t i = 0; i < model_.textures.size(); ++i) texture_ids_.push_back(-1);
         for (size_t i = 0; i < model_.materials.size(); ++i) convertMaterial(i);
         traverse();
+        readAnimations();
         if (options_.camera_index >= 0) {
             if (size_t(options_.camera_index) >= cameras_.size())
                 throw SceneError(label_ + ": camera index " +
@@ -398,34 +407,122 @@ class GltfReader {
         scene_.materials.push_back(m);
     }
 
+    // ---- animations ----
+
+    /// Every channel of every animation that targets a node of the scene (translation,
+    /// rotation, scale; LINEAR or STEP). A "weights" channel (morph targets) is skipped with a
+    /// warning; CUBICSPLINE interpolation is refused.
+    void readAnimations() {
+        for (size_t a = 0; a < model_.animations.size(); ++a) {
+            const tinygltf::Animation& anim = model_.animations[a];
+            for (size_t c = 0; c < anim.channels.size(); ++c) {
+                const tinygltf::AnimationChannel& ch = anim.channels[c];
+                const std::string where =
+                    idx("animations", a) + ".channels[" + std::to_string(c) + "]";
+                if (ch.target_path == "weights") {
+                    scene_.warnings.push_back(label_ + ": " + where +
+                                              ": morph-target weights are not supported; "
+                                              "channel skipped");
+                    continue;
+                }
+                AnimationChannel out;
+                out.name = where;
+                if (ch.target_path == "translation") out.path = AnimationPath::Translation;
+                else if (ch.target_path == "rotation") out.path = AnimationPath::Rotation;
+                else if (ch.target_path == "scale") out.path = AnimationPath::Scale;
+                else
+                    throw error(where + ".target.path", "'" + ch.target_path +
+                                                            "', expected translation, rotation, "
+                                                            "scale or weights");
+                if (ch.target_node < 0 || size_t(ch.target_node) >= model_.nodes.size())
+                    throw error(where + ".target.node",
+                                "node " + std::to_string(ch.target_node) + " out of range (" +
+                                    std::to_string(model_.nodes.size()) + " nodes)");
+                const int32_t node = scene_node_of_[size_t(ch.target_node)];
+                if (node < 0) continue;  // a node outside the rendered scene
+                if (scene_.nodes[size_t(node)].has_matrix)
+                    throw error(where, "animates " + idx("nodes", size_t(ch.target_node)) +
+                                           ", which has a matrix (glTF allows TRS only on "
+                                           "animated nodes)");
+                out.node = uint32_t(node);
+                if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size())
+                    throw error(where + ".sampler", "sampler " + std::to_string(ch.sampler) +
+                                                        " out of range (" +
+                                                        std::to_string(anim.samplers.size()) +
+                                                        " samplers)");
+                const tinygltf::AnimationSampler& sm = anim.samplers[size_t(ch.sampler)];
+                const std::string sw = idx("animations", a) + ".samplers[" +
+                                       std::to_string(ch.sampler) + "]";
+                if (sm.interpolation == "CUBICSPLINE")
+                    throw error(sw + ".interpolation",
+                                "CUBICSPLINE is not supported (LINEAR and STEP are)");
+                if (sm.interpolation == "STEP") out.interpolation = Interpolation::Step;
+                else if (sm.interpolation.empty() || sm.interpolation == "LINEAR")
+                    out.interpolation = Interpolation::Linear;
+                else
+                    throw error(sw + ".interpolation", "'" + sm.interpolation +
+                                                           "', expected LINEAR or STEP");
+                out.times = readAccessor(sm.input, {TINYGLTF_TYPE_SCALAR},
+                                         {TINYGLTF_COMPONENT_TYPE_FLOAT}, sw + ".input", nullptr);
+                for (size_t k = 0; k < out.times.size(); ++k)
+                    if (!std::isfinite(out.times[k]) || (k > 0 && out.times[k] < out.times[k - 1]))
+                        throw error(sw + ".input", "key times must be finite and non-decreasing "
+                                                   "(key " + std::to_string(k) + ")");
+                const bool rotation = out.path == AnimationPath::Rotation;
+                const int width = rotation ? 4 : 3;
+                const std::vector<double> v = readAccessor(
+                    sm.output, {rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3},
+                    {TINYGLTF_COMPONENT_TYPE_FLOAT}, sw + ".output", nullptr);
+                if (v.size() != out.times.size() * size_t(width) || out.times.empty())
+                    throw error(sw, std::to_string(v.size() / size_t(width)) + " values for " +
+                                        std::to_string(out.times.size()) + " key times");
+                for (size_t k = 0; k < out.times.size(); ++k) {
+                    glm::dvec4 x(v[k * width], v[k * width + 1], v[k * width + 2],
+                                 rotation ? v[k * width + 3] : 0.0);
+                    if (!std::isfinite(x.x) || !std::isfinite(x.y) || !std::isfinite(x.z) ||
+                        !std::isfinite(x.w) || (rotation && !(glm::length(x) > 0.0)))
+                        throw error(sw + ".output", "key " + std::to_string(k) +
+                                                        (rotation ? ": not a finite non-zero "
+                                                                    "quaternion"
+                                                                  : ": not finite"));
+                    out.values.push_back(x);
+                }
+                scene_.animations.push_back(std::move(out));
+            }
+        }
+    }
+
     // ---- node hierarchy ----
 
-    static glm::dmat4 localMatrix(const tinygltf::Node& n, const std::string& where,
-                                  const GltfReader& self) {
+    /// The node's local transform as a SceneNode (its matrix, or the TRS parts present).
+    static SceneNode sceneNode(const tinygltf::Node& n, const std::string& where,
+                               const GltfReader& self) {
+        SceneNode sn;
+        sn.name = where;
         if (!n.matrix.empty()) {
             if (n.matrix.size() != 16) throw self.error(where, "matrix needs 16 numbers");
-            glm::dmat4 m;
+            sn.has_matrix = true;
             for (int c = 0; c < 4; ++c)
-                for (int r = 0; r < 4; ++r) m[c][r] = n.matrix[size_t(c * 4 + r)];  // column-major
-            return m;
+                for (int r = 0; r < 4; ++r) sn.matrix[c][r] = n.matrix[size_t(c * 4 + r)];  // column-major
+            return sn;
         }
-        glm::dmat4 m(1.0);
         if (!n.translation.empty()) {
             if (n.translation.size() != 3) throw self.error(where, "translation needs 3 numbers");
-            m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+            sn.has_translation = true;
+            sn.translation = glm::dvec3(n.translation[0], n.translation[1], n.translation[2]);
         }
         if (!n.rotation.empty()) {
             if (n.rotation.size() != 4) throw self.error(where, "rotation needs 4 numbers");
-            glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);  // w, x, y, z
-            double len = glm::length(q);
-            if (!(len > 0.0)) throw self.error(where, "zero rotation quaternion");
-            m = m * glm::mat4_cast(q / len);
+            sn.has_rotation = true;
+            sn.rotation = glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);  // w, x, y, z
+            if (!(glm::length(sn.rotation) > 0.0)) throw self.error(where, "zero rotation quaternion");
         }
         if (!n.scale.empty()) {
             if (n.scale.size() != 3) throw self.error(where, "scale needs 3 numbers");
-            m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+            sn.has_scale = true;
+            sn.scale = glm::dvec3(n.scale[0], n.scale[1], n.scale[2]);
         }
-        return m;
+        return sn;
     }
 
     /// glTF 2.0 (3.5.3): "the node hierarchy MUST be a set of disjoint strict trees", so no node
@@ -471,6 +568,7 @@ class GltfReader {
 
     void traverse() {
         const std::vector<int> parent = checkHierarchy();
+        scene_node_of_.assign(model_.nodes.size(), -1);
         std::vector<int> roots;
         if (!model_.scenes.empty()) {
             size_t s = model_.defaultScene >= 0 ? size_t(model_.defaultScene) : 0;
@@ -492,26 +590,38 @@ class GltfReader {
         if (root < 0 || size_t(root) >= model_.nodes.size())
             throw error(from, "node " + std::to_string(root) + " out of range (" +
                                   std::to_string(model_.nodes.size()) + " nodes)");
-        std::vector<std::pair<int, glm::dmat4>> stack{{root, glm::dmat4(1.0)}};
+        struct Pending {
+            int node;
+            glm::dmat4 parent_world;
+            int32_t parent;  ///< the parent's Scene::nodes index
+        };
+        std::vector<Pending> stack{{root, glm::dmat4(1.0), -1}};
         while (!stack.empty()) {
-            const auto [node_index, parent] = stack.back();
+            const Pending p = stack.back();
             stack.pop_back();
-            const glm::dmat4 world = visitNode(node_index, parent);
-            const std::vector<int>& children = model_.nodes[size_t(node_index)].children;
-            for (auto c = children.rbegin(); c != children.rend(); ++c) stack.push_back({*c, world});
+            const glm::dmat4 world = visitNode(p.node, p.parent_world, p.parent);
+            const int32_t self = int32_t(scene_.nodes.size() - 1);
+            const std::vector<int>& children = model_.nodes[size_t(p.node)].children;
+            for (auto c = children.rbegin(); c != children.rend(); ++c)
+                stack.push_back({*c, world, self});
         }
     }
 
     /// One node: its world transform from the parent's, and its mesh, camera and light.
-    glm::dmat4 visitNode(int node_index, const glm::dmat4& parent) {
+    /// It becomes the next Scene::nodes entry, below `parent_node` (-1: a root).
+    glm::dmat4 visitNode(int node_index, const glm::dmat4& parent, int32_t parent_node) {
         const std::string where = idx("nodes", size_t(node_index));
         if (++nodes_visited_ > 10000000) throw error(where, "too many node instances");
         const tinygltf::Node& n = model_.nodes[size_t(node_index)];
-        glm::dmat4 world = parent * localMatrix(n, where, *this);
+        SceneNode sn = sceneNode(n, where, *this);
+        sn.parent = parent_node;
+        glm::dmat4 world = parent * nodeLocalMatrix(sn);
         for (int c = 0; c < 4; ++c)
             for (int r = 0; r < 4; ++r)
                 if (!std::isfinite(world[c][r])) throw error(where, "non-finite transform");
-        if (n.mesh >= 0) addMesh(n.mesh, world, where);
+        scene_node_of_[size_t(node_index)] = int32_t(scene_.nodes.size());
+        scene_.nodes.push_back(sn);
+        if (n.mesh >= 0) scene_.nodes.back().object = int32_t(addMesh(n.mesh, world, where));
         if (n.camera >= 0) addCamera(n.camera, world, where);
         auto ext = n.extensions.find("KHR_lights_punctual");
         if (ext != n.extensions.end() && ext->second.IsObject() && ext->second.Has("light")) {
@@ -601,26 +711,49 @@ class GltfReader {
         }
     }
 
-    void addMesh(int mesh, const glm::dmat4& world, const std::string& node_where) {
+    /// Place the mesh's object (read at its first use) by `world`; returns the object.
+    uint32_t addMesh(int mesh, const glm::dmat4& world, const std::string& node_where) {
         if (size_t(mesh) >= model_.meshes.size())
             throw error(node_where, "mesh " + std::to_string(mesh) + " out of range (" +
                                         std::to_string(model_.meshes.size()) + " meshes)");
+        const MeshObject& mo = meshObject(mesh);
+        for (const std::string& w : mo.skipped) {
+            scene_.warnings.push_back(w);
+            ++scene_.stats.primitives_skipped;
+        }
+        if (!placeObject(scene_, mo.object, world, node_where)) {
+            ++scene_.stats.singular_instances;
+            scene_.warnings.push_back(label_ + ": " + node_where +
+                                      ": singular transform; its mesh is kept in the flattened "
+                                      "scene only, not as an instance");
+        }
+        return mo.object;
+    }
+
+    /// A mesh as an object: its TRIANGLES primitives' triangles in mesh space, and the
+    /// warnings of the primitives it skips (repeated for every node that uses it).
+    struct MeshObject {
+        uint32_t object = 0;
+        std::vector<std::string> skipped;
+    };
+
+    /// The object of glTF mesh `mesh`, read at its first use.
+    const MeshObject& meshObject(int mesh) {
+        auto found = mesh_objects_.find(mesh);
+        if (found != mesh_objects_.end()) return found->second;
         const tinygltf::Mesh& gm = model_.meshes[size_t(mesh)];
-        const glm::dmat3 m3(world);
-        const double det = glm::determinant(m3);
-        const bool flip = det < 0.0;
-        const bool singular = !(std::fabs(det) > 0.0);
-        const glm::dmat3 normal_matrix =
-            singular ? glm::dmat3(1.0) : glm::transpose(glm::inverse(m3));
+        MeshObject mo;
+        mo.object = uint32_t(scene_.objects.size());
+        SceneObject object;
+        object.name = gm.name.empty() ? idx("meshes", size_t(mesh)) : gm.name;
         for (size_t p = 0; p < gm.primitives.size(); ++p) {
             const tinygltf::Primitive& prim = gm.primitives[p];
             const std::string pw =
                 idx("meshes", size_t(mesh)) + ".primitives[" + std::to_string(p) + "]";
             if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-                scene_.warnings.push_back(label_ + ": " + pw + " (mesh '" + gm.name + "'): mode " +
-                                          std::to_string(prim.mode) + " (" + modeName(prim.mode) +
-                                          ") is not supported; primitive skipped");
-                ++scene_.stats.primitives_skipped;
+                mo.skipped.push_back(label_ + ": " + pw + " (mesh '" + gm.name + "'): mode " +
+                                     std::to_string(prim.mode) + " (" + modeName(prim.mode) +
+                                     ") is not supported; primitive skipped");
                 continue;
             }
             auto pos_it = prim.attributes.find("POSITION");
@@ -686,27 +819,30 @@ class GltfReader {
             } else {
                 material = defaultMaterial();
             }
-            for (size_t t = 0; t < indices.size(); t += 3) {
-                Triangle tri;
-                for (int k = 0; k < 3; ++k) {
-                    // A mirroring transform reverses the winding: swap corners 1 and 2.
-                    int src = flip ? (k == 0 ? 0 : 3 - k) : k;
-                    size_t v = indices[t + size_t(src)];
-                    glm::dvec3 p(pos[v * 3], pos[v * 3 + 1], pos[v * 3 + 2]);
-                    tri.p[k] = glm::vec3(world * glm::dvec4(p, 1.0));
-                    if (!nrm.empty() && !singular) {
-                        glm::dvec3 n(nrm[v * 3], nrm[v * 3 + 1], nrm[v * 3 + 2]);
-                        tri.n[k] = glm::vec3(normal_matrix * n);  // normalised by validation
-                    } else {
-                        tri.n[k] = glm::vec3(0.0f);  // flat face normal, filled by validation
-                    }
-                    tri.uv[k] = uv.empty() ? glm::vec2(0.0f)
-                                           : glm::vec2(float(uv[v * 2]), float(uv[v * 2 + 1]));
-                }
-                tri.material = material;
-                scene_.triangles.push_back(tri);
-            }
+            for (size_t t = 0; t < indices.size(); t += 3)
+                object.triangles.push_back(objectTriangle(pos, nrm, uv, indices, t, material));
         }
+        scene_.objects.push_back(std::move(object));
+        return mesh_objects_.emplace(mesh, std::move(mo)).first->second;
+    }
+
+    /// Triangle t of a primitive in the mesh's own space, corners in the file's order.
+    static Triangle objectTriangle(const std::vector<double>& pos, const std::vector<double>& nrm,
+                                   const std::vector<double>& uv,
+                                   const std::vector<uint32_t>& indices, size_t t,
+                                   uint32_t material) {
+        Triangle tri;
+        for (int k = 0; k < 3; ++k) {
+            const size_t v = indices[t + size_t(k)];
+            tri.p[k] = glm::vec3(float(pos[v * 3]), float(pos[v * 3 + 1]), float(pos[v * 3 + 2]));
+            tri.n[k] = nrm.empty() ? glm::vec3(0.0f)
+                                   : glm::vec3(float(nrm[v * 3]), float(nrm[v * 3 + 1]),
+                                               float(nrm[v * 3 + 2]));
+            tri.uv[k] = uv.empty() ? glm::vec2(0.0f)
+                                   : glm::vec2(float(uv[v * 2]), float(uv[v * 2 + 1]));
+        }
+        tri.material = material;
+        return tri;
     }
 
     uint32_t defaultMaterial() {
@@ -732,6 +868,8 @@ class GltfReader {
     std::vector<Camera> cameras_;
     int64_t default_material_ = -1;
     uint64_t nodes_visited_ = 0;
+    std::map<int, MeshObject> mesh_objects_;  ///< glTF mesh -> its object, once read
+    std::vector<int32_t> scene_node_of_;      ///< glTF node -> Scene::nodes index, -1 unvisited
 };
 
 }  // namespace

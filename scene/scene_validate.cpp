@@ -52,6 +52,28 @@ void validateCamera(const Camera& c, const std::string& label) {
                          std::to_string(c.height) + " out of range [1, 65536]");
 }
 
+/// The per-triangle checks: finite vertices and a material in range (SceneError naming
+/// `where`), normals made unit (the face normal where missing), non-finite UVs zeroed.
+/// Returns false for a degenerate triangle, left as it is unless `keep_degenerate` (an
+/// instance's copy of a triangle its object keeps: its normals are made unit all the same).
+bool validateTriangle(Triangle& t, const std::string& where, uint32_t nmat,
+                      bool keep_degenerate = false) {
+    for (const glm::vec3& p : t.p)
+        if (!isFinite(p)) requireFinite(p, where, "vertex");
+    if (t.material >= nmat)
+        throw SceneError(where + ": material " + std::to_string(t.material) + " out of range (" +
+                         std::to_string(nmat) + " materials)");
+    const bool degenerate = isDegenerate(t);
+    if (degenerate && !keep_degenerate) return false;
+    const glm::vec3 fn = faceNormal(t);
+    for (int k = 0; k < 3; ++k) {
+        const float len = glm::length(t.n[k]);
+        t.n[k] = (std::isfinite(len) && len > 0.0f) ? t.n[k] / len : fn;
+        if (!std::isfinite(t.uv[k].x) || !std::isfinite(t.uv[k].y)) t.uv[k] = glm::vec2(0.0f);
+    }
+    return !degenerate;
+}
+
 }  // namespace
 
 void validateScene(Scene& scene, const std::string& label) {
@@ -97,28 +119,59 @@ void validateScene(Scene& scene, const std::string& label) {
         !std::isfinite(scene.background.z))
         throw SceneError(label + ": non-finite background colour");
 
-    size_t kept = 0;
     const uint32_t nmat = uint32_t(scene.materials.size());
-    for (size_t i = 0; i < scene.triangles.size(); ++i) {
-        Triangle t = scene.triangles[i];
-        for (const glm::vec3& p : t.p)
-            if (!isFinite(p)) requireFinite(p, at(label, "triangles", i), "vertex");
-        if (t.material >= nmat)
-            throw SceneError(at(label, "triangles", i) + ": material " +
-                             std::to_string(t.material) + " out of range (" + std::to_string(nmat) +
-                             " materials)");
-        if (isDegenerate(t)) {
-            ++scene.stats.degenerate_dropped;
+    // The objects first, in their own space: which of their triangles stay.
+    std::vector<std::vector<bool>> object_keeps(scene.objects.size());
+    for (size_t o = 0; o < scene.objects.size(); ++o) {
+        std::vector<Triangle>& tris = scene.objects[o].triangles;
+        const std::string where = at(label, "objects", o);
+        std::vector<bool>& keep = object_keeps[o];
+        keep.resize(tris.size());
+        size_t kept = 0;
+        for (size_t i = 0; i < tris.size(); ++i) {
+            keep[i] = validateTriangle(tris[i], at(where, "triangles", i), nmat);
+            if (keep[i]) tris[kept++] = tris[i];
+        }
+        tris.resize(kept);
+    }
+    // The flattened triangles: an instance's copy keeps what its object keeps (so that ids
+    // are the same in both forms); a triangle of no instance is dropped when degenerate.
+    size_t next_instance = 0;
+    size_t kept = 0;
+    for (size_t i = 0; i < scene.triangles.size();) {
+        SceneInstance* inst = nullptr;
+        if (next_instance < scene.instances.size()) {
+            inst = &scene.instances[next_instance];
+            if (inst->object >= scene.objects.size() || inst->first_triangle < i)
+                throw SceneError(at(label, "instances", next_instance) +
+                                 ": object or first triangle out of order or range");
+            if (inst->first_triangle != i) inst = nullptr;
+        }
+        if (!inst) {
+            Triangle& t = scene.triangles[i];
+            if (validateTriangle(t, at(label, "triangles", i), nmat)) scene.triangles[kept++] = t;
+            else ++scene.stats.degenerate_dropped;
+            ++i;
             continue;
         }
-        glm::vec3 fn = faceNormal(t);
-        for (int k = 0; k < 3; ++k) {
-            float len = glm::length(t.n[k]);
-            t.n[k] = (std::isfinite(len) && len > 0.0f) ? t.n[k] / len : fn;
-            if (!std::isfinite(t.uv[k].x) || !std::isfinite(t.uv[k].y)) t.uv[k] = glm::vec2(0.0f);
+        const std::vector<bool>& keep = object_keeps[inst->object];
+        if (size_t(i) + keep.size() > scene.triangles.size())
+            throw SceneError(at(label, "instances", next_instance) + ": " +
+                             std::to_string(keep.size()) + " triangles from " +
+                             std::to_string(i) + " exceed the scene's " +
+                             std::to_string(scene.triangles.size()));
+        inst->first_triangle = uint32_t(kept);
+        for (size_t j = 0; j < keep.size(); ++j, ++i) {
+            Triangle& t = scene.triangles[i];
+            validateTriangle(t, at(label, "triangles", i), nmat, keep[j]);
+            if (keep[j]) scene.triangles[kept++] = t;
+            else ++scene.stats.degenerate_dropped;
         }
-        scene.triangles[kept++] = t;
+        ++next_instance;
     }
+    if (next_instance != scene.instances.size())
+        throw SceneError(at(label, "instances", next_instance) +
+                         ": first triangle beyond the scene's triangles");
     scene.triangles.resize(kept);
 }
 

@@ -32,7 +32,10 @@ glm::vec3 faceNormal(const Triangle& t);
 /// naming `label` and the triangle/light index), drops degenerate triangles (counted in
 /// stats.degenerate_dropped), replaces missing (zero or non-finite) normals by the face
 /// normal and normalises the others, zeroes non-finite UVs, adds a default material when
-/// there is none and rejects material indices out of range. Idempotent.
+/// there is none and rejects material indices out of range. Idempotent. In a scene with
+/// instances the objects' triangles are checked in object space, and an instance's copy in
+/// `triangles` keeps exactly the triangles its object keeps (ids stay the same in both forms,
+/// SceneInstance::first_triangle is updated); triangles of no instance are judged on their own.
 void validateScene(Scene& scene, const std::string& label);
 
 }  // namespace rtsim

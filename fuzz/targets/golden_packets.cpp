@@ -45,11 +45,6 @@ bool sameHit(const Hit& a, const Hit& b) {
     return std::memcmp(&a, &b, sizeof(Hit)) == 0;
 }
 
-bool sameCounters(const TraceCounters& a, const TraceCounters& b) {
-    return a.traversal_steps == b.traversal_steps && a.leaves_visited == b.leaves_visited &&
-           a.intersection_tests == b.intersection_tests && a.capped_rays == b.capped_rays;
-}
-
 [[noreturn]] void mismatch(const char* what, int packet, int lane) {
     std::fprintf(stderr, "rtsim fuzz golden_packets: %s differs from the single-ray query "
                          "(packet %d, lane %d)\n", what, packet, lane);
@@ -101,10 +96,10 @@ int fuzzOne(const uint8_t* data, size_t size) {
             if (!(lanes >> l & 1u)) continue;
             TraceCounters single, single_occluded;
             if (!sameHit(tracer.intersect(rays[l], &single), hits[l])) mismatch("hit", packet, l);
-            if (!sameCounters(single, counters[l])) mismatch("counters", packet, l);
+            if (single != counters[l]) mismatch("counters", packet, l);
             if (tracer.occluded(rays[l], &single_occluded) != occluded[l])
                 mismatch("any hit", packet, l);
-            if (!sameCounters(single_occluded, occluded_counters[l]))
+            if (single_occluded != occluded_counters[l])
                 mismatch("any-hit counters", packet, l);
         }
     }

@@ -1,6 +1,7 @@
 // `rtsim golden [SCENE] --out DIR`: render a frame with the golden model and write the image,
 // the AOVs, the camera, the effects, kd-tree statistics and timings.
 #include <chrono>
+#include <optional>
 #include <cstdio>
 #include <sstream>
 #include <thread>
@@ -8,7 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "golden/tracer.h"
+#include "scene/animation.h"
 #include "scene/effects.h"
+#include "scene/instanced_tree.h"
 #include "scene/kdtree.h"
 #include "scene/memory_image.h"
 #include "sim/cli/cli_commands.h"
@@ -27,6 +30,9 @@ struct GoldenArgs {
     int threads = 0;
     int max_depth = 5;
     bool aov = false;
+    bool two_level = false;
+    int frames = 0;             ///< > 0: render a sequence of this many frames
+    double frame_time = 1.0 / 24.0;  ///< seconds between frames of a sequence
     std::string test = "watertight";
 };
 
@@ -54,6 +60,22 @@ std::string summaryText(const nlohmann::json& j) {
                   kd.value("cache", "off") == "hit" ? "from the cache" : "built",
                   kd["build_seconds"].get<double>());
     s << line;
+    if (j.contains("two_level")) {
+        const auto& tl = j["two_level"];
+        const auto& tr = j["traversal"];
+        std::snprintf(line, sizeof line,
+                      "  two-level        %zu objects, %llu instances (%llu triangles stored, "
+                      "%llu flattened); top-level tree %llu nodes; built in %.3f s\n"
+                      "                   per frame: %llu top-level steps, %llu instance visits\n",
+                      tl["objects"].size(), (unsigned long long)tl["instances"].get<uint64_t>(),
+                      (unsigned long long)tl["stored_triangles"].get<uint64_t>(),
+                      (unsigned long long)tl["flattened_triangles"].get<uint64_t>(),
+                      (unsigned long long)tl["top_level"]["nodes"].get<uint64_t>(),
+                      tl["build_seconds"].get<double>(),
+                      (unsigned long long)tr.value("top_level_steps", uint64_t(0)),
+                      (unsigned long long)tr.value("instance_visits", uint64_t(0)));
+        s << line;
+    }
     std::string sections;
     for (const auto& sec : j["memory_image"]["sections"]) {
         char buf[96];
@@ -91,9 +113,100 @@ std::string summaryText(const nlohmann::json& j) {
     return s.str();
 }
 
+/// `--frames N`: frame k posed at k · frame_time (scene/animation.h) and rendered. Each frame
+/// obtains its tree again: the two-level form rebuilds only its top level (the objects' trees
+/// are kept), the flattened form builds the whole kd-tree. Writes frame_KKKK.png / .exr,
+/// sequence.json (per frame: time, rebuild and render seconds, rays, counters; totals) and
+/// summary.txt.
+int runGoldenSequence(const GoldenArgs& a, TriangleTestKind test) {
+    PreparedScene p = prepareScene(a.scene);
+    const Effects fx = analyzeEffects(p.scene, a.max_depth);
+    GoldenOptions opt;
+    opt.threads = a.threads;
+    opt.max_depth = a.max_depth;
+    opt.test = test;
+    std::optional<InstancedTree> instanced;
+    ensureDirectory(a.out);
+    nlohmann::json frames = nlohmann::json::array();
+    double rebuild_total = 0.0, render_total = 0.0;
+    RayCounts rays_total;
+    std::vector<std::string> files;
+    ProgressBar bar("golden " + p.scene.name + " x" + std::to_string(a.frames));
+    for (int k = 0; k < a.frames; ++k) {
+        const double time = double(k) * a.frame_time;
+        const Scene posed = poseScene(p.scene, time);
+        double rebuild = 0.0;
+        GoldenImage img;
+        if (a.two_level) {
+            if (!instanced) {
+                instanced = buildInstancedTree(posed);
+                rebuild = instanced->build_seconds;
+            } else {
+                rebuild = updateInstances(*instanced, posed);
+            }
+            img = renderGolden(posed, *instanced, p.camera, fx, opt);
+        } else {
+            const KdTree tree = buildKdTree(posed.triangles);
+            rebuild = tree.stats.build_seconds;
+            img = renderGolden(posed, tree, p.camera, fx, opt);
+        }
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%04d", k);
+        writePng(a.out + "/" + name + ".png", img.width, img.height, img.rgb);
+        writeExr(a.out + "/" + name + ".exr", img.width, img.height, img.rgb);
+        files.push_back(std::string(name) + ".png");
+        files.push_back(std::string(name) + ".exr");
+        frames.push_back({{"frame", k}, {"time", time}, {"instances", posed.instances.size()},
+                          {"triangles", posed.triangles.size()},
+                          {"rebuild_seconds", rebuild}, {"render_seconds", img.seconds},
+                          {"rays", toJson(img.rays)}, {"traversal", toJson(img.counters)}});
+        rebuild_total += rebuild;
+        render_total += img.seconds;
+        rays_total += img.rays;
+        bar.update(double(k + 1) / double(a.frames));
+    }
+    bar.finish();
+    nlohmann::json j;
+    j["command"] = "golden";
+    j["scene"] = {{"name", p.scene.name}, {"source", p.scene.source},
+                  {"objects", p.scene.objects.size()}, {"nodes", p.scene.nodes.size()},
+                  {"animation_channels", p.scene.animations.size()},
+                  {"animation_end", animationEnd(p.scene)}, {"warnings", p.scene.warnings}};
+    j["camera"] = toJson(p.camera);
+    j["effects"] = toJson(fx);
+    j["triangle_test"] = triangleTestName(test);
+    j["two_level"] = a.two_level;
+    j["threads"] = a.threads;
+    j["sequence"] = {{"frames", a.frames}, {"frame_time", a.frame_time}, {"per_frame", frames},
+                     {"totals", {{"rebuild_seconds", rebuild_total},
+                                 {"render_seconds", render_total},
+                                 {"rays", toJson(rays_total)}}}};
+    files.push_back("sequence.json");
+    files.push_back("summary.txt");
+    j["files"] = files;
+    std::ostringstream text;
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "golden sequence of %s: %d frames, %.4g s apart (%zu animation channels, last "
+                  "key at %.4g s), %s\n",
+                  p.scene.name.c_str(), a.frames, a.frame_time, p.scene.animations.size(),
+                  animationEnd(p.scene), a.two_level ? "two-level" : "flattened");
+    text << line;
+    std::snprintf(line, sizeof line,
+                  "  per frame        rebuild %.4f s, render %.4f s (mean); %llu rays in all\n",
+                  rebuild_total / a.frames, render_total / a.frames,
+                  (unsigned long long)rays_total.total());
+    text << line << "  wrote            " << a.out << "/frame_*.png, .exr, sequence.json\n";
+    writeFileAtomic(a.out + "/sequence.json", j.dump(2) + "\n");
+    writeFileAtomic(a.out + "/summary.txt", text.str());
+    std::fputs(text.str().c_str(), stdout);
+    return 0;
+}
+
 int runGolden(const GoldenArgs& a) {
     auto test = parseTriangleTest(a.test);
     if (!test) throw std::runtime_error("--test: expected watertight, moller-trumbore or unit-triangle, got '" + a.test + "'");
+    if (a.frames > 0) return runGoldenSequence(a, *test);
     FrameSetup setup = setupFrame(a.scene, a.max_depth, *test, FrameUse::Golden);
     const PreparedScene& p = setup.prepared;
     const Effects& fx = setup.effects;
@@ -111,7 +224,10 @@ int runGolden(const GoldenArgs& a) {
     opt.test = *test;
     ProgressBar bar("golden " + p.scene.name);
     opt.progress = [&](double f) { bar.update(f); };
-    GoldenImage img = renderGolden(p.scene, tree, p.camera, fx, opt);
+    std::optional<InstancedTree> instanced;
+    if (a.two_level) instanced = buildInstancedTree(p.scene);
+    GoldenImage img = instanced ? renderGolden(p.scene, *instanced, p.camera, fx, opt)
+                                : renderGolden(p.scene, tree, p.camera, fx, opt);
     bar.finish();
 
     ensureDirectory(a.out);
@@ -139,6 +255,7 @@ int runGolden(const GoldenArgs& a) {
     j["memory_image"] = image_json;
     j["rays"] = toJson(img.rays);
     j["traversal"] = toJson(img.counters);
+    if (instanced) j["two_level"] = toJson(p.scene, *instanced);
     j["threads"] = img.threads_used;
     j["timing"] = {{"load_seconds", p.load_seconds}, {"build_seconds", tree.stats.build_seconds},
                    {"image_seconds", image_seconds}, {"render_seconds", img.seconds}};
@@ -175,6 +292,14 @@ void registerGoldenCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--test", a->test, "ray/triangle test: watertight, moller-trumbore, unit-triangle")
         ->capture_default_str();
     cmd->add_flag("--aov", a->aov, "also write aov.exr with Z, N.x N.y N.z and primid");
+    cmd->add_option("--frames", a->frames,
+                    "render a sequence of N frames of the scene's animation (0: one frame)")
+        ->check(CLI::Range(0, 100000))->capture_default_str();
+    cmd->add_option("--frame-time", a->frame_time, "seconds between the frames of a sequence")
+        ->check(CLI::Range(0.0, 1e6))->capture_default_str();
+    cmd->add_flag("--two-level", a->two_level,
+                  "trace the two-level form: objects' kd-trees under a top-level tree of "
+                  "instances (the chip still simulates the flattened scene)");
     cmd->callback([a, &exit_status] { exit_status = runGolden(*a); });
 }
 

@@ -21,6 +21,8 @@ void registerSceneInfoCommand(CLI::App& app, int& exit_status) {
         Effects fx = analyzeEffects(s);
         nlohmann::json j = sceneSummaryJson(s);
         j["effects"] = toJson(fx);
+        j["objects"] = s.objects.size();
+        j["instances"] = s.instances.size();
         if (*json) {
             std::cout << j.dump(2) << "\n";
             exit_status = 0;
@@ -31,6 +33,12 @@ void registerSceneInfoCommand(CLI::App& app, int& exit_status) {
         std::printf("triangles   %zu (degenerate dropped: %llu, primitives skipped: %llu)\n",
                     s.triangles.size(), (unsigned long long)s.stats.degenerate_dropped,
                     (unsigned long long)s.stats.primitives_skipped);
+        if (!s.instances.empty()) {
+            size_t stored = 0;
+            for (const SceneObject& o : s.objects) stored += o.triangles.size();
+            std::printf("two-level   %zu objects (%zu triangles stored), %zu instances\n",
+                        s.objects.size(), stored, s.instances.size());
+        }
         if (!b.empty())
             std::printf("bounds      (%g, %g, %g) - (%g, %g, %g)\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x,
                         b.hi.y, b.hi.z);

@@ -44,8 +44,11 @@ nlohmann::json toJson(const KdBuildStats& s) {
 }
 
 nlohmann::json toJson(const LoadStats& s) {
-    return {{"degenerate_dropped", s.degenerate_dropped}, {"primitives_skipped", s.primitives_skipped},
-            {"spheres", s.spheres}, {"cones", s.cones}, {"polygons", s.polygons}};
+    nlohmann::json j = {{"degenerate_dropped", s.degenerate_dropped},
+                        {"primitives_skipped", s.primitives_skipped},
+                        {"spheres", s.spheres}, {"cones", s.cones}, {"polygons", s.polygons}};
+    if (s.singular_instances > 0) j["singular_instances"] = s.singular_instances;
+    return j;
 }
 
 nlohmann::json toJson(const RayCounts& r) {
@@ -54,8 +57,42 @@ nlohmann::json toJson(const RayCounts& r) {
 }
 
 nlohmann::json toJson(const TraceCounters& t) {
-    return {{"traversal_steps", t.traversal_steps}, {"leaves_visited", t.leaves_visited},
-            {"intersection_tests", t.intersection_tests}};
+    nlohmann::json j = {{"traversal_steps", t.traversal_steps},
+                        {"leaves_visited", t.leaves_visited},
+                        {"intersection_tests", t.intersection_tests}};
+    if (t.instance_visits > 0 || t.top_level_steps > 0 || t.top_level_leaves > 0) {
+        j["top_level_steps"] = t.top_level_steps;
+        j["top_level_leaves"] = t.top_level_leaves;
+        j["instance_visits"] = t.instance_visits;
+    }
+    return j;
+}
+
+nlohmann::json toJson(const Scene& scene, const InstancedTree& it) {
+    size_t stored = 0;
+    for (const std::vector<Triangle>* tris : it.object_triangles) stored += tris->size();
+    nlohmann::json objects = nlohmann::json::array();
+    for (size_t k = 0; k < it.objects.size(); ++k) {
+        size_t uses = 0;
+        for (const SceneInstance& in : it.instances) uses += in.object == k;
+        objects.push_back({{"name", scene.objects.empty() ? scene.name : scene.objects[k].name},
+                           {"triangles", it.object_triangles[k]->size()},
+                           {"instances", uses},
+                           {"kdtree_nodes", it.objects[k].nodes.size()}});
+    }
+    size_t mirrored = 0, identity = 0;
+    for (const SceneInstance& in : it.instances) {
+        mirrored += in.mirrored;
+        identity += in.identity;
+    }
+    return {{"objects", objects},
+            {"instances", it.instances.size()},
+            {"identity_instances", identity},
+            {"mirrored_instances", mirrored},
+            {"stored_triangles", stored},
+            {"flattened_triangles", scene.triangles.size()},
+            {"top_level", toJson(it.top.stats)},
+            {"build_seconds", it.build_seconds}};
 }
 
 nlohmann::json toJson(const MemoryImage& image) {

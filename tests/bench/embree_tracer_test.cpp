@@ -6,17 +6,12 @@
 #include <gtest/gtest.h>
 
 #include "bench/embree_tracer.h"
+#include "support/test_support.h"
 
 namespace rtsim {
 namespace {
 
-Triangle makeTriangle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
-    Triangle t;
-    t.p[0] = a;
-    t.p[1] = b;
-    t.p[2] = c;
-    return t;
-}
+using test::makeTriangle;
 
 /// Two unit right triangles facing +z: one at z = 0, one at z = -2 (hidden behind it), and a
 /// third far off to the side at x = 10.

@@ -27,11 +27,6 @@ bool sameHit(const Hit& a, const Hit& b) {
     return std::memcmp(&a, &b, sizeof(Hit)) == 0;
 }
 
-bool sameCounters(const TraceCounters& a, const TraceCounters& b) {
-    return a.traversal_steps == b.traversal_steps && a.leaves_visited == b.leaves_visited &&
-           a.intersection_tests == b.intersection_tests && a.capped_rays == b.capped_rays;
-}
-
 /// Compares intersectPacket / occludedPacket of `rays` (in packets of kLanes consecutive rays,
 /// with every lane mask in `masks`) with the single-ray queries; returns the number of lanes
 /// that differ and adds the lanes' work to `work` (so the caller can see the packets did work).
@@ -52,16 +47,16 @@ size_t comparePackets(const GoldenTracer& tracer, const std::vector<Ray>& rays,
             tracer.occludedPacket(&rays[p], mask, occluded, occluded_counters);
             for (int l = 0; l < kLanes; ++l) {
                 if (!(mask >> l & 1u)) {
-                    if (!sameHit(hits[l], marker) || !sameCounters(counters[l], TraceCounters{}))
+                    if (!sameHit(hits[l], marker) || counters[l] != TraceCounters{})
                         ++differing;
                     continue;
                 }
                 TraceCounters single, single_occluded;
                 const Hit hit = tracer.intersect(rays[p + l], &single);
                 const bool occ = tracer.occluded(rays[p + l], &single_occluded);
-                const bool ok = sameHit(hit, hits[l]) && sameCounters(single, counters[l]) &&
+                const bool ok = sameHit(hit, hits[l]) && single == counters[l] &&
                                 occ == occluded[l] &&
-                                sameCounters(single_occluded, occluded_counters[l]);
+                                single_occluded == occluded_counters[l];
                 if (!ok) {
                     if (++differing <= 5)
                         ADD_FAILURE() << what << ": ray " << p + l << " mask " << mask
@@ -145,17 +140,9 @@ TEST_P(PacketsOnScene, EveryLaneAsTheSingleRayQuery) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllScenes, PacketsOnScene,
-                         ::testing::ValuesIn([] {
-                             std::vector<std::string> s = test::allSharedScenes();
-                             s.push_back("cornell");
-                             s.push_back("terrain:48");
-                             return s;
-                         }()),
+                         ::testing::ValuesIn(test::scenesAnd({"cornell", "terrain:48"})),
                          [](const ::testing::TestParamInfo<std::string>& info) {
-                             std::string n = std::to_string(info.index) + "_";
-                             for (char c : info.param.substr(info.param.find_last_of('/') + 1))
-                                 n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-                             return n;
+                             return test::sceneParamName(info.param, info.index);
                          });
 
 /// Rays built to break a packet: random origins inside and outside the scene, directions of

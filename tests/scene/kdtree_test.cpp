@@ -20,13 +20,7 @@
 namespace rtsim {
 namespace {
 
-Triangle tri(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
-    Triangle t;
-    t.p[0] = a;
-    t.p[1] = b;
-    t.p[2] = c;
-    return t;
-}
+using test::makeTriangle;
 
 std::vector<Triangle> randomSoup(int n, uint32_t seed, float size = 0.05f, float scale = 1.0f,
                                  glm::vec3 offset = glm::vec3(0.0f)) {
@@ -48,8 +42,8 @@ std::vector<Triangle> randomSoup(int n, uint32_t seed, float size = 0.05f, float
 std::vector<Triangle> axisGrid(int n) {
     std::vector<Triangle> out;
     auto quad = [&](glm::vec3 o, glm::vec3 a, glm::vec3 b) {
-        out.push_back(tri(o, o + a, o + a + b));
-        out.push_back(tri(o, o + a + b, o + b));
+        out.push_back(makeTriangle(o, o + a, o + a + b));
+        out.push_back(makeTriangle(o, o + a + b, o + b));
     };
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j)
@@ -241,7 +235,7 @@ TEST(KdTree, FlatSceneWithZeroExtentAxis) {
 }
 
 TEST(KdTree, TenThousandCoincidentTrianglesTerminateFast) {
-    std::vector<Triangle> tris(10000, tri({0, 0, 0}, {1, 0, 0}, {0, 1, 1}));
+    std::vector<Triangle> tris(10000, makeTriangle({0, 0, 0}, {1, 0, 0}, {0, 1, 1}));
     auto t0 = std::chrono::steady_clock::now();
     KdTree tree = buildKdTree(tris);
     double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -268,7 +262,7 @@ TEST(KdTree, EmptyAndSingleTriangle) {
     EXPECT_EQ(e.stats.empty_leaves, 1u);
     EXPECT_EQ(e.stats.sah_cost, 0.0);
 
-    std::vector<Triangle> one = {tri({0, 0, 0}, {1, 0, 0}, {0, 1, 0})};
+    std::vector<Triangle> one = {makeTriangle({0, 0, 0}, {1, 0, 0}, {0, 1, 0})};
     KdTree t = buildKdTree(one);
     expectEveryTriangleReferenced(checkTree(one, t));
     EXPECT_EQ(t.stats.references, 1u);
@@ -279,8 +273,8 @@ TEST(KdTree, EmptyAndSingleTriangle) {
 TEST(KdTree, DegenerateTrianglesAndExtremeMagnitudes) {
     std::vector<std::vector<Triangle>> inputs;
     // Points and segments.
-    inputs.push_back({tri({1, 1, 1}, {1, 1, 1}, {1, 1, 1}), tri({0, 0, 0}, {1, 1, 1}, {2, 2, 2}),
-                      tri({0, 0, 0}, {0, 0, 0}, {0, 0, 5}), tri({-1, 0, 0}, {1, 0, 0}, {0, 1, 0})});
+    inputs.push_back({makeTriangle({1, 1, 1}, {1, 1, 1}, {1, 1, 1}), makeTriangle({0, 0, 0}, {1, 1, 1}, {2, 2, 2}),
+                      makeTriangle({0, 0, 0}, {0, 0, 0}, {0, 0, 5}), makeTriangle({-1, 0, 0}, {1, 0, 0}, {0, 1, 0})});
     // Huge, tiny and mixed coordinates; a far-away translated soup.
     inputs.push_back(randomSoup(500, 5, 0.05f, 1e30f));
     inputs.push_back(randomSoup(500, 6, 0.05f, 1e-30f));
@@ -298,7 +292,7 @@ TEST(KdTree, DegenerateTrianglesAndExtremeMagnitudes) {
         std::uniform_real_distribution<float> u(0.0f, 1.0f);
         for (int i = 0; i < 400; ++i) {
             glm::vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
-            slivers.push_back(tri(a, b, b + glm::vec3(1e-4f, 0, 0)));
+            slivers.push_back(makeTriangle(a, b, b + glm::vec3(1e-4f, 0, 0)));
         }
         inputs.push_back(slivers);
     }
@@ -312,8 +306,8 @@ TEST(KdTree, DegenerateTrianglesAndExtremeMagnitudes) {
 
 TEST(KdTree, NonFiniteTrianglesAreLeftOut) {
     std::vector<Triangle> tris = randomSoup(200, 11);
-    tris.push_back(tri({0, 0, 0}, {kInfinity, 0, 0}, {0, 1, 0}));
-    tris.push_back(tri({0, 0, 0}, {1, 0, 0}, {0, std::numeric_limits<float>::quiet_NaN(), 0}));
+    tris.push_back(makeTriangle({0, 0, 0}, {kInfinity, 0, 0}, {0, 1, 0}));
+    tris.push_back(makeTriangle({0, 0, 0}, {1, 0, 0}, {0, std::numeric_limits<float>::quiet_NaN(), 0}));
     KdTree tree = buildKdTree(tris);
     std::vector<int> count = checkTree(tris, tree);
     EXPECT_EQ(count[200], 0);

@@ -10,9 +10,10 @@ namespace {
 using test::loadError;
 
 TEST(LoaderBuiltin, NamesAndDispatch) {
-    EXPECT_EQ(builtinSceneNames(), (std::vector<std::string>{"cornell", "sphereflake", "terrain"}));
+    EXPECT_EQ(builtinSceneNames(), (std::vector<std::string>{"cornell", "sphereflake", "terrain", "orbit"}));
     EXPECT_TRUE(isBuiltinScene("cornell"));
     EXPECT_TRUE(isBuiltinScene("terrain:708"));
+    EXPECT_TRUE(isBuiltinScene("orbit:12"));
     EXPECT_FALSE(isBuiltinScene("cornell.obj"));
     EXPECT_STREQ(kDefaultScene, "cornell");
     EXPECT_NE(loadError("terrain:abc").find("terrain:abc"), std::string::npos);

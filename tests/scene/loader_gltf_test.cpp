@@ -255,3 +255,70 @@ TEST(LoaderGltf, HierarchyRulesAreNamed) {
 
 }  // namespace
 }  // namespace rtsim
+
+namespace rtsim {
+namespace {
+
+// The two-level form: a mesh used by several nodes is one object; each node an instance with
+// its transform and inverse; the flattened triangles are the instances' copies in node order.
+TEST(LoaderGltfInstances, SharedMeshIsOneObjectWithOneInstancePerNode) {
+    const Scene s = loadScene(gltfWithNodes(
+        "gltf_instances",
+        R"([{"mesh": 0}, {"mesh": 0, "translation": [5, 0, 0]},
+            {"mesh": 0, "scale": [-1, 1, 1]}, {"mesh": 0, "scale": [1, 0, 1]}])",
+        R"([{"nodes": [0, 1, 2, 3]}])"));
+    ASSERT_EQ(s.objects.size(), 1u);
+    ASSERT_EQ(s.objects[0].triangles.size(), 1u);
+    // The singular node (scale 0 in y) is flattened only (as before: its copy is degenerate
+    // and dropped), with a warning.
+    ASSERT_EQ(s.instances.size(), 3u);
+    EXPECT_EQ(s.stats.singular_instances, 1u);
+    bool warned = false;
+    for (const std::string& w : s.warnings) warned |= w.find("nodes[3]: singular") != std::string::npos;
+    EXPECT_TRUE(warned);
+    ASSERT_EQ(s.triangles.size(), 3u);
+    EXPECT_TRUE(s.instances[0].identity);
+    EXPECT_FALSE(s.instances[1].identity);
+    EXPECT_EQ(s.instances[1].to_world.m[0][3], 5.0f);
+    EXPECT_EQ(s.instances[1].to_object.m[0][3], -5.0f);
+    EXPECT_TRUE(s.instances[2].mirrored);
+    for (uint32_t i = 0; i < 3; ++i) EXPECT_EQ(s.instances[i].first_triangle, i);
+    // Copies: instance 1 moved by 5 in x; instance 2 mirrored, corners 1 and 2 swapped.
+    expectVec(s.triangles[1].p[1], glm::vec3(6, 0, 0));
+    expectVec(s.triangles[2].p[1], glm::vec3(0, 1, 0));
+    expectVec(s.triangles[2].p[2], glm::vec3(-1, 0, 0));
+    expectVec(s.objects[0].triangles[0].p[1], glm::vec3(1, 0, 0));
+}
+
+// The shared scenes: SimpleMeshes instances one mesh twice; OrientationTest places 13 meshes
+// by rotations; every flattened copy is its object's triangles through the float transform
+// (within rounding: the loader flattens in double).
+TEST(LoaderGltfInstances, SharedScenesFlattenToTheirInstances) {
+    for (const char* name : {"gltf/SimpleMeshes.gltf", "gltf/OrientationTest.gltf", "gltf/Box.gltf",
+                             "gltf/BoxTextured.gltf"}) {
+        const Scene s = loadScene(test::sharedScene(name));
+        ASSERT_FALSE(s.instances.empty()) << name;
+        size_t copies = 0;
+        for (const SceneInstance& in : s.instances) {
+            const SceneObject& o = s.objects[in.object];
+            ASSERT_EQ(in.first_triangle, copies) << name;
+            for (size_t k = 0; k < o.triangles.size(); ++k) {
+                const Triangle& flat = s.triangles[in.first_triangle + k];
+                for (int c = 0; c < 3; ++c) {
+                    const int from = in.mirrored ? (c == 0 ? 0 : 3 - c) : c;
+                    const glm::vec3 w = transformPoint(in.to_world, o.triangles[k].p[from]);
+                    EXPECT_LT(glm::length(w - flat.p[c]), 1e-5f * (1.0f + glm::length(w)))
+                        << name << " " << in.name;
+                }
+            }
+            copies += o.triangles.size();
+        }
+        EXPECT_EQ(copies, s.triangles.size()) << name;
+    }
+    const Scene simple = loadScene(test::sharedScene("gltf/SimpleMeshes.gltf"));
+    EXPECT_EQ(simple.objects.size(), 1u);
+    EXPECT_EQ(simple.instances.size(), 2u);
+}
+
+}  // namespace
+}  // namespace rtsim

@@ -1,6 +1,7 @@
 #include "support/test_support.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
@@ -95,6 +96,19 @@ nlohmann::json readJsonFile(const std::string& path) {
     std::ifstream in(path);
     if (!in) throw std::runtime_error("cannot read " + path);
     return nlohmann::json::parse(in);
+}
+
+std::vector<std::string> scenesAnd(const std::vector<std::string>& builtins) {
+    std::vector<std::string> s = allSharedScenes();
+    s.insert(s.end(), builtins.begin(), builtins.end());
+    return s;
+}
+
+std::string sceneParamName(const std::string& param, size_t index) {
+    std::string n = std::to_string(index) + "_";
+    for (char c : param.substr(param.find_last_of('/') + 1))
+        n += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    return n;
 }
 
 }  // namespace rtsim::test

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "datapath/ray.h"
+#include "scene/scene.h"
 
 namespace rtsim::test {
 
@@ -49,6 +50,22 @@ Csv readCsv(const std::string& path);
 
 /// Parse a JSON file (throws if unreadable or malformed).
 nlohmann::json readJsonFile(const std::string& path);
+
+/// A triangle with corners a, b, c (normals, UVs and material left at their defaults).
+inline Triangle makeTriangle(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+    Triangle t;
+    t.p[0] = a;
+    t.p[1] = b;
+    t.p[2] = c;
+    return t;
+}
+
+/// Every shared scene (allSharedScenes) followed by `builtins` (built-in scene names): the
+/// parameters of the tests that run on every scene.
+std::vector<std::string> scenesAnd(const std::vector<std::string>& builtins);
+/// A gtest parameter name for scene `param` (a path or a built-in name) at `index`: the
+/// index, then the file name with every character but letters and digits made '_'.
+std::string sceneParamName(const std::string& param, size_t index);
 
 /// A ray segment org + t dir, t in [tmin, tmax] (datapath/ray.h).
 using rtsim::makeRay;
