@@ -1,5 +1,6 @@
 // The built-in scenes: the Cornell box with a mirror and a glass sphere (the default scene)
 // and two procedural scenes whose size parameter scales them to millions of triangles.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
@@ -323,7 +324,8 @@ bool isBuiltinScene(const std::string& name) {
 // ---- orbit ----
 
 /// A dynamic scene of two levels: a planet spinning on a floor and N moons, instances of one
-/// shared icosphere object, circling it on a pivot node that turns once every 4 s; each moon's
+/// shared icosphere object, circling it (on a ring of radius max(6, 0.3 N)) on a pivot node
+/// that turns once every 4 s; each moon's
 /// own node also spins (a rotation channel of its own) and pulses in size (a step channel). A
 /// point light above and a camera looking down at the system.
 Scene orbit(int moons, const LoadOptions& options) {
@@ -335,9 +337,12 @@ Scene orbit(int moons, const LoadOptions& options) {
     const uint32_t mm = addMaterial(
         s, plainMaterial("moon", {0.75f, 0.7f, 0.6f}, glm::vec3(0.2f), 200.0f, 0.2f));
     s.objects.resize(3);
+    // The ring is wide enough that the moons never touch (1.9 units apart at least).
+    const float ring = std::max(6.0f, 0.3f * float(moons));
+    const float half = 2.0f * ring;  // the floor's half width
     s.objects[0].name = "floor";
     Scene quad;
-    addQuad(quad, {12, -3, -12}, {-12, -3, -12}, {-12, -3, 12}, {12, -3, 12}, fm);
+    addQuad(quad, {half, -3, -half}, {-half, -3, -half}, {-half, -3, half}, {half, -3, half}, fm);
     s.objects[0].triangles = quad.triangles;
     s.objects[1].name = "planet";
     appendIcosphere(s.objects[1].triangles, glm::vec3(0.0f), 2.0f, options.tessellation + 2, pm);
@@ -374,8 +379,8 @@ Scene orbit(int moons, const LoadOptions& options) {
         const double a = 2.0 * M_PI * double(i) / double(moons);
         const uint32_t m = node("moon " + std::to_string(i), int32_t(pivot), 2);
         s.nodes[m].has_translation = true;
-        s.nodes[m].translation = glm::dvec3(6.0 * std::cos(a), 0.5 * std::sin(3.0 * a),
-                                            6.0 * std::sin(a));
+        s.nodes[m].translation = glm::dvec3(ring * std::cos(a), 0.5 * std::sin(3.0 * a),
+                                            ring * std::sin(a));
         turn(m, 1.0 + 0.25 * double(i % 4), "moon " + std::to_string(i) + " spin");
         AnimationChannel pulse;
         pulse.name = "moon " + std::to_string(i) + " pulse";
@@ -390,11 +395,12 @@ Scene orbit(int moons, const LoadOptions& options) {
     }
     Light light;
     light.type = LightType::Point;
-    light.position = {0.0f, 12.0f, 4.0f};
-    light.intensity = glm::vec3(150.0f);
+    const float scale = ring / 6.0f;
+    light.position = glm::vec3(0.0f, 12.0f, 4.0f) * scale;
+    light.intensity = glm::vec3(150.0f * scale * scale);
     s.lights.push_back(light);
     Camera cam;
-    cam.from = {0.0f, 9.0f, 16.0f};
+    cam.from = glm::vec3(0.0f, 9.0f, 16.0f) * scale;
     cam.at = {0.0f, -1.0f, 0.0f};
     cam.up = {0.0f, 1.0f, 0.0f};
     cam.fov_y_deg = 45.0f;
