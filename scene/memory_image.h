@@ -6,7 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "datapath/instance_record.h"
 #include "datapath/triangle_record.h"
+#include "datapath/triangle_test.h"
+#include "scene/instanced_tree.h"
 #include "scene/kdtree.h"
 #include "scene/scene.h"
 
@@ -15,10 +18,17 @@ namespace rtsim {
 /// Which intersection record the triangle section holds (it follows the intersection test).
 enum class TriangleRecordKind : uint32_t { Vertices = 0, UnitTriangle = 1 };
 
+/// The records the intersection test `test` reads.
+inline TriangleRecordKind recordKindFor(TriangleTestKind test) {
+    return test == TriangleTestKind::UnitTriangle ? TriangleRecordKind::UnitTriangle
+                                                  : TriangleRecordKind::Vertices;
+}
+
 /// A contiguous region of the image.
 struct MemorySection {
     /// "nodes", "lists", "triangles", ["vertices"], "shading", "materials", "textures",
-    /// "framebuffer" ("vertices" only for unit-triangle records)
+    /// "framebuffer" ("vertices" only for unit-triangle records); a two-level image has
+    /// "top_nodes", "top_lists" and "instances" too (buildInstancedMemoryImage)
     std::string name;
     uint64_t base = 0;   ///< byte address, aligned to kSectionAlignment
     uint64_t size = 0;   ///< bytes used (the next section starts at the next aligned address)
@@ -47,7 +57,27 @@ struct MemoryImage {
 MemoryImage buildMemoryImage(const Scene& scene, const KdTree& tree, TriangleRecordKind kind,
                              int framebuffer_width, int framebuffer_height);
 
+/// The two-level image of `instanced` (scene/instanced_tree.h): sections "top_nodes" and
+/// "top_lists" (the top-level kd-tree; its lists hold instance indices; its root cell is
+/// kd_bounds), "nodes" and "lists" (every object's tree once, one after another, child and
+/// list indices absolute within the sections, list entries the object's own triangle
+/// indices), "instances" (one 144-byte InstanceRecord each, datapath/instance_record.h), then
+/// as in buildMemoryImage the records of every object's triangles once, object after object,
+/// in object space ("triangles" with record ids the object's triangle indices, ["vertices"],
+/// "shading"), "materials", "textures" and "framebuffer". Not read by the chip yet.
+MemoryImage buildInstancedMemoryImage(const Scene& scene, const InstancedTree& instanced,
+                                      TriangleRecordKind kind, int framebuffer_width,
+                                      int framebuffer_height);
+
 /// Decode the tree back from the image's node and list sections (the inverse of the layout).
 KdTree decodeKdTree(const MemoryImage& image);
+/// The same from the named sections (a two-level image's "top_nodes", "top_lists").
+KdTree decodeKdTree(const MemoryImage& image, const std::string& nodes_name,
+                    const std::string& lists_name);
+/// A two-level image's instance table.
+std::vector<InstanceRecord> decodeInstances(const MemoryImage& image);
+/// The object tree an instance record points to, with its indices made relative again (the
+/// tree buildInstancedTree built for the object).
+KdTree decodeObjectTree(const MemoryImage& image, const InstanceRecord& instance);
 
 }  // namespace rtsim

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "datapath/triangle_record_build.h"
+#include "scene/animation.h"
+#include "scene/instanced_tree.h"
 #include "scene/kdtree.h"
 #include "scene/loader.h"
 #include "scene/memory_image.h"
@@ -258,4 +260,59 @@ TEST(MemoryImage, EmptySectionsStillGetTheirOwnPage) {
 }
 
 }  // namespace
+// The two-level image: the top-level tree, every object's tree and records once (object
+// space), the instance table pointing into them; each decodes back to what was laid out.
+TEST(MemoryImage, TwoLevelImageHoldsEachObjectOnce) {
+    for (const std::string name :
+         {std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf", std::string("orbit"),
+          test::sharedScene("gltf/SimpleMeshes.gltf"), std::string("cornell")}) {
+        const Scene scene = poseScene(loadScene(name), 0.6);
+        const InstancedTree it = buildInstancedTree(scene);
+        for (TriangleRecordKind kind :
+             {TriangleRecordKind::Vertices, TriangleRecordKind::UnitTriangle}) {
+            const MemoryImage img = buildInstancedMemoryImage(scene, it, kind, 8, 4);
+            EXPECT_EQ(kdTreeDigest(decodeKdTree(img, "top_nodes", "top_lists")),
+                      kdTreeDigest(it.top))
+                << name;
+            const std::vector<InstanceRecord> table = decodeInstances(img);
+            ASSERT_EQ(table.size(), it.instances.size()) << name;
+            size_t stored = 0;
+            for (const auto* tris : it.object_triangles) stored += tris->size();
+            EXPECT_EQ(img.section("triangles").size, stored * kTriangleRecordBytes) << name;
+            EXPECT_EQ(img.section("shading").size, stored * sizeof(ShadingRecord)) << name;
+            for (size_t i = 0; i < table.size(); ++i) {
+                const InstanceRecord& r = table[i];
+                const SceneInstance& in = it.instances[i];
+                EXPECT_EQ(r.to_object, in.to_object);
+                EXPECT_EQ(r.to_world, in.to_world);
+                EXPECT_EQ(r.first_triangle, in.first_triangle);
+                EXPECT_EQ((r.flags & kInstanceMirrored) != 0, in.mirrored);
+                KdTree t = decodeObjectTree(img, r);
+                EXPECT_EQ(kdTreeDigest(t), kdTreeDigest(it.objects[in.object]))
+                    << name << " " << i;
+                // The object's first and last records, in object space, with object-local ids.
+                const std::vector<Triangle>& tris = *it.object_triangles[in.object];
+                const char* vertices =
+                    kind == TriangleRecordKind::Vertices ? "triangles" : "vertices";
+                for (size_t j : {size_t(0), tris.size() - 1}) {
+                    const uint8_t* at = img.bytes.data() + img.section(vertices).base +
+                                        (r.record_base + j) * 48;
+                    const TriangleRecord rec = decodeRecord<TriangleRecord>(at);
+                    EXPECT_EQ(rec.v1, tris[j].p[1]);
+                    EXPECT_EQ(rec.id, uint32_t(j));
+                }
+            }
+        }
+    }
+    // Shared objects make it smaller: orbit stores one moon for all its moons.
+    const Scene orbit = loadScene("orbit:64");
+    const InstancedTree it = buildInstancedTree(orbit);
+    const uint64_t two =
+        buildInstancedMemoryImage(orbit, it, TriangleRecordKind::Vertices, 0, 0).bytes.size();
+    const uint64_t flat = buildMemoryImage(orbit, buildKdTree(orbit.triangles),
+                                           TriangleRecordKind::Vertices, 0, 0)
+                              .bytes.size();
+    EXPECT_LT(two * 5, flat) << two << " vs " << flat;
+}
+
 }  // namespace rtsim
