@@ -49,7 +49,7 @@ std::string summaryText(const nlohmann::json& j) {
     for (const auto& n : j["effects"]["list"]) fx += (fx.empty() ? "" : ", ") + n.get<std::string>();
     s << "  effects          " << fx << "; max depth " << j["effects"]["max_depth"] << "\n";
     const auto& kd = j["kdtree"];
-    char line[256];
+    char line[512];
     std::snprintf(line, sizeof line,
                   "  kd-tree          %llu nodes, %llu leaves (%llu empty), depth %u, %.2f tris/leaf, "
                   "%.2f refs/tri, SAH %.2f, %s in %.3f s\n",
@@ -66,12 +66,15 @@ std::string summaryText(const nlohmann::json& j) {
         std::snprintf(line, sizeof line,
                       "  two-level        %zu objects, %llu instances (%llu triangles stored, "
                       "%llu flattened); top-level tree %llu nodes; built in %.3f s\n"
+                      "                   memory image %.2f MiB (flattened %.2f MiB)\n"
                       "                   per frame: %llu top-level steps, %llu instance visits\n",
                       tl["objects"].size(), (unsigned long long)tl["instances"].get<uint64_t>(),
                       (unsigned long long)tl["stored_triangles"].get<uint64_t>(),
                       (unsigned long long)tl["flattened_triangles"].get<uint64_t>(),
                       (unsigned long long)tl["top_level"]["nodes"].get<uint64_t>(),
                       tl["build_seconds"].get<double>(),
+                      tl["memory_image"]["total_bytes"].get<double>() / (1024.0 * 1024.0),
+                      j["memory_image"]["total_bytes"].get<double>() / (1024.0 * 1024.0),
                       (unsigned long long)tr.value("top_level_steps", uint64_t(0)),
                       (unsigned long long)tr.value("instance_visits", uint64_t(0)));
         s << line;
@@ -113,7 +116,8 @@ std::string summaryText(const nlohmann::json& j) {
     return s.str();
 }
 
-/// `--frames N`: frame k posed at k · frame_time (scene/animation.h) and rendered. Each frame
+/// `--frames N`: frame k posed at T0 + k · frame_time (T0: --time, default 0;
+/// scene/animation.h) and rendered. Each frame
 /// obtains its tree again: the two-level form rebuilds only its top level (the objects' trees
 /// are kept), the flattened form builds the whole kd-tree. Writes frame_KKKK.png / .exr,
 /// sequence.json (per frame: time, rebuild and render seconds, rays, counters; totals) and
@@ -133,7 +137,7 @@ int runGoldenSequence(const GoldenArgs& a, TriangleTestKind test) {
     std::vector<std::string> files;
     ProgressBar bar("golden " + p.scene.name + " x" + std::to_string(a.frames));
     for (int k = 0; k < a.frames; ++k) {
-        const double time = double(k) * a.frame_time;
+        const double time = a.scene.time.value_or(0.0) + double(k) * a.frame_time;
         const Scene posed = poseScene(p.scene, time);
         double rebuild = 0.0;
         GoldenImage img;
@@ -255,7 +259,11 @@ int runGolden(const GoldenArgs& a) {
     j["memory_image"] = image_json;
     j["rays"] = toJson(img.rays);
     j["traversal"] = toJson(img.counters);
-    if (instanced) j["two_level"] = toJson(p.scene, *instanced);
+    if (instanced) {
+        j["two_level"] = toJson(p.scene, *instanced);
+        j["two_level"]["memory_image"] = toJson(buildInstancedMemoryImage(
+            p.scene, *instanced, recordKindFor(*test), p.camera.width, p.camera.height));
+    }
     j["threads"] = img.threads_used;
     j["timing"] = {{"load_seconds", p.load_seconds}, {"build_seconds", tree.stats.build_seconds},
                    {"image_seconds", image_seconds}, {"render_seconds", img.seconds}};

@@ -4,6 +4,7 @@
 // input (configuration, scene, arguments); 3 the simulation failed (deadlock, unit error).
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -46,6 +47,8 @@ struct RunArgs {
     int32_t sample_cooldown = -1;  ///< --sample-cooldown (-1: automatic)
     std::string fidelity = "cycle";  ///< --fidelity
     double sample_ci = 0.0;  ///< --sample-ci: the cycles' 95% half-width wanted, % (0: off)
+    int frames = 0;          ///< --frames: simulate a sequence of this many frames (0: one)
+    double frame_time = 1.0 / 24.0;  ///< --frame-time: seconds between a sequence's frames
 };
 
 /// The trace options, checked before anything is simulated.
@@ -89,6 +92,114 @@ int runRun(const RunArgs& a) {
     return res.status;
 }
 
+/// The arguments of a child `rtsim run` of this run for the scene `scene` (its mode,
+/// configuration, sampling and time series; not its outputs or traces).
+std::vector<std::string> childArguments(const RunArgs& a, const SceneArgs& scene) {
+    std::vector<std::string> v = sceneArguments(scene);
+    if (!a.config.empty()) v.insert(v.end(), {"--config", a.config});
+    for (const std::string& s : a.sets) v.insert(v.end(), {"--set", s});
+    v.insert(v.end(), {"--max-depth", std::to_string(a.max_depth), "--sample-every",
+                       std::to_string(a.sample_every), "--fidelity", a.fidelity, "--seed",
+                       std::to_string(a.seed)});
+    if (a.sample_chunk) v.insert(v.end(), {"--sample-chunk", std::to_string(a.sample_chunk)});
+    if (a.sample_warmup >= 0) v.insert(v.end(), {"--sample-warmup", std::to_string(a.sample_warmup)});
+    if (a.sample_warming >= 0) v.insert(v.end(), {"--sample-warming", std::to_string(a.sample_warming)});
+    if (a.sample_cooldown >= 0) v.insert(v.end(), {"--sample-cooldown", std::to_string(a.sample_cooldown)});
+    return v;
+}
+
+/// `--frames N`: frame k of the scene's animation, posed at T0 + k · frame_time (T0: --time,
+/// default 0), simulated in a child `rtsim run` (one chip design per process) into
+/// OUT/frames/KKKK/. OUT/sequence.json lists each frame's time, cycles, fps, DRAM traffic,
+/// the time to obtain its kd-tree, whether its image was bit-exact and its exit status, and
+/// the sequence's totals; the exit status is the worst frame's.
+int runSequence(const RunArgs& a) {
+    if (!a.mem_trace.empty() || !a.vcd.empty() || !a.record_rays.empty() || a.sample_ci > 0)
+        throw std::invalid_argument("--frames: --mem-trace, --vcd, --record-rays and --sample-ci "
+                                    "are for one frame; run the frame you want with --time");
+    const std::string exe = selfExecutable();
+    ensureDirectory(a.out);
+    nlohmann::json frames = nlohmann::json::array();
+    int worst = 0;
+    uint64_t cycles = 0, dram_bytes = 0;
+    double chip_seconds = 0.0, build_seconds = 0.0, wall_total = 0.0;
+    std::string table = "frame      time      cycles        fps   DRAM MB   build s  exact\n";
+    for (int k = 0; k < a.frames; ++k) {
+        SceneArgs scene = a.scene;
+        scene.time = a.scene.time.value_or(0.0) + double(k) * a.frame_time;
+        char name[16];
+        std::snprintf(name, sizeof name, "%04d", k);
+        const std::string dir = a.out + "/frames/" + name;
+        std::filesystem::create_directories(dir);
+        std::fprintf(stderr, "rtsim run --frames: frame %d of %d (t = %.4g s)\n", k + 1, a.frames,
+                     *scene.time);
+        const auto t0 = std::chrono::steady_clock::now();
+        std::vector<std::string> args = childArguments(a, scene);
+        if (!a.sample.empty()) args.insert(args.end(), {"--sample", a.sample});
+        const int status = runChildAndWait(exe, args, dir, "rtsim run --frames");
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        wall_total += wall;
+        worst = std::max(worst, status);
+        const nlohmann::json j = readJsonOrNull(dir + "/stats.json");
+        if (!j.is_object() || !j.contains("frame")) {
+            std::fprintf(stderr, "rtsim run --frames: frame %d failed (exit status %d):\n%s", k,
+                         status, fileTail(dir + "/log.txt", 5).c_str());
+            frames.push_back({{"frame", k}, {"time", *scene.time}, {"exit_status", status}});
+            worst = std::max(worst, 3);
+            continue;
+        }
+        const nlohmann::json& f = j["frame"];
+        const nlohmann::json& d = j["dram"];
+        const uint64_t c = f["cycles"].get<uint64_t>();
+        const uint64_t bytes = d["bytes_read"].get<uint64_t>() + d["bytes_written"].get<uint64_t>();
+        const double build = j.contains("timing") ? j["timing"].value("build_seconds", 0.0) : 0.0;
+        // The cycle mode compares images; the approximate modes show the golden image.
+        const bool exact = j.contains("comparison") ? j["comparison"].value("bit_exact", false)
+                                                    : status == 0;
+        frames.push_back({{"frame", k}, {"time", *scene.time}, {"cycles", c}, {"fps", f["fps"]},
+                          {"seconds", f["seconds"]}, {"dram_bytes", bytes},
+                          {"dram_read_gbps", d["read_gbps"]}, {"dram_write_gbps", d["write_gbps"]},
+                          {"build_seconds", build}, {"kdtree_cache", j["kdtree"].value("cache", "off")},
+                          {"image_exact", exact}, {"exit_status", status},
+                          {"wall_seconds", wall}, {"dir", std::string("frames/") + name}});
+        cycles += c;
+        dram_bytes += bytes;
+        chip_seconds += f["seconds"].get<double>();
+        build_seconds += build;
+        char row[160];
+        std::snprintf(row, sizeof row, "%5d %9.4f %11llu %10.2f %9.2f %9.3f  %s\n", k,
+                      *scene.time, (unsigned long long)c, f["fps"].get<double>(),
+                      double(bytes) / 1e6, build, exact ? "yes" : "NO");
+        table += row;
+    }
+    nlohmann::json out;
+    out["command"] = "run";
+    out["sequence"] = {{"frames", a.frames}, {"frame_time", a.frame_time},
+                       {"start_time", a.scene.time.value_or(0.0)}, {"per_frame", frames},
+                       {"totals", {{"cycles", cycles}, {"chip_seconds", chip_seconds},
+                                   {"fps", chip_seconds > 0 ? double(a.frames) / chip_seconds : 0.0},
+                                   {"dram_bytes", dram_bytes},
+                                   {"dram_gbps", chip_seconds > 0 ? double(dram_bytes) / chip_seconds / 1e9 : 0.0},
+                                   {"build_seconds", build_seconds},
+                                   {"wall_seconds", wall_total}}},
+                       {"exit_status", worst}};
+    char total[256];
+    std::snprintf(total, sizeof total,
+                  "sequence: %d frames, %llu cycles, %.2f fps over the sequence, %.2f GB/s DRAM, "
+                  "kd-trees %.3f s, simulated in %.1f s\n",
+                  a.frames, (unsigned long long)cycles,
+                  chip_seconds > 0 ? double(a.frames) / chip_seconds : 0.0,
+                  chip_seconds > 0 ? double(dram_bytes) / chip_seconds / 1e9 : 0.0, build_seconds,
+                  wall_total);
+    const std::string text = "rtsim run " + a.scene.scene + " --frames " +
+                             std::to_string(a.frames) + "\n" + table + total;
+    writeFileAtomic(a.out + "/sequence.json", out.dump(2) + "\n");
+    writeFileAtomic(a.out + "/summary.txt", text);
+    std::fputs(text.c_str(), stdout);
+    return worst;
+}
+
 /// `--sample-ci P`: sampled runs (child processes: one chip design each) of growing samples
 /// until the 95% interval of the frame's cycles is within +-P % of the estimate, or every tile
 /// is measured. Attempt k goes to OUT/sample-ci/k/; the last one's files are copied to OUT and
@@ -100,16 +211,7 @@ int runToInterval(const RunArgs& a) {
                                     "run; use them with --sample instead");
     const std::string sample = a.sample.empty() ? "1/16" : a.sample;
     parseSampleSpec(sample);  // bad input before any run
-    std::vector<std::string> common = sceneArguments(a.scene);
-    if (!a.config.empty()) common.insert(common.end(), {"--config", a.config});
-    for (const std::string& v : a.sets) common.insert(common.end(), {"--set", v});
-    common.insert(common.end(), {"--max-depth", std::to_string(a.max_depth), "--sample-every",
-                                 std::to_string(a.sample_every), "--fidelity", a.fidelity,
-                                 "--seed", std::to_string(a.seed)});
-    if (a.sample_chunk) common.insert(common.end(), {"--sample-chunk", std::to_string(a.sample_chunk)});
-    if (a.sample_warmup >= 0) common.insert(common.end(), {"--sample-warmup", std::to_string(a.sample_warmup)});
-    if (a.sample_warming >= 0) common.insert(common.end(), {"--sample-warming", std::to_string(a.sample_warming)});
-    if (a.sample_cooldown >= 0) common.insert(common.end(), {"--sample-cooldown", std::to_string(a.sample_cooldown)});
+    const std::vector<std::string> common = childArguments(a, a.scene);
     const std::string exe = selfExecutable();
     ensureDirectory(a.out);
     nlohmann::json attempts = nlohmann::json::array();
@@ -247,7 +349,23 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "cycles is within +-P % (stats.json \"sample_ci\": every attempt's sample, "
                     "interval and wall time)")
         ->check(CLI::Range(0.01, 100.0));
+    cmd->add_option("--frames", a->frames,
+                    "simulate a sequence of N frames of the scene's animation, each in its own "
+                    "child run (OUT/frames/KKKK/, OUT/sequence.json; 0: one frame)")
+        ->check(CLI::Range(0, 100000));
+    cmd->add_option("--frame-time", a->frame_time, "seconds between the frames of a sequence")
+        ->check(CLI::Range(0.0, 1e6))
+        ->capture_default_str();
     cmd->callback([a, &exit_status] {
+        if (a->frames > 0) {
+            try {
+                exit_status = runSequence(*a);
+            } catch (const std::invalid_argument& e) {
+                std::fprintf(stderr, "rtsim run: error: %s\n", e.what());
+                exit_status = 2;
+            }
+            return;
+        }
         if (a->sample_ci > 0) {
             try {
                 exit_status = runToInterval(*a);

@@ -1,5 +1,6 @@
 #include "sim/cli/commands.h"
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
 
@@ -33,6 +34,14 @@ void addSceneOptions(CLI::App& cmd, SceneArgs& args, bool with_resolution) {
         [&args](const std::string& v) { args.max_memory = parseByteSize(v, "--max-memory"); },
         "memory the run may use, e.g. 8G (default: the machine's available memory); a run "
         "estimated above it is refused before the kd-tree and the images are allocated");
+    cmd.add_option_function<double>(
+           "--time",
+           [&args](const double& t) {
+               if (!std::isfinite(t)) throw CLI::ValidationError("--time", "not a finite time");
+               args.time = t;
+           },
+           "pose the scene's animation at T seconds (glTF animations, orbit); default: the scene "
+           "as loaded");
     if (with_resolution) {
         cmd.add_option("--width", args.width, "image width in pixels (default: the scene's)")
             ->check(CLI::Range(1, 16384));
@@ -48,6 +57,11 @@ std::vector<std::string> sceneArguments(const SceneArgs& a) {
     if (a.height > 0) v.insert(v.end(), {"--height", std::to_string(a.height)});
     if (!a.kd_cache) v.push_back("--no-cache");
     if (a.max_memory) v.insert(v.end(), {"--max-memory", std::to_string(a.max_memory)});
+    if (a.time) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%.17g", *a.time);  // every bit of the double
+        v.insert(v.end(), {"--time", t});
+    }
     return v;
 }
 

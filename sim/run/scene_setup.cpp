@@ -1,5 +1,7 @@
 #include "sim/run/scene_setup.h"
 
+#include "scene/animation.h"
+
 #include <chrono>
 #include <cstdio>
 #include <cmath>
@@ -18,6 +20,7 @@ PreparedScene prepareScene(const SceneArgs& args) {
     auto t0 = std::chrono::steady_clock::now();
     PreparedScene p;
     p.scene = loadScene(args.scene, args.load);
+    if (args.time) p.scene = poseScene(p.scene, *args.time);
     p.load_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     int w = 512, h = 384;
@@ -72,10 +75,7 @@ FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind tes
     checkMemoryBudget(estimateAfterBuild(triangles, pixels, f.tree.nodes.size(), f.tree.tri_ids.size(), use),
                       args.max_memory, "laying out the memory image");
     const auto start = std::chrono::steady_clock::now();
-    f.image = buildMemoryImage(f.prepared.scene, f.tree,
-                               test == TriangleTestKind::UnitTriangle
-                                   ? TriangleRecordKind::UnitTriangle
-                                   : TriangleRecordKind::Vertices,
+    f.image = buildMemoryImage(f.prepared.scene, f.tree, recordKindFor(test),
                                f.prepared.camera.width, f.prepared.camera.height);
     f.image_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

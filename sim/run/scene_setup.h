@@ -2,6 +2,7 @@
 // by every command that renders or simulates a frame.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "datapath/camera.h"
@@ -22,6 +23,9 @@ struct SceneArgs {
     LoadOptions load;                   ///< tessellation, camera index, built-in size
     bool kd_cache = true;               ///< obtain the kd-tree through the cache (--no-cache: build it)
     uint64_t max_memory = 0;            ///< bytes the run may use (--max-memory); 0 = the machine's available memory
+    /// --time T: the scene posed at T seconds of its animation (scene/animation.h, poseScene)
+    /// before anything else sees it; unset: the scene as loaded.
+    std::optional<double> time;
 };
 
 struct PreparedScene {
@@ -31,7 +35,8 @@ struct PreparedScene {
     double load_seconds = 0.0;
 };
 
-/// Load the scene and decide the camera: the scene's own, else one framing its bounds;
+/// Load the scene (posed at args.time if set) and decide the camera: the scene's own, else one
+/// framing its bounds;
 /// --width/--height override the resolution (one of them alone keeps the aspect ratio).
 PreparedScene prepareScene(const SceneArgs& args);
 

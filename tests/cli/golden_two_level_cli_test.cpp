@@ -27,6 +27,8 @@ TEST(CliTwoLevel, GoldenReportsTheTwoLevelForm) {
     EXPECT_EQ(j["two_level"]["stored_triangles"], 1);
     EXPECT_EQ(j["two_level"]["flattened_triangles"], 2);
     EXPECT_GT(j["traversal"]["instance_visits"].get<uint64_t>(), 0u);
+    EXPECT_GT(j["two_level"]["memory_image"]["total_bytes"].get<uint64_t>(), 0u);
+    EXPECT_NE(r.output.find("memory image"), std::string::npos);
     // Without the flag golden.json is as before: no two-level keys.
     const std::string flat = test::makeTempDir("cli_two_level_flat");
     ASSERT_EQ(test::runRtsim("golden " + test::sharedScene("gltf/SimpleMeshes.gltf") +
@@ -62,6 +64,51 @@ TEST(CliTwoLevel, FrameSequenceOfAnAnimatedScene) {
                                              "--height 24 --out " + out);
     ASSERT_EQ(r.status, 0) << r.output;
     EXPECT_NE(r.output.find("2 frames"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace rtsim
+
+namespace rtsim {
+namespace {
+
+// `--time T` poses the scene: the same frame as the golden sequence's frame at T.
+TEST(CliTwoLevel, TimeOptionPosesTheScene) {
+    const std::string seq = test::makeTempDir("cli_time_seq");
+    ASSERT_EQ(test::runRtsim("golden " + kAnimated + " --frames 2 --frame-time 1.25 --width 40 "
+                             "--height 30 --out " + seq).status, 0);
+    const std::string one = test::makeTempDir("cli_time_one");
+    ASSERT_EQ(test::runRtsim("golden " + kAnimated + " --time 1.25 --width 40 --height 30 --out " +
+                             one).status, 0);
+    EXPECT_EQ(test::runShell("cmp " + seq + "/frame_0001.exr " + one + "/image.exr").status, 0);
+    const test::RunResult bad = test::runRtsim("golden " + kAnimated + " --time nan --out " + one);
+    EXPECT_NE(bad.status, 0);
+    EXPECT_NE(bad.output.find("--time"), std::string::npos) << bad.output;
+}
+
+// `rtsim run --frames`: the chip over a sequence, one child run per frame, each bit-exact
+// against the golden model of its pose.
+TEST(CliTwoLevel, RunSimulatesTheChipOverASequence) {
+    const std::string out = test::makeTempDir("cli_run_frames");
+    const test::RunResult r = test::runRtsim("run " + kAnimated + " --frames 3 --frame-time 0.8 "
+                                             "--width 32 --height 24 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = test::readJsonFile(out + "/sequence.json");
+    const auto& frames = j["sequence"]["per_frame"];
+    ASSERT_EQ(frames.size(), 3u);
+    uint64_t cycles = 0;
+    for (const auto& f : frames) {
+        EXPECT_TRUE(f["image_exact"].get<bool>()) << f.dump();
+        EXPECT_GT(f["cycles"].get<uint64_t>(), 0u);
+        EXPECT_TRUE(fs::exists(out + "/" + f["dir"].get<std::string>() + "/stats.json"));
+        cycles += f["cycles"].get<uint64_t>();
+    }
+    EXPECT_DOUBLE_EQ(frames[2]["time"].get<double>(), 1.6);
+    EXPECT_EQ(j["sequence"]["totals"]["cycles"].get<uint64_t>(), cycles);
+    // The mover is elsewhere in each frame: the frames are not all the same.
+    EXPECT_FALSE(frames[0]["cycles"] == frames[1]["cycles"] && frames[1]["cycles"] == frames[2]["cycles"]);
+    const test::RunResult bad = test::runRtsim("run " + kAnimated + " --frames 2 --vcd x.vcd --out " + out);
+    EXPECT_EQ(bad.status, 2) << bad.output;
 }
 
 }  // namespace
