@@ -357,18 +357,12 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
         ->check(CLI::Range(0.0, 1e6))
         ->capture_default_str();
     cmd->callback([a, &exit_status] {
-        if (a->frames > 0) {
+        // The runs made of child runs refuse bad combinations of options as bad input.
+        int (*parent)(const RunArgs&) =
+            a->frames > 0 ? runSequence : a->sample_ci > 0 ? runToInterval : nullptr;
+        if (parent) {
             try {
-                exit_status = runSequence(*a);
-            } catch (const std::invalid_argument& e) {
-                std::fprintf(stderr, "rtsim run: error: %s\n", e.what());
-                exit_status = 2;
-            }
-            return;
-        }
-        if (a->sample_ci > 0) {
-            try {
-                exit_status = runToInterval(*a);
+                exit_status = parent(*a);
             } catch (const std::invalid_argument& e) {
                 std::fprintf(stderr, "rtsim run: error: %s\n", e.what());
                 exit_status = 2;
