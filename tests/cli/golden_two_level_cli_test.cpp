@@ -80,7 +80,10 @@ TEST(CliTwoLevel, TimeOptionPosesTheScene) {
     const std::string one = test::makeTempDir("cli_time_one");
     ASSERT_EQ(test::runRtsim("golden " + kAnimated + " --time 1.25 --width 40 --height 30 --out " +
                              one).status, 0);
-    EXPECT_EQ(test::runShell("cmp " + seq + "/frame_0001.exr " + one + "/image.exr").status, 0);
+    // Pixel for pixel (the files' headers may differ: compare the images, not the bytes).
+    const test::RunResult same =
+        test::runRtsim("compare " + seq + "/frame_0001.exr " + one + "/image.exr");
+    EXPECT_NE(same.output.find("result            match"), std::string::npos) << same.output;
     const test::RunResult bad = test::runRtsim("golden " + kAnimated + " --time nan --out " + one);
     EXPECT_NE(bad.status, 0);
     EXPECT_NE(bad.output.find("--time"), std::string::npos) << bad.output;
