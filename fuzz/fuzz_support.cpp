@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include "golden/tracer.h"
+#include "scene/animation.h"
+#include "scene/instanced_tree.h"
 #include "sim/run/scene_setup.h"
 
 namespace fs = std::filesystem;
@@ -117,6 +119,16 @@ void loadAndTraceScene(const std::string& path) {
         std::fprintf(stderr, "rtsim fuzz: the golden frame has %zu pixels, not 64\n", img.rgb.size());
         std::abort();
     }
+    // A scene with instances: its two-level form traced too, and if it is animated, posed at a
+    // later time, the top level updated and traced again.
+    const Scene& scene = setup.prepared.scene;
+    if (scene.instances.empty()) return;
+    InstancedTree it = buildInstancedTree(scene);
+    renderGolden(scene, it, setup.prepared.camera, setup.effects, opt);
+    if (!isAnimated(scene)) return;
+    const Scene posed = poseScene(scene, 0.5 * animationEnd(scene) + 0.25);
+    updateInstances(it, posed);
+    renderGolden(posed, it, setup.prepared.camera, setup.effects, opt);
 }
 
 int fuzzSceneInput(const uint8_t* data, size_t size, const std::string& main_name, bool with_files) {

@@ -43,11 +43,12 @@ Aabb transformedBounds(const AffineTransform& a, const Aabb& b) {
     return out;
 }
 
-/// The objects' triangles and the instances of `scene` (a scene without instances: one
-/// identity instance of its flattened triangles), into `it`.
+/// The objects' triangles and the instances of `scene` (a scene without objects: one
+/// identity instance of its flattened triangles; a scene with objects but, in this pose, no
+/// instance — every node singular — has none), into `it`.
 void takeInstances(InstancedTree& it, const Scene& scene) {
     it.object_triangles.clear();
-    if (scene.instances.empty()) {
+    if (scene.objects.empty()) {
         it.object_triangles.push_back(&scene.triangles);
         SceneInstance whole;
         whole.name = "the whole scene";

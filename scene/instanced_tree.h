@@ -16,12 +16,12 @@
 namespace rtsim {
 
 struct InstancedTree {
-    /// Each object's triangles: Scene::objects[k].triangles, or for a scene without instances
+    /// Each object's triangles: Scene::objects[k].triangles, or for a scene without objects
     /// its one object, Scene::triangles (pointers into the scene last built or updated from,
     /// which must outlive the queries).
     std::vector<const std::vector<Triangle>*> object_triangles;
     std::vector<KdTree> objects;          ///< one tree per object, over object_triangles[k]
-    /// Scene::instances, or for a scene without instances one identity instance of object 0.
+    /// Scene::instances, or for a scene without objects one identity instance of object 0.
     std::vector<SceneInstance> instances;
     std::vector<Aabb> instance_bounds;    ///< world bounds of each instance's object tree
     KdTree top;                           ///< over instance_bounds; leaves list instances
