@@ -42,9 +42,10 @@ struct FrameContext {
 /// Trace time of one ray kind on one thread, measured by sampling: of the kind's traced rays,
 /// the 1st, (kTimingStride+1)-th, (2*kTimingStride+1)-th, ... are timed with steady_clock
 /// (with the whole packet query when they are traced in a packet, which then counts as that
-/// many sampled rays), and the total is estimated as the sampled time times traced / sampled. Two clock reads for
-/// every ray (tens of nanoseconds) are a visible share of a primary ray's trace time; timing
-/// one ray in kTimingStride cuts that cost by the stride. The result is an estimate.
+/// many sampled rays), and the total is estimated as the sampled time times traced / sampled.
+/// Two clock reads for every ray (tens of nanoseconds) are a visible share of a primary ray's
+/// trace time; timing one ray in kTimingStride cuts that cost by the stride. The result is an
+/// estimate.
 /// The sample is deterministic (every kTimingStride-th ray in each thread's tracing order, so
 /// it spans the whole frame), and a kind with any traced ray has at least one timed ray.
 inline constexpr uint64_t kTimingStride = 16;
@@ -314,7 +315,6 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
     const Hit hit = timed(kind_timer, [&] { return ctx.tracer.intersect(ray, &tally.counters); });
     return shadeHit(ctx, ray, hit, depth, tally);
 }
-
 
 /// The frame through `tracer` (single- or two-level).
 GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const Effects& effects,

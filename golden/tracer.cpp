@@ -1,5 +1,6 @@
 #include "golden/tracer.h"
 
+#include "datapath/affine_transform.h"
 #include "datapath/intersect_triangle.h"
 #include "datapath/kd_traversal.h"
 #include "datapath/triangle_record_build.h"
@@ -9,32 +10,46 @@ namespace rtsim {
 GoldenTracer::GoldenTracer(const Scene& scene, const KdTree& tree, TriangleTestKind test,
                            std::optional<DatapathFormats> formats)
     : scene_(scene), tree_(tree), test_(test), formats_(formats) {
-    const size_t n = scene.triangles.size();
-    if (test == TriangleTestKind::UnitTriangle) {
-        unit_records_.reserve(n);
-        for (const Triangle& t : scene.triangles)
+    appendRecords(scene.triangles);
+}
+
+void GoldenTracer::appendRecords(const std::vector<Triangle>& triangles) {
+    if (test_ == TriangleTestKind::UnitTriangle) {
+        unit_records_.reserve(unit_records_.size() + triangles.size());
+        for (const Triangle& t : triangles)
             unit_records_.push_back(makeUnitTriangleRecord(t.p[0], t.p[1], t.p[2]));
     } else {
-        vertex_records_.reserve(n);
-        for (size_t i = 0; i < n; ++i) {
-            const Triangle& t = scene.triangles[i];
+        vertex_records_.reserve(vertex_records_.size() + triangles.size());
+        for (size_t i = 0; i < triangles.size(); ++i) {
+            const Triangle& t = triangles[i];
             vertex_records_.push_back(makeTriangleRecord(t.p[0], t.p[1], t.p[2], uint32_t(i)));
         }
     }
 }
 
+void GoldenTracer::testEvery(const Ray& ray, uint32_t record_base, size_t count,
+                             uint32_t first_id, Hit& hit) const {
+    if (!isTraceable(ray)) return;
+    const PreparedRay pr = prepareRay(ray);
+    for (size_t i = 0; i < count; ++i) {
+        const size_t r = record_base + i;
+        const TriangleRecord* vr = vertex_records_.empty() ? nullptr : &vertex_records_[r];
+        const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : &unit_records_[r];
+        intersectTriangle(test_, pr, vr, ur, first_id + uint32_t(i), hit);
+    }
+}
+
 Hit GoldenTracer::intersectBruteForce(const Ray& ray) const {
-    if (instanced_) return bruteForceInstanced(ray);
     if (formats_) return bruteForceInFormats(ray);
     Hit hit;
     if (!isTraceable(ray)) return hit;
-    const PreparedRay pr = prepareRay(ray);
-    const size_t n = scene_.triangles.size();
-    for (size_t i = 0; i < n; ++i) {
-        const TriangleRecord* vr = vertex_records_.empty() ? nullptr : &vertex_records_[i];
-        const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : &unit_records_[i];
-        intersectTriangle(test_, pr, vr, ur, uint32_t(i), hit);
+    if (!instanced_) {
+        testEvery(ray, 0, scene_.triangles.size(), 0, hit);
+        return hit;
     }
+    for (const SceneInstance& in : instanced_->instances)
+        testEvery(transformRay(in.to_object, in.identity, ray), object_record_base_[in.object],
+                  instanced_->object_triangles[in.object]->size(), in.first_triangle, hit);
     return hit;
 }
 

@@ -171,10 +171,16 @@ private:
     /// The two-level queries (golden/tracer_instances.cpp).
     template <bool kAnyHit>
     Hit traceInstanced(const Ray& ray, TraceCounters* counters) const;
-    Hit bruteForceInstanced(const Ray& ray) const;
-    /// Records of every object's triangles (vertex_records_ or unit_records_ per the test),
-    /// laid out object after object; object k's start at object_record_base_[k].
+    /// Append the records of `triangles` (vertex_records_ or unit_records_ per the test; a
+    /// vertex record's id is its index in `triangles`).
+    void appendRecords(const std::vector<Triangle>& triangles);
+    /// Records of every object's triangles, laid out object after object; object k's start
+    /// at object_record_base_[k].
     void buildObjectRecords();
+    /// Brute force over `count` records from `record_base`, record i naming triangle
+    /// first_id + i: each tested against `ray` (nothing if untraceable), updating `hit`.
+    void testEvery(const Ray& ray, uint32_t record_base, size_t count, uint32_t first_id,
+                   Hit& hit) const;
 
     const Scene& scene_;
     const KdTree& tree_;

@@ -26,21 +26,11 @@ GoldenTracer::GoldenTracer(const Scene& scene, const InstancedTree& instanced,
 }
 
 void GoldenTracer::buildObjectRecords() {
-    size_t total = 0;
-    for (const std::vector<Triangle>* tris : instanced_->object_triangles) total += tris->size();
-    if (test_ == TriangleTestKind::UnitTriangle) unit_records_.reserve(total);
-    else vertex_records_.reserve(total);
     for (const std::vector<Triangle>* tris : instanced_->object_triangles) {
         object_record_base_.push_back(uint32_t(test_ == TriangleTestKind::UnitTriangle
                                                    ? unit_records_.size()
                                                    : vertex_records_.size()));
-        for (size_t i = 0; i < tris->size(); ++i) {
-            const Triangle& t = (*tris)[i];
-            if (test_ == TriangleTestKind::UnitTriangle)
-                unit_records_.push_back(makeUnitTriangleRecord(t.p[0], t.p[1], t.p[2]));
-            else
-                vertex_records_.push_back(makeTriangleRecord(t.p[0], t.p[1], t.p[2], uint32_t(i)));
-        }
+        appendRecords(*tris);
     }
 }
 
@@ -124,23 +114,5 @@ Hit GoldenTracer::traceInstanced(const Ray& ray, TraceCounters* counters) const 
 
 template Hit GoldenTracer::traceInstanced<false>(const Ray&, TraceCounters*) const;
 template Hit GoldenTracer::traceInstanced<true>(const Ray&, TraceCounters*) const;
-
-Hit GoldenTracer::bruteForceInstanced(const Ray& ray) const {
-    Hit hit;
-    if (!isTraceable(ray)) return hit;
-    for (const SceneInstance& in : instanced_->instances) {
-        const Ray obj = transformRay(in.to_object, in.identity, ray);
-        if (!isTraceable(obj)) continue;
-        const PreparedRay pr = prepareRay(obj);
-        const uint32_t base = object_record_base_[in.object];
-        const size_t n = instanced_->object_triangles[in.object]->size();
-        for (size_t i = 0; i < n; ++i) {
-            const TriangleRecord* vr = vertex_records_.empty() ? nullptr : &vertex_records_[base + i];
-            const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : &unit_records_[base + i];
-            intersectTriangle(test_, pr, vr, ur, in.first_triangle + uint32_t(i), hit);
-        }
-    }
-    return hit;
-}
 
 }  // namespace rtsim

@@ -32,6 +32,7 @@
 
 #include "scene/content_hash.h"
 #include "scene/kdtree_clip.h"
+#include "scene/scene_validate.h"
 
 namespace rtsim {
 
@@ -674,9 +675,7 @@ KdTree buildKdTreeOverBoxes(const std::vector<Aabb>& boxes, KdBuildParams params
     for (size_t i = 0; i < boxes.size(); ++i) {
         const Aabb& b = boxes[i];
         Triangle& t = proxies[i];
-        const bool usable = !b.empty() && std::isfinite(b.lo.x) && std::isfinite(b.lo.y) &&
-                            std::isfinite(b.lo.z) && std::isfinite(b.hi.x) &&
-                            std::isfinite(b.hi.y) && std::isfinite(b.hi.z);
+        const bool usable = !b.empty() && isFinite(b.lo) && isFinite(b.hi);
         t.p[0] = t.p[2] = usable ? b.lo : glm::vec3(kInfinity);  // non-finite: left out
         t.p[1] = usable ? b.hi : glm::vec3(kInfinity);
     }

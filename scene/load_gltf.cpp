@@ -31,7 +31,6 @@
 #include <fstream>
 #include <iterator>
 #include <map>
-#include <optional>
 #include <sstream>
 
 #include <tiny_gltf.h>

@@ -71,20 +71,19 @@ nlohmann::json toJson(const TraceCounters& t) {
 nlohmann::json toJson(const Scene& scene, const InstancedTree& it) {
     size_t stored = 0;
     for (const std::vector<Triangle>* tris : it.object_triangles) stored += tris->size();
-    nlohmann::json objects = nlohmann::json::array();
-    for (size_t k = 0; k < it.objects.size(); ++k) {
-        size_t uses = 0;
-        for (const SceneInstance& in : it.instances) uses += in.object == k;
-        objects.push_back({{"name", scene.objects.empty() ? scene.name : scene.objects[k].name},
-                           {"triangles", it.object_triangles[k]->size()},
-                           {"instances", uses},
-                           {"kdtree_nodes", it.objects[k].nodes.size()}});
-    }
+    std::vector<size_t> uses(it.objects.size(), 0);
     size_t mirrored = 0, identity = 0;
     for (const SceneInstance& in : it.instances) {
+        ++uses[in.object];
         mirrored += in.mirrored;
         identity += in.identity;
     }
+    nlohmann::json objects = nlohmann::json::array();
+    for (size_t k = 0; k < it.objects.size(); ++k)
+        objects.push_back({{"name", scene.objects.empty() ? scene.name : scene.objects[k].name},
+                           {"triangles", it.object_triangles[k]->size()},
+                           {"instances", uses[k]},
+                           {"kdtree_nodes", it.objects[k].nodes.size()}});
     return {{"objects", objects},
             {"instances", it.instances.size()},
             {"identity_instances", identity},
