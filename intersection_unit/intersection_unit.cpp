@@ -22,6 +22,7 @@ IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name,
     slots_.resize(cfg_.jobs_in_flight);
     rtl::perCycleActivity(*this, stats_);
     perCycle(&pipe_clock_);  // advances by one in a quiet cycle unless the pipe is frozen
+    perCycle(&cycle_);
     SC_METHOD(tick);
     sensitive << clk.pos();
     dont_initialize();
@@ -69,6 +70,7 @@ void IntersectionUnit::tick() {
         if (!issue()) ++stats_.stall_output_cycles;
     }
     accept();
+    ++cycle_;
 }
 
 void IntersectionUnit::takeResponses() {
@@ -97,6 +99,12 @@ bool IntersectionUnit::issue() {
             ++stats_.stall_memory_cycles;
         else
             ++stats_.idle_cycles;
+        return true;
+    }
+    if (shared_ && shared_->claimed(cycle_)) {  // the transformation unit's beat
+        ++stats_.shared_cycles;
+        ++stats_.busy_cycles;
+        acted_ = true;
         return true;
     }
     Slot& s = slots_[complete_order_.front()];
@@ -141,11 +149,11 @@ void IntersectionUnit::runTests(Slot& s, int count) {
     if (format_)
         run([&](const PreparedRay& ray, Hit& hit) {
             return testTriangleLaneInFormat(cfg_.test, prepareRayInFormat(ray.ray, *format_),
-                                            s.bytes, s.job.tri_id, hit);
+                                            s.bytes, s.job.id_base + s.job.tri_id, hit);
         });
     else
         run([&](const PreparedRay& ray, Hit& hit) {
-            return testTriangleLane(cfg_.test, ray, s.bytes, s.job.tri_id, hit);
+            return testTriangleLane(cfg_.test, ray, s.bytes, s.job.id_base + s.job.tri_id, hit);
         });
 }
 
@@ -161,7 +169,8 @@ void IntersectionUnit::accept() {
     if (rays_.lanes() < rtl::kMaxPacketLanes && (job.lane_mask >> rays_.lanes()) != 0)
         throw std::logic_error(std::string(name()) + ": job lane mask exceeds the ray buffer");
     rtl::LineAccess pieces[kMaxRecordPieces];
-    uint64_t addr = cfg_.triangles_base + uint64_t(kTriangleRecordBytes) * job.tri_id;
+    uint64_t addr = cfg_.triangles_base +
+                    uint64_t(kTriangleRecordBytes) * (uint64_t(job.record_base) + job.tri_id);
     int n = rtl::splitIntoLineAccesses(addr, kTriangleRecordBytes, cfg_.line_bytes, pieces, kMaxRecordPieces);
     if (mem_req_out->depth() - mem_req_out->size() < size_t(n)) {
         ++stats_.request_full_cycles;
@@ -174,7 +183,7 @@ void IntersectionUnit::accept() {
     s.pieces = n;
     s.remaining = s.job.lane_mask;
     s.result.thread = s.job.thread;
-    s.result.tri_id = s.job.tri_id;
+    s.result.tri_id = s.job.id_base + s.job.tri_id;
     s.result.lane_mask = s.job.lane_mask;
     s.result.tag = s.job.tag;
     uint32_t slot = uint32_t(free_slot - slots_.begin());
@@ -207,7 +216,7 @@ uint64_t IntersectionUnit::quietCycles() const {
 }
 
 void IntersectionUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
-    registerIntersectionUnitStats(reg, prefix, stats_, cfg_.lanes);
+    registerIntersectionUnitStats(reg, prefix, stats_, cfg_.lanes, shared_ != nullptr);
 }
 
 }  // namespace rtsim::iu

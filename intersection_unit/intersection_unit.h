@@ -7,7 +7,7 @@
 //  - Accept: a job visible on job_in is taken (at most one per cycle) when a job slot is free
 //    (jobs_in_flight slots; a slot freed by issue in a cycle may be taken in that same cycle)
 //    and mem_req_out has room for all the record's pieces. In that cycle the record
-//    [triangles_base + 48 * tri_id, + 48) is split at line_bytes boundaries and its 1 to 3
+//    [triangles_base + 48 * (record_base + tri_id), + 48) is split at line_bytes boundaries and its 1 to 3
 //    pieces (3 only for 16-byte lines) are pushed to mem_req_out (tag = slot *
 //    kMaxRecordPieces + piece index).
 //  - Record: every response visible on mem_resp_in is taken in the cycle it becomes visible;
@@ -28,6 +28,9 @@
 //  - Order: results leave in the order jobs complete their records, so they leave in job order
 //    whenever the memory answers in request order; they may leave out of job order only when
 //    records return out of order.
+//  - Shared issue stage (shareIssue, two-level scenes with transformation.shared): in a cycle
+//    claimed by the transformation unit (rtl_model/shared_issue.h) no test beat issues (the
+//    cycle counts as busy and in shared_cycles); the results in the pipeline still move.
 //  - Back-pressure: the pipeline is a stall-all pipe: if the result due in a cycle cannot be
 //    pushed (result_out full), nothing issues and nothing moves in that cycle (counted as
 //    stall_output_cycles); jobs are still accepted and responses still taken meanwhile.
@@ -52,6 +55,7 @@
 #include "rtl_model/fifo.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
+#include "rtl_model/shared_issue.h"
 #include "rtl_model/unit_activity.h"
 
 namespace rtsim::rtl {
@@ -108,6 +112,9 @@ public:
     const IntersectionUnitStats& stats() const { return stats_; }
     /// True when no job is held and the pipeline is empty.
     bool idle() const;
+    /// Share the issue stage with a transformation unit, which claims cycles in `stage`
+    /// (before the run; the stage must outlive the unit).
+    void shareIssue(rtl::SharedIssue* stage) { shared_ = stage; }
 
     /// Register every counter and lane_utilisation = lane_tests / (busy_cycles * lanes)
     /// under `prefix` (e.g. "pipeline0.iu").
@@ -147,6 +154,8 @@ private:
     uint64_t pipe_clock_ = 0;         ///< cycles the pipeline advanced (not frozen by a full output)
     bool frozen_ = false;             ///< this cycle: the pipe froze (its oldest result had no room)
     IntersectionUnitStats stats_;
+    rtl::SharedIssue* shared_ = nullptr;  ///< shareIssue, else null
+    uint64_t cycle_ = 0;                  ///< rising edges seen
     bool acted_ = false;  ///< this cycle: the pipe advanced or tests ran
 };
 

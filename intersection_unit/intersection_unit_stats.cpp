@@ -4,7 +4,8 @@
 namespace rtsim::iu {
 
 void registerIntersectionUnitStats(rtl::StatsRegistry& reg, const std::string& prefix,
-                                   const IntersectionUnitStats& s, uint32_t lanes) {
+                                   const IntersectionUnitStats& s, uint32_t lanes,
+                                   bool shared) {
     const std::string p = prefix + ".";
     rtl::registerActivity(reg, p, s, "cycles in which tests issued (a lane-less job: one)");
     reg.addCounter(p + "jobs", &s.jobs, "jobs", "jobs accepted");
@@ -16,6 +17,10 @@ void registerIntersectionUnitStats(rtl::StatsRegistry& reg, const std::string& p
                    "triangle record pieces requested from the triangle cache");
     reg.addCounter(p + "record_bytes_requested", &s.record_bytes_requested, "bytes",
                    "bytes requested from the triangle cache");
+    if (shared)
+        reg.addCounter(p + "shared_cycles", &s.shared_cycles, "cycles",
+                       "cycles a test beat gave the issue stage to the transformation unit",
+                       true);
     reg.addFormula(
         p + "lane_utilisation",
         [&s, lanes]() {

@@ -21,6 +21,9 @@ struct IntersectionUnitStats : rtl::UnitActivity {
     uint64_t hits = 0;                    ///< tests whose ray crossed the triangle in its interval
     uint64_t record_requests = 0;         ///< memory requests sent (record pieces)
     uint64_t record_bytes_requested = 0;  ///< bytes requested from the triangle cache
+    /// Cycles a test beat gave its issue stage to the shared transformation unit (counted as
+    /// busy; registered only for a shared unit).
+    uint64_t shared_cycles = 0;
 
     /// Add `o` (sums over packets or pipelines).
     IntersectionUnitStats& operator+=(const IntersectionUnitStats& o) {
@@ -31,6 +34,7 @@ struct IntersectionUnitStats : rtl::UnitActivity {
         hits += o.hits;
         record_requests += o.record_requests;
         record_bytes_requested += o.record_bytes_requested;
+        shared_cycles += o.shared_cycles;
         return *this;
     }
 };
@@ -38,7 +42,9 @@ struct IntersectionUnitStats : rtl::UnitActivity {
 /// Register `s` under `prefix` (e.g. "pipeline0.iu"); the counters must outlive the
 /// registry's use. The activity counters (rtl::registerActivity) and the figures derived from
 /// them are clocked: a registration with rtl::Measured::Unclocked declares them unmeasured.
+/// `shared`: the issue stage is shared with a transformation unit (shared_cycles registered).
 void registerIntersectionUnitStats(rtl::StatsRegistry& reg, const std::string& prefix,
-                                   const IntersectionUnitStats& s, uint32_t lanes);
+                                   const IntersectionUnitStats& s, uint32_t lanes,
+                                   bool shared = false);
 
 }  // namespace rtsim::iu

@@ -67,6 +67,14 @@ void checkField(const std::string& prefix, const std::string& field, int64_t val
 /// kMinLineBytes..kMaxLineBytes (rtl_model/payloads.h).
 void checkLineBytesField(const std::string& prefix, const std::string& field, int64_t value);
 
+/// `cfg` after cfg.validate(prefix) (which throws on a bad field): for a unit's member
+/// initialiser, so that the members built from its configuration see valid values.
+template <class Config>
+const Config& validated(const Config& cfg, const std::string& prefix) {
+    cfg.validate(prefix);
+    return cfg;
+}
+
 /// What `rtsim config --explain` prints for one key, and the bounds it was declared with.
 struct ParamInfo {
     std::string key;                  ///< the full key, e.g. "caches.node.size_kib"

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 
+#include "datapath/instance_record.h"
 #include "datapath/ray.h"
 
 namespace rtsim::rtl {
@@ -88,21 +89,29 @@ struct LeafRequest {
     uint32_t count = 0;      ///< triangles in the leaf (>= 1; empty leaves never reach the list unit)
     uint64_t lane_mask = 0;  ///< lanes whose ray interval overlaps the leaf
     uint32_t tag = 0;        ///< requester-defined, copied into every job
+    /// Two-level scenes (an object's leaf): the object's first record in the triangle section
+    /// and its instance's first triangle id, copied into every job; 0 for a flattened scene.
+    uint32_t record_base = 0;
+    uint32_t id_base = 0;
 };
 
 /// Traversal → list unit → intersection unit: test triangle `tri_id` against the lanes in
 /// `lane_mask` of the packet held by traversal thread `thread` (the rays themselves are read
-/// from the pipeline's RayBuffer, rtl_model/ray_buffer.h).
+/// from the pipeline's RayBuffer, rtl_model/ray_buffer.h). In a two-level scene tri_id is the
+/// object's own triangle index: the record is record_base + tri_id and the hit's id
+/// id_base + tri_id (the flattened scene's id).
 struct IntersectionJob {
     uint16_t thread = 0;     ///< traversal thread (packet slot) the rays belong to
     uint32_t tri_id = 0;     ///< triangle index (record address = triangles base + 48 * tri_id)
     uint64_t lane_mask = 0;  ///< lanes to test (bit i = lane i)
     uint32_t tag = 0;        ///< requester-defined, returned in the result (e.g. leaf sequence)
+    uint32_t record_base = 0;  ///< two-level: the object's first record (LeafRequest)
+    uint32_t id_base = 0;      ///< two-level: the instance's first triangle id (LeafRequest)
 };
 
 /// Intersection unit → traversal: the raw crossings of one job. For every lane in `hit_mask`,
 /// `candidates[lane]` is the crossing of that lane's ray with the triangle inside the ray's
-/// [tmin, tmax] (t, u, v, prim = tri_id), as datapath intersectTriangle computes it from an
+/// [tmin, tmax] (t, u, v, prim = id_base + tri_id), as datapath intersectTriangle computes it from an
 /// empty Hit; the traversal unit applies closerHit against its per-lane best hit.
 struct IntersectionResult {
     uint16_t thread = 0;
@@ -153,6 +162,29 @@ struct PacketResult {
     uint64_t lane_mask = 0;           ///< the packet's lanes
     uint64_t hit_mask = 0;            ///< lanes with a hit (closest hit) / occluded (any hit)
     std::array<Hit, kMaxPacketLanes> hits{};
+    /// Two-level scenes: per lane of hit_mask, the instance whose object the hit is on (the
+    /// shading unit reads its record to take the triangle to world space); 0 otherwise.
+    std::array<uint32_t, kMaxPacketLanes> instance{};
+};
+
+/// Traversal -> transformation unit (two-level scenes): enter the instance listed at entry
+/// `list_index` of the top-level lists with the lanes of `lane_mask`, whose world rays are
+/// `rays` (the traversal unit keeps them while the packet is in an object).
+struct TransformJob {
+    uint16_t thread = 0;     ///< traversal thread (packet slot)
+    uint32_t list_index = 0; ///< top-level list entry (4 bytes at top_lists base + 4 * index)
+    uint64_t lane_mask = 0;  ///< lanes entering the instance
+    std::array<Ray, kMaxPacketLanes> rays{};  ///< per lane of lane_mask: the world ray
+};
+
+/// Transformation unit -> traversal: the instance entered and every lane's ray in the
+/// object's space (datapath/affine_transform.h, transformRay with the record's to_object).
+struct TransformResult {
+    uint16_t thread = 0;
+    uint32_t instance = 0;   ///< the instance index read from the top-level list
+    InstanceRecord record;   ///< its record (root node, bounds, list and record bases, ...)
+    uint64_t lane_mask = 0;  ///< the job's lanes
+    std::array<Ray, kMaxPacketLanes> rays{};  ///< per lane of lane_mask: the object-space ray
 };
 
 }  // namespace rtsim::rtl

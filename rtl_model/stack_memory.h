@@ -97,6 +97,11 @@ class StackMemory {
     }
     /// Empties one thread's stack (a packet finished).
     void clear(unsigned thread) { sizes_[check(thread)] = 0; }
+    /// Drop the thread's entries above the first `size` (uncounted, like clear).
+    void truncate(unsigned thread, unsigned size) {
+        unsigned& n = sizes_[check(thread)];
+        if (size < n) n = size;
+    }
 
     /// Deepest `thread`'s stack has been.
     unsigned maxDepthUsed(unsigned thread) const { return max_sizes_[check(thread)]; }

@@ -92,6 +92,13 @@ Triangle InstancedTree::worldTriangle(uint32_t prim) const {
     return t;
 }
 
+bool wantsTwoLevel(const Scene& scene) {
+    if (scene.instances.size() > 1) return true;
+    for (const SceneInstance& in : scene.instances)
+        if (!in.identity) return true;
+    return false;
+}
+
 InstancedTree buildInstancedTree(const Scene& scene, const KdBuildParams& params) {
     const auto t0 = std::chrono::steady_clock::now();
     InstancedTree it;
@@ -99,7 +106,9 @@ InstancedTree buildInstancedTree(const Scene& scene, const KdBuildParams& params
     it.objects.reserve(it.object_triangles.size());
     for (const std::vector<Triangle>* tris : it.object_triangles)
         it.objects.push_back(buildKdTree(*tris, params));
+    const auto t1 = std::chrono::steady_clock::now();
     buildTopLevel(it, params);
+    it.top_build_seconds = secondsSince(t1);
     it.build_seconds = secondsSince(t0);
     return it;
 }
@@ -116,7 +125,8 @@ double updateInstances(InstancedTree& it, const Scene& posed, const KdBuildParam
         throw std::invalid_argument("updateInstances: the posed scene's objects are not the ones "
                                     "the trees were built for");
     buildTopLevel(it, params);
-    return secondsSince(t0);
+    it.top_build_seconds = secondsSince(t0);
+    return it.top_build_seconds;
 }
 
 }  // namespace rtsim

@@ -26,6 +26,9 @@ struct InstancedTree {
     std::vector<Aabb> instance_bounds;    ///< world bounds of each instance's object tree
     KdTree top;                           ///< over instance_bounds; leaves list instances
     double build_seconds = 0.0;           ///< wall time of the whole build
+    /// Wall time of the top level alone (instances, bounds, top-level tree): what a new pose
+    /// of an animation costs (updateInstances), the objects' trees being kept.
+    double top_build_seconds = 0.0;
 
     /// The instance whose triangles in the flattened scene include triangle `prim` (its
     /// first_triangle is the largest not above it); `prim` must be a valid id.
@@ -35,6 +38,10 @@ struct InstancedTree {
     /// normals by transformNormal (not renormalised), corners in the object's order.
     Triangle worldTriangle(uint32_t prim) const;
 };
+
+/// True when the scene calls for the two-level form: more than one instance, or one whose
+/// transform is not the identity (a scene without objects never does).
+bool wantsTwoLevel(const Scene& scene);
 
 /// Build the objects' trees (with `params`) and the top-level tree (the same cost model,
 /// without perfect splits). Instance bounds are each object tree's box taken through the

@@ -47,6 +47,12 @@ struct MemoryImage {
     Aabb kd_bounds;
 
     const MemorySection& section(const std::string& name) const;  ///< throws if absent
+    /// A two-level image (buildInstancedMemoryImage: it has an "instances" section).
+    bool twoLevel() const {
+        for (const MemorySection& s : sections)
+            if (s.name == "instances") return true;
+        return false;
+    }
 };
 
 /// Lay out the scene and its tree: nodes (8 B), lists (4 B ids), triangle records (48 B),
@@ -64,7 +70,8 @@ MemoryImage buildMemoryImage(const Scene& scene, const KdTree& tree, TriangleRec
 /// indices), "instances" (one 144-byte InstanceRecord each, datapath/instance_record.h), then
 /// as in buildMemoryImage the records of every object's triangles once, object after object,
 /// in object space ("triangles" with record ids the object's triangle indices, ["vertices"],
-/// "shading"), "materials", "textures" and "framebuffer". Not read by the chip yet.
+/// "shading"), "materials", "textures" and "framebuffer". The two-level chip reads it
+/// (sim/chip/chip.h: a transformation unit per pipeline).
 MemoryImage buildInstancedMemoryImage(const Scene& scene, const InstancedTree& instanced,
                                       TriangleRecordKind kind, int framebuffer_width,
                                       int framebuffer_height);

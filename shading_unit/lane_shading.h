@@ -11,6 +11,8 @@
 
 #include <glm/glm.hpp>
 
+#include "datapath/affine_transform.h"
+#include "datapath/instance_record.h"
 #include "datapath/intersect_triangle.h"
 #include "datapath/ray.h"
 #include "datapath/ray_offset.h"
@@ -45,6 +47,27 @@ inline uint64_t vertexRecordAddr(const ShadingFrame& f, uint32_t prim) {
 inline uint64_t shadingRecordAddr(const ShadingFrame& f, uint32_t prim) {
     return f.shading_base + 64ull * prim;
 }
+/// Two-level scenes: the hit's instance record, and the index of the hit triangle's records
+/// (its object's records are stored once: record_base + the object's own triangle index).
+inline uint64_t instanceRecordAddr(const ShadingFrame& f, uint32_t instance) {
+    return f.instances_base + uint64_t(sizeof(InstanceRecord)) * instance;
+}
+inline uint32_t instancedRecordIndex(const InstanceRecord& in, uint32_t prim) {
+    return in.record_base + (prim - in.first_triangle);
+}
+/// Take a hit's object-space vertex and shading records to world space as the golden model
+/// does (InstancedTree::worldTriangle): corners by transformPoint with to_world, normals by
+/// transformNormal with to_object, an identity instance unchanged.
+inline void recordsToWorld(const InstanceRecord& in, TriangleRecord& tri, ShadingRecord& sh) {
+    if (in.flags & kInstanceIdentity) return;
+    tri.v0 = transformPoint(in.to_world, tri.v0);
+    tri.v1 = transformPoint(in.to_world, tri.v1);
+    tri.v2 = transformPoint(in.to_world, tri.v2);
+    sh.n0 = transformNormal(in.to_object, sh.n0);
+    sh.n1 = transformNormal(in.to_object, sh.n1);
+    sh.n2 = transformNormal(in.to_object, sh.n2);
+}
+inline constexpr uint32_t kInstanceRecordBytes = uint32_t(sizeof(InstanceRecord));
 inline constexpr uint32_t kVertexRecordBytes = 48;   ///< vertex record read (bytes)
 inline constexpr uint32_t kShadingRecordBytes = 64;  ///< shading record read (bytes)
 inline constexpr uint32_t kMaterialRecordBytes = 64;  ///< material record read (bytes)

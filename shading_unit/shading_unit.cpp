@@ -31,7 +31,7 @@ constexpr int kShadePort = 0;
 constexpr int kTexPort = 1;
 
 /// Lane work stages of a hit lane (which record it waits for).
-enum class Stage : uint8_t { Records, Material, MaterialDone, Header, Texels, Ready };
+enum class Stage : uint8_t { Instance, Records, Material, MaterialDone, Header, Texels, Ready };
 
 }  // namespace
 
@@ -90,7 +90,8 @@ struct ShadingUnit::Impl {
         Hit hit;
         Stage stage = Stage::Records;
         uint32_t pending = 0;  ///< fetches of the current stage not complete
-        uint32_t f_vert = 0, f_shade = 0, f_mat = 0, f_hdr = 0;
+        uint32_t f_vert = 0, f_shade = 0, f_mat = 0, f_hdr = 0, f_inst = 0;
+        InstanceRecord inst{};  ///< two-level: the hit's instance
         TriangleRecord vert{};
         ShadingRecord sh{};
         MaterialRecord mat{};
@@ -280,13 +281,25 @@ struct ShadingUnit::Impl {
         f.bytes.assign(size, 0);
         f.waiters.push_back(lane);
         const uint32_t line = port == kShadePort ? cfg.shading_line_bytes : cfg.texture_line_bytes;
-        rtl::LineAccess pieces[8];
-        const int n = rtl::splitIntoLineAccesses(addr, size, line, pieces, 8);
+        rtl::LineAccess pieces[12];  // a 144-byte instance record on 16-byte lines: 10
+        const int n = rtl::splitIntoLineAccesses(addr, size, line, pieces, 12);
         f.pieces_left = uint32_t(n);
         for (int k = 0; k < n; ++k) issue[size_t(port)].push_back({id, pieces[k]});
         job.dedupe[key] = id;
         wait = true;
         return id;
+    }
+
+    /// Ask for the vertex and shading records `index` of a hit lane (stage Records).
+    void needRecords(uint32_t job_id, Job& job, uint8_t lane, uint32_t index) {
+        LaneWork& w = job.lanes[lane];
+        bool wait_v = false, wait_s = false;
+        w.stage = Stage::Records;
+        w.f_vert = need(job_id, job, kShadePort, vertexRecordAddr(frame, index),
+                        kVertexRecordBytes, lane, wait_v);
+        w.f_shade = need(job_id, job, kShadePort, shadingRecordAddr(frame, index),
+                         kShadingRecordBytes, lane, wait_s);
+        w.pending = (wait_v ? 1 : 0) + (wait_s ? 1 : 0);
     }
 
     /// Run the lane's stages as far as its data allows.
@@ -296,9 +309,15 @@ struct ShadingUnit::Impl {
         while (w.pending == 0 && w.stage != Stage::Ready) {
             bool wait = false;
             switch (w.stage) {
+                case Stage::Instance: {
+                    w.inst = decodeRecord<InstanceRecord>(fetches.at(w.f_inst).bytes.data());
+                    needRecords(job_id, job, lane, instancedRecordIndex(w.inst, w.hit.prim));
+                    break;
+                }
                 case Stage::Records: {
                     w.vert = decodeRecord<TriangleRecord>(fetches.at(w.f_vert).bytes.data());
                     w.sh = decodeRecord<ShadingRecord>(fetches.at(w.f_shade).bytes.data());
+                    if (frame.two_level) recordsToWorld(w.inst, w.vert, w.sh);
                     if (readsMaterial(frame, w.sh)) {
                         w.stage = Stage::Material;
                         w.f_mat =
@@ -404,12 +423,16 @@ struct ShadingUnit::Impl {
                 LaneWork& w = job.lanes[lane];
                 w.node = rec.node[lane];
                 w.hit = r.hits[lane];
-                bool wait_v = false, wait_s = false;
-                w.f_vert = need(job_id, job, kShadePort, vertexRecordAddr(frame, w.hit.prim),
-                                kVertexRecordBytes, lane, wait_v);
-                w.f_shade = need(job_id, job, kShadePort, shadingRecordAddr(frame, w.hit.prim),
-                                 kShadingRecordBytes, lane, wait_s);
-                w.pending = (wait_v ? 1 : 0) + (wait_s ? 1 : 0);
+                if (frame.two_level) {  // the instance record first: it locates the records
+                    bool wait = false;
+                    w.stage = Stage::Instance;
+                    w.f_inst = need(job_id, job, kShadePort,
+                                    instanceRecordAddr(frame, r.instance[lane]),
+                                    kInstanceRecordBytes, lane, wait);
+                    w.pending = wait ? 1 : 0;
+                } else {
+                    needRecords(job_id, job, lane, w.hit.prim);
+                }
             }
         }
         for (uint64_t m = r.lane_mask & ~hits; m; m &= m - 1) {

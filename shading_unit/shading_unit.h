@@ -30,7 +30,11 @@
 // a diffuse texture index < texture_count it then reads the texture header (16 B) and, once
 // that is back, the (up to 4) texels sampleBilinear reads, from the texture port. Every
 // record is split at the port's line size, one request per piece; identical records of one
-// packet are read once. Pixels are written per tile row (its pixels contiguous), RGBA32F
+// packet are read once. Two-level scenes (frame.two_level): a hit lane first reads its
+// instance's 144-byte record (instances_base + 144 * PacketResult::instance), and once it is
+// back the vertex and shading records of index record_base + (prim - first_triangle), which
+// it takes to world space (recordsToWorld, the golden model's InstancedTree::worldTriangle)
+// before shading. Pixels are written per tile row (its pixels contiguous), RGBA32F
 // (r, g, b, 1), split at framebuffer_write_bytes boundaries; a pixel counts when all the
 // writes of its tile row are acknowledged.
 //

@@ -89,6 +89,11 @@ struct ShadingFrame {
     uint64_t textures_base = 0;     ///< "textures": 16-byte TextureRecord headers, then texels
     uint32_t texture_count = 0;     ///< textures in the section
     uint64_t framebuffer_base = 0;  ///< "framebuffer": RGBA32F, row-major, y = 0 the top row
+    /// Two-level image: hits carry their instance (PacketResult::instance); a hit lane reads
+    /// the 144-byte instance record at instances_base + 144 * instance first, then its
+    /// object's records at record_base + (prim - first_triangle), taken to world space.
+    bool two_level = false;
+    uint64_t instances_base = 0;    ///< "instances" (two_level)
 
     /// This unit renders the tiles at walk positions k with k % pipelines == pipeline, in tile
     /// order (the walk: every tile in tile_order, or sample_positions when it is not empty).

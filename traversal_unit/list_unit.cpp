@@ -75,6 +75,8 @@ void ListUnit::emit() {
         j.thread = s.leaf.thread;
         j.lane_mask = s.leaf.lane_mask;
         j.tag = s.leaf.tag;
+        j.record_base = s.leaf.record_base;
+        j.id_base = s.leaf.id_base;
         std::memcpy(&j.tri_id, s.bytes.data() + 4 * size_t(s.emitted), 4);
         job_out->push(j);
         ++pushed;

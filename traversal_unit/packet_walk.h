@@ -87,10 +87,11 @@ struct PacketWalk {
     const PacketCell& at() const { return cells_[at_]; }
 
     /// Load `packet`, every lane of `packet.lane_mask` inside the lanes of the unit. Returns
-    /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at().node = 0
-    /// (the root), at().mask = active = the lanes that enter the root cell.
-    uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds) {
-        return beginWith(packet, [&](size_t l, const Ray& r) {
+    /// the traceable lanes (isTraceable; the TU writes them to its ray buffer). at().node =
+    /// root (0, or an object's root node in a two-level image), at().mask = active = the lanes
+    /// that enter the root cell.
+    uint64_t begin(const rtl::RayPacket& packet, const Aabb& root_bounds, uint32_t root = 0) {
+        return beginWith(packet, root, [&](size_t l, const Ray& r) {
             ray[l] = makeTraversalRay(r, root_bounds);
             lanes_.set(l, ray[l]);
             return clipRayToBox(ray[l], root_bounds, at().tnear[l], at().tfar[l]);
@@ -101,7 +102,7 @@ struct PacketWalk {
     /// clipped in the format. The t values are kept as floats, exactly (floatHoldsFormat).
     uint64_t beginInFormat(const rtl::RayPacket& packet, const Aabb& root_bounds,
                            FormatLanes& f) {
-        return beginWith(packet, [&](size_t l, const Ray& r) {
+        return beginWith(packet, 0, [&](size_t l, const Ray& r) {
             f.ray[l] = makeFormatTraversalRay(r, root_bounds, f.precision);
             double tnear = 0.0, tfar = 0.0;
             const bool enters = clipRayToBox(f.ray[l], root_bounds, tnear, tfar);
@@ -272,10 +273,10 @@ struct PacketWalk {
     /// begin's rules with the lane preparation `prepare(lane, ray) -> enters the root cell`
     /// (which also writes at().tnear / at().tfar of the lane).
     template <class Prepare>
-    uint64_t beginWith(const rtl::RayPacket& packet, Prepare&& prepare) {
+    uint64_t beginWith(const rtl::RayPacket& packet, uint32_t root, Prepare&& prepare) {
         any_hit = packet.kind == rtl::RayKind::Shadow;
         active = 0;
-        at().node = 0;
+        at().node = root;
         for (Hit& hh : best) hh = Hit{};
         lane_mask = packet.lane_mask;
         uint64_t traceable = 0;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "datapath/chip_formats.h"
+#include "rtl_model/params.h"
 #include "rtl_model/stats.h"
 
 namespace rtsim::tu {
@@ -16,12 +17,6 @@ int lowestLane(uint64_t m) {
     return __builtin_ctzll(m);
 }
 
-/// The configuration after validate() (its cross-key and builder-copied fields; each key's own
-/// range is the registry's), so that members built from it see valid values.
-const TraversalUnitConfig& checked(const TraversalUnitConfig& cfg, const std::string& prefix) {
-    cfg.validate(prefix);
-    return cfg;
-}
 
 }  // namespace
 
@@ -29,11 +24,17 @@ TraversalUnit::TraversalUnit(sc_core::sc_module_name name, const TraversalUnitCo
                              rtl::RayBuffer& rays)
     : sc_core::sc_module(name),
       clk("clk"),
-      cfg_(checked(cfg, std::string(basename()))),
+      cfg_(rtl::validated(cfg, std::string(basename()))),
       rays_(rays),
       threads_(cfg_.threads),
       precision_(chipTraversalPrecision(cfg_.format, cfg_.intersection_format)),
       stack_(std::string(basename()), cfg_.threads, cfg_.stack_depth) {
+    if (cfg_.two_level) {
+        if (precision_)
+            throw std::invalid_argument(std::string(this->name()) +
+                                        ": two-level scenes are traversed in float only");
+        levels_.resize(cfg_.threads);
+    }
     if (precision_) {
         format_lanes_.resize(cfg_.threads);
         for (FormatLanes& f : format_lanes_) f.precision = *precision_;
@@ -69,7 +70,8 @@ bool TraversalUnit::idle() const {
 }
 
 void TraversalUnit::tick() {
-    if (!packet_in || !result_out || !leaf_out || !hit_in || !node_req_out || !node_resp_in)
+    if (!packet_in || !result_out || !leaf_out || !hit_in || !node_req_out || !node_resp_in ||
+        (cfg_.two_level && (!transform_out || !transform_in)))
         throw std::logic_error(std::string(name()) + ": channels not bound");
     ++stats_.cycles;
     busy_ = false;
@@ -77,6 +79,7 @@ void TraversalUnit::tick() {
     output_blocked_ = false;
     takeNodeResponses();
     takeResults();
+    if (cfg_.two_level) takeTransformResults();
     startStep();
     doActions();
     output();
@@ -93,7 +96,7 @@ void TraversalUnit::takeNodeResponses() {
             throw std::logic_error(std::string(name()) + ": node response with unknown tag " +
                                    std::to_string(r.tag));
         Thread& th = threads_[r.tag];
-        if (r.write || r.size != 8 || r.addr != cfg_.nodes_base + 8 * uint64_t(th.walk.at().node))
+        if (r.write || r.size != 8 || r.addr != nodeAddr(int(r.tag), walkOf(int(r.tag)).at().node))
             throw std::logic_error(std::string(name()) + ": node response does not match");
         th.node_data = decodeKdNode(r.data.data());
         th.state = State::WaitStep;
@@ -113,7 +116,7 @@ void TraversalUnit::takeResults() {
         Thread& th = threads_[r.thread];
         ++stats_.intersection_results;
         ++progress_;
-        th.walk.takeResult(r.hit_mask, r.candidates);
+        walkOf(int(r.thread)).takeResult(r.hit_mask, r.candidates);
         if (--th.pending == 0) {
             th.state = State::PopDue;
             th.action_cycle = cycle_ + 1;
@@ -139,21 +142,38 @@ void TraversalUnit::step(int t) {
     th.state = State::Stepping;
     th.action_cycle = cycle_ + stepToAction(cfg_);
     next_action_ = std::min(next_action_, th.action_cycle);
+    if (cfg_.two_level && !levels_[size_t(t)].in_object) {  // the top-level tree
+        if (n.isLeaf()) {
+            const bool empty = n.triangleCount() == 0;
+            ++(empty ? stats_.top_level_empty_leaves : stats_.top_level_leaves);
+            th.action = empty ? Action::Pop : Action::Instances;
+            return;
+        }
+        ++stats_.top_level_steps;
+        const PacketStep s = th.walk.step(n);
+        if (s.push) {
+            stack_.push(unsigned(t), s.deferred);
+            syncStackStats();
+        }
+        th.action = s.descend ? Action::NodeRequest : Action::Pop;
+        return;
+    }
+    PacketWalk& walk = walkOf(t);
     if (n.isLeaf()) {
         if (n.triangleCount() == 0) {
             ++stats_.empty_leaves_visited;
             th.action = Action::Pop;
         } else {
             ++stats_.leaves_visited;
-            stats_.lane_leaf_visits += uint64_t(rtl::laneCount(th.walk.at().mask));
+            stats_.lane_leaf_visits += uint64_t(rtl::laneCount(walk.at().mask));
             th.action = Action::LeafRequest;
         }
         return;
     }
     ++stats_.traversal_steps;
-    stats_.lane_steps += uint64_t(rtl::laneCount(th.walk.at().mask));
+    stats_.lane_steps += uint64_t(rtl::laneCount(walk.at().mask));
     const PacketStep s =
-        precision_ ? th.walk.stepInFormat(n, format_lanes_[size_t(t)]) : th.walk.step(n);
+        precision_ ? walk.stepInFormat(n, format_lanes_[size_t(t)]) : walk.step(n);
     if (s.push) {
         stack_.push(unsigned(t), s.deferred);
         syncStackStats();
@@ -184,12 +204,25 @@ void TraversalUnit::doActions() {
                     q.thread = uint16_t(t);
                     q.first = th.node_data.firstTriangle();
                     q.count = th.node_data.triangleCount();
-                    q.lane_mask = th.walk.at().mask;
+                    q.lane_mask = walkOf(t).at().mask;
                     q.tag = uint32_t(t);
+                    if (cfg_.two_level) {
+                        q.record_base = levels_[i].record_base;
+                        q.id_base = levels_[i].id_base;
+                    }
                     leaf_queue_.push_back(q);
                     th.state = State::WaitLeaf;
                     th.pending = q.count;
                     th.leaf_mask = q.lane_mask;
+                    break;
+                }
+                case Action::Instances: {
+                    Level& lv = levels_[i];
+                    lv.leaf_first = th.node_data.firstTriangle();
+                    lv.leaf_count = th.node_data.triangleCount();
+                    lv.leaf_next = 0;
+                    lv.leaf_lanes = th.walk.at().mask;
+                    enterNextInstance(t);
                     break;
                 }
             }
@@ -201,9 +234,10 @@ void TraversalUnit::doActions() {
 }
 
 void TraversalUnit::pop(int t) {
-    Thread& th = threads_[size_t(t)];
     const unsigned ut = unsigned(t);
-    const bool next = th.walk.pop([&] { return !stack_.empty(ut); },
+    const bool in_object = !levels_.empty() && levels_[size_t(t)].in_object;
+    const unsigned base = in_object ? levels_[size_t(t)].stack_base : 0;
+    const bool next = walkOf(t).pop([&] { return stack_.size(ut) > base; },
                                   [&] {
                                       const StackEntry e = stack_.pop(ut);
                                       syncStackStats();
@@ -213,8 +247,86 @@ void TraversalUnit::pop(int t) {
                                   precision_ ? &format_lanes_[size_t(t)] : nullptr);
     if (next)
         requestNode(t);
+    else if (in_object)
+        leaveObject(t);
     else
         finish(t);
+}
+
+void TraversalUnit::enterNextInstance(int t) {
+    Thread& th = threads_[size_t(t)];
+    Level& lv = levels_[size_t(t)];
+    const uint64_t lanes = lv.leaf_lanes & th.walk.active;  // any-hit: occluded lanes stay out
+    if (lv.leaf_next == lv.leaf_count || lanes == 0) {
+        pop(t);  // the top-level walk goes on
+        return;
+    }
+    rtl::TransformJob job;
+    job.thread = uint16_t(t);
+    job.list_index = lv.leaf_first + lv.leaf_next++;
+    job.lane_mask = lanes;
+    for (uint64_t m = lanes; m; m &= m - 1) {
+        const size_t l = size_t(lowestLane(m));
+        job.rays[l] = lv.world[l];
+    }
+    transform_queue_.push_back(job);
+    th.state = State::WaitTransform;
+    ++stats_.instance_visits;
+    stats_.lane_instance_visits += rtl::laneCount(lanes);
+}
+
+void TraversalUnit::takeTransformResults() {
+    while (transform_in->canPop()) {
+        const rtl::TransformResult& r = transform_in->front();
+        if (r.thread >= threads_.size() || threads_[r.thread].state != State::WaitTransform)
+            throw std::logic_error(std::string(name()) + ": transform result for thread " +
+                                   std::to_string(r.thread) + " that waits for none");
+        const int t = int(r.thread);
+        Thread& th = threads_[size_t(t)];
+        Level& lv = levels_[size_t(t)];
+        rtl::RayPacket p;
+        p.id = th.packet_id;
+        p.kind = th.kind;
+        for (uint64_t m = r.lane_mask; m; m &= m - 1) {
+            const size_t l = size_t(lowestLane(m));
+            p.rays[l] = r.rays[l];
+            if (isTraceable(r.rays[l])) p.lane_mask |= uint64_t(1) << l;
+        }
+        const Aabb bounds{r.record.bounds_lo, r.record.bounds_hi};
+        const uint64_t traceable = lv.object.begin(p, bounds, r.record.root_node);
+        lv.object.best = th.walk.best;  // the lanes' best hits so far bound the object walk
+        for (uint64_t m = traceable; m; m &= m - 1) {
+            const int l = lowestLane(m);
+            rays_.write(t, l, p.rays[size_t(l)]);
+        }
+        lv.in_object = true;
+        lv.stack_base = stack_.size(unsigned(t));
+        lv.instance = r.instance;
+        lv.record_base = r.record.record_base;
+        lv.id_base = r.record.first_triangle;
+        transform_in->pop();
+        ++progress_;
+        if (lv.object.active)
+            requestNode(t);
+        else
+            leaveObject(t);  // no lane enters the object's root cell
+    }
+}
+
+void TraversalUnit::leaveObject(int t) {
+    Thread& th = threads_[size_t(t)];
+    Level& lv = levels_[size_t(t)];
+    const PacketWalk& obj = lv.object;
+    for (uint64_t m = obj.lane_mask; m; m &= m - 1) {
+        const size_t l = size_t(lowestLane(m));
+        if (obj.best[l].prim == th.walk.best[l].prim) continue;  // no hit in this instance
+        th.walk.best[l] = obj.best[l];
+        lv.hit_instance[l] = lv.instance;
+        if (th.walk.any_hit) th.walk.active &= ~(uint64_t(1) << l);
+    }
+    stack_.truncate(unsigned(t), lv.stack_base);  // an occluded packet's entries are dropped
+    lv.in_object = false;
+    enterNextInstance(t);
 }
 
 void TraversalUnit::finish(int t) {
@@ -240,7 +352,8 @@ void TraversalUnit::output() {
         return;
     }
     Thread& th = threads_[size_t(best)];
-    const rtl::PacketResult r = th.walk.result(th.packet_id, th.kind);
+    rtl::PacketResult r = th.walk.result(th.packet_id, th.kind);
+    if (cfg_.two_level) r.instance = levels_[size_t(best)].hit_instance;
     result_out->push(r);
     ++stats_.results;
     busy_ = true;
@@ -279,6 +392,15 @@ void TraversalUnit::accept() {
         const int l = lowestLane(m);
         rays_.write(t, l, p.rays[size_t(l)]);
     }
+    if (cfg_.two_level) {
+        Level& lv = levels_[size_t(t)];
+        lv.in_object = false;
+        for (uint64_t m = traceable; m; m &= m - 1) {
+            const size_t l = size_t(lowestLane(m));
+            lv.world[l] = p.rays[l];
+            lv.hit_instance[l] = 0;
+        }
+    }
     packet_in->pop();
     ++stats_.packets;
     stats_.rays += uint64_t(rtl::laneCount(th.walk.lane_mask));
@@ -304,7 +426,7 @@ void TraversalUnit::sendRequests() {
         const int t = node_queue_.front();
         node_queue_.pop_front();
         rtl::MemRequest q;
-        q.addr = cfg_.nodes_base + 8 * uint64_t(threads_[size_t(t)].walk.at().node);
+        q.addr = nodeAddr(t, walkOf(t).at().node);
         q.size = 8;
         q.tag = uint32_t(t);
         node_req_out->push(q);
@@ -318,6 +440,14 @@ void TraversalUnit::sendRequests() {
         }
         leaf_out->push(leaf_queue_.front());
         leaf_queue_.pop_front();
+    }
+    while (!transform_queue_.empty()) {
+        if (!transform_out->canPush()) {
+            waited = true;
+            break;
+        }
+        transform_out->push(transform_queue_.front());
+        transform_queue_.pop_front();
     }
     if (waited) ++stats_.request_full_cycles;
 }
@@ -363,14 +493,20 @@ std::string TraversalUnit::describe() const {
         if (th.state == State::Free) continue;
         std::string line = "thread " + std::to_string(i) + " packet " +
                            std::to_string(th.packet_id) + " (" + rtl::rayKindName(th.kind) + ", " +
-                           std::to_string(rtl::laneCount(th.walk.at().mask)) + " lanes at node " +
-                           std::to_string(th.walk.at().node) + ", stack " +
+                           std::to_string(rtl::laneCount(walkOf(int(i)).at().mask)) +
+                           " lanes at node " + std::to_string(walkOf(int(i)).at().node) +
+                           (cfg_.two_level ? (levels_[i].in_object
+                                                  ? " of instance " +
+                                                        std::to_string(levels_[i].instance)
+                                                  : std::string(" of the top level"))
+                                           : std::string()) +
+                           ", stack " +
                            std::to_string(stack_.size(unsigned(i))) + "): ";
         const bool queued =
             std::find(node_queue_.begin(), node_queue_.end(), int(i)) != node_queue_.end();
         switch (th.state) {
             case State::WaitNode:
-                line += "waiting node " + std::to_string(th.walk.at().node) +
+                line += "waiting node " + std::to_string(walkOf(int(i)).at().node) +
                         (queued ? " (request not sent: node_req_out full)" : "");
                 break;
             case State::WaitStep:
@@ -385,6 +521,9 @@ std::string TraversalUnit::describe() const {
             case State::PopDue:
                 line += "leaf done, stack pop due";
                 break;
+            case State::WaitTransform:
+                line += "waiting for the transformation unit";
+                break;
             case State::Done:
                 line += "result waiting for output";
                 break;
@@ -397,7 +536,7 @@ std::string TraversalUnit::describe() const {
 }
 
 void TraversalUnit::registerStats(rtl::StatsRegistry& reg, const std::string& prefix) const {
-    registerTraversalUnitStats(reg, prefix, stats_, cfg_.lanes);
+    registerTraversalUnitStats(reg, prefix, stats_, cfg_.lanes, cfg_.two_level);
 }
 
 }  // namespace rtsim::tu

@@ -30,6 +30,19 @@
 //    estimate, not simulated). A coarse format visits many more cells (no work cap here).
 //  Every lane therefore tests a superset of the triangles the golden model's single-ray
 //  traversal tests, and its hit (min over (t, id)) is the same.
+//  - Two-level scenes (cfg.two_level; traversal_unit_config.h): the packet walks the
+//    top-level tree with its world rays (the same steps, early termination and pops). At a
+//    non-empty top-level leaf it enters the leaf's instances one after another, in list
+//    order: for each, a TransformJob (the list entry, the lanes at the leaf that are still
+//    active, their world rays) goes to the transformation unit, and its TransformResult's
+//    object-space rays are written to the RayBuffer and begin an object walk (the same walk
+//    from the instance's root node, clipped to the object's root cell, with the lanes' best
+//    hits so far) whose leaves go to the list unit with the instance's record base and first
+//    triangle id. When the object walk's stack (above the entries of the top level) is empty,
+//    or every lane is occluded, the lanes' best hits return to the top-level walk, and the
+//    hit instance is noted per lane (PacketResult::instance); then the next instance, or the
+//    top-level pop. The golden model's two-level tracer visits the same instances per ray
+//    (golden/tracer_instances.cpp), so the hits are the same.
 //
 // Timing (cycles are rising clock edges counted alike by every module; channels are
 // registered, rtl_model/channel.h: an item pushed at cycle c is visible from c + 1):
@@ -60,6 +73,13 @@
 //  - Result: a packet finished at cycle F is pushed to result_out at F + 1 (visible at
 //    F + 2), or later while result_out is full (its thread stays held meanwhile; one result
 //    per cycle, oldest finished first). Its thread and RayBuffer lanes are free from the push.
+//  - Instances (two-level): the leaf's action pushes the first instance's TransformJob to
+//    transform_out (queued while it is full, like node requests); every TransformResult
+//    visible on transform_in is taken in the cycle it becomes visible, and in that cycle the
+//    object walk's root node request is pushed (or, if no lane enters the object, the next
+//    instance's job or the top-level pop follows at once). The object walk's last pop leaves
+//    the object in its cycle: the next instance's job is pushed, or the top-level pop runs, in
+//    that same cycle.
 //  So a single-lane packet accepted at a into an idle unit whose node memory answers a
 //  request pushed at c at c + 1 + L visits its n-th node's request at a + (n - 1)(L +
 //  step_latency) as long as it meets only inner nodes and empty leaves, and a packet whose
@@ -75,8 +95,12 @@
 // finished packet waits for result_out; stall_memory = not busy, threads held, waiting on
 // node responses or intersection results; idle = no thread held; slots_full = a packet
 // waits and every thread is held; request_full = a node or leaf request waited for room).
+// Two-level scenes add (registered only then) top-level steps, leaves (non-empty) and empty
+// leaves, transform jobs (packet instance visits) and lane instance visits; the other
+// counters are the objects' walks.
 // Invariants: node_requests = traversal_steps + leaves_visited + empty_leaves_visited (every
-// node fetched is stepped once); lane_steps <= traversal_steps * lanes; leaves_visited =
+// node fetched is stepped once; two-level: + top_level_steps + top_level_leaves +
+// top_level_empty_leaves); lane_steps <= traversal_steps * lanes; leaves_visited =
 // the leaf requests sent; intersection_results = the sum of the counts of the leaves sent;
 // stack_pops <= stack_pushes (any-hit packets may finish with entries left, cleared).
 #pragma once
@@ -142,10 +166,20 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
     TraversalUnit(sc_core::sc_module_name name, const TraversalUnitConfig& cfg,
                   rtl::RayBuffer& rays);
 
+    /// Two-level scenes: the channels to and from the transformation unit (cfg.two_level).
+    rtl::Channel<rtl::TransformJob>* transform_out = nullptr;
+    rtl::Channel<rtl::TransformResult>* transform_in = nullptr;
+
     /// Bind the six channels.
     void bind(rtl::Channel<rtl::RayPacket>& packets, rtl::Channel<rtl::PacketResult>& results,
               rtl::Channel<rtl::LeafRequest>& leaves, rtl::Channel<rtl::IntersectionResult>& hits,
               rtl::Channel<rtl::MemRequest>& node_req, rtl::Channel<rtl::MemResponse>& node_resp);
+    /// Bind the transformation unit's channels (two-level scenes).
+    void bindTransformation(rtl::Channel<rtl::TransformJob>& jobs,
+                            rtl::Channel<rtl::TransformResult>& results) {
+        transform_out = &jobs;
+        transform_in = &results;
+    }
 
     const TraversalUnitConfig& config() const { return cfg_; }
     const TraversalUnitStats& stats() const { return stats_; }
@@ -174,10 +208,11 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
         WaitStep,  ///< node taken, waiting for the step datapath
         Stepping,  ///< in the step datapath; `action` issues at action_cycle
         WaitLeaf,  ///< leaf request queued or sent; `pending` results outstanding
+        WaitTransform,  ///< two-level: transform job queued or sent, result not yet taken
         PopDue,    ///< all leaf results taken; the stack pop issues at action_cycle
         Done,      ///< result ready from action_cycle + 1, waiting for result_out
     };
-    enum class Action : uint8_t { NodeRequest, LeafRequest, Pop };
+    enum class Action : uint8_t { NodeRequest, LeafRequest, Pop, Instances };
     /// One packet slot.
     struct Thread {
         State state = State::Free;
@@ -189,8 +224,35 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
         KdNode node_data;        ///< the current node, once taken
         uint32_t pending = 0;    ///< WaitLeaf: results still to take
         uint64_t leaf_mask = 0;  ///< WaitLeaf: lanes of the leaf request
-        PacketWalk walk;         ///< the packet's function state (lanes, cell, hits)
+        PacketWalk walk;         ///< the packet's function state (lanes, cell, hits); two-level:
+                                 ///< the top-level walk
     };
+    /// A thread's state for the level change of a two-level scene (held per thread only when
+    /// cfg.two_level).
+    struct Level {
+        bool in_object = false;   ///< the object walk is the current one
+        PacketWalk object;        ///< the walk in the current instance's object
+        uint32_t leaf_first = 0;  ///< the top-level leaf's first list entry
+        uint32_t leaf_count = 0;  ///< its instances
+        uint32_t leaf_next = 0;   ///< the next of them to enter
+        uint64_t leaf_lanes = 0;  ///< the lanes at the leaf
+        unsigned stack_base = 0;  ///< the stack's size when the object was entered
+        uint32_t instance = 0;    ///< the instance entered
+        uint32_t record_base = 0, id_base = 0;  ///< its record base and first triangle id
+        std::array<Ray, rtl::kMaxPacketLanes> world{};        ///< per lane: the world ray
+        std::array<uint32_t, rtl::kMaxPacketLanes> hit_instance{};  ///< per lane: the hit's
+    };
+    /// The walk thread t steps now: its object walk inside an instance, else its walk.
+    PacketWalk& walkOf(int t) {
+        return levels_.empty() || !levels_[size_t(t)].in_object ? threads_[size_t(t)].walk
+                                                                : levels_[size_t(t)].object;
+    }
+    const PacketWalk& walkOf(int t) const { return const_cast<TraversalUnit*>(this)->walkOf(t); }
+    /// The byte address of node `node` of the tree thread t walks now.
+    uint64_t nodeAddr(int t, uint32_t node) const {
+        const bool top = cfg_.two_level && !levels_[size_t(t)].in_object;
+        return (top ? cfg_.top_nodes_base : cfg_.nodes_base) + 8 * uint64_t(node);
+    }
 
     void tick();
     void takeNodeResponses();
@@ -206,6 +268,9 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
     void account();
     void requestNode(int t);
     void syncStackStats();
+    void takeTransformResults();
+    void enterNextInstance(int t);
+    void leaveObject(int t);
 
     TraversalUnitConfig cfg_;
     rtl::RayBuffer& rays_;
@@ -223,6 +288,8 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
     std::deque<int> step_queue_;               ///< threads waiting for the step datapath
     std::deque<int> node_queue_;               ///< threads whose node request waits to be sent
     std::deque<rtl::LeafRequest> leaf_queue_;  ///< leaf requests waiting to be sent
+    std::vector<Level> levels_;                ///< per thread, two-level scenes only
+    std::deque<rtl::TransformJob> transform_queue_;  ///< transform jobs waiting to be sent
     uint64_t step_busy_until_ = 0;             ///< a step is in the datapath while cycle_ < this
     bool busy_ = false;            ///< this cycle: a step started or a result was pushed
     bool acted_ = false;           ///< this cycle: a step started or a thread's action ran

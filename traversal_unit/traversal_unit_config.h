@@ -40,6 +40,12 @@ struct TraversalUnitConfig {
     /// The kd-tree's root cell, held in a register like the camera. Not a parameter: the
     /// builder copies MemoryImage::kd_bounds.
     Aabb root_bounds;
+    /// Two-level scene (not a key: the builder sets it for a two-level memory image): the
+    /// walk starts in the top-level tree at top_nodes_base (root cell root_bounds), whose
+    /// leaves list instances entered through the transformation unit; objects' nodes lie at
+    /// nodes_base.
+    bool two_level = false;
+    uint64_t top_nodes_base = 0;  ///< "top_nodes" section (two_level)
     /// Number format of the per-lane traversal datapath (key traversal.format): "float", the
     /// chip's own float datapath, or a NumberFormat name a float holds exactly
     /// (datapath/chip_formats.h), computed by the golden model's format emulation with

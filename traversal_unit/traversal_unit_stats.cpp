@@ -4,7 +4,8 @@
 namespace rtsim::tu {
 
 void registerTraversalUnitStats(rtl::StatsRegistry& reg, const std::string& prefix,
-                                const TraversalUnitStats& s, uint32_t lanes) {
+                                const TraversalUnitStats& s, uint32_t lanes,
+                                bool two_level) {
     const std::string p = prefix + ".";
     rtl::registerActivity(reg, p, s,
                           "cycles in which the step datapath held a step or a result was pushed");
@@ -34,6 +35,18 @@ void registerTraversalUnitStats(rtl::StatsRegistry& reg, const std::string& pref
                    "deepest stack of any thread");
     reg.addCounter(p + "early_terminated_lanes", &s.early_terminated_lanes, "lanes",
                    "lane entries dropped at a pop because a hit lies before the cell");
+    if (two_level) {
+        reg.addCounter(p + "top_level_steps", &s.top_level_steps, "steps",
+                       "packet steps at inner nodes of the top-level tree");
+        reg.addCounter(p + "top_level_leaves", &s.top_level_leaves, "leaves",
+                       "packet visits of non-empty top-level leaves");
+        reg.addCounter(p + "top_level_empty_leaves", &s.top_level_empty_leaves, "leaves",
+                       "packet visits of empty top-level leaves");
+        reg.addCounter(p + "instance_visits", &s.instance_visits, "visits",
+                       "instances entered by a packet (one transform job each)");
+        reg.addCounter(p + "lane_instance_visits", &s.lane_instance_visits, "visits",
+                       "lanes summed over instance visits");
+    }
     reg.addFormula(
         p + "packet_occupancy",
         [&s, lanes]() {

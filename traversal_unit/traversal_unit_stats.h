@@ -30,6 +30,12 @@ struct TraversalUnitStats : rtl::UnitActivity {
     uint64_t stack_pops = 0;              ///< stack entries popped (skipped ones included)
     uint64_t max_stack_depth = 0;         ///< deepest stack of any thread, in entries
     uint64_t early_terminated_lanes = 0;  ///< lane entries dropped at a pop by the hit rule
+    // Two-level scenes only (registered with two_level):
+    uint64_t top_level_steps = 0;         ///< packet steps at inner top-level nodes
+    uint64_t top_level_leaves = 0;        ///< packet visits of non-empty top-level leaves
+    uint64_t top_level_empty_leaves = 0;  ///< packet visits of empty top-level leaves
+    uint64_t instance_visits = 0;         ///< transform jobs sent (packet enters an instance)
+    uint64_t lane_instance_visits = 0;    ///< lanes summed over them
 
     /// Add `o` (sums over packets or pipelines; max_stack_depth: the larger).
     TraversalUnitStats& operator+=(const TraversalUnitStats& o) {
@@ -48,6 +54,11 @@ struct TraversalUnitStats : rtl::UnitActivity {
         stack_pushes += o.stack_pushes;
         stack_pops += o.stack_pops;
         early_terminated_lanes += o.early_terminated_lanes;
+        top_level_steps += o.top_level_steps;
+        top_level_leaves += o.top_level_leaves;
+        top_level_empty_leaves += o.top_level_empty_leaves;
+        instance_visits += o.instance_visits;
+        lane_instance_visits += o.lane_instance_visits;
         if (o.max_stack_depth > max_stack_depth) max_stack_depth = o.max_stack_depth;
         return *this;
     }
@@ -56,7 +67,9 @@ struct TraversalUnitStats : rtl::UnitActivity {
 /// Register `s` under `prefix` (e.g. "pipeline0.tu"); the counters must outlive the
 /// registry's use. The activity counters (rtl::registerActivity) and the figures derived from
 /// them are clocked: a registration with rtl::Measured::Unclocked declares them unmeasured.
+/// `two_level`: the top-level and instance counters are registered too.
 void registerTraversalUnitStats(rtl::StatsRegistry& reg, const std::string& prefix,
-                                const TraversalUnitStats& s, uint32_t lanes);
+                                const TraversalUnitStats& s, uint32_t lanes,
+                                bool two_level = false);
 
 }  // namespace rtsim::tu

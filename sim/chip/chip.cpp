@@ -28,6 +28,7 @@
 #include "traces/mem_trace.h"
 #include "traces/time_series.h"
 #include "traces/vcd_trace.h"
+#include "transformation_unit/transformation_unit.h"
 #include "traversal_unit/list_unit.h"
 #include "traversal_unit/traversal_unit.h"
 
@@ -72,6 +73,14 @@ struct Pipeline {
     std::unique_ptr<tu::TraversalUnit> tu;
     std::unique_ptr<tu::ListUnit> lu;
     std::unique_ptr<iu::IntersectionUnit> iu;
+    // Two-level scenes only (null otherwise): the transformation unit, its channels to the
+    // TU, its port to the node cache (beside the TU's, through an arbiter) and, when shared,
+    // the issue stage it claims from the IU.
+    std::unique_ptr<xu::TransformationUnit> xu;
+    std::unique_ptr<rtl::Channel<rtl::TransformJob>> transform_jobs;
+    std::unique_ptr<rtl::Channel<rtl::TransformResult>> transform_results;
+    CachePort xu_port;
+    std::unique_ptr<rtl::SharedIssue> shared_issue;
 };
 
 /// Calls f on the unit that feeds pipeline `pl`'s traversal unit: its shading unit, or in a
@@ -89,7 +98,7 @@ const rtl::UnitActivity& frontActivity(const Pipeline& pl) {
 
 /// Chip-wide sums of per-pipeline counters (filled after the run).
 struct UnitTotals {
-    rtl::UnitActivity rgs, tu, lu, iu;
+    rtl::UnitActivity rgs, tu, lu, iu, xu;
 };
 
 /// The unit whose requests a cache of kind `k` serves ("tu", "lu", "iu", "rgs").
@@ -198,6 +207,9 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
         // sc_stop() ends every frame; its "simulation stopped by user" note is not news.
         sc_core::sc_report_handler::set_actions("/OSCI/SystemC", sc_core::SC_INFO,
                                                 sc_core::SC_DO_NOTHING);
+        two_level = image.twoLevel();
+        if (two_level && replaying())
+            throw std::invalid_argument("a replay runs on a flattened scene's image");
         kinds = {CacheKind::Node, CacheKind::List, CacheKind::Triangle};
         if (!replaying()) kinds.push_back(CacheKind::Shading);
         if (!replaying() && frame.textures) kinds.push_back(CacheKind::Texture);
@@ -210,6 +222,8 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     }
 
     bool replaying() const { return replay.trace != nullptr; }
+    /// The image is two-level (scene/memory_image.h): the transformation units are built.
+    bool two_level = false;
     bool built(CacheKind k) const {
         for (CacheKind b : kinds)
             if (b == k) return true;
@@ -220,9 +234,13 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     void buildPipeline(int p);
     void buildShadingUnit(int p);
     void buildTraversal(int p);
+    void buildTransformation(int p);
     /// The name of the unit in the shading unit's place: "rgs", or "source" in a replay.
     const char* frontUnit() const { return replaying() ? "source" : "rgs"; }
     void buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills);
+    /// Put cache `c` behind an arbiter of `ins` and a router back to `outs` (named from n).
+    void arbitrate(CacheInstance& c, const std::string& n, const std::vector<ReqChannel*>& ins,
+                   const std::vector<RespChannel*>& outs);
     bool allDone() const {
         for (const Pipeline& p : pipes)
             if (!withFront(p, [](const auto& u) { return u.done(); })) return false;
@@ -336,6 +354,13 @@ std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
         probes.push_back(unitStateProbe(pl.tu->name(), "tu", &pl.tu->stats()));
         probes.push_back(unitStateProbe(pl.lu->name(), "lu", &pl.lu->stats()));
         probes.push_back(unitStateProbe(pl.iu->name(), "iu", &pl.iu->stats()));
+        if (pl.xu) {  // two-level scenes
+            addChannelProbes(probes, *pl.transform_jobs, {"tu", "xu"});
+            addChannelProbes(probes, *pl.transform_results, {"xu", "tu"});
+            addChannelProbes(probes, *pl.xu_port.req, {"xu", "cache"});
+            addChannelProbes(probes, *pl.xu_port.resp, {"xu", "cache"});
+            probes.push_back(unitStateProbe(pl.xu->name(), "xu", &pl.xu->stats()));
+        }
     }
     for (CacheInstance& c : caches) {
         if (c.req) addChannelProbes(probes, *c.req, {"cache"});
@@ -496,12 +521,17 @@ void Chip::Impl::buildTraversal(int p) {
     tc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
     tc.nodes_base = image.section("nodes").base;
     tc.root_bounds = image.kd_bounds;
+    if (two_level) {
+        tc.two_level = true;
+        tc.top_nodes_base = image.section("top_nodes").base;
+    }
     tc.intersection_format = cfg.intersection.format;
     pl.tu = std::make_unique<tu::TraversalUnit>(nm("tu").c_str(), tc, *pl.rays);
     pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
                 *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);
     pl.tu->clk(no_clock);
     scheduler->add(*pl.tu, chip_domain, true);
+    if (two_level) buildTransformation(p);
 
     tu::ListUnitConfig lc = cfg.list;
     lc.line_bytes = cfg.cache(CacheKind::List).line_bytes;
@@ -520,6 +550,33 @@ void Chip::Impl::buildTraversal(int p) {
                 *pl.port[int(CacheKind::Triangle)].resp);
     pl.iu->clk(no_clock);
     scheduler->add(*pl.iu, chip_domain, true);
+    if (pl.shared_issue) pl.iu->shareIssue(pl.shared_issue.get());
+}
+
+void Chip::Impl::buildTransformation(int p) {
+    Pipeline& pl = pipes[size_t(p)];
+    const size_t depth = cfg.channel_depth;
+    const std::string n = "p" + std::to_string(p) + "_";
+    pl.transform_jobs =
+        std::make_unique<rtl::Channel<rtl::TransformJob>>((n + "transform_jobs").c_str(), depth);
+    pl.transform_results = std::make_unique<rtl::Channel<rtl::TransformResult>>(
+        (n + "transform_results").c_str(), depth);
+    pl.xu_port.req = std::make_unique<ReqChannel>((n + "xu_node_req").c_str(), depth);
+    pl.xu_port.resp = std::make_unique<RespChannel>((n + "xu_node_resp").c_str(), depth);
+    xu::TransformationUnitConfig xc = cfg.transformation;
+    xc.jobs_in_flight = cfg.traversal.threads;
+    xc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
+    xc.top_lists_base = image.section("top_lists").base;
+    const MemorySection& table = image.section("instances");
+    xc.instances_base = table.base;
+    xc.instance_count = uint32_t(table.size / sizeof(InstanceRecord));
+    if (xc.shared) pl.shared_issue = std::make_unique<rtl::SharedIssue>();
+    pl.xu = std::make_unique<xu::TransformationUnit>((n + "xu").c_str(), xc,
+                                                     pl.shared_issue.get());
+    pl.xu->bind(*pl.transform_jobs, *pl.transform_results, *pl.xu_port.req, *pl.xu_port.resp);
+    pl.xu->clk(no_clock);
+    scheduler->add(*pl.xu, chip_domain, true);
+    pl.tu->bindTransformation(*pl.transform_jobs, *pl.transform_results);
 }
 
 void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills) {
@@ -544,34 +601,56 @@ void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespC
     };
     caches.reserve(kinds.size() * pipes.size());
     for (CacheKind k : kinds) {
+        // The node cache of a two-level chip also serves the transformation units: the
+        // TU's and the XU's ports share it through an arbiter (the XU's after the TU's).
+        auto requesters = [&](Pipeline& pl, std::vector<ReqChannel*>& ins,
+                              std::vector<RespChannel*>& outs) {
+            ins.push_back(pl.port[int(k)].req.get());
+            outs.push_back(pl.port[int(k)].resp.get());
+            if (k == CacheKind::Node && pl.xu) {
+                ins.push_back(pl.xu_port.req.get());
+                outs.push_back(pl.xu_port.resp.get());
+            }
+        };
         if (cfg.cache_sharing == CacheSharing::PerPipeline) {
             for (size_t p = 0; p < pipes.size(); ++p) {
                 CacheInstance& c = make(k, int(p));
                 CachePort& port = pipes[p].port[int(k)];
-                c.cache->bind(*port.req, *port.resp, *c.miss, *c.fill);
+                if (k != CacheKind::Node || !pipes[p].xu) {
+                    c.cache->bind(*port.req, *port.resp, *c.miss, *c.fill);
+                    continue;
+                }
+                std::vector<ReqChannel*> ins;
+                std::vector<RespChannel*> outs;
+                requesters(pipes[p], ins, outs);
+                arbitrate(c, "p" + std::to_string(p) + "_node", ins, outs);
             }
             continue;
         }
         CacheInstance& c = make(k, -1);
         const std::string n = std::string("shared_") + cacheKindName(k);
-        c.req = std::make_unique<ReqChannel>((n + "_req").c_str(), depth);
-        c.resp = std::make_unique<RespChannel>((n + "_resp").c_str(), depth);
         std::vector<ReqChannel*> ins;
         std::vector<RespChannel*> outs;
-        for (Pipeline& pl : pipes) {
-            ins.push_back(pl.port[int(k)].req.get());
-            outs.push_back(pl.port[int(k)].resp.get());
-        }
-        c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
-            (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
-        c.arbiter->clk(no_clock);
-    scheduler->add(*c.arbiter, chip_domain);
-        c.router = std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(),
-                                                                          *c.resp, outs);
-        c.router->clk(no_clock);
-    scheduler->add(*c.router, chip_domain);
-        c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
+        for (Pipeline& pl : pipes) requesters(pl, ins, outs);
+        arbitrate(c, n, ins, outs);
     }
+}
+
+void Chip::Impl::arbitrate(CacheInstance& c, const std::string& n,
+                           const std::vector<ReqChannel*>& ins,
+                           const std::vector<RespChannel*>& outs) {
+    const size_t depth = cfg.channel_depth;
+    c.req = std::make_unique<ReqChannel>((n + "_req").c_str(), depth);
+    c.resp = std::make_unique<RespChannel>((n + "_resp").c_str(), depth);
+    c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
+        (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
+    c.arbiter->clk(no_clock);
+    scheduler->add(*c.arbiter, chip_domain);
+    c.router =
+        std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(), *c.resp, outs);
+    c.router->clk(no_clock);
+    scheduler->add(*c.router, chip_domain);
+    c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
 }
 
 void Chip::Impl::build() {
@@ -639,6 +718,14 @@ void Chip::Impl::build() {
                        std::to_string(pl.iu->stats().results) +
                        (pl.iu->idle() ? ", idle" : ", holding jobs");
             });
+    }
+    for (Pipeline& pl : pipes) {
+        if (!pl.xu) continue;
+        watchOf(*pl.xu);
+        const xu::TransformationUnit* x = pl.xu.get();
+        watchdog->addUnit(
+            std::string(x->name()), [x] { return x->stats().jobs + x->stats().results; },
+            [x] { return x->idle() ? std::string("idle") : x->describe(); });
     }
     for (CacheInstance& c : caches) {
         const mem::Cache* cache = c.cache.get();
@@ -708,6 +795,7 @@ void Chip::Impl::finishStats() {
         units.tu += pl.tu->stats();
         units.lu += pl.lu->stats();
         units.iu += pl.iu->stats();
+        if (pl.xu) units.xu += pl.xu->stats();
         withFront(pl, [this](const auto& u) {
             for (int k = 0; k < rtl::kRayKinds; ++k) {
                 rays_by_kind[size_t(k)] += u.stats().rays[size_t(k)];
@@ -792,6 +880,11 @@ std::vector<std::string> Chip::hardware() const {
                 std::to_string(m.cfg.shading.packet_rays) + " rays), LU, IU (" +
                 std::to_string(m.cfg.intersection.lanes) + " lanes, " +
                 triangleTestName(m.cfg.intersection.test) + ")");
+    const xu::TransformationUnitConfig& xc = m.cfg.transformation;
+    if (m.two_level)
+        h.push_back("transformation unit per pipeline (" + std::to_string(xc.lanes) +
+                    " rays/cycle, latency " + std::to_string(xc.latency) +
+                    (xc.shared ? ", sharing the IU's issue stage)" : ", own datapath)"));
     std::string caches;
     for (CacheKind k : m.kinds) caches += (caches.empty() ? "" : ", ") + std::string(cacheKindName(k));
     h.push_back("caches (" +
@@ -857,6 +950,7 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
         by["tu"] += s.edgesRunOf(*pl.tu);
         by["lu"] += s.edgesRunOf(*pl.lu);
         by["iu"] += s.edgesRunOf(*pl.iu);
+        if (pl.xu) by["xu"] += s.edgesRunOf(*pl.xu);
     }
     for (const CacheInstance& c : m.caches) {
         by["cache"] += s.edgesRunOf(*c.cache);
@@ -886,7 +980,9 @@ void Chip::registerStats(rtl::StatsRegistry& reg) {
             c.pipeline_caches[size_t(ci.pipeline)][size_t(ci.kind)] = &ci.cache->stats();
     for (const Pipeline& pl : m.pipes)
         c.pipelines.push_back({pl.rgs ? &pl.rgs->stats() : nullptr, &pl.tu->stats(),
-                               &pl.lu->stats(), &pl.iu->stats()});
+                               &pl.lu->stats(), &pl.iu->stats(),
+                               pl.xu ? &pl.xu->stats() : nullptr});
+    if (m.two_level) c.xu_activity = &m.units.xu;
     c.front_stats = [&m](rtl::StatsRegistry& r, uint32_t p, const std::string& prefix) {
         m.pipes[p].source->registerStats(r, prefix);
     };

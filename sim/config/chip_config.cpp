@@ -33,6 +33,7 @@ void ChipConfig::declare(rtl::ParamRegistry& reg) {
     tu::TraversalUnitConfig::declareParams(reg, "traversal", traversal);
     tu::ListUnitConfig::declareParams(reg, "list", list);
     iu::IntersectionUnitConfig::declareParams(reg, "intersection", intersection);
+    xu::TransformationUnitConfig::declareParams(reg, "transformation", transformation);
     reg.addEnum<CacheSharing>(
         "caches.sharing", cache_sharing, def.cache_sharing,
         {{"per_pipeline", CacheSharing::PerPipeline}, {"shared", CacheSharing::Shared}},

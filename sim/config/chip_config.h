@@ -18,6 +18,7 @@
 #include "memory/memory_interface.h"
 #include "rtl_model/params.h"
 #include "shading_unit/shading_unit_config.h"
+#include "transformation_unit/transformation_unit_config.h"
 #include "traversal_unit/list_unit_config.h"
 #include "traversal_unit/traversal_unit_config.h"
 
@@ -48,6 +49,8 @@ struct ChipConfig {
     tu::TraversalUnitConfig traversal;           ///< "traversal.*"
     tu::ListUnitConfig list;                     ///< "list.*"
     iu::IntersectionUnitConfig intersection;     ///< "intersection.*"
+    /// "transformation.*": the transformation unit, built only for two-level scenes.
+    xu::TransformationUnitConfig transformation;
     mem::CacheConfig caches[kCacheKinds];        ///< "caches.<kind>.*"
     CacheSharing cache_sharing = CacheSharing::PerPipeline;  ///< "caches.sharing"
     mem::MemoryInterfaceConfig memory_interface;  ///< "memory_interface.*"

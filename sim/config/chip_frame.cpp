@@ -32,6 +32,10 @@ rgs::ShadingFrame makeShadingFrame(const Scene& scene, const Camera& camera,
     f.textures_base = image.section("textures").base;
     f.texture_count = uint32_t(scene.textures.size());
     f.framebuffer_base = image.section("framebuffer").base;
+    if (image.twoLevel()) {
+        f.two_level = true;
+        f.instances_base = image.section("instances").base;
+    }
     return f;
 }
 

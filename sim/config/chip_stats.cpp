@@ -24,6 +24,9 @@ void registerChipStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
     const std::string names[4] = {c.front, "tu", "lu", "iu"};
     for (int u = 0; u < 4; ++u)
         rtl::registerActivity(reg, "units." + names[u] + ".", *c.activity[size_t(u)], busy[u]);
+    if (c.xu_activity)
+        rtl::registerActivity(reg, "units.xu.", *c.xu_activity,
+                              "summed over pipelines: transformation unit busy");
     for (CacheKind k : kinds)
         c.caches[size_t(k)]->registerStats(reg, std::string("caches.") + cacheKindName(k));
     for (size_t p = 0; p < c.pipelines.size(); ++p) {
@@ -33,9 +36,13 @@ void registerChipStats(rtl::StatsRegistry& reg, const ChipConfig& cfg,
             rgs::registerShadingUnitStats(reg, n + c.front, *pl.rgs);
         else
             c.front_stats(reg, uint32_t(p), n + c.front);
-        tu::registerTraversalUnitStats(reg, n + "tu", *pl.tu, cfg.shading.packet_rays);
+        tu::registerTraversalUnitStats(reg, n + "tu", *pl.tu, cfg.shading.packet_rays,
+                                       pl.xu != nullptr);
         tu::registerListUnitStats(reg, n + "lu", *pl.lu);
-        iu::registerIntersectionUnitStats(reg, n + "iu", *pl.iu, cfg.intersection.lanes);
+        iu::registerIntersectionUnitStats(reg, n + "iu", *pl.iu, cfg.intersection.lanes,
+                                          pl.xu && cfg.transformation.shared);
+        if (pl.xu)
+            xu::registerTransformationUnitStats(reg, n + "xu", *pl.xu, cfg.transformation.lanes);
     }
     if (cfg.cache_sharing == CacheSharing::PerPipeline && c.pipelines.size() > 1)
         for (CacheKind k : kinds)

@@ -24,6 +24,7 @@
 #include "sim/config/chip_config.h"
 #include "sim/config/frame_totals.h"
 #include "traversal_unit/list_unit_stats.h"
+#include "transformation_unit/transformation_unit_stats.h"
 #include "traversal_unit/traversal_unit_stats.h"
 
 namespace rtsim {
@@ -35,6 +36,9 @@ struct PipelineCounters {
     const tu::TraversalUnitStats* tu = nullptr;     ///< the traversal unit
     const tu::ListUnitStats* lu = nullptr;          ///< the list unit
     const iu::IntersectionUnitStats* iu = nullptr;  ///< the intersection unit
+    /// The transformation unit (two-level scenes only; null otherwise, and then nothing of
+    /// the two level is registered).
+    const xu::TransformationUnitStats* xu = nullptr;
 };
 
 /// Where a mode's counters are; every pointer must outlive the registry's use.
@@ -47,6 +51,9 @@ struct ChipCounters {
     std::string front_busy;     ///< what a busy cycle of the front unit is (units.<front>)
     /// The activity of the front unit, TU, LU and IU summed over pipelines.
     std::array<const rtl::UnitActivity*, 4> activity{};
+    /// Two-level scenes: the transformation units' activity summed over pipelines
+    /// ("units.xu"); null otherwise.
+    const rtl::UnitActivity* xu_activity = nullptr;
     /// Per cache kind built: summed over its instances.
     std::array<const mem::CacheStats*, kCacheKinds> caches{};
     /// Per pipeline, per kind: the pipeline's own cache (registered when caches are per
