@@ -39,6 +39,8 @@ WALL_CLOCK = [
     ("fidelity", "model_threads"),  # the host's cores by default; the results are the same
     ("kdtree", "build_seconds"),
     ("kdtree", "cache"),  # the host's cache state (hit, miss or off), not the model
+    ("two_level", "build_seconds"), ("two_level", "top_build_seconds"),
+    ("two_level", "top_level", "build_seconds"),
 ]
 # Sections that only time the host and that recordings made before them lack: removed.
 HOST_ONLY = ("timing",)

@@ -30,10 +30,16 @@ if [[ -f $shared/gltf/BoxTextured.gltf ]]; then
 else
   "$build/rtsim" run sphereflake:1 --width 24 --height 24 --config rpu --no-cache --out "$out/rpu" >/dev/null
 fi
+# The two-level chip: the transformation unit (shared with the IU, as the preset has it) over
+# two poses of the built-in dynamic scene, with a waveform of its channels.
+"$build/rtsim" run orbit:6 --frames 2 --frame-time 0.7 --width 24 --height 16 --config saarcor-fpga \
+  --out "$out/two-level" >/dev/null
+"$build/rtsim" run orbit:6 --time 0.3 --width 24 --height 16 --set pipelines=2 \
+  --set caches.sharing=shared --vcd "$out/two-level.vcd" --vcd-units tu,xu --out "$out/two-level-vcd" >/dev/null
 # The packet model's helper threads and the hit check they share (tlm and analytic).
 "$build/rtsim" run cornell --width 48 --height 40 --set pipelines=2 --fidelity tlm --model-threads 3 \
   --no-cache --out "$out/tlm" >/dev/null
 "$build/rtsim" run cornell --width 48 --height 40 --fidelity analytic --model-threads 3 --no-cache \
   --out "$out/analytic" >/dev/null
-echo "sanitizer smoke: every fuzz input replayed, three chip runs bit-exact, tlm and analytic on" \
+echo "sanitizer smoke: every fuzz input replayed, three chip runs and three two-level ones bit-exact, tlm and analytic on" \
   "three threads with every hit as the golden model's, no sanitizer report"

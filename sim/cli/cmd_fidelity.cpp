@@ -40,7 +40,11 @@ struct FidelityArgs {
 int runFidelity(const FidelityArgs& a) {
     const std::vector<FidelityMode> modes = fidelityModes(a.modes, a.sample, a.seed, a.seeds);
     parseSampleSpec(a.sample);  // a bad --sample is bad input here, not a failed mode
-    std::vector<std::string> common = sceneArguments(a.scene);
+    // Every mode on one form of the scene: the flattened one, the only form the approximate
+    // modes model (a two-level scene's cycle reference would otherwise be another chip).
+    SceneArgs scene = a.scene;
+    scene.flatten = true;
+    std::vector<std::string> common = sceneArguments(scene);
     if (!a.config.empty()) common.insert(common.end(), {"--config", a.config});
     for (const std::string& s : a.sets) common.insert(common.end(), {"--set", s});
     common.insert(common.end(), {"--max-depth", std::to_string(a.max_depth), "--sample-every", "0"});

@@ -307,7 +307,7 @@ void registerGoldenCommand(CLI::App& app, int& exit_status) {
         ->check(CLI::Range(0.0, 1e6))->capture_default_str();
     cmd->add_flag("--two-level", a->two_level,
                   "trace the two-level form: objects' kd-trees under a top-level tree of "
-                  "instances (the chip still simulates the flattened scene)");
+                  "instances (rtsim run simulates such scenes two-level by default)");
     cmd->callback([a, &exit_status] { exit_status = runGolden(*a); });
 }
 

@@ -153,14 +153,22 @@ int runSequence(const RunArgs& a) {
         const nlohmann::json& d = j["dram"];
         const uint64_t c = f["cycles"].get<uint64_t>();
         const uint64_t bytes = d["bytes_read"].get<uint64_t>() + d["bytes_written"].get<uint64_t>();
-        const double build = j.contains("timing") ? j["timing"].value("build_seconds", 0.0) : 0.0;
+        // The cost of the frame's tree: a two-level frame rebuilds only its top level (the
+        // objects' trees are a pose's invariant), a flattened one obtains the whole kd-tree.
+        const bool two_level = j.contains("two_level");
+        const double build =
+            two_level ? j["two_level"].value("top_build_seconds", 0.0)
+                      : (j.contains("timing") ? j["timing"].value("build_seconds", 0.0) : 0.0);
+        const std::string cache =
+            j.contains("kdtree") ? j["kdtree"].value("cache", "off") : std::string("off");
         // The cycle mode compares images; the approximate modes show the golden image.
         const bool exact = j.contains("comparison") ? j["comparison"].value("bit_exact", false)
                                                     : status == 0;
         frames.push_back({{"frame", k}, {"time", *scene.time}, {"cycles", c}, {"fps", f["fps"]},
                           {"seconds", f["seconds"]}, {"dram_bytes", bytes},
                           {"dram_read_gbps", d["read_gbps"]}, {"dram_write_gbps", d["write_gbps"]},
-                          {"build_seconds", build}, {"kdtree_cache", j["kdtree"].value("cache", "off")},
+                          {"form", two_level ? "two-level" : "flattened"},
+                          {"build_seconds", build}, {"kdtree_cache", cache},
                           {"image_exact", exact}, {"exit_status", status},
                           {"wall_seconds", wall}, {"dir", std::string("frames/") + name}});
         cycles += c;
@@ -281,6 +289,9 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
         "run", "simulate a frame on the chip, beside the golden model; exit 0 if the images are "
                "bit-exact, 1 if they differ, 2 on bad input, 3 if the simulation failed");
     addSceneOptions(*cmd, a->scene, true);
+    cmd->add_flag("--flatten", a->scene.flatten,
+                  "simulate a scene with instances flattened (one kd-tree over every placed "
+                  "triangle, no transformation unit) instead of in two-level form");
     addChipConfigOptions(*cmd, a->config, a->sets);
     cmd->add_option("--out", a->out, "output directory")->capture_default_str();
     cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth (1 = primary only)")
@@ -308,7 +319,7 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--vcd-window", a->vcd_window,
                     "START:END: trace chip cycles START <= c < END only (either may be empty)");
     cmd->add_option("--vcd-units", a->vcd_units,
-                    "comma-separated units to trace: rgs, tu, lu, iu, cache, memif (default all)");
+                    "comma-separated units to trace: rgs, tu, lu, iu, xu, cache, memif (default all)");
     cmd->add_option("--record-rays", a->record_rays,
                     "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
     cmd->add_option("--sample", a->sample,

@@ -57,6 +57,7 @@ std::vector<std::string> sceneArguments(const SceneArgs& a) {
     if (a.height > 0) v.insert(v.end(), {"--height", std::to_string(a.height)});
     if (!a.kd_cache) v.push_back("--no-cache");
     if (a.max_memory) v.insert(v.end(), {"--max-memory", std::to_string(a.max_memory)});
+    if (a.flatten) v.push_back("--flatten");
     if (a.time) {
         char t[32];
         std::snprintf(t, sizeof t, "%.17g", *a.time);  // every bit of the double

@@ -217,11 +217,80 @@ window.addEventListener('load', function () {
 
 }  // namespace
 
+/// The page of a sequence (`rtsim run --frames N`): per-frame cycles, fps and DRAM traffic as
+/// charts and a table, the totals, and the first and last frames' chip images.
+std::string sequenceReportHtml(const fs::path& dir, const json& j) {
+    const json& seq = j.value("sequence", json::object());
+    const json& frames = seq.value("per_frame", json::array());
+    const json& totals = seq.value("totals", json::object());
+    if (!frames.is_array() || frames.empty())
+        throw std::invalid_argument((dir / "sequence.json").string() + ": no frames");
+    const std::string title = "rtsim run --frames: " + std::to_string(frames.size()) + " frames";
+    std::ostringstream o;
+    o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
+      << escapeXml(title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
+    o << "<h1>" << escapeXml(title) << "</h1>\n<table class=\"summary\">\n";
+    row(o, "frames", count(double(frames.size())) + fmt(" from t = %.4g s", number(seq, "start_time")) +
+                         fmt(", every %.4g s", number(seq, "frame_time")));
+    row(o, "cycles", count(number(totals, "cycles")) + fmt(", %.2f fps over the sequence", number(totals, "fps")));
+    row(o, "DRAM", count(number(totals, "dram_bytes")) + fmt(" bytes, %.3f GB/s", number(totals, "dram_gbps")));
+    row(o, "trees", fmt("%.4f s to obtain the frames' trees", number(totals, "build_seconds")));
+    o << "</table>\n";
+    LineChart cycles{"cycles per frame", "frame", "cycles", {}, {{"cycles", {}}}};
+    LineChart fps{"frames per second", "frame", "fps", {}, {{"fps", {}}}};
+    LineChart dram{"DRAM traffic per frame", "frame", "MB", {}, {{"read + written", {}}}};
+    for (const json& f : frames) {
+        const double k = number(f, "frame");
+        cycles.x.push_back(k);
+        fps.x.push_back(k);
+        dram.x.push_back(k);
+        cycles.series[0].y.push_back(number(f, "cycles"));
+        fps.series[0].y.push_back(number(f, "fps"));
+        dram.series[0].y.push_back(number(f, "dram_bytes") / 1e6);
+    }
+    o << "<h2>Over the sequence</h2>\n"
+      << lineChartSvg(cycles) << lineChartSvg(fps) << lineChartSvg(dram);
+    o << "<h2>Frames</h2>\n<table class=\"summary\">\n<tr><th>frame</th><th>time s</th>"
+         "<th>cycles</th><th>fps</th><th>DRAM MB</th><th>form</th><th>tree s</th>"
+         "<th>image</th></tr>\n";
+    for (const json& f : frames) {
+        const bool failed = f.value("exit_status", 0) == 3 || !f.contains("cycles");
+        o << "<tr><td>" << count(number(f, "frame")) << "</td><td>" << fmt("%.4g", number(f, "time"))
+          << "</td><td>" << count(number(f, "cycles")) << "</td><td>" << fmt("%.2f", number(f, "fps"))
+          << "</td><td>" << fmt("%.3f", number(f, "dram_bytes") / 1e6) << "</td><td>"
+          << escapeXml(f.value("form", std::string("-"))) << "</td><td>"
+          << fmt("%.4f", number(f, "build_seconds")) << "</td><td>"
+          << (failed ? "failed" : f.value("image_exact", false) ? "bit-exact" : "DIFFERS")
+          << "</td></tr>\n";
+    }
+    o << "</table>\n";
+    o << "<h2>Images</h2>\n";
+    for (const json* f : {&frames.front(), &frames.back()}) {
+        const std::string sub = f->value("dir", std::string());
+        if (!sub.empty() && fs::is_regular_file(dir / sub / "chip.png"))
+            o << imageFigure(dir / sub, "chip.png",
+                             "frame " + count(number(*f, "frame")) + fmt(", t = %.4g s", number(*f, "time")));
+        if (f == &frames.back() && frames.size() == 1) break;
+    }
+    o << kCheckScript << "</body>\n</html>\n";
+    return o.str();
+}
+
 std::string runReportHtml(const std::string& dir_name) {
     const fs::path dir(dir_name);
     if (!fs::is_directory(dir))
         throw std::invalid_argument(dir_name + ": not a directory (expected a run directory, "
                                     "written by rtsim run --out DIR)");
+    if (!fs::is_regular_file(dir / "stats.json") && fs::is_regular_file(dir / "sequence.json")) {
+        json j;
+        try {
+            j = json::parse(readFile(dir / "sequence.json"));
+        } catch (const json::exception& e) {
+            throw std::invalid_argument((dir / "sequence.json").string() + ": not valid JSON: " +
+                                        e.what());
+        }
+        return sequenceReportHtml(dir, j);
+    }
     const fs::path stats_path = dir / "stats.json";
     if (!fs::is_regular_file(stats_path))
         throw std::invalid_argument(dir_name + ": not a run directory: no stats.json (written by "

@@ -14,6 +14,9 @@ namespace rtsim {
 /// std::invalid_argument naming DIR if it is not a directory or holds no readable stats.json,
 /// or the file naming what is malformed; images listed in stats.json "files" but missing are
 /// errors too.
+/// A sequence's folder (`rtsim run --frames N --out DIR`: sequence.json, no stats.json) gets
+/// the sequence's page instead: per-frame cycles, fps and DRAM traffic as charts and a table,
+/// the totals, and the first and last frames' chip images.
 std::string runReportHtml(const std::string& dir);
 
 }  // namespace rtsim

@@ -10,10 +10,13 @@
 namespace rtsim {
 
 void prepareFrame(PreparedFrame& m, const SceneArgs& scene, const std::string& config,
-                       const std::vector<std::string>& sets, int max_depth) {
+                  const std::vector<std::string>& sets, int max_depth, bool two_level) {
     configureChip(m.cc, config, sets);
     const ChipConfig& cfg = m.cc.chip;
-    m.setup = setupFrame(scene, max_depth, cfg.intersection.test);
+    // Number formats are studied on the flattened scene (the two-level tracer is float only).
+    const bool float_datapath = cfg.traversal.format == "float" && cfg.intersection.format == "float";
+    m.setup = setupFrame(scene, max_depth, cfg.intersection.test, FrameUse::Chip,
+                         two_level && float_datapath);
     const PreparedScene& p = m.setup.prepared;
     m.frame = makeShadingFrame(p.scene, p.camera, m.setup.effects, max_depth, m.setup.image,
                                cfg.intersection.format);

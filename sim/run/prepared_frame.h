@@ -25,8 +25,10 @@ struct PreparedFrame {
 
 /// Configure the chip (`config`, `sets`), set up `scene` with the ray tree bounded by
 /// max_depth and make the frame's registers, as every mode of `rtsim run` does.
+/// `two_level`: the mode simulates two-level scenes (the full cycle model); the frame is then
+/// two-level when the scene calls for it, --flatten is off and the datapath is float.
 void prepareFrame(PreparedFrame& m, const SceneArgs& scene, const std::string& config,
-                  const std::vector<std::string>& sets, int max_depth);
+                  const std::vector<std::string>& sets, int max_depth, bool two_level = false);
 
 /// Lanes compared with the golden model by a hit check.
 struct HitCheck {

@@ -50,7 +50,11 @@ struct Frame {
 
 /// Prepare the frame, render the golden model in the chip's formats and plan the sample.
 void startFrame(Frame& f, const RunRequest& r) {
-    prepareFrame(f.pf, r.scene, r.config, r.sets, r.max_depth);
+    // Only the full cycle model simulates the two-level form (the packet models, sampling and
+    // ray recording work on the flattened scene).
+    const bool two_level = r.fidelity == "cycle" && r.sample.sample.empty() &&
+                           r.replay_file.empty() && r.traces.record_rays.empty();
+    prepareFrame(f.pf, r.scene, r.config, r.sets, r.max_depth, two_level);
     const ChipConfig& cfg = f.pf.cc.chip;
     const PreparedScene& p = f.pf.setup.prepared;
     f.pixel_pos = pixelTilePositions(cfg, p.camera);
@@ -68,7 +72,9 @@ void startFrame(Frame& f, const RunRequest& r) {
     opt.formats = DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format);
     ProgressBar bar("golden " + p.scene.name);
     opt.progress = [&](double x) { bar.update(x); };
-    f.golden = renderGolden(p.scene, f.pf.setup.tree, p.camera, f.pf.setup.effects, opt);
+    const std::optional<InstancedTree>& instanced = f.pf.setup.instanced;
+    f.golden = instanced ? renderGolden(p.scene, *instanced, p.camera, f.pf.setup.effects, opt)
+                         : renderGolden(p.scene, f.pf.setup.tree, p.camera, f.pf.setup.effects, opt);
     bar.finish();
     if (spec) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
@@ -85,6 +91,14 @@ void startFrame(Frame& f, const RunRequest& r) {
 nlohmann::json frameHeader(const Frame& f) {
     const FrameSetup& s = f.pf.setup;
     nlohmann::json j = runHeaderJson("run", s.prepared, s.effects, s.tree, f.image_json, f.pf.cc);
+    if (s.instanced) {  // the two-level form: its structure in place of the flattened tree's
+        j["scene"]["form"] = "two-level";
+        j["two_level"] = toJson(s.prepared.scene, *s.instanced);
+        j["timing"]["build_seconds"] = s.instanced->build_seconds;
+        j.erase("kdtree");
+    } else if (!s.prepared.scene.instances.empty() && wantsTwoLevel(s.prepared.scene)) {
+        j["scene"]["form"] = "flattened";
+    }
     j["golden"] = goldenJson(f.golden);
     return j;
 }

@@ -91,7 +91,8 @@ nlohmann::json toJson(const Scene& scene, const InstancedTree& it) {
             {"stored_triangles", stored},
             {"flattened_triangles", scene.triangles.size()},
             {"top_level", toJson(it.top.stats)},
-            {"build_seconds", it.build_seconds}};
+            {"build_seconds", it.build_seconds},
+            {"top_build_seconds", it.top_build_seconds}};
 }
 
 nlohmann::json toJson(const MemoryImage& image) {

@@ -51,11 +51,24 @@ PreparedScene prepareScene(const SceneArgs& args) {
     return p;
 }
 
-FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test, FrameUse use) {
+FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test, FrameUse use,
+                      bool two_level) {
     FrameSetup f;
     stageNote("loading " + args.scene + " ...");
     f.prepared = prepareScene(args);
     f.effects = analyzeEffects(f.prepared.scene, max_depth);
+    if (two_level && !args.flatten && wantsTwoLevel(f.prepared.scene)) {
+        stageNote("building the two-level tree over " +
+                  std::to_string(f.prepared.scene.objects.size()) + " objects and " +
+                  std::to_string(f.prepared.scene.instances.size()) + " instances ...");
+        f.instanced = buildInstancedTree(f.prepared.scene);
+        const auto start = std::chrono::steady_clock::now();
+        f.image = buildInstancedMemoryImage(f.prepared.scene, *f.instanced, recordKindFor(test),
+                                            f.prepared.camera.width, f.prepared.camera.height);
+        f.image_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return f;
+    }
     const uint64_t pixels = uint64_t(f.prepared.camera.width) * uint64_t(f.prepared.camera.height);
     const uint64_t triangles = f.prepared.scene.triangles.size();
     stageNote("obtaining the kd-tree over " + std::to_string(f.prepared.scene.triangles.size()) +

@@ -26,6 +26,9 @@ struct SceneArgs {
     /// --time T: the scene posed at T seconds of its animation (scene/animation.h, poseScene)
     /// before anything else sees it; unset: the scene as loaded.
     std::optional<double> time;
+    /// --flatten: simulate a scene with instances in its flattened form (one kd-tree over
+    /// every placed triangle), as before two-level scenes, for comparison.
+    bool flatten = false;
 };
 
 struct PreparedScene {
@@ -45,7 +48,8 @@ PreparedScene prepareScene(const SceneArgs& args);
 struct FrameSetup {
     PreparedScene prepared;
     Effects effects;
-    KdTree tree;
+    KdTree tree;                            ///< the flattened scene's tree (empty when two-level)
+    std::optional<InstancedTree> instanced; ///< the two-level form, when the frame uses it
     MemoryImage image;
     double image_seconds = 0.0;  ///< time to lay out the memory image
 };
@@ -56,7 +60,10 @@ struct FrameSetup {
 /// Before the tree is built (not when it comes from the cache) and again before the memory
 /// image is laid out, the memory the run needs is estimated (sim/run/memory_budget.h) and a run
 /// above args.max_memory is refused.
+/// `two_level`: the caller can use the two-level form; it is then used when the scene calls
+/// for it (wantsTwoLevel) and args.flatten is off: the objects' trees and the top-level tree
+/// are built (no kd-tree cache) and the image is buildInstancedMemoryImage's.
 FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind test,
-                      FrameUse use = FrameUse::Chip);
+                      FrameUse use = FrameUse::Chip, bool two_level = false);
 
 }  // namespace rtsim

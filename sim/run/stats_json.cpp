@@ -137,7 +137,7 @@ nlohmann::json headlineJson(const rtl::StatsRegistry& s, const ChipConfig& cfg,
     }
     // The unit in the shading unit's place is "rgs", or "source" in a replay. A mode that does
     // not clock the units declares their activity unmeasured: its figures are null.
-    for (const char* unit : {"rgs", "source", "tu", "lu", "iu"}) {
+    for (const char* unit : {"rgs", "source", "tu", "lu", "iu", "xu"}) {
         const std::string p = std::string("units.") + unit + ".";
         if (!s.has(p + "cycles")) continue;
         auto count = [&](const std::string& name) {
