@@ -11,7 +11,7 @@
 namespace rtsim::traces {
 
 const std::vector<std::string>& vcdUnitNames() {
-    static const std::vector<std::string> names = {"rgs", "tu", "lu", "iu", "cache", "memif"};
+    static const std::vector<std::string> names = {"rgs", "tu", "lu", "iu", "xu", "cache", "memif"};
     return names;
 }
 
@@ -25,7 +25,7 @@ std::vector<std::string> parseVcdUnits(const std::string& list) {
         const auto& ok = vcdUnitNames();
         if (std::find(ok.begin(), ok.end(), u) == ok.end())
             throw std::invalid_argument("--vcd-units: '" + u +
-                                        "' is not a unit (rgs, tu, lu, iu, cache, memif)");
+                                        "' is not a unit (rgs, tu, lu, iu, xu, cache, memif)");
         units.push_back(u);
         if (comma == std::string::npos) break;
         pos = comma + 1;

@@ -34,7 +34,7 @@ struct VcdProbe {
     std::function<int64_t()> value; ///< read at each sampled falling edge
 };
 
-/// The units --vcd-units accepts: rgs, tu, lu, iu, cache, memif.
+/// The units --vcd-units accepts: rgs, tu, lu, iu, xu (two-level scenes), cache, memif.
 const std::vector<std::string>& vcdUnitNames();
 /// Parse "tu,cache" (empty: every unit); throws std::invalid_argument naming --vcd-units and
 /// the accepted names.

@@ -104,8 +104,9 @@ INSTANTIATE_TEST_SUITE_P(
                                  "cornell --width 32 --height 24 --set pipelines=2 "
                                  "--set caches.sharing=shared --set "
                                  "dram.model=simple"},
+                      // --flatten: the approximate modes have no two-level form.
                       SchemaCase{"textured", sharedScene("gltf/BoxTextured.gltf") +
-                                                 " --width 32 --height 24 --config rpu"}),
+                                                 " --width 32 --height 24 --config rpu --flatten"}),
     [](const ::testing::TestParamInfo<SchemaCase>& i) { return i.param.name; });
 
 }  // namespace

@@ -263,7 +263,7 @@ TEST(MemoryImage, EmptySectionsStillGetTheirOwnPage) {
 // The two-level image: the top-level tree, every object's tree and records once (object
 // space), the instance table pointing into them; each decodes back to what was laid out.
 TEST(MemoryImage, TwoLevelImageHoldsEachObjectOnce) {
-    for (const std::string name :
+    for (const std::string& name :
          {std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf", std::string("orbit"),
           test::sharedScene("gltf/SimpleMeshes.gltf"), std::string("cornell")}) {
         const Scene scene = poseScene(loadScene(name), 0.6);

@@ -50,8 +50,10 @@ class AnalyticCounters : public ::testing::TestWithParam<CounterCase> {};
 TEST_P(AnalyticCounters, EqualTheCycleModel) {
     const CounterCase& c = GetParam();
     const std::string dir = test::makeTempDir("analytic_counters_" + c.name);
+    // The packet model traces the flattened scene: so does the chip it is compared with (a
+    // glTF scene with instances would otherwise run two-level).
     std::string args = "run " + c.scene + " --width " + std::to_string(c.width) + " --height " +
-                       std::to_string(c.height) + " --out " + dir + " --sample-every 0";
+                       std::to_string(c.height) + " --out " + dir + " --sample-every 0 --flatten";
     for (const std::string& s : c.sets) args += " --set " + s;
     const test::RunResult run = test::runRtsim(args);
     ASSERT_EQ(run.status, 0) << run.output;
