@@ -287,7 +287,8 @@ void TraversalUnit::takeTransformResults() {
         rtl::RayPacket p;
         p.id = th.packet_id;
         p.kind = th.kind;
-        for (uint64_t m = r.lane_mask; m; m &= m - 1) {
+        const uint64_t lanes = r.record.node_count ? r.lane_mask : 0;  // an empty object: none
+        for (uint64_t m = lanes; m; m &= m - 1) {
             const size_t l = size_t(lowestLane(m));
             p.rays[l] = r.rays[l];
             if (isTraceable(r.rays[l])) p.lane_mask |= uint64_t(1) << l;

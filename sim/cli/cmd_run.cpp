@@ -123,7 +123,7 @@ int runSequence(const RunArgs& a) {
     int worst = 0;
     uint64_t cycles = 0, dram_bytes = 0;
     double chip_seconds = 0.0, build_seconds = 0.0, wall_total = 0.0;
-    std::string table = "frame      time      cycles        fps   DRAM MB   build s  exact\n";
+    std::string table = "frame      time      cycles        fps   DRAM MB   tree ms  form       exact\n";
     for (int k = 0; k < a.frames; ++k) {
         SceneArgs scene = a.scene;
         scene.time = a.scene.time.value_or(0.0) + double(k) * a.frame_time;
@@ -176,9 +176,10 @@ int runSequence(const RunArgs& a) {
         chip_seconds += f["seconds"].get<double>();
         build_seconds += build;
         char row[160];
-        std::snprintf(row, sizeof row, "%5d %9.4f %11llu %10.2f %9.2f %9.3f  %s\n", k,
+        std::snprintf(row, sizeof row, "%5d %9.4f %11llu %10.2f %9.2f %9.3f  %-9s  %s\n", k,
                       *scene.time, (unsigned long long)c, f["fps"].get<double>(),
-                      double(bytes) / 1e6, build, exact ? "yes" : "NO");
+                      double(bytes) / 1e6, 1e3 * build, two_level ? "two-level" : "flattened",
+                      exact ? "yes" : "NO");
         table += row;
     }
     nlohmann::json out;
@@ -195,11 +196,11 @@ int runSequence(const RunArgs& a) {
     char total[256];
     std::snprintf(total, sizeof total,
                   "sequence: %d frames, %llu cycles, %.2f fps over the sequence, %.2f GB/s DRAM, "
-                  "kd-trees %.3f s, simulated in %.1f s\n",
+                  "trees %.3f ms, simulated in %.1f s\n",
                   a.frames, (unsigned long long)cycles,
                   chip_seconds > 0 ? double(a.frames) / chip_seconds : 0.0,
-                  chip_seconds > 0 ? double(dram_bytes) / chip_seconds / 1e9 : 0.0, build_seconds,
-                  wall_total);
+                  chip_seconds > 0 ? double(dram_bytes) / chip_seconds / 1e9 : 0.0,
+                  1e3 * build_seconds, wall_total);
     const std::string text = "rtsim run " + a.scene.scene + " --frames " +
                              std::to_string(a.frames) + "\n" + table + total;
     writeFileAtomic(a.out + "/sequence.json", out.dump(2) + "\n");
