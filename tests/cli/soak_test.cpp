@@ -1,6 +1,6 @@
 // The random-configuration soak (long tier): for each seed of a range, a random valid chip
 // configuration (sim/config/random_config.h, `rtsim config --random SEED`) over one of the
-// presets, run on every built-in and shared scene at 16 x 12, each run bit-exact against the
+// presets, run on every built-in and shared scene and two posed dynamic scenes at 16 x 12, each run bit-exact against the
 // golden model. RTSIM_SOAK_SEEDS=A:B sets the seed range [A, B) (default 1:33); a failure prints
 // the seed, the base and the command that replays it.
 #include <gtest/gtest.h>
@@ -23,6 +23,9 @@ TEST(LongSoak, RandomConfigurationsAreBitExactOnEveryScene) {
     }
     std::vector<std::string> scenes = {"cornell", "sphereflake:1", "terrain:32"};
     for (const std::string& s : test::allSharedScenes()) scenes.push_back(s);
+    // The two-level chip (transformation unit) on posed dynamic scenes.
+    scenes.push_back("orbit:5 --time 0.7");
+    scenes.push_back(std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf --time 1.1");
     const std::vector<std::string> bases = {"", "saarcor", "saarcor-fpga", "rpu"};
     const std::string dir = test::makeTempDir("soak");
     int runs = 0;
