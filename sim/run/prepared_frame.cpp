@@ -30,18 +30,31 @@ void checkHitsAgainstGolden(fidelity::PacketModel& model, const GoldenTracer& tr
                                                   const rtl::PacketResult& r) {
         const auto t0 = std::chrono::steady_clock::now();
         uint64_t lanes = 0, differing = 0;
-        for (uint64_t m = pk.lane_mask; m; m &= m - 1) {
-            const size_t l = size_t(__builtin_ctzll(m));
-            const bool hit = (r.hit_mask >> l) & 1u;
-            bool same;
-            if (pk.kind == rtl::RayKind::Shadow) {
-                same = tracer.occluded(pk.rays[l]) == hit;
-            } else {
-                const Hit g = tracer.intersect(pk.rays[l]);
-                same = g.valid() == hit && (!hit || (g.t == r.hits[l].t && g.prim == r.hits[l].prim));
+        // The golden model's packet queries, a group of kPacketLanes consecutive lanes at a
+        // time (a row of a tile: coherent rays), each lane's answer bit for bit its single-ray
+        // query's (GoldenTracer::intersectPacket).
+        constexpr int kGroup = GoldenTracer::kPacketLanes;
+        for (int l0 = 0; l0 < rtl::kMaxPacketLanes; l0 += kGroup) {
+            const uint32_t group = uint32_t(pk.lane_mask >> l0) & ((1u << kGroup) - 1u);
+            if (!group) continue;
+            Hit golden[kGroup];
+            bool occluded[kGroup];
+            if (pk.kind == rtl::RayKind::Shadow)
+                tracer.occludedPacket(&pk.rays[size_t(l0)], group, occluded);
+            else
+                tracer.intersectPacket(&pk.rays[size_t(l0)], group, golden);
+            for (uint32_t m = group; m; m &= m - 1) {
+                const int k = __builtin_ctz(m);
+                const size_t l = size_t(l0 + k);
+                const bool hit = (r.hit_mask >> l) & 1u;
+                const Hit& g = golden[k];
+                const bool same =
+                    pk.kind == rtl::RayKind::Shadow
+                        ? occluded[k] == hit
+                        : g.valid() == hit && (!hit || (g.t == r.hits[l].t && g.prim == r.hits[l].prim));
+                ++lanes;
+                differing += same ? 0 : 1;
             }
-            ++lanes;
-            differing += same ? 0 : 1;
         }
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
