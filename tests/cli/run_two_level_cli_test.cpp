@@ -16,6 +16,9 @@ namespace rtsim {
 namespace {
 
 const std::string kAnimated = std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf";
+/// The hard cases of transforms: mirrored, 1e-5-flat, sheared, turned and squeezed, 1e-6-thin
+/// instances 10^5 from the origin, with a light (shadow rays through the instances).
+const std::string kHard = std::string(RTSIM_TEST_DATA) + "/gltf/hard_instances.gltf";
 
 uint64_t u(const nlohmann::json& j) { return j.get<uint64_t>(); }
 
@@ -74,6 +77,22 @@ TEST_P(TwoLevelChip, IsBitExactOnEveryFrameOfTheAnimatedScenes) {
         EXPECT_NE(html.find("bit-exact"), std::string::npos);
         EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
     }
+}
+
+// The hard cases of transforms on the chip: bit-exact, shadow packets included.
+TEST_P(TwoLevelChip, IsBitExactOnTheHardCasesOfTransforms) {
+    const std::string preset = GetParam();
+    const std::string config = preset == "default" ? "" : " --config " + preset;
+    const std::string out = test::makeTempDir("cli_two_level_hard_" + preset);
+    const test::RunResult r =
+        test::runRtsim("run " + kHard + " --width 48 --height 36" + config + " --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = test::readJsonFile(out + "/stats.json");
+    EXPECT_EQ(j["scene"]["form"], "two-level");
+    EXPECT_EQ(j["two_level"]["instances"], 6);
+    EXPECT_EQ(j["two_level"]["mirrored_instances"], 1);
+    EXPECT_GT(j["rays"]["shadow"].get<uint64_t>(), 0u);
+    expectLevelCountersAddUp(j);
 }
 
 INSTANTIATE_TEST_SUITE_P(Presets, TwoLevelChip,

@@ -26,6 +26,7 @@ TEST(LongSoak, RandomConfigurationsAreBitExactOnEveryScene) {
     // The two-level chip (transformation unit) on posed dynamic scenes.
     scenes.push_back("orbit:5 --time 0.7");
     scenes.push_back(std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf --time 1.1");
+    scenes.push_back(std::string(RTSIM_TEST_DATA) + "/gltf/hard_instances.gltf");
     const std::vector<std::string> bases = {"", "saarcor", "saarcor-fpga", "rpu"};
     const std::string dir = test::makeTempDir("soak");
     int runs = 0;

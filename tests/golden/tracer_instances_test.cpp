@@ -291,11 +291,14 @@ TEST(InstancesEmbree, SameHitsAsEmbreeInstancing) {
 // scene of the same pose names the same triangles (the test glTF's exact, symmetric layout
 // puts a few primary rays exactly on cube edges seen edge-on, which either form may call), and
 // so does Embree's instancing.
+// The hard-case glTF (mirrored, flattened, sheared, turned and 1e-6-thin instances 10^5 from
+// the origin) is checked the same way, at poses of a scene without animation.
 TEST(InstancesAnimated, EveryFrameAgreesWithBruteForceFlatteningAndEmbree) {
     LoadOptions lo;
     lo.tessellation = 0;
     for (const std::string& name :
-         {std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf", std::string("orbit")}) {
+         {std::string(RTSIM_TEST_DATA) + "/gltf/animated_instances.gltf", std::string("orbit"),
+          std::string(RTSIM_TEST_DATA) + "/gltf/hard_instances.gltf"}) {
         const Scene scene = loadScene(name, lo);
         InstancedTree it = buildInstancedTree(scene);
         for (double t : {0.0, 0.4, 1.1, 1.7, 3.3}) {
@@ -320,7 +323,11 @@ TEST(InstancesAnimated, EveryFrameAgreesWithBruteForceFlatteningAndEmbree) {
                                (e.valid() && h.valid() && std::fabs(e.t - h.t) <= 1e-5f * h.t);
             }
             EXPECT_GT(hits, rays.size() / 10) << name << " t=" << t;
-            EXPECT_GE(double(same), 0.99 * double(rays.size())) << name << " t=" << t;
+            // 10^5 from the origin (the hard-case scene) the flattened copies' corners are
+            // rounded to 1/128: rays at the boxes' edges see them differ from the object space
+            // the two-level form keeps exact (98.9 % agree there).
+            const bool far = name.find("hard_instances") != std::string::npos;
+            EXPECT_GE(double(same), (far ? 0.97 : 0.99) * double(rays.size())) << name << " t=" << t;
             EXPECT_GE(double(embree_same), 0.99 * double(rays.size())) << name << " t=" << t;
         }
     }
