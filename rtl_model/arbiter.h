@@ -146,20 +146,26 @@ struct RouterCounters {
 };
 
 // Contract: every rising edge of `clk`, the oldest item of `in` is moved to
-// `outputs[item.source]` if that channel can take it; otherwise it waits (head-of-line
-// blocking, one item per cycle, order kept per output). A `source` outside the outputs is a
-// std::logic_error. T must have a `source` field.
+// `outputs[item.source]` (or, with a route function, `outputs[route(item)]`) if that channel can
+// take it; otherwise it waits (head-of-line blocking, one item per cycle, order kept per
+// output). An output index outside the outputs is a std::logic_error. T must have a `source`
+// field.
 template <class T>
 class ChannelRouter : public sc_core::sc_module, public Clocked {
     static_assert(kHasSourceField<T>, "ChannelRouter routes by the item's `source` field");
 
   public:
+    /// Picks an item's output when `source` cannot (e.g. behind a second arbiter, which
+    /// overwrites it): from a field the requester set, such as a tag range.
+    using Route = size_t (*)(const T& item);
+
     /// Clock input.
     sc_core::sc_in<bool> clk;
 
     SC_HAS_PROCESS(ChannelRouter);
-    ChannelRouter(sc_core::sc_module_name name, Channel<T>& in, std::vector<Channel<T>*> outputs)
-        : sc_core::sc_module(name), clk("clk"), in_(in), outputs_(std::move(outputs)) {
+    ChannelRouter(sc_core::sc_module_name name, Channel<T>& in, std::vector<Channel<T>*> outputs,
+                  Route route = nullptr)
+        : sc_core::sc_module(name), clk("clk"), in_(in), outputs_(std::move(outputs)), route_(route) {
         if (outputs_.empty())
             throw std::invalid_argument(std::string(this->name()) + ": no outputs");
         for (Channel<T>* c : outputs_)
@@ -182,7 +188,7 @@ class ChannelRouter : public sc_core::sc_module, public Clocked {
   private:
     void onEdge() {
         if (!in_.canPop()) return;
-        size_t s = size_t(in_.front().source);
+        size_t s = route_ ? route_(in_.front()) : size_t(in_.front().source);
         if (s >= outputs_.size())
             throw std::logic_error(std::string(name()) + ": item with source " + std::to_string(s) +
                                    " but only " + std::to_string(outputs_.size()) + " outputs");
@@ -196,6 +202,7 @@ class ChannelRouter : public sc_core::sc_module, public Clocked {
 
     Channel<T>& in_;
     std::vector<Channel<T>*> outputs_;
+    Route route_ = nullptr;
     RouterCounters counters_;
 };
 

@@ -52,17 +52,26 @@ void validateCamera(const Camera& c, const std::string& label) {
                          std::to_string(c.height) + " out of range [1, 65536]");
 }
 
+/// Where a triangle is, named only when an error needs it (a scene of a million triangles
+/// builds no million strings): at(label, section, index).
+struct TriangleAt {
+    const std::string& label;
+    const char* section;
+    size_t index;
+    std::string str() const { return at(label, section, index); }
+};
+
 /// The per-triangle checks: finite vertices and a material in range (SceneError naming
 /// `where`), normals made unit (the face normal where missing), non-finite UVs zeroed.
 /// Returns false for a degenerate triangle, left as it is unless `keep_degenerate` (an
 /// instance's copy of a triangle its object keeps: its normals are made unit all the same).
-bool validateTriangle(Triangle& t, const std::string& where, uint32_t nmat,
+bool validateTriangle(Triangle& t, const TriangleAt& where, uint32_t nmat,
                       bool keep_degenerate = false) {
     for (const glm::vec3& p : t.p)
-        if (!isFinite(p)) requireFinite(p, where, "vertex");
+        if (!isFinite(p)) requireFinite(p, where.str(), "vertex");
     if (t.material >= nmat)
-        throw SceneError(where + ": material " + std::to_string(t.material) + " out of range (" +
-                         std::to_string(nmat) + " materials)");
+        throw SceneError(where.str() + ": material " + std::to_string(t.material) +
+                         " out of range (" + std::to_string(nmat) + " materials)");
     const bool degenerate = isDegenerate(t);
     if (degenerate && !keep_degenerate) return false;
     const glm::vec3 fn = faceNormal(t);
@@ -129,7 +138,7 @@ void validateScene(Scene& scene, const std::string& label) {
         keep.resize(tris.size());
         size_t kept = 0;
         for (size_t i = 0; i < tris.size(); ++i) {
-            keep[i] = validateTriangle(tris[i], at(where, "triangles", i), nmat);
+            keep[i] = validateTriangle(tris[i], {where, "triangles", i}, nmat);
             if (keep[i]) tris[kept++] = tris[i];
         }
         tris.resize(kept);
@@ -149,7 +158,7 @@ void validateScene(Scene& scene, const std::string& label) {
         }
         if (!inst) {
             Triangle& t = scene.triangles[i];
-            if (validateTriangle(t, at(label, "triangles", i), nmat)) scene.triangles[kept++] = t;
+            if (validateTriangle(t, {label, "triangles", i}, nmat)) scene.triangles[kept++] = t;
             else ++scene.stats.degenerate_dropped;
             ++i;
             continue;
@@ -163,7 +172,7 @@ void validateScene(Scene& scene, const std::string& label) {
         inst->first_triangle = uint32_t(kept);
         for (size_t j = 0; j < keep.size(); ++j, ++i) {
             Triangle& t = scene.triangles[i];
-            validateTriangle(t, at(label, "triangles", i), nmat, keep[j]);
+            validateTriangle(t, {label, "triangles", i}, nmat, keep[j]);
             if (keep[j]) scene.triangles[kept++] = t;
             else ++scene.stats.degenerate_dropped;
         }

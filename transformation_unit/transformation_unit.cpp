@@ -68,15 +68,16 @@ void TransformationUnit::request(uint32_t slot, uint32_t piece, uint64_t addr, u
     rtl::MemRequest q;
     q.addr = addr;
     q.size = size;
-    q.tag = slot * kTags + piece;
+    q.tag = cfg_.tag_base + slot * kTags + piece;
     requests_.push_back(q);
 }
 
 void TransformationUnit::takeResponses() {
     while (mem_resp_in->canPop()) {
         const rtl::MemResponse r = mem_resp_in->pop();
-        const uint32_t slot = r.tag / kTags, piece = r.tag % kTags;
-        if (slot >= slots_.size() || !slots_[slot].used)
+        const uint32_t tag = r.tag - cfg_.tag_base;
+        const uint32_t slot = tag / kTags, piece = tag % kTags;
+        if (r.tag < cfg_.tag_base || slot >= slots_.size() || !slots_[slot].used)
             throw std::logic_error(std::string(name()) + ": response with unknown tag " +
                                    std::to_string(r.tag));
         Slot& s = slots_[slot];

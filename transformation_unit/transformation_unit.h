@@ -15,7 +15,8 @@
 //    (jobs_in_flight slots); its list entry request (4 bytes at top_lists_base + 4 *
 //    list_index) joins the request FIFO in that cycle.
 //  - Memory: requests wait in a FIFO and are pushed to mem_req_out, oldest first, as many per
-//    cycle as it has room for (tag = slot * kTags + piece; kIdPiece for the list entry). The
+//    cycle as it has room for (tag = tag_base + slot * kTags + piece; kIdPiece for the list
+//    entry). The
 //    cycle the list entry is taken, the instance's 144-byte record (instances_base + 144 *
 //    instance) joins the FIFO, split at line_bytes boundaries. The job is complete in the cycle
 //    its record's last piece is taken (D).

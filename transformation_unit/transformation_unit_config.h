@@ -34,6 +34,10 @@ struct TransformationUnitConfig {
     uint64_t instances_base = 0;
     /// Instances in the table (an index read beyond it is a corrupt image). Copied.
     uint32_t instance_count = 0;
+    /// Added to every memory request's tag (and taken off the responses'): the chip sets
+    /// kTagBase so that the port the XU shares with the TU tells their responses apart.
+    uint32_t tag_base = 0;
+    static constexpr uint32_t kTagBase = 1u << 31;
 
     /// Checks the fields that are not keys of their own: throws rtl::ConfigError naming
     /// `prefix` and the field.

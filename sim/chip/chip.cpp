@@ -80,6 +80,9 @@ struct Pipeline {
     std::unique_ptr<rtl::Channel<rtl::TransformJob>> transform_jobs;
     std::unique_ptr<rtl::Channel<rtl::TransformResult>> transform_results;
     CachePort xu_port;
+    CachePort tu_node_port;  ///< the TU's node port, merged with the XU's into port[Node]
+    std::unique_ptr<rtl::ChannelArbiter<rtl::MemRequest>> node_merge;   ///< TU, XU -> port[Node]
+    std::unique_ptr<rtl::ChannelRouter<rtl::MemResponse>> node_split;   ///< by the XU's tag base
     std::unique_ptr<rtl::SharedIssue> shared_issue;
 };
 
@@ -238,9 +241,6 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     /// The name of the unit in the shading unit's place: "rgs", or "source" in a replay.
     const char* frontUnit() const { return replaying() ? "source" : "rgs"; }
     void buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills);
-    /// Put cache `c` behind an arbiter of `ins` and a router back to `outs` (named from n).
-    void arbitrate(CacheInstance& c, const std::string& n, const std::vector<ReqChannel*>& ins,
-                   const std::vector<RespChannel*>& outs);
     bool allDone() const {
         for (const Pipeline& p : pipes)
             if (!withFront(p, [](const auto& u) { return u.done(); })) return false;
@@ -359,6 +359,8 @@ std::vector<traces::VcdProbe> Chip::Impl::vcdProbes() {
             addChannelProbes(probes, *pl.transform_results, {"xu", "tu"});
             addChannelProbes(probes, *pl.xu_port.req, {"xu", "cache"});
             addChannelProbes(probes, *pl.xu_port.resp, {"xu", "cache"});
+            addChannelProbes(probes, *pl.tu_node_port.req, {"tu", "cache"});
+            addChannelProbes(probes, *pl.tu_node_port.resp, {"tu", "cache"});
             probes.push_back(unitStateProbe(pl.xu->name(), "xu", &pl.xu->stats()));
         }
     }
@@ -521,14 +523,19 @@ void Chip::Impl::buildTraversal(int p) {
     tc.line_bytes = cfg.cache(CacheKind::Node).line_bytes;
     tc.nodes_base = image.section("nodes").base;
     tc.root_bounds = image.kd_bounds;
+    // A two-level pipeline's node port is the merge of the TU's and the XU's
+    // (buildTransformation): the TU gets its own channels to it.
+    CachePort* node = &pl.port[int(CacheKind::Node)];
     if (two_level) {
         tc.two_level = true;
         tc.top_nodes_base = image.section("top_nodes").base;
+        pl.tu_node_port.req = std::make_unique<ReqChannel>(nm("tu_node_req").c_str(), cfg.channel_depth);
+        pl.tu_node_port.resp = std::make_unique<RespChannel>(nm("tu_node_resp").c_str(), cfg.channel_depth);
+        node = &pl.tu_node_port;
     }
     tc.intersection_format = cfg.intersection.format;
     pl.tu = std::make_unique<tu::TraversalUnit>(nm("tu").c_str(), tc, *pl.rays);
-    pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits,
-                *pl.port[int(CacheKind::Node)].req, *pl.port[int(CacheKind::Node)].resp);
+    pl.tu->bind(*pl.packets, *pl.results, *pl.leaves, *pl.hits, *node->req, *node->resp);
     pl.tu->clk(no_clock);
     scheduler->add(*pl.tu, chip_domain, true);
     if (two_level) buildTransformation(p);
@@ -570,6 +577,7 @@ void Chip::Impl::buildTransformation(int p) {
     const MemorySection& table = image.section("instances");
     xc.instances_base = table.base;
     xc.instance_count = uint32_t(table.size / sizeof(InstanceRecord));
+    xc.tag_base = xu::TransformationUnitConfig::kTagBase;
     if (xc.shared) pl.shared_issue = std::make_unique<rtl::SharedIssue>();
     pl.xu = std::make_unique<xu::TransformationUnit>((n + "xu").c_str(), xc,
                                                      pl.shared_issue.get());
@@ -577,6 +585,24 @@ void Chip::Impl::buildTransformation(int p) {
     pl.xu->clk(no_clock);
     scheduler->add(*pl.xu, chip_domain, true);
     pl.tu->bindTransformation(*pl.transform_jobs, *pl.transform_results);
+    // The pipeline's node port serves both: requests through an arbiter (the TU's input
+    // first), responses back by the XU's tag base (a shared node cache's own arbiter
+    // overwrites the requests' source with the pipeline's).
+    CachePort& port = pl.port[int(CacheKind::Node)];
+    pl.node_merge = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
+        (n + "node_merge").c_str(),
+        std::vector<ReqChannel*>{pl.tu_node_port.req.get(), pl.xu_port.req.get()}, *port.req,
+        cfg.memory_interface.arbitration);
+    pl.node_merge->clk(no_clock);
+    scheduler->add(*pl.node_merge, chip_domain);
+    pl.node_split = std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>(
+        (n + "node_split").c_str(), *port.resp,
+        std::vector<RespChannel*>{pl.tu_node_port.resp.get(), pl.xu_port.resp.get()},
+        [](const rtl::MemResponse& r) -> size_t {
+            return r.tag >= xu::TransformationUnitConfig::kTagBase ? 1 : 0;
+        });
+    pl.node_split->clk(no_clock);
+    scheduler->add(*pl.node_split, chip_domain);
 }
 
 void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespChannel*>& fills) {
@@ -601,56 +627,34 @@ void Chip::Impl::buildCaches(std::vector<ReqChannel*>& misses, std::vector<RespC
     };
     caches.reserve(kinds.size() * pipes.size());
     for (CacheKind k : kinds) {
-        // The node cache of a two-level chip also serves the transformation units: the
-        // TU's and the XU's ports share it through an arbiter (the XU's after the TU's).
-        auto requesters = [&](Pipeline& pl, std::vector<ReqChannel*>& ins,
-                              std::vector<RespChannel*>& outs) {
-            ins.push_back(pl.port[int(k)].req.get());
-            outs.push_back(pl.port[int(k)].resp.get());
-            if (k == CacheKind::Node && pl.xu) {
-                ins.push_back(pl.xu_port.req.get());
-                outs.push_back(pl.xu_port.resp.get());
-            }
-        };
         if (cfg.cache_sharing == CacheSharing::PerPipeline) {
             for (size_t p = 0; p < pipes.size(); ++p) {
                 CacheInstance& c = make(k, int(p));
                 CachePort& port = pipes[p].port[int(k)];
-                if (k != CacheKind::Node || !pipes[p].xu) {
-                    c.cache->bind(*port.req, *port.resp, *c.miss, *c.fill);
-                    continue;
-                }
-                std::vector<ReqChannel*> ins;
-                std::vector<RespChannel*> outs;
-                requesters(pipes[p], ins, outs);
-                arbitrate(c, "p" + std::to_string(p) + "_node", ins, outs);
+                c.cache->bind(*port.req, *port.resp, *c.miss, *c.fill);
             }
             continue;
         }
         CacheInstance& c = make(k, -1);
         const std::string n = std::string("shared_") + cacheKindName(k);
+        c.req = std::make_unique<ReqChannel>((n + "_req").c_str(), depth);
+        c.resp = std::make_unique<RespChannel>((n + "_resp").c_str(), depth);
         std::vector<ReqChannel*> ins;
         std::vector<RespChannel*> outs;
-        for (Pipeline& pl : pipes) requesters(pl, ins, outs);
-        arbitrate(c, n, ins, outs);
-    }
-}
-
-void Chip::Impl::arbitrate(CacheInstance& c, const std::string& n,
-                           const std::vector<ReqChannel*>& ins,
-                           const std::vector<RespChannel*>& outs) {
-    const size_t depth = cfg.channel_depth;
-    c.req = std::make_unique<ReqChannel>((n + "_req").c_str(), depth);
-    c.resp = std::make_unique<RespChannel>((n + "_resp").c_str(), depth);
-    c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
-        (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
-    c.arbiter->clk(no_clock);
+        for (Pipeline& pl : pipes) {
+            ins.push_back(pl.port[int(k)].req.get());
+            outs.push_back(pl.port[int(k)].resp.get());
+        }
+        c.arbiter = std::make_unique<rtl::ChannelArbiter<rtl::MemRequest>>(
+            (n + "_arbiter").c_str(), ins, *c.req, cfg.memory_interface.arbitration);
+        c.arbiter->clk(no_clock);
     scheduler->add(*c.arbiter, chip_domain);
-    c.router =
-        std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(), *c.resp, outs);
-    c.router->clk(no_clock);
+        c.router = std::make_unique<rtl::ChannelRouter<rtl::MemResponse>>((n + "_router").c_str(),
+                                                                          *c.resp, outs);
+        c.router->clk(no_clock);
     scheduler->add(*c.router, chip_domain);
-    c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
+        c.cache->bind(*c.req, *c.resp, *c.miss, *c.fill);
+    }
 }
 
 void Chip::Impl::build() {
@@ -950,7 +954,11 @@ ChipOutcome Chip::run(const std::function<void(double)>& progress) {
         by["tu"] += s.edgesRunOf(*pl.tu);
         by["lu"] += s.edgesRunOf(*pl.lu);
         by["iu"] += s.edgesRunOf(*pl.iu);
-        if (pl.xu) by["xu"] += s.edgesRunOf(*pl.xu);
+        if (pl.xu) {
+            by["xu"] += s.edgesRunOf(*pl.xu);
+            by["arbiter"] += s.edgesRunOf(*pl.node_merge);
+            by["router"] += s.edgesRunOf(*pl.node_split);
+        }
     }
     for (const CacheInstance& c : m.caches) {
         by["cache"] += s.edgesRunOf(*c.cache);

@@ -196,8 +196,11 @@ RunResult runCycle(const RunRequest& r) {
     MemoryImage& image = f.pf.setup.image;
     trace_opts.tile_shares = true;  // the sampled estimate's measure, and every tile's cost
     trace_opts.warming = f.warming;
-    trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
-                                                uint32_t(p.camera.height), p.scene.name);
+    // The ray trace's header hashes the image's traversal sections (a full pass over them):
+    // only when rays are recorded.
+    if (!trace_opts.record_rays.empty())
+        trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
+                                                    uint32_t(p.camera.height), p.scene.name);
 
     startRunResults(r.out, f.pf.cc);
     Chip chip(cfg, image, f.pf.frame, trace_opts);

@@ -131,6 +131,20 @@ TEST(CliTwoLevelChip, OrbitTwoLevelAndFlattened) {
     EXPECT_EQ(t["rays"]["primary"], f["rays"]["primary"]);
 }
 
+// More than 32 pipelines sharing their caches: the node cache's requesters stay one per
+// pipeline (each pipeline merges its TU's and XU's node ports first), so the shared cache's
+// arbiter takes them (the random-configuration soak found 2 x 50 refused).
+TEST(CliTwoLevelChip, FortyPipelinesShareTheirCaches) {
+    const std::string out = test::makeTempDir("cli_two_level_p40");
+    const test::RunResult r = test::runRtsim(
+        "run orbit:4 --time 0.2 --width 16 --height 16 --set pipelines=40 --set "
+        "caches.sharing=shared --set packet.rays=1 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json j = test::readJsonFile(out + "/stats.json");
+    EXPECT_EQ(j["scene"]["form"], "two-level");
+    EXPECT_TRUE(j["stats"]["pipeline39"].contains("xu"));
+}
+
 // A scene of one identity instance needs no transformation unit: none is built.
 TEST(CliTwoLevelChip, OneIdentityInstanceBuildsNoTransformationUnit) {
     const std::string out = test::makeTempDir("cli_two_level_cornell");
