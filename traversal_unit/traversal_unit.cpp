@@ -17,7 +17,6 @@ int lowestLane(uint64_t m) {
     return __builtin_ctzll(m);
 }
 
-
 }  // namespace
 
 TraversalUnit::TraversalUnit(sc_core::sc_module_name name, const TraversalUnitConfig& cfg,
@@ -142,25 +141,14 @@ void TraversalUnit::step(int t) {
     th.state = State::Stepping;
     th.action_cycle = cycle_ + stepToAction(cfg_);
     next_action_ = std::min(next_action_, th.action_cycle);
-    if (cfg_.two_level && !levels_[size_t(t)].in_object) {  // the top-level tree
-        if (n.isLeaf()) {
-            const bool empty = n.triangleCount() == 0;
-            ++(empty ? stats_.top_level_empty_leaves : stats_.top_level_leaves);
-            th.action = empty ? Action::Pop : Action::Instances;
-            return;
-        }
-        ++stats_.top_level_steps;
-        const PacketStep s = th.walk.step(n);
-        if (s.push) {
-            stack_.push(unsigned(t), s.deferred);
-            syncStackStats();
-        }
-        th.action = s.descend ? Action::NodeRequest : Action::Pop;
-        return;
-    }
+    const bool top = cfg_.two_level && !levels_[size_t(t)].in_object;  // the top-level tree
     PacketWalk& walk = walkOf(t);
     if (n.isLeaf()) {
-        if (n.triangleCount() == 0) {
+        const bool empty = n.triangleCount() == 0;
+        if (top) {  // a leaf of instances: enter them, or pop
+            ++(empty ? stats_.top_level_empty_leaves : stats_.top_level_leaves);
+            th.action = empty ? Action::Pop : Action::Instances;
+        } else if (empty) {
             ++stats_.empty_leaves_visited;
             th.action = Action::Pop;
         } else {
@@ -170,8 +158,12 @@ void TraversalUnit::step(int t) {
         }
         return;
     }
-    ++stats_.traversal_steps;
-    stats_.lane_steps += uint64_t(rtl::laneCount(walk.at().mask));
+    if (top) {
+        ++stats_.top_level_steps;
+    } else {
+        ++stats_.traversal_steps;
+        stats_.lane_steps += uint64_t(rtl::laneCount(walk.at().mask));
+    }
     const PacketStep s =
         precision_ ? walk.stepInFormat(n, format_lanes_[size_t(t)]) : walk.step(n);
     if (s.push) {
