@@ -381,10 +381,14 @@ void TraversalUnit::accept() {
     const uint64_t traceable =
         precision_ ? th.walk.beginInFormat(p, cfg_.root_bounds, format_lanes_[size_t(t)])
                    : th.walk.begin(p, cfg_.root_bounds);
-    for (uint64_t m = traceable; m; m &= m - 1) {
-        const int l = lowestLane(m);
-        rays_.write(t, l, p.rays[size_t(l)]);
-    }
+    // The intersection unit reads a flattened walk's rays as accepted; a two-level walk's leaves
+    // are an object's, whose rays are written when the instance is entered (the world rays
+    // wait in the thread's level state).
+    if (!cfg_.two_level)
+        for (uint64_t m = traceable; m; m &= m - 1) {
+            const int l = lowestLane(m);
+            rays_.write(t, l, p.rays[size_t(l)]);
+        }
     if (cfg_.two_level) {
         Level& lv = levels_[size_t(t)];
         lv.in_object = false;

@@ -57,16 +57,22 @@ FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind tes
     stageNote("loading " + args.scene + " ...");
     f.prepared = prepareScene(args);
     f.effects = analyzeEffects(f.prepared.scene, max_depth);
+    // Lays out the image with `layout`, timed (image_seconds).
+    auto timedImage = [&f](auto&& layout) {
+        const auto start = std::chrono::steady_clock::now();
+        f.image = layout();
+        f.image_seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
     if (two_level && !args.flatten && wantsTwoLevel(f.prepared.scene)) {
         stageNote("building the two-level tree over " +
                   std::to_string(f.prepared.scene.objects.size()) + " objects and " +
                   std::to_string(f.prepared.scene.instances.size()) + " instances ...");
         f.instanced = buildInstancedTree(f.prepared.scene);
-        const auto start = std::chrono::steady_clock::now();
-        f.image = buildInstancedMemoryImage(f.prepared.scene, *f.instanced, recordKindFor(test),
-                                            f.prepared.camera.width, f.prepared.camera.height);
-        f.image_seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        timedImage([&] {
+            return buildInstancedMemoryImage(f.prepared.scene, *f.instanced, recordKindFor(test),
+                                             f.prepared.camera.width, f.prepared.camera.height);
+        });
         return f;
     }
     const uint64_t pixels = uint64_t(f.prepared.camera.width) * uint64_t(f.prepared.camera.height);
@@ -87,11 +93,10 @@ FrameSetup setupFrame(const SceneArgs& args, int max_depth, TriangleTestKind tes
     }
     checkMemoryBudget(estimateAfterBuild(triangles, pixels, f.tree.nodes.size(), f.tree.tri_ids.size(), use),
                       args.max_memory, "laying out the memory image");
-    const auto start = std::chrono::steady_clock::now();
-    f.image = buildMemoryImage(f.prepared.scene, f.tree, recordKindFor(test),
-                               f.prepared.camera.width, f.prepared.camera.height);
-    f.image_seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    timedImage([&] {
+        return buildMemoryImage(f.prepared.scene, f.tree, recordKindFor(test),
+                                f.prepared.camera.width, f.prepared.camera.height);
+    });
     return f;
 }
 
