@@ -25,10 +25,13 @@ DramDdr::DramDdr(const sc_core::sc_module_name& name, const DramConfig& cfg, Mem
         ch.next_act_rank.assign(cfg_.ranks, 0);
         ch.bank_pending.resize(ch.banks.size());
         ch.bank_head.assign(ch.banks.size(), UINT64_MAX);
+        ch.bank_head_slot.assign(ch.banks.size(), 0);
         ch.slots.resize(cfg_.queue_depth);
         for (uint32_t k = cfg_.queue_depth; k > 0; --k) ch.free_slots.push_back(k - 1);
         ch.queue.reserve(cfg_.queue_depth);
+        ch.completed.reserve(cfg_.queue_depth);
     }
+    eligible_.reserve(cfg_.queue_depth);
     perCycle(&cycle_);
     for (ChannelState& ch : channels_) perCycle(&ch.stats.queue_occupancy_sum);
     SC_METHOD(tick);
@@ -80,9 +83,10 @@ void DramDdr::accept(uint32_t c) {
         const Request& o = ch.slots[k];
         if (!o.performed && overlaps(o.req, r.req)) ++r.blockers;
     }
-    std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
-    pending.push_back(r.seq);
-    ch.bank_head[r.bank] = pending.front();
+    std::deque<ChannelState::Pending>& pending = ch.bank_pending[r.bank];
+    pending.push_back({r.seq, slot});
+    ch.bank_head[r.bank] = pending.front().seq;
+    ch.bank_head_slot[r.bank] = pending.front().slot;
     ch.free_slots.pop_back();
     ch.queue.push_back(slot);
 }
@@ -90,16 +94,15 @@ void DramDdr::accept(uint32_t c) {
 void DramDdr::respond(uint32_t c) {
     ChannelState& ch = channels_[c];
     rtl::Channel<rtl::MemResponse>& out = *ports_.responses[c];
-    if (ch.completed == 0 || cycle_ < ch.next_done || !out.canPush()) return;
-    // The earliest data end among the complete requests (the first in queue order of equal
-    // ones), and the next one after it (next_done: no answer is due before it).
+    if (ch.completed.empty() || cycle_ < ch.next_done || !out.canPush()) return;
+    // The earliest data end among the complete requests (the oldest of equal ones: the first
+    // in queue order), and the next one after it (next_done: no answer is due before it).
     const Request* best = nullptr;
     size_t best_at = 0;
     uint64_t second = UINT64_MAX;
-    for (size_t i = 0; i < ch.queue.size(); ++i) {
-        const Request& q = ch.slots[ch.queue[i]];
-        if (q.bursts_left != 0) continue;
-        if (!best || q.done < best->done) {
+    for (size_t i = 0; i < ch.completed.size(); ++i) {
+        const Request& q = ch.slots[ch.completed[i]];
+        if (!best || q.done < best->done || (q.done == best->done && q.seq < best->seq)) {
             if (best) second = best->done;
             best = &q;
             best_at = i;
@@ -121,9 +124,10 @@ void DramDdr::respond(uint32_t c) {
         ++ch.stats.reads;
         ch.stats.bytes_read += r.req.size;
     }
-    ch.free_slots.push_back(ch.queue[best_at]);
-    ch.queue.erase(ch.queue.begin() + std::ptrdiff_t(best_at));
-    --ch.completed;
+    const uint32_t slot = ch.completed[best_at];
+    ch.free_slots.push_back(slot);
+    ch.queue.erase(std::find(ch.queue.begin(), ch.queue.end(), slot));
+    ch.completed.erase(ch.completed.begin() + std::ptrdiff_t(best_at));
 }
 
 bool DramDdr::rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const {
@@ -173,11 +177,14 @@ void DramDdr::issueCol(ChannelState& ch, Request& r) {
     r.next_burst_addr += cfg_.burstBytes();
     if (--r.bursts_left == 0) {
         r.done = end;
-        ++ch.completed;
         ch.next_done = std::min(ch.next_done, end);
-        std::deque<uint64_t>& pending = ch.bank_pending[r.bank];
-        pending.erase(std::find(pending.begin(), pending.end(), r.seq));
-        ch.bank_head[r.bank] = pending.empty() ? UINT64_MAX : pending.front();
+        std::deque<ChannelState::Pending>& pending = ch.bank_pending[r.bank];
+        auto at = std::find_if(pending.begin(), pending.end(),
+                               [&](const ChannelState::Pending& e) { return e.seq == r.seq; });
+        ch.completed.push_back(at->slot);
+        pending.erase(at);
+        ch.bank_head[r.bank] = pending.empty() ? UINT64_MAX : pending.front().seq;
+        if (!pending.empty()) ch.bank_head_slot[r.bank] = pending.front().slot;
     }
 }
 
@@ -204,25 +211,42 @@ void DramDdr::issuePre(ChannelState& ch, uint32_t bank) {
     ++ch.stats.precharges;
 }
 
+void DramDdr::findEligible(const ChannelState& ch) {
+    // A request may be served if it has bursts left, waits for no older request to the same
+    // bytes and, under FCFS, is its bank's oldest one with bursts left.
+    eligible_.clear();
+    if (cfg_.scheduler == DramScheduler::Fcfs) {
+        // Only the banks' heads can be: at most one a bank, put in arrival order.
+        for (size_t b = 0; b < ch.bank_head.size(); ++b) {
+            const Eligible e{ch.bank_head[b], ch.bank_head_slot[b]};
+            if (e.seq == UINT64_MAX || ch.slots[e.slot].blockers != 0) continue;
+            size_t at = eligible_.size();
+            eligible_.push_back(e);
+            for (; at > 0 && eligible_[at - 1].seq > e.seq; --at) eligible_[at] = eligible_[at - 1];
+            eligible_[at] = e;
+        }
+        return;
+    }
+    for (const uint32_t k : ch.queue) {
+        const Request& r = ch.slots[k];
+        if (r.bursts_left != 0 && r.blockers == 0) eligible_.push_back({r.seq, k});
+    }
+}
+
 void DramDdr::schedule(uint32_t c) {
     ChannelState& ch = channels_[c];
     const bool fcfs = cfg_.scheduler == DramScheduler::Fcfs;
-    // A request may be served if it has bursts left, waits for no older request to the same
-    // bytes and, under FCFS, is its bank's oldest one with bursts left.
-    auto eligible = [&](const Request& r) {
-        return r.bursts_left != 0 && r.blockers == 0 && (!fcfs || ch.bank_head[r.bank] == r.seq);
-    };
-    // One pass in queue order (oldest first) finds both what rule 1 issues (the oldest eligible
-    // request whose column command can issue now) and what rule 2 would (the oldest eligible
-    // request whose ACT or PRE can issue now); rule 1 wins. No column command can issue while
-    // the channel's tCCD or its data bus forbids every request's.
+    // One pass over the eligible requests, oldest first, finds both what rule 1 issues (the
+    // oldest eligible request whose column command can issue now) and what rule 2 would (the
+    // oldest eligible request whose ACT or PRE can issue now); rule 1 wins. No column command
+    // can issue while the channel's tCCD or its data bus forbids every request's.
     const bool col_possible =
         cycle_ >= ch.next_col_cmd &&
         cycle_ + std::max(cfg_.tCL, cfg_.tCWL) >= ch.data_bus_free;
     Request* act_pre = nullptr;
-    for (const uint32_t k : ch.queue) {
-        Request& r = ch.slots[k];
-        if (!eligible(r)) continue;
+    findEligible(ch);
+    for (const Eligible& e : eligible_) {
+        Request& r = ch.slots[e.slot];
         if (col_possible && colReady(ch, r)) {
             issueCol(ch, r);
             return;
@@ -282,8 +306,8 @@ uint64_t DramDdr::quietCycles() const {
         flip.at(ch.next_col_cmd);
         flip.at(minus(ch.data_bus_free, cfg_.tCL));   // cycle_ + tCL >= data_bus_free
         flip.at(minus(ch.data_bus_free, cfg_.tCWL));  // cycle_ + tCWL >= data_bus_free
-        for (const uint32_t k : ch.queue)
-            if (ch.slots[k].bursts_left == 0) flip.at(ch.slots[k].done);  // answered once done <= cycle_
+        // A complete request is answered once its done <= cycle_.
+        for (const uint32_t k : ch.completed) flip.at(ch.slots[k].done);
     }
     return flip.quietCycles();
 }

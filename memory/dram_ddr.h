@@ -101,11 +101,19 @@ class DramDdr : public Dram {
         std::vector<Request> slots;
         std::vector<uint32_t> free_slots;
         std::vector<uint32_t> queue;  ///< slots, oldest first
-        /// Per bank: the seq of its queued requests with bursts left, oldest first (the index
-        /// behind the FCFS rule: only a bank's oldest such request may be served).
-        std::vector<std::deque<uint64_t>> bank_pending;
-        std::vector<uint64_t> bank_head;  ///< per bank: bank_pending's front (UINT64_MAX: none)
-        uint32_t completed = 0;  ///< queued requests with every burst issued (to answer)
+        /// Per bank: its queued requests with bursts left (seq and slot), oldest first (the
+        /// index behind the FCFS rule: only a bank's oldest such request may be served, so
+        /// the FCFS scheduler looks at the banks' heads, not at the whole queue).
+        struct Pending {
+            uint64_t seq;
+            uint32_t slot;
+        };
+        std::vector<std::deque<Pending>> bank_pending;
+        std::vector<uint64_t> bank_head;  ///< per bank: bank_pending's front seq (UINT64_MAX: none)
+        std::vector<uint32_t> bank_head_slot;  ///< per bank: bank_pending's front slot
+        /// The slots of the queued requests with every burst issued (to answer), in the order
+        /// they completed.
+        std::vector<uint32_t> completed;
         uint64_t next_done = 0;  ///< no complete request's data ends before this cycle
         uint64_t next_col_cmd = 0;            ///< tCCD
         uint64_t data_bus_free = 0;           ///< first cycle the data bus is free
@@ -116,6 +124,8 @@ class DramDdr : public Dram {
     void accept(uint32_t c);
     void respond(uint32_t c);
     void schedule(uint32_t c);
+    /// The requests the scheduler may serve now, oldest first, into `eligible_`.
+    void findEligible(const ChannelState& ch);
     bool rowWanted(const ChannelState& ch, uint32_t bank, uint64_t row) const;
     bool colReady(const ChannelState& ch, const Request& r) const;
     void issueCol(ChannelState& ch, Request& r);
@@ -130,6 +140,12 @@ class DramDdr : public Dram {
     uint64_t cycle_ = 0;
     uint64_t next_seq_ = 0;
     bool acted_ = false;  ///< this cycle: a command issued
+    /// Scratch of schedule(): the eligible requests, oldest first.
+    struct Eligible {
+        uint64_t seq;
+        uint32_t slot;
+    };
+    std::vector<Eligible> eligible_;
 };
 
 }  // namespace rtsim::mem

@@ -42,11 +42,12 @@ void Scheduler::add(Clocked& process, int domain, bool watched) {
     calendar_.push({0, uint32_t(procs_.size() - 1)});
 }
 
-void Scheduler::observe(int domain, CycleObserver& observer) {
+void Scheduler::observe(int domain, CycleObserver& observer, bool only_watched) {
     if (domain < 0 || size_t(domain) >= domains_.size())
         throw std::invalid_argument(std::string(name()) + ": no such clock domain");
     observed_ = domain;
     observer_ = &observer;
+    only_watched_ = only_watched;
 }
 
 void Scheduler::channelChanged(ChannelBase& ch) { pending_.push_back(&ch); }
@@ -201,8 +202,12 @@ void Scheduler::step(uint64_t t) {
         if (q > 0) pr.p->settleCounters();
         setWake(i, q >= kNever - c - 1 ? kNever : c + 1 + q);
         if (pr.domain == observed_) {
-            obs_ran = true;
-            if (pr.watched) watched_now_.push_back(i);
+            if (pr.watched) {
+                obs_ran = true;
+                watched_now_.push_back(i);
+            } else if (!only_watched_) {
+                obs_ran = true;
+            }
         }
     }
     // The update phase: commit, and wake every end of a changed channel for its next edge

@@ -13,8 +13,9 @@
 //    (Clocked::repeatQuiet) when it runs next, when the observer asks for a catch-up, and at
 //    the end.
 //  - The observer (the frame controller and watchdog of one domain) sees the falling edge of
-//    every cycle of its domain in which a process of that domain ran, and of every cycle it
-//    asks to see (mustSee()); the cycles in between are reported to it as idle, in one number.
+//    every cycle of its domain in which a process of that domain ran (with only_watched, a
+//    watched one), and of every cycle it asks to see (mustSee()); the cycles in between are
+//    reported to it as idle, in one number.
 //    It may stop the simulation at a falling edge: the edges of other domains due up to that
 //    time have run (as under sc_stop at that falling edge).
 //  - Sync cycles (syncCycle()): at such a cycle, after its rising edge, every process of the
@@ -67,8 +68,9 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     /// A process on `domain`'s rising edges (before the simulation starts); `watched`: the
     /// observer is told of the cycles it ran in (a watchdog's units).
     void add(Clocked& process, int domain, bool watched = false);
-    /// The observer of `domain`'s falling edges (one per scheduler).
-    void observe(int domain, CycleObserver& observer);
+    /// The observer of `domain`'s falling edges (one per scheduler); `only_watched`: it need
+    /// not see the cycles in which only unwatched processes ran (they are idle to it).
+    void observe(int domain, CycleObserver& observer, bool only_watched = false);
 
     /// Catches every process of the observed domain up to the end of `cycle` (its edges not
     /// run are accounted as quiet repeats); for observers that read counters.
@@ -149,6 +151,7 @@ class Scheduler : public sc_core::sc_module, private ChannelBase::CommitSink {
     std::vector<ChannelBase*> pending_;
     int observed_ = -1;
     CycleObserver* observer_ = nullptr;
+    bool only_watched_ = false;  ///< the observer sees only cycles a watched process ran in
     uint64_t seen_ = 0;            ///< first observed-domain cycle whose falling edge is unseen
     uint64_t neg_cycle_ = kNever;  ///< observed cycle whose falling edge is due
     std::vector<size_t> watched_now_;  ///< watched processes run at the current step

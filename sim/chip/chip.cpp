@@ -256,7 +256,8 @@ struct Chip::Impl : FrameTotals, rtl::CycleObserver {
     }
     void finishStats();
     // rtl::CycleObserver: the frame controller and the watchdog at the chip clock's falling
-    // edges (the scheduler shows every edge after which a unit ran, and the watchdog's).
+    // edges (the scheduler shows every edge after which a watched unit ran, and the
+    // watchdog's).
     bool fallingEdge(uint64_t cycle, uint64_t idle_before,
                      const std::vector<size_t>& watched_ran) override;
     std::vector<size_t> watch_unit_of;   ///< scheduler process id -> watchdog unit
@@ -685,7 +686,7 @@ void Chip::Impl::build() {
 
     watchdog = std::make_unique<rtl::Watchdog>("watchdog", uint64_t(cfg.watchdog_idle_cycles));
     watchdog->clk(no_clock);
-    scheduler->observe(chip_domain, *this);
+    scheduler->observe(chip_domain, *this, /*only_watched=*/true);
     // The watchdog's unit k is process watched[k] of the scheduler (added next, in order).
     auto watchOf = [this](const rtl::Clocked& process) {
         const size_t id = scheduler->idOf(process);
@@ -745,7 +746,8 @@ void Chip::Impl::build() {
 
 bool Chip::Impl::fallingEdge(uint64_t cycle, uint64_t idle_before,
                               const std::vector<size_t>& watched_ran) {
-    // No unit ran in the `idle_before` cycles before: no counter moved, no RGS finished.
+    // No watched unit ran in the `idle_before` cycles before: no progress counter moved, no
+    // RGS finished (the memory interface and the arbiters are not watched).
     watchdog->skipIdle(idle_before);
     cycles_seen = cycle + 1;
     // Tiles start and frames end only in a cycle a shading unit (or ray source) ran in.
