@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "rtl_model/channel.h"
@@ -115,6 +116,74 @@ TEST(RtlScheduler, SleepingUnitsGiveTheSameCountsWithFewerEdges) {
     EXPECT_EQ(s.edgesRun() + s.edgesSkipped(), 2 * kCycles);
     EXPECT_LT(s.edgesRun(), kCycles);
     EXPECT_EQ(s.edgesRunOf(p) + s.edgesRunOf(c), s.edgesRun());
+}
+
+/// Records the falling edges it is shown; stops as StopAt does.
+struct Recorder : StopAt {
+    std::vector<uint64_t> seen, idle_before, watched;
+    bool fallingEdge(uint64_t cycle, uint64_t idle, const std::vector<size_t>& ran) override {
+        seen.push_back(cycle);
+        idle_before.push_back(idle);
+        watched.push_back(ran.size());
+        return StopAt::fallingEdge(cycle, idle, ran);
+    }
+};
+
+TEST(RtlScheduler, AnObserverOfWatchedProcessesSeesOnlyTheCyclesTheyRanIn) {
+    // The producer (unwatched) runs at every 5th cycle, the consumer (watched) in the cycles
+    // after an item arrives: with only_watched the observer is shown the consumer's cycles and
+    // the must-see cycle, the producer's own cycles are idle to it, and every cycle up to the
+    // last one shown is either shown or counted in an idle_before.
+    struct Watched : Consumer {
+        std::vector<uint64_t> ran_at;
+        using Consumer::Consumer;
+        void clockEdge() override {
+            ran_at.push_back(cycles);
+            Consumer::clockEdge();
+        }
+    };
+    struct Unwatched : Producer {
+        std::vector<uint64_t> ran_at;
+        using Producer::Producer;
+        void clockEdge() override {
+            ran_at.push_back(cycle);
+            Producer::clockEdge();
+        }
+    };
+    Scheduler s("scheduler");
+    const int d = s.addDomain(sc_core::sc_time(10, sc_core::SC_NS));
+    Channel<int> ch("ch", 2);
+    Unwatched p(ch);
+    Watched c(ch);
+    s.add(p, d);
+    s.add(c, d, /*watched=*/true);
+    Recorder rec;
+    s.observe(d, rec, /*only_watched=*/true);
+    sc_core::sc_start();
+    s.finish();
+    s.rethrow();
+    expectExact(p, c);  // the counters do not depend on what the observer is shown
+
+    std::vector<uint64_t> expected = c.ran_at;
+    if (expected.empty() || expected.back() != kCycles - 1) expected.push_back(kCycles - 1);
+    EXPECT_EQ(rec.seen, expected);
+    uint64_t next = 0;
+    for (size_t k = 0; k < rec.seen.size(); ++k) {
+        EXPECT_EQ(rec.idle_before[k], rec.seen[k] - next) << "edge " << rec.seen[k];
+        const bool consumer_ran =
+            std::find(c.ran_at.begin(), c.ran_at.end(), rec.seen[k]) != c.ran_at.end();
+        EXPECT_EQ(rec.watched[k], consumer_ran ? 1u : 0u) << "edge " << rec.seen[k];
+        next = rec.seen[k] + 1;
+    }
+    // The producer ran in cycles the consumer did not (0, 5, ...): none of them was shown.
+    size_t producer_only = 0;
+    for (uint64_t cyc : p.ran_at) {
+        if (std::find(c.ran_at.begin(), c.ran_at.end(), cyc) != c.ran_at.end()) continue;
+        if (cyc == kCycles - 1) continue;
+        ++producer_only;
+        EXPECT_EQ(std::find(rec.seen.begin(), rec.seen.end(), cyc), rec.seen.end()) << cyc;
+    }
+    EXPECT_GT(producer_only, 10u);
 }
 
 TEST(RtlScheduler, AnEdgeThatThrowsStopsTheRunAndIsRethrown) {
