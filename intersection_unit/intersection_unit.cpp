@@ -28,16 +28,6 @@ IntersectionUnit::IntersectionUnit(sc_core::sc_module_name name,
     dont_initialize();
 }
 
-void IntersectionUnit::bind(rtl::Channel<rtl::IntersectionJob>& jobs,
-                            rtl::Channel<rtl::IntersectionResult>& results,
-                            rtl::Channel<rtl::MemRequest>& mem_req,
-                            rtl::Channel<rtl::MemResponse>& mem_resp) {
-    job_in = &jobs;
-    result_out = &results;
-    mem_req_out = &mem_req;
-    mem_resp_in = &mem_resp;
-}
-
 bool IntersectionUnit::idle() const {
     if (!pipe_.empty()) return false;
     for (const Slot& s : slots_)
@@ -46,8 +36,7 @@ bool IntersectionUnit::idle() const {
 }
 
 void IntersectionUnit::tick() {
-    if (!job_in || !result_out || !mem_req_out || !mem_resp_in)
-        throw std::logic_error(std::string(name()) + ": channels not bound");
+    checkBound(name());
     ++stats_.cycles;
     acted_ = false;
     takeResponses();

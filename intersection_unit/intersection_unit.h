@@ -7,8 +7,8 @@
 //  - Accept: a job visible on job_in is taken (at most one per cycle) when a job slot is free
 //    (jobs_in_flight slots; a slot freed by issue in a cycle may be taken in that same cycle)
 //    and mem_req_out has room for all the record's pieces. In that cycle the record
-//    [triangles_base + 48 * (record_base + tri_id), + 48) is split at line_bytes boundaries and its 1 to 3
-//    pieces (3 only for 16-byte lines) are pushed to mem_req_out (tag = slot *
+//    [triangles_base + 48 * (record_base + tri_id), + 48) is split at line_bytes boundaries
+//    and its 1 to 3 pieces (3 only for 16-byte lines) are pushed to mem_req_out (tag = slot *
 //    kMaxRecordPieces + piece index).
 //  - Record: every response visible on mem_resp_in is taken in the cycle it becomes visible;
 //    the record is complete in the cycle D its last piece is taken.
@@ -53,6 +53,7 @@
 #include "rtl_model/channel.h"
 #include "rtl_model/clocked.h"
 #include "rtl_model/fifo.h"
+#include "rtl_model/job_unit_ports.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/shared_issue.h"
@@ -64,7 +65,13 @@ class StatsRegistry;
 
 namespace rtsim::iu {
 
-class IntersectionUnit : public sc_core::sc_module, public rtl::Clocked {
+// Ports (rtl_model/job_unit_ports.h): job_in, jobs from the list unit / traversal; result_out,
+// results to the traversal unit; mem_req_out / mem_resp_in, record reads from the triangle
+// cache (tag = slot * kMaxRecordPieces + piece).
+class IntersectionUnit
+    : public sc_core::sc_module,
+      public rtl::Clocked,
+      public rtl::JobUnitPorts<rtl::IntersectionJob, rtl::IntersectionResult> {
 public:
     /// The most line pieces of a record: a 48-byte record on the shortest lines (16 bytes).
     static constexpr int kMaxRecordPieces = int(kTriangleRecordBytes / rtl::kMinLineBytes) + 1;
@@ -88,25 +95,11 @@ public:
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
 
-    /// Jobs from the list unit / traversal (one taken per cycle at most).
-    rtl::Channel<rtl::IntersectionJob>* job_in = nullptr;
-    /// Results to the traversal unit, one per job.
-    rtl::Channel<rtl::IntersectionResult>* result_out = nullptr;
-    /// Record reads to the triangle cache (within one line each; tag = slot * kMaxRecordPieces +
-    /// piece).
-    rtl::Channel<rtl::MemRequest>* mem_req_out = nullptr;
-    /// Record data from the triangle cache (write acknowledgements are not expected).
-    rtl::Channel<rtl::MemResponse>* mem_resp_in = nullptr;
 
     SC_HAS_PROCESS(IntersectionUnit);
     /// `rays` is read for every test (the traversal unit writes it); cfg is validated here.
     IntersectionUnit(sc_core::sc_module_name name, const IntersectionUnitConfig& cfg,
                      const rtl::RayBuffer& rays);
-
-    /// Bind the four channels.
-    void bind(rtl::Channel<rtl::IntersectionJob>& jobs,
-              rtl::Channel<rtl::IntersectionResult>& results,
-              rtl::Channel<rtl::MemRequest>& mem_req, rtl::Channel<rtl::MemResponse>& mem_resp);
 
     const IntersectionUnitConfig& config() const { return cfg_; }
     const IntersectionUnitStats& stats() const { return stats_; }

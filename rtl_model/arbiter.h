@@ -165,7 +165,11 @@ class ChannelRouter : public sc_core::sc_module, public Clocked {
     SC_HAS_PROCESS(ChannelRouter);
     ChannelRouter(sc_core::sc_module_name name, Channel<T>& in, std::vector<Channel<T>*> outputs,
                   Route route = nullptr)
-        : sc_core::sc_module(name), clk("clk"), in_(in), outputs_(std::move(outputs)), route_(route) {
+        : sc_core::sc_module(name),
+          clk("clk"),
+          in_(in),
+          outputs_(std::move(outputs)),
+          route_(route) {
         if (outputs_.empty())
             throw std::invalid_argument(std::string(this->name()) + ": no outputs");
         for (Channel<T>* c : outputs_)

@@ -59,4 +59,16 @@ class Fifo {
     size_t count_ = 0;
 };
 
+/// Moves `queue`'s items, oldest first, into `out` (a Channel: canPush / push) while it has
+/// room; returns true if items stay behind because `out` is full.
+template <class T, class Out>
+bool sendWhileRoom(Fifo<T>& queue, Out& out) {
+    while (!queue.empty()) {
+        if (!out.canPush()) return true;
+        out.push(queue.front());
+        queue.pop_front();
+    }
+    return false;
+}
+
 }  // namespace rtsim::rtl

@@ -111,8 +111,8 @@ struct IntersectionJob {
 
 /// Intersection unit → traversal: the raw crossings of one job. For every lane in `hit_mask`,
 /// `candidates[lane]` is the crossing of that lane's ray with the triangle inside the ray's
-/// [tmin, tmax] (t, u, v, prim = id_base + tri_id), as datapath intersectTriangle computes it from an
-/// empty Hit; the traversal unit applies closerHit against its per-lane best hit.
+/// [tmin, tmax] (t, u, v, prim = id_base + tri_id), as datapath intersectTriangle computes it
+/// from an empty Hit; the traversal unit applies closerHit against its per-lane best hit.
 struct IntersectionResult {
     uint16_t thread = 0;
     uint32_t tri_id = 0;

@@ -21,6 +21,21 @@ struct UnitActivity {
     uint64_t slots_full_cycles = 0;    ///< input waiting, but every work slot was taken
     uint64_t request_full_cycles = 0;  ///< a memory request waited, the request channel was full
 
+    /// Counts one cycle in exactly one of the four: busy if the unit did its work; else
+    /// stall_output if finished work met a full output; else stall_memory if holds_work()
+    /// (asked only then); else idle.
+    template <class HoldsWork>
+    void countCycle(bool busy, bool output_blocked, HoldsWork&& holds_work) {
+        if (busy)
+            ++busy_cycles;
+        else if (output_blocked)
+            ++stall_output_cycles;
+        else if (holds_work())
+            ++stall_memory_cycles;
+        else
+            ++idle_cycles;
+    }
+
     /// Add `o`'s cycles (sums over units or pipelines).
     UnitActivity& operator+=(const UnitActivity& o) {
         cycles += o.cycles;

@@ -70,14 +70,7 @@ void RaySource::tick() {
         }
     }
     if (waiting) ++stats_.slots_full_cycles;
-    if (busy)
-        ++stats_.busy_cycles;
-    else if (out_blocked)
-        ++stats_.stall_output_cycles;
-    else if (!outstanding_.empty())
-        ++stats_.stall_memory_cycles;
-    else
-        ++stats_.idle_cycles;
+    stats_.countCycle(busy, out_blocked, [this] { return !outstanding_.empty(); });
     ++cycle_;
 }
 

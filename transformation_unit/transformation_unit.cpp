@@ -29,16 +29,6 @@ TransformationUnit::TransformationUnit(sc_core::sc_module_name name,
     dont_initialize();
 }
 
-void TransformationUnit::bind(rtl::Channel<rtl::TransformJob>& jobs,
-                              rtl::Channel<rtl::TransformResult>& results,
-                              rtl::Channel<rtl::MemRequest>& mem_req,
-                              rtl::Channel<rtl::MemResponse>& mem_resp) {
-    job_in = &jobs;
-    result_out = &results;
-    mem_req_out = &mem_req;
-    mem_resp_in = &mem_resp;
-}
-
 bool TransformationUnit::idle() const {
     if (!pipe_.empty()) return false;
     for (const Slot& s : slots_)
@@ -47,8 +37,7 @@ bool TransformationUnit::idle() const {
 }
 
 void TransformationUnit::tick() {
-    if (!job_in || !result_out || !mem_req_out || !mem_resp_in)
-        throw std::logic_error(std::string(name()) + ": channels not bound");
+    checkBound(name());
     ++stats_.cycles;
     beat_ = false;
     acted_ = false;
@@ -90,7 +79,8 @@ void TransformationUnit::takeResponses() {
                 throw std::logic_error(std::string(name()) + ": instance " +
                                        std::to_string(s.instance) + " beyond the table");
             s.have_id = true;
-            const uint64_t addr = cfg_.instances_base + sizeof(InstanceRecord) * uint64_t(s.instance);
+            const uint64_t addr =
+                cfg_.instances_base + sizeof(InstanceRecord) * uint64_t(s.instance);
             s.pieces = rtl::splitIntoLineAccesses(addr, uint32_t(sizeof(InstanceRecord)),
                                                   cfg_.line_bytes, s.piece, kRecordPieces);
             for (int k = 0; k < s.pieces; ++k)
@@ -138,7 +128,7 @@ void TransformationUnit::issue() {
     if (s.remaining) return;
     pipe_.push_back({cycle_ + cfg_.latency - 1, s.result});
     complete_order_.pop_front();
-    s = Slot{};
+    s.used = false;  // (accept() resets the whole slot when it takes the next job)
 }
 
 void TransformationUnit::output() {
@@ -189,14 +179,7 @@ void TransformationUnit::sendRequests() {
 
 void TransformationUnit::account() {
     const bool in_flight = !pipe_.empty() && pipe_.front().push_cycle > cycle_;
-    if (beat_ || in_flight)
-        ++stats_.busy_cycles;
-    else if (output_blocked_)
-        ++stats_.stall_output_cycles;
-    else if (!idle())
-        ++stats_.stall_memory_cycles;
-    else
-        ++stats_.idle_cycles;
+    stats_.countCycle(beat_ || in_flight, output_blocked_, [this] { return !idle(); });
 }
 
 uint64_t TransformationUnit::quietCycles() const {
@@ -205,7 +188,8 @@ uint64_t TransformationUnit::quietCycles() const {
     // result's push cycle (unless that result met a full result_out: then it waits for room).
     if (acted_) return 0;
     rtl::NextFlip flip(cycle_);
-    if (!complete_order_.empty()) flip.at(slots_[size_t(complete_order_.front())].complete_cycle + 1);
+    if (!complete_order_.empty())
+        flip.at(slots_[size_t(complete_order_.front())].complete_cycle + 1);
     if (!pipe_.empty() && !output_blocked_) flip.at(pipe_.front().push_cycle);
     return flip.quietCycles();
 }

@@ -45,6 +45,8 @@
 #include "datapath/instance_record.h"
 #include "rtl_model/channel.h"
 #include "rtl_model/clocked.h"
+#include "rtl_model/fifo.h"
+#include "rtl_model/job_unit_ports.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/shared_issue.h"
 #include "transformation_unit/transformation_unit_config.h"
@@ -56,7 +58,13 @@ class StatsRegistry;
 
 namespace rtsim::xu {
 
-class TransformationUnit : public sc_core::sc_module, public rtl::Clocked {
+// Ports (rtl_model/job_unit_ports.h): job_in, instance entries from the traversal unit;
+// result_out, object-space rays to it, one result per job; mem_req_out / mem_resp_in, list
+// entry and instance record reads through the node cache's arbiter.
+class TransformationUnit
+    : public sc_core::sc_module,
+      public rtl::Clocked,
+      public rtl::JobUnitPorts<rtl::TransformJob, rtl::TransformResult> {
   public:
     /// Instance records are 144 bytes: at most 144 / 16 + 1 pieces on the shortest lines.
     static constexpr int kRecordPieces = int(sizeof(InstanceRecord) / rtl::kMinLineBytes) + 1;
@@ -70,23 +78,12 @@ class TransformationUnit : public sc_core::sc_module, public rtl::Clocked {
 
     /// Clock; the unit acts on its rising edge.
     sc_core::sc_in<bool> clk;
-    /// Instance entries from the traversal unit (one taken per cycle at most).
-    rtl::Channel<rtl::TransformJob>* job_in = nullptr;
-    /// Object-space rays to the traversal unit, one result per job.
-    rtl::Channel<rtl::TransformResult>* result_out = nullptr;
-    /// List entry and instance record reads (through the node cache's arbiter).
-    rtl::Channel<rtl::MemRequest>* mem_req_out = nullptr;
-    /// Their data.
-    rtl::Channel<rtl::MemResponse>* mem_resp_in = nullptr;
 
     SC_HAS_PROCESS(TransformationUnit);
     /// `shared` (when cfg.shared) is the issue stage claimed from the pipeline's IU; cfg is
     /// validated here.
     TransformationUnit(sc_core::sc_module_name name, const TransformationUnitConfig& cfg,
                        rtl::SharedIssue* shared);
-
-    void bind(rtl::Channel<rtl::TransformJob>& jobs, rtl::Channel<rtl::TransformResult>& results,
-              rtl::Channel<rtl::MemRequest>& mem_req, rtl::Channel<rtl::MemResponse>& mem_resp);
 
     const TransformationUnitConfig& config() const { return cfg_; }
     const TransformationUnitStats& stats() const { return stats_; }
@@ -133,8 +130,8 @@ class TransformationUnit : public sc_core::sc_module, public rtl::Clocked {
     uint64_t cycle_ = 0;
     std::vector<Slot> slots_;
     std::deque<int> complete_order_;        ///< complete slots, oldest first
-    std::deque<rtl::MemRequest> requests_;  ///< requests waiting for mem_req_out
-    std::deque<InFlight> pipe_;             ///< results in the pipeline, oldest first
+    rtl::Fifo<rtl::MemRequest> requests_;  ///< requests waiting for mem_req_out
+    rtl::Fifo<InFlight> pipe_;             ///< results in the pipeline, oldest first
     bool beat_ = false;         ///< this cycle: a beat issued
     bool acted_ = false;        ///< this cycle: a beat issued or a result left
     bool output_blocked_ = false;

@@ -384,12 +384,12 @@ void TraversalUnit::accept() {
     // The intersection unit reads a flattened walk's rays as accepted; a two-level walk's leaves
     // are an object's, whose rays are written when the instance is entered (the world rays
     // wait in the thread's level state).
-    if (!cfg_.two_level)
+    if (!cfg_.two_level) {
         for (uint64_t m = traceable; m; m &= m - 1) {
             const int l = lowestLane(m);
             rays_.write(t, l, p.rays[size_t(l)]);
         }
-    if (cfg_.two_level) {
+    } else {
         Level& lv = levels_[size_t(t)];
         lv.in_object = false;
         for (uint64_t m = traceable; m; m &= m - 1) {
@@ -430,34 +430,14 @@ void TraversalUnit::sendRequests() {
         ++stats_.node_requests;
         stats_.node_bytes_requested += 8;
     }
-    while (!leaf_queue_.empty()) {
-        if (!leaf_out->canPush()) {
-            waited = true;
-            break;
-        }
-        leaf_out->push(leaf_queue_.front());
-        leaf_queue_.pop_front();
-    }
-    while (!transform_queue_.empty()) {
-        if (!transform_out->canPush()) {
-            waited = true;
-            break;
-        }
-        transform_out->push(transform_queue_.front());
-        transform_queue_.pop_front();
-    }
+    if (rtl::sendWhileRoom(leaf_queue_, *leaf_out)) waited = true;
+    if (cfg_.two_level && rtl::sendWhileRoom(transform_queue_, *transform_out)) waited = true;
     if (waited) ++stats_.request_full_cycles;
 }
 
 void TraversalUnit::account() {
-    if (busy_ || cycle_ < step_busy_until_)
-        ++stats_.busy_cycles;
-    else if (output_blocked_)
-        ++stats_.stall_output_cycles;
-    else if (!idle())
-        ++stats_.stall_memory_cycles;
-    else
-        ++stats_.idle_cycles;
+    stats_.countCycle(busy_ || cycle_ < step_busy_until_, output_blocked_,
+                      [this] { return !idle(); });
 }
 
 uint64_t TraversalUnit::quietCycles() const {

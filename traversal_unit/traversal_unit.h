@@ -122,6 +122,7 @@
 #include "datapath/ray_box.h"
 #include "rtl_model/channel.h"
 #include "rtl_model/clocked.h"
+#include "rtl_model/fifo.h"
 #include "rtl_model/payloads.h"
 #include "rtl_model/ray_buffer.h"
 #include "rtl_model/stack_memory.h"
@@ -287,9 +288,9 @@ class TraversalUnit : public sc_core::sc_module, public rtl::Clocked {
     rtl::StackMemory<StackEntry> stack_;
     std::deque<int> step_queue_;               ///< threads waiting for the step datapath
     std::deque<int> node_queue_;               ///< threads whose node request waits to be sent
-    std::deque<rtl::LeafRequest> leaf_queue_;  ///< leaf requests waiting to be sent
+    rtl::Fifo<rtl::LeafRequest> leaf_queue_;   ///< leaf requests waiting to be sent
     std::vector<Level> levels_;                ///< per thread, two-level scenes only
-    std::deque<rtl::TransformJob> transform_queue_;  ///< transform jobs waiting to be sent
+    rtl::Fifo<rtl::TransformJob> transform_queue_;  ///< transform jobs waiting to be sent
     uint64_t step_busy_until_ = 0;             ///< a step is in the datapath while cycle_ < this
     bool busy_ = false;            ///< this cycle: a step started or a result was pushed
     bool acted_ = false;           ///< this cycle: a step started or a thread's action ran

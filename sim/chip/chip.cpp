@@ -530,8 +530,9 @@ void Chip::Impl::buildTraversal(int p) {
     if (two_level) {
         tc.two_level = true;
         tc.top_nodes_base = image.section("top_nodes").base;
-        pl.tu_node_port.req = std::make_unique<ReqChannel>(nm("tu_node_req").c_str(), cfg.channel_depth);
-        pl.tu_node_port.resp = std::make_unique<RespChannel>(nm("tu_node_resp").c_str(), cfg.channel_depth);
+        const size_t depth = cfg.channel_depth;
+        pl.tu_node_port.req = std::make_unique<ReqChannel>(nm("tu_node_req").c_str(), depth);
+        pl.tu_node_port.resp = std::make_unique<RespChannel>(nm("tu_node_resp").c_str(), depth);
         node = &pl.tu_node_port;
     }
     tc.intersection_format = cfg.intersection.format;

@@ -123,7 +123,8 @@ int runSequence(const RunArgs& a) {
     int worst = 0;
     uint64_t cycles = 0, dram_bytes = 0;
     double chip_seconds = 0.0, build_seconds = 0.0, wall_total = 0.0;
-    std::string table = "frame      time      cycles        fps   DRAM MB   tree ms  form       exact\n";
+    std::string table =
+        "frame      time      cycles        fps   DRAM MB   tree ms  form       exact\n";
     for (int k = 0; k < a.frames; ++k) {
         SceneArgs scene = a.scene;
         scene.time = a.scene.time.value_or(0.0) + double(k) * a.frame_time;
@@ -320,7 +321,8 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--vcd-window", a->vcd_window,
                     "START:END: trace chip cycles START <= c < END only (either may be empty)");
     cmd->add_option("--vcd-units", a->vcd_units,
-                    "comma-separated units to trace: rgs, tu, lu, iu, xu, cache, memif (default all)");
+                    "comma-separated units to trace: rgs, tu, lu, iu, xu, cache, memif "
+                    "(default all)");
     cmd->add_option("--record-rays", a->record_rays,
                     "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
     cmd->add_option("--sample", a->sample,

@@ -230,10 +230,15 @@ std::string sequenceReportHtml(const fs::path& dir, const json& j) {
     o << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
       << escapeXml(title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
     o << "<h1>" << escapeXml(title) << "</h1>\n<table class=\"summary\">\n";
-    row(o, "frames", count(double(frames.size())) + fmt(" from t = %.4g s", number(seq, "start_time")) +
-                         fmt(", every %.4g s", number(seq, "frame_time")));
-    row(o, "cycles", count(number(totals, "cycles")) + fmt(", %.2f fps over the sequence", number(totals, "fps")));
-    row(o, "DRAM", count(number(totals, "dram_bytes")) + fmt(" bytes, %.3f GB/s", number(totals, "dram_gbps")));
+    row(o, "frames",
+        count(double(frames.size())) + fmt(" from t = %.4g s", number(seq, "start_time")) +
+            fmt(", every %.4g s", number(seq, "frame_time")));
+    row(o, "cycles",
+        count(number(totals, "cycles")) +
+            fmt(", %.2f fps over the sequence", number(totals, "fps")));
+    row(o, "DRAM",
+        count(number(totals, "dram_bytes")) +
+            fmt(" bytes, %.3f GB/s", number(totals, "dram_gbps")));
     row(o, "trees", fmt("%.4f s to obtain the frames' trees", number(totals, "build_seconds")));
     o << "</table>\n";
     LineChart cycles{"cycles per frame", "frame", "cycles", {}, {{"cycles", {}}}};
@@ -255,9 +260,9 @@ std::string sequenceReportHtml(const fs::path& dir, const json& j) {
          "<th>image</th></tr>\n";
     for (const json& f : frames) {
         const bool failed = f.value("exit_status", 0) == 3 || !f.contains("cycles");
-        o << "<tr><td>" << count(number(f, "frame")) << "</td><td>" << fmt("%.4g", number(f, "time"))
-          << "</td><td>" << count(number(f, "cycles")) << "</td><td>" << fmt("%.2f", number(f, "fps"))
-          << "</td><td>" << fmt("%.3f", number(f, "dram_bytes") / 1e6) << "</td><td>"
+        o << "<tr><td>" << count(number(f, "frame")) << "</td><td>"
+          << fmt("%.4g", number(f, "time")) << "</td><td>" << count(number(f, "cycles"))
+          << "</td><td>" << fmt("%.2f", number(f, "fps")) << "</td><td>" << fmt("%.3f", number(f, "dram_bytes") / 1e6) << "</td><td>"
           << escapeXml(f.value("form", std::string("-"))) << "</td><td>"
           << fmt("%.4f", number(f, "build_seconds")) << "</td><td>"
           << (failed ? "failed" : f.value("image_exact", false) ? "bit-exact" : "DIFFERS")
@@ -269,7 +274,8 @@ std::string sequenceReportHtml(const fs::path& dir, const json& j) {
         const std::string sub = f->value("dir", std::string());
         if (!sub.empty() && fs::is_regular_file(dir / sub / "chip.png"))
             o << imageFigure(dir / sub, "chip.png",
-                             "frame " + count(number(*f, "frame")) + fmt(", t = %.4g s", number(*f, "time")));
+                             "frame " + count(number(*f, "frame")) +
+                                 fmt(", t = %.4g s", number(*f, "time")));
         if (f == &frames.back() && frames.size() == 1) break;
     }
     o << kCheckScript << "</body>\n</html>\n";

@@ -14,7 +14,8 @@ void prepareFrame(PreparedFrame& m, const SceneArgs& scene, const std::string& c
     configureChip(m.cc, config, sets);
     const ChipConfig& cfg = m.cc.chip;
     // Number formats are studied on the flattened scene (the two-level tracer is float only).
-    const bool float_datapath = cfg.traversal.format == "float" && cfg.intersection.format == "float";
+    const bool float_datapath =
+        cfg.traversal.format == "float" && cfg.intersection.format == "float";
     m.setup = setupFrame(scene, max_depth, cfg.intersection.test, FrameUse::Chip,
                          two_level && float_datapath);
     const PreparedScene& p = m.setup.prepared;
@@ -51,7 +52,8 @@ void checkHitsAgainstGolden(fidelity::PacketModel& model, const GoldenTracer& tr
                 const bool same =
                     pk.kind == rtl::RayKind::Shadow
                         ? occluded[k] == hit
-                        : g.valid() == hit && (!hit || (g.t == r.hits[l].t && g.prim == r.hits[l].prim));
+                        : g.valid() == hit &&
+                              (!hit || (g.t == r.hits[l].t && g.prim == r.hits[l].prim));
                 ++lanes;
                 differing += same ? 0 : 1;
             }

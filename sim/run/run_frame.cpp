@@ -73,8 +73,9 @@ void startFrame(Frame& f, const RunRequest& r) {
     ProgressBar bar("golden " + p.scene.name);
     opt.progress = [&](double x) { bar.update(x); };
     const std::optional<InstancedTree>& instanced = f.pf.setup.instanced;
-    f.golden = instanced ? renderGolden(p.scene, *instanced, p.camera, f.pf.setup.effects, opt)
-                         : renderGolden(p.scene, f.pf.setup.tree, p.camera, f.pf.setup.effects, opt);
+    const Effects& effects = f.pf.setup.effects;
+    f.golden = instanced ? renderGolden(p.scene, *instanced, p.camera, effects, opt)
+                         : renderGolden(p.scene, f.pf.setup.tree, p.camera, effects, opt);
     bar.finish();
     if (spec) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);

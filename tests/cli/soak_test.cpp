@@ -1,7 +1,7 @@
 // The random-configuration soak (long tier): for each seed of a range, a random valid chip
 // configuration (sim/config/random_config.h, `rtsim config --random SEED`) over one of the
-// presets, run on every built-in and shared scene and two posed dynamic scenes at 16 x 12, each run bit-exact against the
-// golden model. RTSIM_SOAK_SEEDS=A:B sets the seed range [A, B) (default 1:33); a failure prints
+// presets, run on every built-in and shared scene and two posed dynamic scenes at 16 x 12,
+// each run bit-exact against the golden model. RTSIM_SOAK_SEEDS=A:B sets the seed range [A, B) (default 1:33); a failure prints
 // the seed, the base and the command that replays it.
 #include <gtest/gtest.h>
 

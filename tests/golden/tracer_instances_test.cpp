@@ -327,7 +327,8 @@ TEST(InstancesAnimated, EveryFrameAgreesWithBruteForceFlatteningAndEmbree) {
             // rounded to 1/128: rays at the boxes' edges see them differ from the object space
             // the two-level form keeps exact (98.9 % agree there).
             const bool far = name.find("hard_instances") != std::string::npos;
-            EXPECT_GE(double(same), (far ? 0.97 : 0.99) * double(rays.size())) << name << " t=" << t;
+            EXPECT_GE(double(same), (far ? 0.97 : 0.99) * double(rays.size()))
+                << name << " t=" << t;
             EXPECT_GE(double(embree_same), 0.99 * double(rays.size())) << name << " t=" << t;
         }
     }
