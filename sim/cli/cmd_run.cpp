@@ -45,6 +45,7 @@ struct RunArgs {
     int32_t sample_warmup = -1;  ///< --sample-warmup (-1: automatic)
     int32_t sample_warming = -1;  ///< --sample-warming (-1: not given, none)
     int32_t sample_cooldown = -1;  ///< --sample-cooldown (-1: automatic)
+    std::string sample_calibrate = "auto";  ///< --sample-calibrate
     std::string fidelity = "cycle";  ///< --fidelity
     double sample_ci = 0.0;  ///< --sample-ci: the cycles' 95% half-width wanted, % (0: off)
     int frames = 0;          ///< --frames: simulate a sequence of this many frames (0: one)
@@ -79,7 +80,7 @@ int runRun(const RunArgs& a) {
     r.model_threads = a.model_threads;
     r.fidelity = a.fidelity;
     r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming,
-                a.sample_cooldown};
+                a.sample_cooldown, a.sample_calibrate};
     r.traces = traceOptions(a);
     const RunResult res = runFrame(r);
     printRunSummary(r.out, res.stats);
@@ -105,6 +106,7 @@ std::vector<std::string> childArguments(const RunArgs& a, const SceneArgs& scene
     if (a.sample_warmup >= 0) v.insert(v.end(), {"--sample-warmup", std::to_string(a.sample_warmup)});
     if (a.sample_warming >= 0) v.insert(v.end(), {"--sample-warming", std::to_string(a.sample_warming)});
     if (a.sample_cooldown >= 0) v.insert(v.end(), {"--sample-cooldown", std::to_string(a.sample_cooldown)});
+    if (a.sample_calibrate != "auto") v.insert(v.end(), {"--sample-calibrate", a.sample_calibrate});
     return v;
 }
 
@@ -350,6 +352,13 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "caches functionally, without time (default 0: none; README, \"Fidelity "
                     "modes\", says what it was measured to do)")
         ->check(CLI::Range(0, 1 << 24));
+    cmd->add_option("--sample-calibrate", a->sample_calibrate,
+                    "--sample: the model that calibrates the estimate (two-phase sampling): "
+                    "tlm runs the tlm model on the whole frame and on the sample, and scales "
+                    "the sampled run as the model scales; none extrapolates the tiles' shares "
+                    "by the golden model's work; auto: tlm for --fidelity cycle, none for tlm")
+        ->check(CLI::IsMember({"auto", "tlm", "none"}))
+        ->capture_default_str();
     cmd->add_option("--fidelity", a->fidelity,
                     "cycle: simulate the clocked chip; tlm: time the chip's packets as "
                     "transactions through the units with resource occupancy, no clock; "

@@ -60,6 +60,7 @@ void startFrame(Frame& f, const RunRequest& r) {
     f.pixel_pos = pixelTilePositions(cfg, p.camera);
     f.frame_tiles = frameTiles(f.pixel_pos);
     const std::optional<SampleSpec> spec = sampleSpec(r.sample, f.frame_tiles);
+    if (spec) sampleCalibration(r.sample, r.fidelity);  // a bad choice before any work
     f.image_json = toJson(f.pf.setup.image);
 
     // The golden model first: its image is the reference and its time the host's figure.
@@ -104,18 +105,65 @@ nlohmann::json frameHeader(const Frame& f) {
     return j;
 }
 
-/// A sampled run's headline figures become the frame's extrapolation (sim/run/sampled_run.h).
-void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileShares* shares,
-                         const traces::SeriesSnapshot& final_snapshot,
-                         const std::vector<CacheKind>& kinds) {
-    j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
+/// A sampled run of `f`: its shares and totals as the estimator reads them.
+SampledRun sampledRun(const Frame& f, const traces::TileShares* shares,
+                      const traces::SeriesSnapshot& final_snapshot,
+                      const std::vector<CacheKind>& kinds) {
     SampledRun run;
     run.shares = shares;
     run.final_snapshot = final_snapshot;
     run.pipelines = f.pf.cc.chip.pipelines;
     run.clock_mhz = f.pf.cc.chip.clock_mhz;
     run.cache_names = cacheNames(kinds);
-    applyEstimate(j, estimateFrame(*f.plan, run, f.tile_work, tilePixels(f.pixel_pos, f.frame_tiles)),
+    return run;
+}
+
+/// Two-phase sampling's model runs (sim/fidelity/sampling/sampling.h, estimateCalibrated): the
+/// tlm model of the whole frame and of the sampled run's own tiles, in the same order.
+struct TlmCalibration {
+    tlm::TlmTotals frame, sample;
+    Calibration cal;
+};
+
+/// Run the calibration of `f`'s sample (before the chip: the memory image is the frame's).
+std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, const RunRequest& r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ChipConfig& cfg = f.pf.cc.chip;
+    auto c = std::make_unique<TlmCalibration>();
+    ProgressBar bar("tlm calibration");
+    rgs::ShadingFrame whole = f.pf.frame;
+    whole.sample_positions.clear();
+    {
+        fidelity::PacketModel model(cfg, f.pf.setup.image, whole, unsigned(r.model_threads));
+        c->frame = tlm::runTlm(cfg, f.pf.kinds, model);
+    }
+    bar.update(0.8);
+    {
+        fidelity::PacketModel model(cfg, f.pf.setup.image, f.pf.frame, unsigned(r.model_threads));
+        tlm::TlmOptions opt;
+        opt.tile_shares = uint32_t(f.plan->positions.size());
+        opt.warming = f.warming;
+        c->sample = tlm::runTlm(cfg, f.pf.kinds, model, opt);
+    }
+    bar.finish();
+    c->cal.model = "tlm";
+    c->cal.sample = sampledRun(f, c->sample.shares.get(), c->sample.final_snapshot, f.pf.kinds);
+    c->cal.frame = c->frame.final_snapshot;
+    c->cal.seconds = secondsSince(t0);
+    return c;
+}
+
+/// A sampled run's headline figures become the frame's extrapolation (sim/run/sampled_run.h),
+/// calibrated by `cal` when there is one.
+void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileShares* shares,
+                         const traces::SeriesSnapshot& final_snapshot,
+                         const std::vector<CacheKind>& kinds, const Calibration* cal = nullptr) {
+    j["rays_match_golden"] = nullptr;  // the sample's rays, not the frame's
+    const SampledRun run = sampledRun(f, shares, final_snapshot, kinds);
+    const std::vector<double> pixels = tilePixels(f.pixel_pos, f.frame_tiles);
+    applyEstimate(j,
+                  cal ? estimateCalibrated(*f.plan, run, *cal, f.tile_work, pixels)
+                      : estimateFrame(*f.plan, run, f.tile_work, pixels),
                   *f.plan);
 }
 
@@ -204,6 +252,12 @@ RunResult runCycle(const RunRequest& r) {
                                                     uint32_t(p.camera.height), p.scene.name);
 
     startRunResults(r.out, f.pf.cc);
+    const std::unique_ptr<TlmCalibration> calibration =
+        // (A plan of the whole frame needs no calibration: its figures are the run's own.)
+        f.plan && f.plan->positions.size() < f.plan->frame_tiles &&
+                sampleCalibration(r.sample, r.fidelity) == "tlm"
+            ? calibrateWithTlm(f, r)
+            : nullptr;
     Chip chip(cfg, image, f.pf.frame, trace_opts);
     rtl::StatsRegistry stats;
     const ChipOutcome outcome = simulate(chip, "chip " + p.scene.name, stats);
@@ -218,8 +272,11 @@ RunResult runCycle(const RunRequest& r) {
         j.update(headlineJson(stats, cfg, chip.cacheKinds()));
         j["simulator"] =
             simulatorJson(outcome, j["rays"]["total"].get<uint64_t>(), f.golden.seconds);
+        // A calibrated sample's time is the chip's and its model runs'.
         j["fidelity"] = {{"mode", f.plan ? "cycle-sampled" : "cycle"},
-                         {"wall_seconds", outcome.wall_seconds}};
+                         {"wall_seconds", outcome.wall_seconds +
+                                              (calibration ? calibration->cal.seconds : 0.0)}};
+        if (calibration) j["fidelity"]["calibration_seconds"] = calibration->cal.seconds;
         j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
         // A sampled frame is compared on the tiles it rendered: both images are zeroed
@@ -231,8 +288,8 @@ RunResult runCycle(const RunRequest& r) {
             for (uint32_t k : f.plan->positions) rendered[k] = 1;
             for (size_t i = 0; i < f.pixel_pos.size(); ++i)
                 if (!rendered[f.pixel_pos[i]]) chip_rgb[i] = masked_golden[i] = glm::vec3(0.0f);
-            applySampleEstimate(j, f, chip.tileShares(), chip.finalSnapshot(),
-                                chip.cacheKinds());
+            applySampleEstimate(j, f, chip.tileShares(), chip.finalSnapshot(), chip.cacheKinds(),
+                                calibration ? &calibration->cal : nullptr);
         }
         const GoldenImage& g = f.golden;
         ImageComparison cmp =

@@ -29,9 +29,10 @@ uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos) {
 
 std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
     if (a.sample.empty()) {
-        if (a.chunk || a.warmup >= 0 || a.warming >= 0 || a.cooldown >= 0)
-            throw std::invalid_argument(
-                "--sample-chunk, --sample-warmup and --sample-warming need --sample");
+        if (a.chunk || a.warmup >= 0 || a.warming >= 0 || a.cooldown >= 0 ||
+            a.calibrate != "auto")
+            throw std::invalid_argument("--sample-chunk, --sample-warmup, --sample-cooldown, "
+                                        "--sample-warming and --sample-calibrate need --sample");
         return std::nullopt;
     }
     SampleSpec spec = parseSampleSpec(a.sample);
@@ -44,6 +45,17 @@ std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
         throw std::invalid_argument("--sample: " + std::to_string(spec.tiles) +
                                     " tiles asked, the frame has " + std::to_string(tiles));
     return spec;
+}
+
+std::string sampleCalibration(const SampleArgs& a, const std::string& fidelity) {
+    if (a.calibrate != "auto" && a.calibrate != "tlm" && a.calibrate != "none")
+        throw std::invalid_argument("--sample-calibrate: expected auto, tlm or none, got '" +
+                                    a.calibrate + "'");
+    if (a.calibrate == "tlm" && fidelity == "tlm")
+        throw std::invalid_argument("--sample-calibrate tlm: the tlm mode would calibrate "
+                                    "itself; use it with --fidelity cycle");
+    if (a.calibrate == "auto") return fidelity == "cycle" ? "tlm" : "none";
+    return a.calibrate;
 }
 
 std::vector<double> tileWork(const std::vector<uint32_t>& work,

@@ -25,7 +25,13 @@ struct SampleArgs {
     int32_t warmup = -1;         ///< --sample-warmup (-1: automatic)
     int32_t warming = -1;        ///< --sample-warming (-1: not given, none)
     int32_t cooldown = -1;       ///< --sample-cooldown (-1: automatic)
+    std::string calibrate = "auto";  ///< --sample-calibrate: auto, tlm or none
 };
+
+/// The model that calibrates a sampled run of mode `fidelity` (cycle or tlm): "tlm" or
+/// "none" (auto: tlm for the cycle mode, none for the tlm mode, which would calibrate itself);
+/// throws std::invalid_argument on another value, or tlm for the tlm mode.
+std::string sampleCalibration(const SampleArgs& a, const std::string& fidelity);
 
 /// The position in the frame's tile order of every pixel's tile (row-major), the one map from
 /// pixels to the walk that a sampled run's plan, work and image comparison all use.

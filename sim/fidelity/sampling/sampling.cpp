@@ -138,19 +138,25 @@ SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spe
     for (uint32_t b = 0; b < blocks; ++b) size[b] = x[b] + mean / 4;
 
     // The budget in blocks: the frame's tail (the blocks holding its last `in_flight` tiles,
-    // in flight when the pipelines drain) is always measured; the others need at least two
-    // strata of two blocks for an interval.
+    // in flight when the pipelines drain) and its head (the blocks holding its first
+    // `in_flight` tiles, in flight when the chip's schedule settles) are always measured; the
+    // others need at least two strata of two blocks for an interval.
     std::vector<char> certain(blocks, 0);
     uint32_t tail = 1;  // the last blocks holding at least in_flight tiles (the last may be partial)
     while (tail < blocks && N - (blocks - tail) * L < in_flight) ++tail;
     for (uint32_t b = blocks - tail; b < blocks; ++b) certain[b] = 1;
     p.tail_tiles = N - (blocks - tail) * L;
-    const uint32_t rest_blocks = blocks - tail;
+    const uint32_t rest_blocks = blocks - tail;  // blocks [0, rest_blocks): the head and the rest
+    uint32_t head = 0;
+    while (head < rest_blocks && uint64_t(head) * L < in_flight) ++head;
+    for (uint32_t b = 0; b < head; ++b) certain[b] = 1;
+    p.head_tiles = head * L;
+    const uint32_t free_blocks = rest_blocks - head;  // those drawn at random
     const uint32_t budget = uint32_t(std::min<uint64_t>(blocks, std::max<uint64_t>(1, (n + L / 2) / L)));
-    uint32_t m = std::min(rest_blocks, std::max(budget > tail ? budget - tail : 0,
-                                                std::min(kMinSampledBlocks, rest_blocks)));
+    uint32_t m = std::min(free_blocks, std::max(budget > tail + head ? budget - tail - head : 0,
+                                                std::min(kMinSampledBlocks, free_blocks)));
     std::vector<uint32_t> rest;
-    if (m >= rest_blocks) {
+    if (m >= free_blocks) {
         for (uint32_t b = 0; b < rest_blocks; ++b) certain[b] = 1;
     } else {
         // Blocks larger than a stratum's share of x' are measured with certainty.
@@ -245,6 +251,17 @@ SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spe
     }
     for (uint32_t t = 0; t < N; ++t)
         if (rendered[t]) p.positions.push_back(t);
+    // A sample that renders more than half the frame saves less than half its time: the frame
+    // is simulated whole instead, and its figures are exact.
+    if (p.positions.size() * 2 > N && p.measuredTiles() < N) {
+        SampleSpec whole = spec;
+        whole.fraction = 1.0;
+        whole.tiles = 0;
+        SamplePlan w = planSample(tile_aux, whole, pipelines, in_flight);
+        w.drawn_rendered = uint32_t(p.positions.size());
+        return w;
+    }
+    p.drawn_rendered = uint32_t(p.positions.size());
     return p;
 }
 
@@ -386,31 +403,60 @@ Quantity quantity(const SamplePlan& plan, const std::vector<uint32_t>& index_of,
     return q;
 }
 
+/// Throws std::logic_error unless the auxiliaries are the frame's and `run` has the shares of
+/// every rendered tile, of as many counters as its totals; returns its totals' counters.
+std::vector<uint64_t> checkRun(const SamplePlan& plan, const SampledRun& run, const char* what,
+                               const std::vector<double>& tile_aux,
+                               const std::vector<double>& tile_pixels) {
+    if (tile_aux.size() != plan.frame_tiles || tile_pixels.size() != plan.frame_tiles)
+        throw std::logic_error(std::string(what) + ": auxiliaries of " +
+                               std::to_string(tile_aux.size()) + " and " +
+                               std::to_string(tile_pixels.size()) + " tiles for a frame of " +
+                               std::to_string(plan.frame_tiles));
+    const traces::TileShares* sh = run.shares;
+    if (!sh || sh->cycles().size() != plan.positions.size() ||
+        sh->finished() != plan.positions.size())
+        throw std::logic_error(std::string(what) + ": the shares of " +
+                               std::to_string(sh ? sh->finished() : 0) + " tiles for " +
+                               std::to_string(plan.positions.size()) + " rendered");
+    std::vector<uint64_t> totals = traces::shareCounters(run.final_snapshot);
+    if (sh->counters().size() != totals.size())
+        throw std::logic_error(std::string(what) + ": shares of " +
+                               std::to_string(sh->counters().size()) + " counters, " +
+                               std::to_string(totals.size()) + " totals");
+    return totals;
+}
+
+/// Each walk position's index among the rendered tiles (0 for the others).
+std::vector<uint32_t> renderedIndex(const SamplePlan& plan) {
+    std::vector<uint32_t> index_of(plan.frame_tiles, 0);
+    for (uint32_t j = 0; j < plan.positions.size(); ++j) index_of[plan.positions[j]] = j;
+    return index_of;
+}
+
+/// The figures derived from the estimates: fps from the cycles, read + write GB/s.
+void deriveFigures(SampleEstimate& e, double hz) {
+    e.fps.value = e.cycles.value > 0 ? hz / e.cycles.value : 0.0;
+    e.fps.low = e.cycles.high > 0 ? hz / e.cycles.high : 0.0;
+    e.fps.high = e.cycles.low > 0 ? hz / e.cycles.low : std::numeric_limits<double>::max();
+    // Read + write: the sum, the intervals' half-widths added (conservative).
+    e.dram_gbps.value = e.dram_read_gbps.value + e.dram_write_gbps.value;
+    e.dram_gbps.low = e.dram_read_gbps.low + e.dram_write_gbps.low;
+    e.dram_gbps.high = e.dram_read_gbps.high + e.dram_write_gbps.high;
+}
+
 }  // namespace
 
 SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
                              const std::vector<double>& tile_aux,
                              const std::vector<double>& tile_pixels) {
-    if (tile_aux.size() != plan.frame_tiles || tile_pixels.size() != plan.frame_tiles)
-        throw std::logic_error("sampled run: auxiliaries of " + std::to_string(tile_aux.size()) +
-                               " and " + std::to_string(tile_pixels.size()) +
-                               " tiles for a frame of " + std::to_string(plan.frame_tiles));
+    const std::vector<uint64_t> totals = checkRun(plan, run, "sampled run", tile_aux, tile_pixels);
     const traces::TileShares* sh = run.shares;
-    if (!sh || sh->cycles().size() != plan.positions.size() ||
-        sh->finished() != plan.positions.size())
-        throw std::logic_error("sampled run: the shares of " +
-                               std::to_string(sh ? sh->finished() : 0) + " tiles for " +
-                               std::to_string(plan.positions.size()) + " rendered");
-    std::vector<uint32_t> index_of(plan.frame_tiles, 0);
-    for (uint32_t j = 0; j < plan.positions.size(); ++j) index_of[plan.positions[j]] = j;
+    const std::vector<uint32_t> index_of = renderedIndex(plan);
     const Design d(plan, tile_aux, tile_pixels);
     const double t95 = d.dof > 0 ? studentT95(d.dof) : 0.0;
     const size_t kinds = run.cache_names.size();
     const traces::SeriesSnapshot& fin = run.final_snapshot;
-    const std::vector<uint64_t> totals = traces::shareCounters(fin);
-    if (sh->counters().size() != totals.size())
-        throw std::logic_error("sampled run: shares of " + std::to_string(sh->counters().size()) +
-                               " counters, " + std::to_string(totals.size()) + " totals");
 
     auto make = [&](const std::vector<double>& shares, double total, double divisor) {
         return quantity(plan, index_of, shares, total, divisor);
@@ -464,17 +510,10 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
     e.drain_cycles = double(fin.cycle) - cyc.rendered / cyc.divisor;
     e.cycles = total(cyc, false);
     const double hz = run.clock_mhz * 1e6;
-    e.fps.value = e.cycles.value > 0 ? hz / e.cycles.value : 0.0;
-    e.fps.low = e.cycles.high > 0 ? hz / e.cycles.high : 0.0;
-    e.fps.high = e.cycles.low > 0 ? hz / e.cycles.low : std::numeric_limits<double>::max();
     e.dram_bytes_read = total(rd, false);
     e.dram_bytes_written = total(wr, true);
     e.dram_read_gbps = ratio(rd, cyc, hz / 1e9, false);
     e.dram_write_gbps = ratio(wr, cyc, hz / 1e9, true);  // the writes' total is the pixels'
-    // Read + write: the sum, the intervals' half-widths added (conservative).
-    e.dram_gbps.value = e.dram_read_gbps.value + e.dram_write_gbps.value;
-    e.dram_gbps.low = e.dram_read_gbps.low + e.dram_write_gbps.low;
-    e.dram_gbps.high = e.dram_read_gbps.high + e.dram_write_gbps.high;
     e.cache_names = run.cache_names;
     for (size_t k = 0; k < kinds; ++k) {
         const Quantity& reads = counters[2 + k];
@@ -482,6 +521,113 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
         e.hit_rate.push_back(ratio(hits, reads, 1.0, false));
         e.cache_reads.push_back(total(reads, false));
     }
+    deriveFigures(e, hz);
+    return e;
+}
+
+SampleEstimate estimateCalibrated(const SamplePlan& plan, const SampledRun& run,
+                                  const Calibration& cal, const std::vector<double>& tile_aux,
+                                  const std::vector<double>& tile_pixels) {
+    const std::vector<uint64_t> S = checkRun(plan, run, "sampled run", tile_aux, tile_pixels);
+    const std::vector<uint64_t> M =
+        checkRun(plan, cal.sample, "calibration run", tile_aux, tile_pixels);
+    const std::vector<uint64_t> F = traces::shareCounters(cal.frame);
+    if (M.size() != S.size() || F.size() != S.size() ||
+        cal.sample.cache_names != run.cache_names)
+        throw std::logic_error("calibration run: its counters are not the sampled run's");
+    const std::vector<uint32_t> index_of = renderedIndex(plan);
+    const Design d(plan, tile_aux, tile_pixels);
+    const double t95 = d.dof > 0 ? studentT95(d.dof) : 0.0;
+    const std::vector<double> no_aux(plan.measured.size(), 0.0);
+    const std::vector<double> no_total(plan.strata.size(), 0.0);
+
+    /// One quantity: the frame's estimate and each measured block's residual against the
+    /// model (in the quantity's units).
+    struct Calibrated {
+        double value = 0.0;
+        std::vector<double> residual;
+    };
+    auto calibrate = [&](const std::vector<double>& y_shares, double s, const std::vector<double>& x_shares,
+                         double m, double f, double divisor) {
+        const Quantity y = quantity(plan, index_of, y_shares, s, divisor);
+        const Quantity x = quantity(plan, index_of, x_shares, m, divisor);
+        Calibrated c;
+        // The ratio estimate: the sampled run scaled as the model scales from the sample to the
+        // frame (the difference when the model saw none of it on the sample).
+        const double r = m > 0 ? s / m : 0.0;
+        c.value = m > 0 ? f * r : s + f;
+        for (size_t i = 0; i < y.measured.size(); ++i)
+            c.residual.push_back((y.measured[i] - (m > 0 ? r : 1.0) * x.measured[i]) / divisor);
+        return c;
+    };
+    // The blocks' variation of the sampled model against the calibrating one, stratified: the
+    // variance of the frame's total of the residuals (the certain blocks add none).
+    auto halfWidth = [&](const std::vector<double>& residual) {
+        return t95 * std::sqrt(d.regression(residual, no_aux, no_total).variance);
+    };
+    auto total = [&](const Calibrated& c) {
+        Estimate e;
+        const double half = halfWidth(c.residual);
+        e.value = c.value;
+        e.low = std::max(0.0, c.value - half);
+        e.high = c.value + half;
+        return e;
+    };
+    // num / den x scale, linearised: the interval of the residual num - r den.
+    auto ratio = [&](const Calibrated& num, const Calibrated& den, double scale) {
+        Estimate e;
+        if (den.value <= 0) {
+            e.value = e.low = e.high = std::nan("");
+            return e;
+        }
+        const double r = num.value / den.value;
+        std::vector<double> z;
+        for (size_t i = 0; i < num.residual.size(); ++i)
+            z.push_back(num.residual[i] - r * den.residual[i]);
+        const double half = halfWidth(z) / den.value * scale;
+        e.value = r * scale;
+        e.low = e.value - half;
+        e.high = e.value + half;
+        return e;
+    };
+
+    const traces::TileShares& ys = *run.shares;
+    const traces::TileShares& xs = *cal.sample.shares;
+    const double pipes = double(run.pipelines);
+    const Calibrated cyc = calibrate(ys.cycles(), double(run.final_snapshot.cycle), xs.cycles(),
+                                     double(cal.sample.final_snapshot.cycle), double(cal.frame.cycle),
+                                     pipes);
+    std::vector<Calibrated> counters;
+    for (size_t c = 0; c < S.size(); ++c)
+        counters.push_back(calibrate(ys.counters()[c], double(S[c]), xs.counters()[c],
+                                     double(M[c]), double(F[c]), 1.0));
+
+    SampleEstimate e;
+    e.estimator = "ratio";
+    e.degrees_of_freedom = d.dof;
+    e.simulated_cycles = run.final_snapshot.cycle;
+    double rendered = 0;
+    for (double v : ys.cycles()) rendered += v;
+    e.drain_cycles = double(run.final_snapshot.cycle) - rendered / pipes;
+    const double hz = run.clock_mhz * 1e6;
+    e.cycles = total(cyc);
+    e.dram_bytes_read = total(counters[0]);
+    e.dram_bytes_written = total(counters[1]);
+    e.dram_read_gbps = ratio(counters[0], cyc, hz / 1e9);
+    e.dram_write_gbps = ratio(counters[1], cyc, hz / 1e9);
+    e.cache_names = run.cache_names;
+    const size_t kinds = run.cache_names.size();
+    for (size_t k = 0; k < kinds; ++k) {
+        e.hit_rate.push_back(ratio(counters[2 + kinds + k], counters[2 + k], 1.0));
+        e.cache_reads.push_back(total(counters[2 + k]));
+    }
+    deriveFigures(e, hz);
+    const double m = double(cal.sample.final_snapshot.cycle);
+    e.calibration = {{"model", cal.model},
+                     {"frame_cycles", cal.frame.cycle},
+                     {"sample_cycles", cal.sample.final_snapshot.cycle},
+                     {"factor", m > 0 ? double(run.final_snapshot.cycle) / m : 0.0},
+                     {"seconds", cal.seconds}};
     return e;
 }
 
@@ -496,6 +642,10 @@ nlohmann::json SampleEstimate::toJson(const SamplePlan& plan) const {
     j["warmup_tiles"] = plan.warmup;
     j["cooldown_tiles"] = plan.cooldown;
     j["tail_tiles"] = plan.tail_tiles;
+    j["head_tiles"] = plan.head_tiles;
+    j["drawn_rendered_tiles"] = plan.drawn_rendered;
+    j["estimator"] = estimator;
+    j["calibration"] = calibration;
     j["seed"] = plan.seed;
     j["blocks_measured"] = plan.measured.size();
     j["blocks_certain"] = plan.strata.empty() ? 0u : plan.strata[0].blocks;

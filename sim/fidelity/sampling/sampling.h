@@ -12,10 +12,13 @@
 //
 // Design (planSample). Each block's auxiliary x is the golden model's work of its tiles
 // (traversal steps, leaves and tests of every ray of their pixels), which the chip's cost
-// follows. The frame's tail (the blocks of its last packets_in_flight x pipelines tiles: those
-// in flight when the pipelines drain, whose shares the drain truncates) and every block too
-// expensive for any stratum (x above a stratum's share of the total) are measured with
-// certainty, so the sampled run ends as the frame does. The other blocks are sorted by x and
+// follows. The frame's head and tail (the blocks of its first and last packets_in_flight x
+// pipelines tiles: those in flight while the chip's schedule settles, and while the pipelines
+// drain, whose shares the drain truncates) and every block too expensive for any stratum (x
+// above a stratum's share of the total) are measured with certainty, so the sampled run starts
+// and ends as the frame does (the schedule a chip settles into depends on its start: a run
+// that starts elsewhere can settle into another one). A drawn sample that would render more
+// than half the frame is replaced by the whole frame. The other blocks are sorted by x and
 // cut into H strata of equal total x' = x + mean x / 4 (a block with no work still costs its
 // generation and writes); each stratum gets two measured blocks, drawn at random (seeded)
 // without replacement, and at least 8 are drawn. Equal x'-totals with equal allocation is the
@@ -33,6 +36,17 @@
 // sampled run's (measured once at its end, on the frame's own tail). Ratios (hit rates, GB/s)
 // use the linearised ratio estimator. The framebuffer writes are estimated against the tiles'
 // pixels instead of their work.
+//
+// Two-phase estimator (estimateCalibrated, the cycle mode's default). Occupancy shares carry
+// the context a tile ran in (a tile waiting behind a DRAM backlog gets part of its cycles), so
+// the shares of the same tiles differ between a sampled run and the full frame. A cheaper model
+// of the chip (the tlm model) run on the whole frame (phase one) and on the sampled run's own
+// tiles in the same order (phase two) sees the same contexts: a quantity's frame total is
+// estimated as the sampled run's total scaled as the model's scales from the sample to the
+// frame, S x F / M. Its interval is the stratified variance, over the measured blocks, of the
+// residuals y - (S / M) x of the run's shares y against the model's shares x on the sample
+// (the blocks' variation of the chip against the model), with the design's Student t; ratios
+// are linearised as above. What it does not cover: a context effect the model does not share.
 #pragma once
 
 #include <cstdint>
@@ -100,6 +114,10 @@ struct SamplePlan {
     uint32_t warmup = 0;       ///< W
     uint32_t cooldown = 0;     ///< C
     uint32_t tail_tiles = 0;   ///< the frame's last tiles, always measured (the drain's)
+    uint32_t head_tiles = 0;   ///< the frame's first tiles, always measured (the start's)
+    /// Tiles the drawn sample would render; more than half the frame and the plan is the whole
+    /// frame instead (positions then holds every tile).
+    uint32_t drawn_rendered = 0;
     uint64_t seed = 1;
     std::vector<uint32_t> positions;     ///< walk positions rendered, ascending
     std::vector<SampleStratum> strata;   ///< the certainty stratum first
@@ -135,6 +153,16 @@ struct SampledRun {
     std::vector<std::string> cache_names;  ///< kinds, as in the snapshots' layout
 };
 
+/// The calibration of a sampled run (two-phase sampling): a cheaper model of the chip run on
+/// the whole frame (phase one) and on the sampled run's own tiles, in the same order (phase
+/// two, beside the sampled run).
+struct Calibration {
+    std::string model;                   ///< the model's name ("tlm")
+    SampledRun sample;                   ///< the model on the sample: shares and totals
+    traces::SeriesSnapshot frame;        ///< the model on the whole frame: its totals
+    double seconds = 0.0;                ///< the two runs' wall time
+};
+
 /// The extrapolated frame.
 struct SampleEstimate {
     Estimate cycles;
@@ -148,6 +176,8 @@ struct SampleEstimate {
     uint64_t simulated_cycles = 0;         ///< cycles of the sampled run
     double drain_cycles = 0.0;             ///< the sampled run's cycles no tile's share holds
     uint32_t degrees_of_freedom = 0;       ///< of the intervals' t quantile (0: none needed)
+    std::string estimator = "shares";      ///< "shares" (estimateFrame) or "ratio" (estimateCalibrated)
+    nlohmann::json calibration;            ///< estimateCalibrated: the model's figures (else null)
     nlohmann::json toJson(const SamplePlan& plan) const;
 };
 
@@ -157,6 +187,15 @@ struct SampleEstimate {
 SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
                              const std::vector<double>& tile_aux,
                              const std::vector<double>& tile_pixels);
+
+/// Extrapolate the frame from a sampled run of `plan` and its calibration `cal` (the ratio
+/// estimator of two-phase sampling; see the file comment). `tile_aux` and `tile_pixels` as for
+/// estimateFrame (they define the design's strata and degrees of freedom). Throws
+/// std::logic_error when either run's shares do not cover the plan's tiles or their counters
+/// differ in layout.
+SampleEstimate estimateCalibrated(const SamplePlan& plan, const SampledRun& run,
+                                  const Calibration& cal, const std::vector<double>& tile_aux,
+                                  const std::vector<double>& tile_pixels);
 
 /// Two-sided 95% Student t quantile for `dof` degrees of freedom (dof >= 1).
 double studentT95(uint32_t dof);

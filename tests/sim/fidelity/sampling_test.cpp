@@ -47,7 +47,7 @@ std::vector<double> lumpyWork(uint32_t tiles, uint64_t seed) {
     return w;
 }
 
-TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
+TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheFirstAndLastBlocksCertain) {
     const std::vector<double> work = lumpyWork(4096, 5);
     SampleSpec spec = parseSampleSpec("1/16");
     spec.seed = 7;
@@ -64,6 +64,13 @@ TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
     EXPECT_EQ(p.tail_tiles, 16u);
     EXPECT_EQ(p.measured.back().block, 4096u / 16 - 1);
     EXPECT_EQ(p.measured.back().stratum, 0u);
+    // So is its head (its first 16 tiles, in flight while the chip's schedule settles): the
+    // sampled run starts as the frame does.
+    EXPECT_EQ(p.head_tiles, 16u);
+    EXPECT_EQ(p.measured.front().block, 0u);
+    EXPECT_EQ(p.measured.front().stratum, 0u);
+    EXPECT_EQ(p.strata[0].blocks, 2u);
+    EXPECT_EQ(p.drawn_rendered, p.positions.size());
     // Strata: at least two blocks, two or more measured; about equal totals of work.
     uint32_t blocks = 0;
     double lo = 1e300, hi = 0;
@@ -99,16 +106,25 @@ TEST(SamplePlan, StrataOfEqualWorkTwoBlocksEachTheLastBlockCertain) {
 
 TEST(SamplePlan, SmallSamplesWholeFramesAndErrors) {
     const std::vector<double> work = lumpyWork(100, 1);
-    // A tiny sample still gets the frame's tail (its last 16 tiles: blocks of 4, the frame's
-    // last one partial) and 8 blocks drawn at random (4 strata of 2), so that the interval
-    // means something.
+    // A tiny sample still gets the frame's head and tail (its first and last 14 tiles in
+    // flight: blocks of 4, the frame's last one partial) and 8 blocks drawn at random (4
+    // strata of 2), so that the interval means something.
     SampleSpec tiny_spec = parseSampleSpec("1");
     tiny_spec.chunk = 4;
-    const SamplePlan tiny = planSample(lumpyWork(98, 1), tiny_spec, 1, 14);
+    const SamplePlan tiny = planSample(lumpyWork(398, 1), tiny_spec, 1, 14);
     EXPECT_GE(tiny.strata.size(), 5u);
     EXPECT_EQ(tiny.tail_tiles, 14u);
-    EXPECT_EQ(tiny.strata[0].blocks, 4u);
-    EXPECT_EQ(tiny.measured.size(), 4u + 8u);
+    EXPECT_EQ(tiny.head_tiles, 16u);
+    EXPECT_EQ(tiny.strata[0].blocks, 8u);
+    EXPECT_EQ(tiny.measured.size(), 8u + 8u);
+    EXPECT_LT(tiny.positions.size(), 398u / 2);
+    // The same sample of a frame a quarter that size would render more than half of it:
+    // it saves less than half the time, so the frame is simulated whole (exact figures).
+    const SamplePlan most = planSample(lumpyWork(98, 1), tiny_spec, 1, 14);
+    EXPECT_GT(most.drawn_rendered, 98u / 2);
+    EXPECT_EQ(most.positions.size(), 98u);
+    EXPECT_EQ(most.measuredTiles(), 98u);
+    EXPECT_EQ(most.strata.size(), 1u);
     // The whole frame: every block certain.
     const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
     EXPECT_EQ(all.strata.size(), 1u);
@@ -156,17 +172,27 @@ FakeRun sequentialRun(const SamplePlan& p, const std::vector<double>& cost) {
     return r;
 }
 
-SampleEstimate estimateSequential(const SamplePlan& p, const FakeRun& r,
-                                  const std::vector<double>& work) {
+/// The fake run as the estimator reads it (one pipeline at 100 MHz, a node cache).
+SampledRun fakeSampledRun(const FakeRun& r) {
     SampledRun run;
     run.shares = r.shares.get();
     run.final_snapshot = r.fin;
     run.pipelines = 1;
     run.clock_mhz = 100.0;
     run.cache_names = {"node"};
-    std::vector<double> pixels(work.size());
+    return run;
+}
+
+/// tilePixels of each of `tiles` tiles.
+std::vector<double> framePixels(size_t tiles) {
+    std::vector<double> pixels(tiles);
     for (size_t t = 0; t < pixels.size(); ++t) pixels[t] = tilePixels(t);
-    return estimateFrame(p, run, work, pixels);
+    return pixels;
+}
+
+SampleEstimate estimateSequential(const SamplePlan& p, const FakeRun& r,
+                                  const std::vector<double>& work) {
+    return estimateFrame(p, fakeSampledRun(r), work, framePixels(work.size()));
 }
 
 // Costs that follow the work exactly (an affine law: a fixed cost per tile plus one per unit of
@@ -233,6 +259,99 @@ TEST(SampleEstimate, IntervalsCoverTheTruthAtTheirLevel) {
     EXPECT_LT(worst, 0.08);
 }
 
+/// The calibration of a sampled run whose tiles' costs are `cost`, by a model that puts
+/// `model_cost` on them (both run one tile after another, as sequentialRun does): the model on
+/// the sample and on the whole frame.
+struct FakeCalibration {
+    FakeRun sample, frame;
+    Calibration cal;
+};
+std::unique_ptr<FakeCalibration> fakeCalibration(const SamplePlan& p, const std::vector<double>& work,
+                                                 const std::vector<double>& model_cost) {
+    auto c = std::make_unique<FakeCalibration>();
+    c->sample = sequentialRun(p, model_cost);
+    const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
+    c->frame = sequentialRun(all, model_cost);
+    c->cal.model = "fake";
+    c->cal.sample = fakeSampledRun(c->sample);
+    c->cal.frame = c->frame.fin;
+    return c;
+}
+
+SampleEstimate estimateCalibratedSequential(const SamplePlan& p, const std::vector<double>& cost,
+                                            const std::vector<double>& model_cost,
+                                            const std::vector<double>& work) {
+    const FakeRun r = sequentialRun(p, cost);
+    const std::unique_ptr<FakeCalibration> c = fakeCalibration(p, work, model_cost);
+    return estimateCalibrated(p, fakeSampledRun(r), c->cal, work, framePixels(work.size()));
+}
+
+// Two-phase sampling: a chip whose every tile costs k times what the model says is estimated
+// exactly (k x the model's frame) with an interval of no width, however the costs vary and
+// whatever the golden work says; the DRAM bytes, which follow the cost, too.
+TEST(SampleEstimate, CalibratedIsExactWhenTheChipScalesAsTheModel) {
+    const std::vector<double> work = lumpyWork(2048, 3);
+    std::mt19937_64 rng(5);
+    std::vector<double> cost(work.size()), model(work.size());
+    for (size_t t = 0; t < work.size(); ++t) {
+        model[t] = 10.0 + double(rng() % 5000);  // unrelated to the work
+        cost[t] = 4.0 * model[t];
+    }
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    SampleSpec spec = parseSampleSpec("1/16");
+    spec.chunk = 4;
+    const SamplePlan p = planSample(work, spec, 1, 16);
+    const SampleEstimate e = estimateCalibratedSequential(p, cost, model, work);
+    EXPECT_EQ(e.estimator, "ratio");
+    EXPECT_NEAR(e.cycles.value / truth, 1.0, 1e-6);
+    EXPECT_LT(e.cycles.relativeHalfWidth(), 1e-6);
+    EXPECT_NEAR(e.dram_bytes_read.value / (10 * truth), 1.0, 1e-3);
+    EXPECT_NEAR(e.dram_read_gbps.value, 10.0 * 100e6 / 1e9, 1e-2);
+    EXPECT_NEAR(e.calibration["factor"].get<double>(), 4.0, 1e-6);
+    // The shares estimator, which extrapolates by the work, is not exact on these costs.
+    const SampleEstimate shares = estimateSequential(p, sequentialRun(p, cost), work);
+    EXPECT_GT(std::fabs(shares.cycles.value / truth - 1.0), 1e-3);
+    // A calibration of another layout is a logic error, not an estimate.
+    const std::unique_ptr<FakeCalibration> c = fakeCalibration(p, work, model);
+    c->cal.sample.cache_names = {"list"};
+    const FakeRun r = sequentialRun(p, cost);
+    EXPECT_THROW(estimateCalibrated(p, fakeSampledRun(r), c->cal, work, work), std::logic_error);
+}
+
+// Two-phase sampling with a model that is only correlated with the chip (each tile's cost off
+// the model's by 30% at random, and the chip 2x as slow): unbiased over many draws, the 95%
+// interval covering the truth in at least 90% of them, and closer than the shares estimator.
+TEST(SampleEstimate, CalibratedIntervalsCoverTheTruthAtTheirLevel) {
+    const std::vector<double> work = lumpyWork(4096, 11);
+    std::mt19937_64 rng(99);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::vector<double> cost(work.size()), model(work.size());
+    for (size_t t = 0; t < work.size(); ++t) {
+        model[t] = std::max(1.0, 40.0 + 3.0 * work[t] * (1.0 + 0.5 * noise(rng)));
+        cost[t] = std::max(1.0, 2.0 * model[t] * (1.0 + 0.3 * noise(rng)));
+    }
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    int covered = 0;
+    const int draws = 300;
+    double mean_error = 0, worst = 0, worst_shares = 0;
+    for (int seed = 1; seed <= draws; ++seed) {
+        SampleSpec spec = parseSampleSpec("1/16");
+        spec.seed = uint64_t(seed);
+        spec.chunk = 4;
+        const SamplePlan p = planSample(work, spec, 1, 16);
+        const SampleEstimate e = estimateCalibratedSequential(p, cost, model, work);
+        covered += e.cycles.low <= truth && truth <= e.cycles.high;
+        const double err = e.cycles.value / truth - 1.0;
+        mean_error += err / draws;
+        worst = std::max(worst, std::fabs(err));
+        const SampleEstimate s = estimateSequential(p, sequentialRun(p, cost), work);
+        worst_shares = std::max(worst_shares, std::fabs(s.cycles.value / truth - 1.0));
+    }
+    EXPECT_GE(covered, int(0.90 * draws)) << "coverage " << covered << "/" << draws;
+    EXPECT_LT(std::fabs(mean_error), 0.005);
+    EXPECT_LT(worst, worst_shares);
+}
+
 TEST(SampleEstimate, StudentT) {
     EXPECT_DOUBLE_EQ(studentT95(1), 12.706);
     EXPECT_DOUBLE_EQ(studentT95(30), 2.042);
@@ -296,6 +415,54 @@ TEST(SampledRun, RendersItsTilesExactlyAndGivesIntervals) {
     EXPECT_EQ(s["fidelity"]["mode"], "cycle-sampled");
 }
 
+// The default cycle-sampled estimate is two-phase: the tlm model of the whole frame and of the
+// sample calibrates the sampled run; --sample-calibrate none keeps the shares estimator.
+TEST(SampledRun, CalibratedByTheTlmModel) {
+    const std::string size = "--width 256 --height 192";
+    const nlohmann::json full = runCornell("calibrated_ref", "", 0, size);
+    const nlohmann::json s = runCornell("calibrated", "--sample 1/8 --seed 2", 0, size);
+    const nlohmann::json n =
+        runCornell("uncalibrated", "--sample 1/8 --seed 2 --sample-calibrate none", 0, size);
+    ASSERT_TRUE(full.is_object() && s.is_object() && n.is_object());
+    EXPECT_TRUE(s["comparison"]["bit_exact"].get<bool>());
+    const auto& sm = s["sampling"];
+    ASSERT_LT(sm["rendered_tiles"].get<uint64_t>(), sm["frame_tiles"].get<uint64_t>());
+    EXPECT_EQ(sm["estimator"], "ratio");
+    EXPECT_EQ(sm["calibration"]["model"], "tlm");
+    EXPECT_GT(sm["calibration"]["frame_cycles"].get<uint64_t>(),
+              sm["calibration"]["sample_cycles"].get<uint64_t>());
+    EXPECT_NEAR(sm["calibration"]["factor"].get<double>(),
+                double(sm["simulated_cycles"].get<uint64_t>()) /
+                    sm["calibration"]["sample_cycles"].get<double>(), 1e-9);
+    // Its time is the chip's and the calibration's.
+    const double cal_s = s["fidelity"]["calibration_seconds"].get<double>();
+    EXPECT_GT(cal_s, 0.0);
+    EXPECT_GE(s["fidelity"]["wall_seconds"].get<double>(), cal_s);
+    const auto& c = sm["estimates"]["cycles"];
+    EXPECT_LE(c["ci95_low"].get<double>(), c["value"].get<double>());
+    EXPECT_GE(c["ci95_high"].get<double>(), c["value"].get<double>());
+    const double ratio = s["frame"]["cycles"].get<double>() / full["frame"]["cycles"].get<double>();
+    EXPECT_GT(ratio, 0.9);
+    EXPECT_LT(ratio, 1.1);
+    EXPECT_EQ(n["sampling"]["estimator"], "shares");
+    EXPECT_TRUE(n["sampling"]["calibration"].is_null());
+    EXPECT_EQ(n["sampling"]["measured_first_tiles"], sm["measured_first_tiles"]);
+}
+
+// A sample that would render more than half the frame simulates it whole: exact figures, no
+// calibration.
+TEST(SampledRun, ASampleOfMostOfTheFrameSimulatesItWhole) {
+    const nlohmann::json full = runCornell("most_ref", "");
+    const nlohmann::json s = runCornell("most", "--sample 1/4");
+    ASSERT_TRUE(full.is_object() && s.is_object());
+    const auto& sm = s["sampling"];
+    EXPECT_GT(sm["drawn_rendered_tiles"].get<uint64_t>() * 2, sm["frame_tiles"].get<uint64_t>());
+    EXPECT_EQ(sm["rendered_tiles"], sm["frame_tiles"]);
+    EXPECT_TRUE(sm["calibration"].is_null());
+    EXPECT_EQ(s["frame"]["cycles"], full["frame"]["cycles"]);
+    EXPECT_FALSE(s["fidelity"].contains("calibration_seconds"));
+}
+
 // Functional warming changes what the caches hold when a segment starts, never the image; the
 // tlm model warms its cache models alike.
 TEST(SampledRun, FunctionalWarmingWarmsTheCachesNotTheImage) {
@@ -323,7 +490,7 @@ TEST(SampledRun, FunctionalWarmingWarmsTheCachesNotTheImage) {
 TEST(SampledRun, SampleCiGrowsTheSampleUntilTheIntervalIsMet) {
     const std::string out = test::makeTempDir("sample_ci");
     const test::RunResult r = test::runRtsim(
-        "run cornell --tessellation 0 --width 64 --height 48 --max-depth 3 --sample-every 0 "
+        "run cornell --tessellation 0 --width 256 --height 192 --max-depth 3 --sample-every 0 "
         "--set shading.packets_in_flight=4 --sample 1/16 --sample-ci 0.5 --out " + out);
     ASSERT_EQ(r.status, 0) << r.output;
     const nlohmann::json j = test::readJsonFile(out + "/stats.json");
@@ -347,7 +514,9 @@ TEST(SampledRun, SampleCiGrowsTheSampleUntilTheIntervalIsMet) {
 
 TEST(SampledRun, BadSampleArgumentsAreErrors) {
     for (const char* bad : {"--sample 0", "--sample 3/2", "--sample-chunk 4",
-                            "--sample 100000"}) {
+                            "--sample 100000", "--sample-calibrate tlm",
+                            "--sample 1/4 --sample-calibrate tlm --fidelity tlm",
+                            "--sample 1/4 --sample-calibrate golden"}) {
         const std::string out = test::makeTempDir("sampled_bad");
         const test::RunResult r = test::runRtsim(
             std::string("run cornell --width 16 --height 16 ") + bad + " --out " + out);
