@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 #include "datapath/chip_formats.h"
 #include "golden/tracer.h"
@@ -125,27 +127,30 @@ struct TlmCalibration {
     Calibration cal;
 };
 
-/// Run the calibration of `f`'s sample (before the chip: the memory image is the frame's).
-std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, const RunRequest& r) {
+/// Run the calibration of `f`'s sample on `threads` model threads, with a progress bar when
+/// `bar_shown`. It reads the scene's sections of the memory image only (not the framebuffer the
+/// chip writes), so it may run beside the chip.
+std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, int threads, bool bar_shown) {
     const auto t0 = std::chrono::steady_clock::now();
     const ChipConfig& cfg = f.pf.cc.chip;
     auto c = std::make_unique<TlmCalibration>();
-    ProgressBar bar("tlm calibration");
+    std::optional<ProgressBar> bar;
+    if (bar_shown) bar.emplace("tlm calibration");
     rgs::ShadingFrame whole = f.pf.frame;
     whole.sample_positions.clear();
     {
-        fidelity::PacketModel model(cfg, f.pf.setup.image, whole, unsigned(r.model_threads));
+        fidelity::PacketModel model(cfg, f.pf.setup.image, whole, unsigned(threads));
         c->frame = tlm::runTlm(cfg, f.pf.kinds, model);
     }
-    bar.update(0.8);
+    if (bar) bar->update(0.8);
     {
-        fidelity::PacketModel model(cfg, f.pf.setup.image, f.pf.frame, unsigned(r.model_threads));
+        fidelity::PacketModel model(cfg, f.pf.setup.image, f.pf.frame, unsigned(threads));
         tlm::TlmOptions opt;
         opt.tile_shares = uint32_t(f.plan->positions.size());
         opt.warming = f.warming;
         c->sample = tlm::runTlm(cfg, f.pf.kinds, model, opt);
     }
-    bar.finish();
+    if (bar) bar->finish();
     c->cal.model = "tlm";
     c->cal.sample = sampledRun(f, c->sample.shares.get(), c->sample.final_snapshot, f.pf.kinds);
     c->cal.frame = c->frame.final_snapshot;
@@ -252,15 +257,27 @@ RunResult runCycle(const RunRequest& r) {
                                                     uint32_t(p.camera.height), p.scene.name);
 
     startRunResults(r.out, f.pf.cc);
-    const std::unique_ptr<TlmCalibration> calibration =
-        // (A plan of the whole frame needs no calibration: its figures are the run's own.)
-        f.plan && f.plan->positions.size() < f.plan->frame_tiles &&
-                sampleCalibration(r.sample, r.fidelity) == "tlm"
-            ? calibrateWithTlm(f, r)
-            : nullptr;
+    // (A plan of the whole frame needs no calibration: its figures are the run's own.)
+    const bool calibrated = f.plan && f.plan->positions.size() < f.plan->frame_tiles &&
+                            sampleCalibration(r.sample, r.fidelity) == "tlm";
+    // With more than one model thread the calibration runs on a thread of its own beside the
+    // chip (one model thread: the command's time is the chip's plus the calibration's), else
+    // before it.
+    const bool beside =
+        calibrated && r.model_threads != 1 && std::thread::hardware_concurrency() > 1;
+    const auto t_models = std::chrono::steady_clock::now();
+    std::unique_ptr<TlmCalibration> calibration;
+    std::future<std::unique_ptr<TlmCalibration>> pending;
+    if (calibrated && !beside) calibration = calibrateWithTlm(f, r.model_threads, true);
+    if (beside)
+        pending = std::async(std::launch::async, [&f] { return calibrateWithTlm(f, 1, false); });
     Chip chip(cfg, image, f.pf.frame, trace_opts);
     rtl::StatsRegistry stats;
     const ChipOutcome outcome = simulate(chip, "chip " + p.scene.name, stats);
+    if (beside) calibration = pending.get();
+    const double model_seconds =
+        beside ? secondsSince(t_models)
+               : outcome.wall_seconds + (calibration ? calibration->cal.seconds : 0.0);
 
     nlohmann::json j = frameHeader(f);
     j["hardware"] = chip.hardware();
@@ -272,11 +289,14 @@ RunResult runCycle(const RunRequest& r) {
         j.update(headlineJson(stats, cfg, chip.cacheKinds()));
         j["simulator"] =
             simulatorJson(outcome, j["rays"]["total"].get<uint64_t>(), f.golden.seconds);
-        // A calibrated sample's time is the chip's and its model runs'.
+        // A calibrated sample's time is the chip's and its model runs' (run beside it: the
+        // time both took).
         j["fidelity"] = {{"mode", f.plan ? "cycle-sampled" : "cycle"},
-                         {"wall_seconds", outcome.wall_seconds +
-                                              (calibration ? calibration->cal.seconds : 0.0)}};
-        if (calibration) j["fidelity"]["calibration_seconds"] = calibration->cal.seconds;
+                         {"wall_seconds", model_seconds}};
+        if (calibration) {
+            j["fidelity"]["calibration_seconds"] = calibration->cal.seconds;
+            j["fidelity"]["calibration_beside_chip"] = beside;
+        }
         j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);
         // A sampled frame is compared on the tiles it rendered: both images are zeroed

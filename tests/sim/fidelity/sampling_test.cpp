@@ -14,6 +14,7 @@
 #include <random>
 #include <set>
 #include <string>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -444,6 +445,15 @@ TEST(SampledRun, CalibratedByTheTlmModel) {
     const double ratio = s["frame"]["cycles"].get<double>() / full["frame"]["cycles"].get<double>();
     EXPECT_GT(ratio, 0.9);
     EXPECT_LT(ratio, 1.1);
+    // The calibration runs beside the chip on a thread of its own (the default, every core)
+    // or before it (one model thread): the same estimate either way.
+    const nlohmann::json one =
+        runCornell("calibrated_one", "--sample 1/8 --seed 2 --model-threads 1", 0, size);
+    ASSERT_TRUE(one.is_object());
+    EXPECT_FALSE(one["fidelity"]["calibration_beside_chip"].get<bool>());
+    EXPECT_EQ(s["fidelity"]["calibration_beside_chip"].get<bool>(),
+              std::thread::hardware_concurrency() > 1);
+    EXPECT_EQ(one["sampling"]["estimates"], sm["estimates"]);
     EXPECT_EQ(n["sampling"]["estimator"], "shares");
     EXPECT_TRUE(n["sampling"]["calibration"].is_null());
     EXPECT_EQ(n["sampling"]["measured_first_tiles"], sm["measured_first_tiles"]);
