@@ -470,10 +470,16 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
 
     // A total: the sampled run's, its unmeasured rendered tiles' shares replaced by the
     // estimate of every unmeasured block's.
+    // Every tile measured: the run's own totals, exactly (no sum of shares in another order).
+    const bool whole = plan.measuredTiles() == plan.frame_tiles;
     auto total = [&](const Quantity& q, bool by_pixels) {
+        Estimate e;
+        if (whole) {
+            e.value = e.low = e.high = q.run_total;
+            return e;
+        }
         const Design::Total r = d.regression(q.measured, by_pixels ? d.x_pixels : d.x_work,
                                              by_pixels ? d.X_pixels : d.X_work);
-        Estimate e;
         // The blocks' total is never below the shares measured in them (a cost is >= 0).
         const double blocks_total = std::max(r.value, measuredSum(q));
         e.value = q.run_total + (blocks_total - q.rendered) / q.divisor;
