@@ -123,8 +123,9 @@ SampledRun sampledRun(const Frame& f, const traces::TileShares* shares,
 /// Two-phase sampling's model runs (sim/fidelity/sampling/sampling.h, estimateCalibrated): the
 /// tlm model of the whole frame and of the sampled run's own tiles, in the same order.
 struct TlmCalibration {
-    tlm::TlmTotals frame, sample;
-    Calibration cal;
+    tlm::TlmTotals frame;   ///< the tlm model of the whole frame (phase one)
+    tlm::TlmTotals sample;  ///< of the sampled run's tiles, with their shares (phase two)
+    Calibration cal;        ///< both as the estimator reads them (cal.sample.shares: sample's)
 };
 
 /// Run the calibration of `f`'s sample on `threads` model threads, with a progress bar when
