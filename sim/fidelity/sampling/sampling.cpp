@@ -373,6 +373,13 @@ struct Design {
         }
         return out;
     }
+    /// The variance of the stratified expansion of y's total (per measured block; no
+    /// auxiliary, so no slope): sum_h N_h^2 (1 - f_h) / n_h s_y,h^2, the certain blocks none.
+    double expansionVariance(const std::vector<double>& y) const {
+        return regression(y, std::vector<double>(y.size(), 0.0),
+                          std::vector<double>(plan.strata.size(), 0.0))
+            .variance;
+    }
 };
 
 /// One shared quantity of the sampled run: its per-tile shares and the run's total.
@@ -544,20 +551,20 @@ SampleEstimate estimateCalibrated(const SamplePlan& plan, const SampledRun& run,
     const std::vector<uint32_t> index_of = renderedIndex(plan);
     const Design d(plan, tile_aux, tile_pixels);
     const double t95 = d.dof > 0 ? studentT95(d.dof) : 0.0;
-    const std::vector<double> no_aux(plan.measured.size(), 0.0);
-    const std::vector<double> no_total(plan.strata.size(), 0.0);
 
-    /// One quantity: the frame's estimate and each measured block's residual against the
-    /// model (in the quantity's units).
+    /// One quantity: the frame's estimate, each measured block's residual against the model
+    /// (in the quantity's units) and the shares of every rendered tile.
     struct Calibrated {
         double value = 0.0;
         std::vector<double> residual;
+        double rendered = 0.0;
     };
     auto calibrate = [&](const std::vector<double>& y_shares, double s, const std::vector<double>& x_shares,
                          double m, double f, double divisor) {
         const Quantity y = quantity(plan, index_of, y_shares, s, divisor);
         const Quantity x = quantity(plan, index_of, x_shares, m, divisor);
         Calibrated c;
+        c.rendered = y.rendered;
         // The ratio estimate: the sampled run scaled as the model scales from the sample to the
         // frame (the difference when the model saw none of it on the sample).
         const double r = m > 0 ? s / m : 0.0;
@@ -569,7 +576,7 @@ SampleEstimate estimateCalibrated(const SamplePlan& plan, const SampledRun& run,
     // The blocks' variation of the sampled model against the calibrating one, stratified: the
     // variance of the frame's total of the residuals (the certain blocks add none).
     auto halfWidth = [&](const std::vector<double>& residual) {
-        return t95 * std::sqrt(d.regression(residual, no_aux, no_total).variance);
+        return t95 * std::sqrt(d.expansionVariance(residual));
     };
     auto total = [&](const Calibrated& c) {
         Estimate e;
@@ -612,9 +619,7 @@ SampleEstimate estimateCalibrated(const SamplePlan& plan, const SampledRun& run,
     e.estimator = "ratio";
     e.degrees_of_freedom = d.dof;
     e.simulated_cycles = run.final_snapshot.cycle;
-    double rendered = 0;
-    for (double v : ys.cycles()) rendered += v;
-    e.drain_cycles = double(run.final_snapshot.cycle) - rendered / pipes;
+    e.drain_cycles = double(run.final_snapshot.cycle) - cyc.rendered / pipes;
     const double hz = run.clock_mhz * 1e6;
     e.cycles = total(cyc);
     e.dram_bytes_read = total(counters[0]);
