@@ -3,7 +3,7 @@
 // scenes, with one thread and with all threads. Prints a table and optionally writes JSON.
 //
 //   golden_vs_embree [--scene NAME|FILE]... [--width 1024 --height 768] [--threads N]
-//                    [--repeat R] [--tessellation L] [--json FILE]
+//                    [--repeat R] [--tessellation L] [--kernel sse2|avx2] [--json FILE]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -41,6 +41,7 @@ struct BenchArgs {
     int repeat = 3;        ///< timed runs per measurement; the median is reported
     int tessellation = 1;  ///< NFF sphere/cone tessellation level (LoadOptions)
     std::string json;      ///< JSON output file, empty for none
+    std::string kernel;    ///< golden packet kernel (sse2, avx2); empty: the tracer's choice
 };
 
 /// What one tracer did over one frame: hits (for the sanity check) and the median time.
@@ -274,6 +275,7 @@ void writeJson(const std::vector<Row>& rows, const BenchArgs& args, const std::s
     j["height"] = args.height;
     j["repeat"] = args.repeat;
     j["tessellation"] = args.tessellation;
+    j["packet_kernel"] = packetKernelName(packetKernel());
     j["triangle_test"] = triangleTestName(TriangleTestKind::Watertight);
     j["rows"] = nlohmann::json::array();
     for (const Row& r : rows) {
@@ -333,8 +335,14 @@ int main(int argc, char** argv) {
     app.add_option("--tessellation", args.tessellation, "NFF sphere/cone tessellation level")
         ->check(CLI::NonNegativeNumber);
     app.add_option("--json", args.json, "write the results as JSON to this file");
+    app.add_option("--kernel", args.kernel,
+                   "SIMD kernel of the golden packets: sse2 or avx2 (default: the widest the "
+                   "processor has)")
+        ->check(CLI::IsMember({"sse2", "avx2"}));
     CLI11_PARSE(app, argc, argv);
     try {
+        if (!args.kernel.empty())
+            setPacketKernel(args.kernel == "avx2" ? PacketKernel::Avx2 : PacketKernel::Sse2);
         if (args.scenes.empty()) args.scenes = defaultScenes();
         int all_threads = args.threads > 0 ? args.threads
                                            : int(std::max(1u, std::thread::hardware_concurrency()));
@@ -343,8 +351,9 @@ int main(int argc, char** argv) {
             std::vector<Row> r = benchScene(s, args, all_threads);
             rows.insert(rows.end(), r.begin(), r.end());
         }
-        std::printf("%dx%d primary rays, median of %d, triangle test watertight\n", args.width,
-                    args.height, args.repeat);
+        std::printf("%dx%d primary rays, median of %d, triangle test watertight, golden packet "
+                    "kernel %s\n",
+                    args.width, args.height, args.repeat, packetKernelName(packetKernel()));
         printTable(rows);
         printLegend();
         // Sanity: the tracers saw the same frame. Ties between triangles at a shared edge

@@ -1,9 +1,9 @@
-// Rays through the kd-tree as one packet of 4 * G lanes, each lane bit for bit the single-ray
+// Rays through the kd-tree as one packet of lanes, each lane bit for bit the single-ray
 // traversal of datapath/kd_traversal.h: the same cells in the same order, the same triangle
 // tests, the same hit and the same counts of steps, leaves and tests. The golden model's fast
-// path for coherent rays (golden/tracer_packets.cpp); the steps run four lanes at a time in
-// SSE2 (kdTraversalStepLanes when a lane is parallel to the axis or its plane distance
-// overflows, the crossing rule alone when none is).
+// path for coherent rays (golden/tracer_packets.cpp); the steps run every lane at once
+// (kdTraversalStepLanes, four lanes at a time, when a lane is parallel to the axis or its
+// plane distance overflows, the crossing rule alone when none is).
 //
 // Why each lane does what it would alone. The lanes must share the sign of their direction on
 // every axis (the caller traces other rays one by one), so at every inner node they agree on
@@ -19,10 +19,18 @@
 //    starts (with slack) beyond its best hit at the time the entry is taken.
 // An any-hit lane leaves the packet at its first hit, and its tests stop there too.
 // Tests: tests/golden/tracer_packets_test.cpp (every lane against the single-ray query).
+//
+// The lanes' arithmetic comes from a lanes type L (SseLanes<G> below: G groups of four SSE2
+// lanes; golden/tracer_packets_avx2.cpp has eight lanes in one AVX register): the loop is
+// written once, and each type does every lane's operation exactly as the scalar step does.
+// The header holds templates only, so that a translation unit for another instruction set can
+// include it after switching (its other headers before).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 
+#include "datapath/kd_packet_work.h"
 #include "datapath/kd_traversal.h"
 #include "datapath/kd_traversal_lanes.h"
 
@@ -30,55 +38,107 @@ namespace rtsim {
 
 #if RTSIM_KD_TRAVERSAL_LANES
 
-/// The work of a packet traversal of G groups of four lanes, counted per group and per set of
-/// active lanes in the group (index: the group's 4-bit mask), so the hot loop increments one
-/// counter per group and step, leaf or test; addTo turns the counts into each lane's
-/// TraversalCounters.
-template <int G>
-struct KdPacketWork {
-    uint32_t steps[G][16] = {};
-    uint32_t leaves[G][16] = {};
-    uint32_t tests[G][16] = {};
+/// One step of a packet at an inner node: the lanes that visit the first and the second child
+/// (bit l for lane l, before masking with the active lanes) and every lane's interval in each.
+template <class L>
+struct KdPacketStep {
+    uint32_t first = 0, second = 0;
+    typename L::V first_tnear, first_tfar, second_tnear, second_tfar;
+};
 
-    /// Count one step (leaf, test) of the lanes `active` in `counts`.
-    static RTSIM_FORCE_INLINE void count(uint32_t (&counts)[G][16], uint32_t active) {
-        for (int g = 0; g < G; ++g) ++counts[g][(active >> (4 * g)) & 15u];
+/// G groups of four lanes in SSE2 registers: the lanes type of the x86-64 baseline. Every
+/// operation is per lane, in the scalar step's order and rounding; masks have bit l for lane l.
+template <int G>
+struct SseLanes {
+    static constexpr int kGroups = G;
+    static constexpr int kLanes = 4 * G;
+    struct V {
+        __m128 g[G];
+    };
+    static RTSIM_FORCE_INLINE V load(const float* p) {  // 16-byte aligned
+        V v;
+        for (int i = 0; i < G; ++i) v.g[i] = _mm_load_ps(p + 4 * i);
+        return v;
     }
-    /// Count `n` tests of the lanes `active`.
-    RTSIM_FORCE_INLINE void countTests(uint32_t active, uint32_t n) {
-        for (int g = 0; g < G; ++g) tests[g][(active >> (4 * g)) & 15u] += n;
+    template <class Op>
+    static RTSIM_FORCE_INLINE V map(V a, V b, Op op) {
+        V v;
+        for (int i = 0; i < G; ++i) v.g[i] = op(a.g[i], b.g[i]);
+        return v;
     }
-    /// Add lane l's work to counters[l] for each lane l set in `lanes`.
-    void addTo(TraversalCounters* counters, uint32_t lanes) const {
-        for (int l = 0; l < 4 * G; ++l) {
-            if (!(lanes >> l & 1u)) continue;
-            const int g = l / 4, bit = l % 4;
-            TraversalCounters& c = counters[l];
-            for (unsigned m = 1; m < 16; ++m) {
-                if (!(m >> bit & 1u)) continue;
-                c.traversal_steps += steps[g][m];
-                c.leaves_visited += leaves[g][m];
-                c.intersection_tests += tests[g][m];
-            }
-        }
+    template <class Cmp>
+    static RTSIM_FORCE_INLINE uint32_t mask(V a, V b, Cmp cmp) {
+        uint32_t m = 0;
+        for (int i = 0; i < G; ++i) m |= uint32_t(_mm_movemask_ps(cmp(a.g[i], b.g[i]))) << (4 * i);
+        return m;
+    }
+    static RTSIM_FORCE_INLINE V rsub(V a, float s) {  // s - a, per lane
+        V v;
+        const __m128 x = _mm_set1_ps(s);
+        for (int i = 0; i < G; ++i) v.g[i] = _mm_sub_ps(x, a.g[i]);
+        return v;
+    }
+    static RTSIM_FORCE_INLINE V sub(V a, V b) {
+        return map(a, b, [](__m128 x, __m128 y) { return _mm_sub_ps(x, y); });
+    }
+    static RTSIM_FORCE_INLINE V add(V a, V b) {
+        return map(a, b, [](__m128 x, __m128 y) { return _mm_add_ps(x, y); });
+    }
+    static RTSIM_FORCE_INLINE V mul(V a, V b) {
+        return map(a, b, [](__m128 x, __m128 y) { return _mm_mul_ps(x, y); });
+    }
+    static RTSIM_FORCE_INLINE V min(V a, V b) {  // minps: b where a is not below
+        return map(a, b, [](__m128 x, __m128 y) { return _mm_min_ps(x, y); });
+    }
+    static RTSIM_FORCE_INLINE V max(V a, V b) {
+        return map(a, b, [](__m128 x, __m128 y) { return _mm_max_ps(x, y); });
+    }
+    static RTSIM_FORCE_INLINE uint32_t le(V a, V b) {
+        return mask(a, b, [](__m128 x, __m128 y) { return _mm_cmple_ps(x, y); });
+    }
+    static RTSIM_FORCE_INLINE uint32_t lt(V a, V b) {
+        return mask(a, b, [](__m128 x, __m128 y) { return _mm_cmplt_ps(x, y); });
+    }
+    /// The lanes where a or b is NaN.
+    static RTSIM_FORCE_INLINE uint32_t unordered(V a, V b) {
+        return mask(a, b, [](__m128 x, __m128 y) { return _mm_cmpunord_ps(x, y); });
+    }
+    /// Each lane's hit distance, hits[l].t.
+    static RTSIM_FORCE_INLINE V hitT(const Hit* h) {
+        V v;
+        for (int i = 0; i < G; ++i)
+            v.g[i] = _mm_setr_ps(h[4 * i].t, h[4 * i + 1].t, h[4 * i + 2].t, h[4 * i + 3].t);
+        return v;
+    }
+    /// The general step (kdGeneralStepGroups) of the groups with a lane in `odd` (active
+    /// lanes with a parallel axis or an overflowing plane distance), over `st`.
+    template <size_t N>
+    static RTSIM_FORCE_INLINE void generalStep(const KdLaneRays<N>& r, int axis, float split,
+                                               bool right_first, uint32_t odd, const V& tn,
+                                               const V& tf, KdPacketStep<SseLanes>& st) {
+        kdGeneralStepGroups<G>(r, axis, split, right_first, odd, tn.g, tf.g, st.first,
+                               st.second, st.first_tnear.g, st.first_tfar.g,
+                               st.second_tnear.g, st.second_tfar.g);
     }
 };
 
 /// The traversal loop from the root for the lanes `lanes` of `r` (prepared by
 /// makeTraversalRay, one sign of the direction per axis among them), each already clipped to
 /// the root cell: lane l inside [tnear[l], tfar[l]], with early-termination slack
-/// hit_margin[l] (arrays of 4 * G, 16-byte aligned). `intersect(triangle_index, lanes, hits)
-/// -> uint32_t` tests one triangle in the given lanes and returns the lanes whose hit it
-/// replaced (the closerHit rule and the ray's [tmin, tmax] are its business, as for
-/// traverseKdTree). hits[l] comes in as lane l's best hit so far. kAnyHit: a lane stops at
-/// its first hit.
-template <bool kAnyHit, int G, class IntersectLanes>
+/// hit_margin[l] (arrays of L::kLanes, aligned for L::load). `intersect(triangle_index,
+/// lanes, hits) -> uint32_t` tests one triangle in the given lanes and returns the lanes
+/// whose hit it replaced (the closerHit rule and the ray's [tmin, tmax] are its business, as
+/// for traverseKdTree). hits[l] comes in as lane l's best hit so far. kAnyHit: a lane stops
+/// at its first hit.
+template <bool kAnyHit, class L, class IntersectLanes>
 void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
-                          const KdLaneRays<4 * G>& r, const float* hit_margin, uint32_t lanes,
-                          const float* tnear0, const float* tfar0, Hit* hits,
-                          IntersectLanes& intersect, KdPacketWork<G>& work) {
+                          const KdLaneRays<L::kLanes>& r, const float* hit_margin,
+                          uint32_t lanes, const float* tnear0, const float* tfar0, Hit* hits,
+                          IntersectLanes& intersect, KdPacketWork<L::kGroups>& work) {
+    using V = typename L::V;
+    constexpr int G = L::kGroups;
     struct Deferred {
-        __m128 tnear[G], tfar[G];
+        V tnear, tfar;
         uint32_t node;
         uint32_t lanes;      ///< lanes that visit the cell
         uint32_t unchecked;  ///< of which those that are not dropped by their best hit
@@ -88,12 +148,7 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
     uint32_t index = 0;
     uint32_t active = lanes;
     uint32_t finished = 0;  // any-hit lanes that have hit
-    __m128 tnear[G], tfar[G];
-    for (int g = 0; g < G; ++g) {
-        tnear[g] = _mm_load_ps(tnear0 + 4 * g);
-        tfar[g] = _mm_load_ps(tfar0 + 4 * g);
-    }
-    auto group = [](uint32_t mask, int g) { return (mask >> (4 * g)) & 15u; };
+    V tnear = L::load(tnear0), tfar = L::load(tfar0);
     for (;;) {
         KdNode node = nodes[index];
         bool descended = true;
@@ -103,50 +158,29 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
             const uint32_t left_child = node.leftChild();
             // The lanes share the sign: the right child is first on a negative direction.
             const bool right_first = (r.negative_bits[a] & active) != 0;
-            const __m128 split = _mm_set1_ps(node.split());
-            // Each group's visits and intervals in the first and the second child.
-            uint32_t first = 0, second = 0;
-            __m128 first_tnear[G], first_tfar[G], second_tnear[G], second_tfar[G];
-            // Every group, active or not: a branch on the group's lanes would mispredict
-            // more often than the arithmetic costs.
-#pragma GCC unroll 8
-            for (int g = 0; g < G; ++g) {
-                const uint32_t in = group(active, g);
-                // The common case, every lane crossing the plane at a finite t:
-                // kdTraversalStep's crossing rule alone (lo / hi finite; a lane parallel to
-                // the axis has an infinite margin, so it takes the general step below).
-                const __m128 t_split = _mm_mul_ps(_mm_sub_ps(split, _mm_load_ps(&r.org[a][4 * g])),
-                                                  _mm_load_ps(&r.inv_dir[a][4 * g]));
-                const __m128 margin = _mm_load_ps(&r.t_margin[a][4 * g]);
-                const __m128 lo = _mm_sub_ps(t_split, margin);
-                const __m128 hi = _mm_add_ps(t_split, margin);
-                // x - x is NaN exactly when x is not finite.
-                const uint32_t odd = uint32_t(_mm_movemask_ps(_mm_cmpunord_ps(
-                                         _mm_sub_ps(lo, lo), _mm_sub_ps(hi, hi)))) &
-                                     in;
-                uint32_t f, s;
-                if (__builtin_expect(odd == 0, 1)) {
-                    f = uint32_t(_mm_movemask_ps(_mm_cmple_ps(tnear[g], hi)));
-                    s = uint32_t(_mm_movemask_ps(_mm_cmple_ps(lo, tfar[g])));
-                    first_tnear[g] = tnear[g];
-                    first_tfar[g] = _mm_min_ps(hi, tfar[g]);
-                    second_tnear[g] = _mm_max_ps(lo, tnear[g]);
-                    second_tfar[g] = tfar[g];
-                } else {
-                    const KdStepLanes4 st =
-                        kdTraversalStepLanes(r, a, node.split(), size_t(4 * g), tnear[g], tfar[g]);
-                    const uint32_t left = uint32_t(_mm_movemask_ps(st.visit_left));
-                    const uint32_t right = uint32_t(_mm_movemask_ps(st.visit_right));
-                    f = right_first ? right : left;
-                    s = right_first ? left : right;
-                    first_tnear[g] = right_first ? st.right_tnear : st.left_tnear;
-                    first_tfar[g] = right_first ? st.right_tfar : st.left_tfar;
-                    second_tnear[g] = right_first ? st.left_tnear : st.right_tnear;
-                    second_tfar[g] = right_first ? st.left_tfar : st.right_tfar;
-                }
-                first |= (f & in) << (4 * g);
-                second |= (s & in) << (4 * g);
-            }
+            // The common case, every active lane crossing the plane at a finite t:
+            // kdTraversalStep's crossing rule alone (lo / hi finite; a lane parallel to the
+            // axis has an infinite margin, so it takes the general step). Every lane is
+            // computed, active or not: a branch on the groups would mispredict more often
+            // than the arithmetic costs.
+            const V t_split = L::mul(L::rsub(L::load(r.org[a]), node.split()),
+                                     L::load(r.inv_dir[a]));
+            const V margin = L::load(r.t_margin[a]);
+            const V lo = L::sub(t_split, margin);
+            const V hi = L::add(t_split, margin);
+            KdPacketStep<L> st;
+            st.first = L::le(tnear, hi);
+            st.second = L::le(lo, tfar);
+            st.first_tnear = tnear;
+            st.first_tfar = L::min(hi, tfar);
+            st.second_tnear = L::max(lo, tnear);
+            st.second_tfar = tfar;
+            // x - x is NaN exactly when x is not finite.
+            const uint32_t odd = L::unordered(L::sub(lo, lo), L::sub(hi, hi)) & active;
+            if (__builtin_expect(odd != 0, 0))
+                L::generalStep(r, a, node.split(), right_first, odd, tnear, tfar, st);
+            const uint32_t first = st.first & active;
+            const uint32_t second = st.second & active;
             if (!(first | second)) {
                 descended = false;  // the margins make this unreachable; stay safe anyway
                 break;
@@ -161,27 +195,21 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
             d.node = second_child;
             d.lanes = second;
             d.unchecked = second & ~first;
-            for (int g = 0; g < G; ++g) {
-                d.tnear[g] = second_tnear[g];
-                d.tfar[g] = second_tfar[g];
-            }
+            d.tnear = st.second_tnear;
+            d.tfar = st.second_tfar;
             sp += int(into_first & (second != 0));
             if (sp > kKdStackSize) detail::throwKdStackOverflow();
             // A predicted branch, not a select: it lets the next node's load start early.
             if (into_first) {
                 index = first_child;
                 active = first;
-                for (int g = 0; g < G; ++g) {
-                    tnear[g] = first_tnear[g];
-                    tfar[g] = first_tfar[g];
-                }
+                tnear = st.first_tnear;
+                tfar = st.first_tfar;
             } else {
                 index = second_child;
                 active = second;
-                for (int g = 0; g < G; ++g) {
-                    tnear[g] = second_tnear[g];
-                    tfar[g] = second_tfar[g];
-                }
+                tnear = st.second_tnear;
+                tfar = st.second_tfar;
             }
             node = nodes[index];
         }
@@ -208,25 +236,14 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
             uint32_t take = d.lanes & ~finished;
             if (!take) continue;
             if (const uint32_t checked = take & ~d.unchecked) {
-                uint32_t beyond = 0;
-#pragma GCC unroll 8
-                for (int g = 0; g < G; ++g) {
-                    const Hit* h = hits + 4 * g;
-                    const __m128 best =
-                        _mm_add_ps(_mm_setr_ps(h[0].t, h[1].t, h[2].t, h[3].t),
-                                   _mm_load_ps(hit_margin + 4 * g));
-                    beyond |= uint32_t(_mm_movemask_ps(_mm_cmplt_ps(best, d.tnear[g])))
-                              << (4 * g);
-                }
-                take &= ~(beyond & checked);
+                const V best = L::add(L::hitT(hits), L::load(hit_margin));
+                take &= ~(L::lt(best, d.tnear) & checked);
                 if (!take) continue;
             }
             index = d.node;
             active = take;
-            for (int g = 0; g < G; ++g) {
-                tnear[g] = d.tnear[g];
-                tfar[g] = d.tfar[g];
-            }
+            tnear = d.tnear;
+            tfar = d.tfar;
             break;
         }
     }

@@ -133,7 +133,7 @@ public:
     /// Closest hits of up to kPacketLanes rays: for each lane l set in `lanes`, hits[l] is
     /// intersect(rays[l]) and lane l's work is added to counters[l], bit for bit what
     /// intersect(rays[l], &counters[l]) gives (golden/tracer_packets.cpp). Coherent rays (one
-    /// sign of the direction per axis) are traced together, four lanes at a time in SIMD; the
+    /// sign of the direction per axis) are traced together in SIMD (packetKernel()); the
     /// others one by one. `rays`, `hits` and (if not null) `counters` have kPacketLanes
     /// entries; lanes not in `lanes` are left alone.
     void intersectPacket(const Ray* rays, uint32_t lanes, Hit* hits,
@@ -191,6 +191,20 @@ private:
     const InstancedTree* instanced_ = nullptr;
     std::vector<uint32_t> object_record_base_;
 };
+
+/// The SIMD kernel of GoldenTracer's packet queries (golden/tracer_packets.cpp): SSE2, which
+/// every x86-64 has, or AVX2 (eight lanes in one register; golden/tracer_packets_avx2.cpp,
+/// built by GCC), taken when the processor has it. Both give every lane's hit and counts bit
+/// for bit; tests and benchmarks choose with setPacketKernel.
+enum class PacketKernel { Sse2, Avx2 };
+/// Whether the processor and the build have kernel `k`.
+bool packetKernelAvailable(PacketKernel k);
+/// The kernel the packet queries use (process-wide).
+PacketKernel packetKernel();
+/// Use kernel `k` from now on; std::invalid_argument if it is not available.
+void setPacketKernel(PacketKernel k);
+/// "sse2" or "avx2".
+const char* packetKernelName(PacketKernel k);
 
 struct GoldenOptions {
     int threads = 0;          ///< 0 = all hardware threads

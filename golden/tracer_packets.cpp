@@ -1,18 +1,22 @@
 // GoldenTracer's packet queries: up to kPacketLanes rays through the tree at once
-// (datapath/kd_traversal_packet.h), each lane's hit and counters those of the single-ray
-// query. Lanes that cannot share the packet (another direction sign on some axis than the
-// first packet lane, untraceable rays, an emulated datapath, no SIMD) take the single-ray path.
-#include "datapath/intersect_triangle.h"
-#include "datapath/kd_traversal_packet.h"
-#include "datapath/triangle_test_watertight_lanes.h"
-#include "golden/tracer.h"
+// (golden/tracer_packets_kernel.h over datapath/kd_traversal_packet.h), each lane's hit and
+// counters those of the single-ray query. Lanes that cannot share the packet (another
+// direction sign on some axis than the first packet lane, untraceable rays, an emulated
+// datapath, no SIMD) take the single-ray path. The SIMD kernel: SSE2, or AVX2 where the
+// processor has it (packetKernel()).
+#include <atomic>
+#include <stdexcept>
+#include <string>
+
+#include "golden/packet_lanes.h"
+#include "golden/tracer_packets_kernel.h"
 
 namespace rtsim {
 namespace {
 
-constexpr int kLanes = GoldenTracer::kPacketLanes;
-static_assert(kLanes % 4 == 0 && kLanes <= 32, "packets are groups of four lanes, at most 32");
-constexpr int kGroups = kLanes / 4;
+using packet_kernel::kPacketGroups;
+using packet_kernel::PacketLanes;
+constexpr int kLanes = packet_kernel::kPacketLanes;
 
 /// Whether two prepared rays have the direction's sign in common on every axis.
 bool sameSigns(const TraversalRay& a, const TraversalRay& b) {
@@ -20,104 +24,61 @@ bool sameSigns(const TraversalRay& a, const TraversalRay& b) {
            a.dir_negative[2] == b.dir_negative[2];
 }
 
-/// The lanes of a packet that share it, prepared: traversal constants, each lane's interval
-/// in the root cell, and the triangle tests' constants. No default initialisation of the
-/// arrays: only the lanes in the packet are read.
-struct PacketLanes {
-    TraversalRay tr[kLanes];
-    PreparedRay pr[kLanes];
-    alignas(16) float tnear[kLanes];
-    alignas(16) float tfar[kLanes];
-};
+/// The kernel in use: the widest the processor and the build have, unless set.
+std::atomic<PacketKernel>& kernelInUse() {
+    static std::atomic<PacketKernel> k{packetKernelAvailable(PacketKernel::Avx2)
+                                           ? PacketKernel::Avx2
+                                           : PacketKernel::Sse2};
+    return k;
+}
 
 #if RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES
 
-/// The packet traversal of the lanes `packet` (signs shared, each clipped to the root cell)
-/// with the triangle test kKind. Lane l's hit goes to hits[l], its work to work.
+/// The packet `packet` of `p` through the kernel in use, with the test kKind.
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      const PacketLanes& p, uint32_t packet, Hit* hits,
-                     KdPacketWork<kGroups>& work) {
-    KdLaneRays<kLanes> lanes;
-    alignas(16) float hit_margin[kLanes] = {};
-    for (int l = 0; l < kLanes; ++l)
-        if (packet >> l & 1u) {
-            lanes.set(size_t(l), p.tr[l]);
-            hit_margin[l] = p.tr[l].hit_margin;
-        }
-    // The four-lane watertight test, per group of four lanes that share one shear
-    // permutation (`four_lane_groups`, a bit per group); other groups test lane by lane.
-    WatertightLanes4 wt[kGroups];
-    uint32_t four_lane_groups = 0;
-    if constexpr (kKind == TriangleTestKind::Watertight) {
-        for (int g = 0; g < kGroups; ++g) {
-            bool shared = true, first_lane = true;
-            for (int l = 4 * g; l < 4 * g + 4 && shared; ++l) {
-                if (!(packet >> l & 1u)) continue;
-                const WatertightRay& w = p.pr[l].wt;
-                if (first_lane) {
-                    wt[g].kx = w.kx;
-                    wt[g].ky = w.ky;
-                    wt[g].kz = w.kz;
-                    first_lane = false;
-                } else if (!wt[g].sharesPermutation(w)) {
-                    shared = false;
-                }
-                wt[g].set(l - 4 * g, w);
-            }
-            if (shared && !first_lane) four_lane_groups |= 1u << g;
-        }
+                     KdPacketWork<kPacketGroups>& work) {
+#if RTSIM_AVX2_KERNEL
+    if (kernelInUse().load(std::memory_order_relaxed) == PacketKernel::Avx2) {
+        packet_kernel::tracePacketAvx2<kAnyHit, kKind>(tree, vr, ur, p, packet, hits, work);
+        return;
     }
-    auto one_by_one = [&](uint32_t id, uint32_t active, Hit* h) {
-        uint32_t replaced = 0;
-        for (; active; active &= active - 1) {
-            const int l = __builtin_ctz(active);
-            if (intersectTriangleWith<kKind>(p.pr[l], vr ? vr + id : nullptr,
-                                             ur ? ur + id : nullptr, id, h[l]))
-                replaced |= 1u << l;
-        }
-        return replaced;
-    };
-    auto intersect = [&](uint32_t id, uint32_t active, Hit* h) {
-        if (kKind != TriangleTestKind::Watertight) return one_by_one(id, active, h);
-        uint32_t replaced = 0, alone = 0;
-        for (int g = 0; g < kGroups; ++g) {
-            const uint32_t in = (active >> (4 * g)) & 15u;
-            if (!in) continue;
-            if (!(four_lane_groups >> g & 1u)) {
-                alone |= in << (4 * g);
-                continue;
-            }
-            const WatertightLanesResult res = intersectWatertight4(wt[g], vr[id]);
-            if (const uint32_t crossed = res.crossed & in) {
-                alignas(16) float t[4], u[4], v[4];
-                _mm_store_ps(t, res.t);
-                _mm_store_ps(u, res.u);
-                _mm_store_ps(v, res.v);
-                for (uint32_t c = crossed; c; c &= c - 1) {
-                    const int k = __builtin_ctz(c);
-                    TriangleCandidate cand;
-                    cand.t = t[k];
-                    cand.u = u[k];
-                    cand.v = v[k];
-                    if (acceptCandidate(cand, p.pr[4 * g + k].ray, id, h[4 * g + k]))
-                        replaced |= 1u << (4 * g + k);
-                }
-            }
-            // An exact zero edge function: the scalar test decides it in double.
-            alone |= (res.exact_zero & in) << (4 * g);
-        }
-        if (alone) replaced |= one_by_one(id, alone, h);
-        return replaced;
-    };
-    traverseKdTreePacket<kAnyHit, kGroups>(tree.nodes.data(), tree.tri_ids.data(), lanes,
-                                           hit_margin, packet, p.tnear, p.tfar, hits, intersect,
-                                           work);
+#endif
+    packet_kernel::tracePacketWith<kAnyHit, kKind, SseLanes<kPacketGroups>>(tree, vr, ur, p,
+                                                                           packet, hits, work);
 }
 
 #endif
 
 }  // namespace
+
+bool packetKernelAvailable(PacketKernel k) {
+    switch (k) {
+        case PacketKernel::Sse2:
+            return RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES;
+        case PacketKernel::Avx2:
+#if RTSIM_AVX2_KERNEL && RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES
+            return __builtin_cpu_supports("avx2");
+#else
+            return false;
+#endif
+    }
+    return false;
+}
+
+PacketKernel packetKernel() { return kernelInUse().load(std::memory_order_relaxed); }
+
+void setPacketKernel(PacketKernel k) {
+    if (!packetKernelAvailable(k))
+        throw std::invalid_argument(std::string("packet kernel ") + packetKernelName(k) +
+                                    " is not available on this processor or in this build");
+    kernelInUse().store(k, std::memory_order_relaxed);
+}
+
+const char* packetKernelName(PacketKernel k) {
+    return k == PacketKernel::Avx2 ? "avx2" : "sse2";
+}
 
 template <bool kAnyHit>
 void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
@@ -151,7 +112,7 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
         // The lanes out of the packet get defined intervals (the SIMD loads read them).
         for (int l = 0; l < kLanes; ++l)
             if (!(packet >> l & 1u)) p.tnear[l] = p.tfar[l] = 0.0f;
-        KdPacketWork<kGroups> work;
+        KdPacketWork<kPacketGroups> work;
         const TriangleRecord* vr = vertex_records_.empty() ? nullptr : vertex_records_.data();
         const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : unit_records_.data();
         switch (test_) {

@@ -27,12 +27,28 @@ bool sameHit(const Hit& a, const Hit& b) {
     return std::memcmp(&a, &b, sizeof(Hit)) == 0;
 }
 
+/// The packet kernels this processor and build have (SSE2 and, where there is AVX2, AVX2).
+std::vector<PacketKernel> availableKernels() {
+    std::vector<PacketKernel> out;
+    for (PacketKernel k : {PacketKernel::Sse2, PacketKernel::Avx2})
+        if (packetKernelAvailable(k)) out.push_back(k);
+    return out;
+}
+
+/// Sets a packet kernel for its lifetime, then the one before.
+struct KernelScope {
+    PacketKernel before = packetKernel();
+    explicit KernelScope(PacketKernel k) { setPacketKernel(k); }
+    ~KernelScope() { setPacketKernel(before); }
+};
+
 /// Compares intersectPacket / occludedPacket of `rays` (in packets of kLanes consecutive rays,
-/// with every lane mask in `masks`) with the single-ray queries; returns the number of lanes
-/// that differ and adds the lanes' work to `work` (so the caller can see the packets did work).
-size_t comparePackets(const GoldenTracer& tracer, const std::vector<Ray>& rays,
-                      const std::vector<uint32_t>& masks, TraceCounters& work,
-                      const std::string& what) {
+/// with every lane mask in `masks`) with the single-ray queries, with the kernel in use
+/// (comparePackets: with every available kernel); returns the number of lanes that differ and adds the lanes' work to `work` (so the
+/// caller can see the packets did work).
+size_t comparePacketsWithKernel(const GoldenTracer& tracer, const std::vector<Ray>& rays,
+                                const std::vector<uint32_t>& masks, TraceCounters& work,
+                                const std::string& what) {
     size_t differing = 0;
     for (size_t p = 0; p + kLanes <= rays.size(); p += kLanes) {
         for (uint32_t mask : masks) {
@@ -73,6 +89,18 @@ size_t comparePackets(const GoldenTracer& tracer, const std::vector<Ray>& rays,
                 work += counters[l];
             }
         }
+    }
+    return differing;
+}
+
+size_t comparePackets(const GoldenTracer& tracer, const std::vector<Ray>& rays,
+                      const std::vector<uint32_t>& masks, TraceCounters& work,
+                      const std::string& what) {
+    size_t differing = 0;
+    for (PacketKernel kernel : availableKernels()) {
+        const KernelScope scope(kernel);
+        differing += comparePacketsWithKernel(tracer, rays, masks, work,
+                                              what + " (" + packetKernelName(kernel) + ")");
     }
     return differing;
 }
@@ -237,6 +265,23 @@ TEST(GoldenPackets, EmulatedFormatsTakeTheSingleRayPath) {
     TraceCounters work;
     EXPECT_EQ(comparePackets(tracer, quadRays(scene, 16, 12), kSomeMasks, work, "fp16"), 0u);
     EXPECT_GT(work.traversal_steps, 0u);
+}
+
+TEST(GoldenPackets, KernelsAreChosenAndReported) {
+    // SSE2 is the x86-64 baseline; the default is the widest kernel available.
+    ASSERT_TRUE(packetKernelAvailable(PacketKernel::Sse2));
+    const PacketKernel widest = packetKernelAvailable(PacketKernel::Avx2) ? PacketKernel::Avx2
+                                                                          : PacketKernel::Sse2;
+    EXPECT_EQ(packetKernel(), widest);
+    {
+        const KernelScope scope(PacketKernel::Sse2);
+        EXPECT_EQ(packetKernel(), PacketKernel::Sse2);
+        EXPECT_STREQ(packetKernelName(packetKernel()), "sse2");
+    }
+    EXPECT_EQ(packetKernel(), widest);
+    if (!packetKernelAvailable(PacketKernel::Avx2)) {
+        EXPECT_THROW(setPacketKernel(PacketKernel::Avx2), std::invalid_argument);
+    }
 }
 
 }  // namespace

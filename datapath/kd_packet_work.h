@@ -1,0 +1,48 @@
+// The work of a packet traversal (datapath/kd_traversal_packet.h) as the hot loop counts it:
+// per group of four lanes and per set of active lanes in the group, turned into each lane's
+// TraversalCounters at the end. Its own header so that a translation unit compiled for
+// another instruction set (golden/tracer_packets_avx2.cpp) includes it before switching.
+#pragma once
+
+#include <cstdint>
+
+#include "datapath/ray.h"
+#include "datapath/traversal_counters.h"
+
+namespace rtsim {
+
+/// The work of a packet traversal of G groups of four lanes, counted per group and per set of
+/// active lanes in the group (index: the group's 4-bit mask), so the hot loop increments one
+/// counter per group and step, leaf or test; addTo turns the counts into each lane's
+/// TraversalCounters.
+template <int G>
+struct KdPacketWork {
+    uint32_t steps[G][16] = {};
+    uint32_t leaves[G][16] = {};
+    uint32_t tests[G][16] = {};
+
+    /// Count one step (leaf, test) of the lanes `active` in `counts`.
+    static RTSIM_FORCE_INLINE void count(uint32_t (&counts)[G][16], uint32_t active) {
+        for (int g = 0; g < G; ++g) ++counts[g][(active >> (4 * g)) & 15u];
+    }
+    /// Count `n` tests of the lanes `active`.
+    RTSIM_FORCE_INLINE void countTests(uint32_t active, uint32_t n) {
+        for (int g = 0; g < G; ++g) tests[g][(active >> (4 * g)) & 15u] += n;
+    }
+    /// Add lane l's work to counters[l] for each lane l set in `lanes`.
+    void addTo(TraversalCounters* counters, uint32_t lanes) const {
+        for (int l = 0; l < 4 * G; ++l) {
+            if (!(lanes >> l & 1u)) continue;
+            const int g = l / 4, bit = l % 4;
+            TraversalCounters& c = counters[l];
+            for (unsigned m = 1; m < 16; ++m) {
+                if (!(m >> bit & 1u)) continue;
+                c.traversal_steps += steps[g][m];
+                c.leaves_visited += leaves[g][m];
+                c.intersection_tests += tests[g][m];
+            }
+        }
+    }
+};
+
+}  // namespace rtsim
