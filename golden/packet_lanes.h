@@ -4,10 +4,13 @@
 #pragma once
 
 #include <cstdint>
+#include <new>
 
 #include "datapath/intersect_triangle.h"
 #include "datapath/kd_packet_work.h"
+#include "datapath/kd_traversal_lanes.h"
 #include "datapath/ray_box.h"
+#include "datapath/triangle_test_watertight_lanes.h"
 #include "golden/tracer.h"
 
 // The AVX2 kernel needs GCC's target pragma (golden/tracer_packets_avx2.cpp); other compilers
@@ -25,14 +28,37 @@ static_assert(kPacketLanes % 4 == 0 && kPacketLanes <= 32,
               "packets are groups of four lanes, at most 32");
 inline constexpr int kPacketGroups = kPacketLanes / 4;
 
-/// The lanes of a packet that share it, prepared: traversal constants, each lane's interval
-/// in the root cell, and the triangle tests' constants. No default initialisation of the
-/// arrays: only the lanes in the packet are read.
+/// The lanes of a packet, prepared four at a time (setupRayLanes4): the traversal's lane
+/// constants and each lane's interval in the root cell and early-termination slack, the
+/// four-lane watertight test's shear constants per group (`four_lane_groups`: the groups
+/// whose packet lanes share one permutation), and each lane's scalar PreparedRay, made when
+/// a lane is first tested alone (`prepared`). Only the lanes in the packet are read.
 struct PacketLanes {
-    TraversalRay tr[kPacketLanes];
-    PreparedRay pr[kPacketLanes];
+    const Ray* rays = nullptr;  ///< the packet's rays, as given
+    KdLaneRays<kPacketLanes> lanes;
     alignas(32) float tnear[kPacketLanes];
     alignas(32) float tfar[kPacketLanes];
+    alignas(32) float hit_margin[kPacketLanes];
+    WatertightLanes4 wt[kPacketGroups];
+    uint32_t four_lane_groups = 0;
+    uint32_t prepared = 0;  ///< lanes whose `pr` is made
+
+    /// Lane l's scalar test constants (prepareRay), made on first use.
+    const PreparedRay& preparedRay(int l) {
+        if (!(prepared >> l & 1u)) {
+            new (&pr[l].ray) PreparedRay(prepareRay(rays[l]));
+            prepared |= 1u << l;
+        }
+        return pr[l].ray;
+    }
+
+private:
+    /// Storage for PreparedRay without its default initialisation (most lanes never need it).
+    union Lazy {
+        PreparedRay ray;
+        Lazy() {}
+    };
+    Lazy pr[kPacketLanes];
 };
 
 #if RTSIM_AVX2_KERNEL
@@ -40,7 +66,7 @@ struct PacketLanes {
 /// (golden/tracer_packets_avx2.cpp); call it only when the processor has AVX2.
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketAvx2(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
-                     const PacketLanes& p, uint32_t packet, Hit* hits,
+                     PacketLanes& p, uint32_t packet, Hit* hits,
                      KdPacketWork<kPacketGroups>& work);
 #endif
 

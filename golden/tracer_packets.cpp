@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "datapath/ray_setup_lanes.h"
 #include "golden/packet_lanes.h"
 #include "golden/tracer_packets_kernel.h"
 
@@ -17,12 +18,6 @@ namespace {
 using packet_kernel::kPacketGroups;
 using packet_kernel::PacketLanes;
 constexpr int kLanes = packet_kernel::kPacketLanes;
-
-/// Whether two prepared rays have the direction's sign in common on every axis.
-bool sameSigns(const TraversalRay& a, const TraversalRay& b) {
-    return a.dir_negative[0] == b.dir_negative[0] && a.dir_negative[1] == b.dir_negative[1] &&
-           a.dir_negative[2] == b.dir_negative[2];
-}
 
 /// The kernel in use: the widest the processor and the build have, unless set.
 std::atomic<PacketKernel>& kernelInUse() {
@@ -37,7 +32,7 @@ std::atomic<PacketKernel>& kernelInUse() {
 /// The packet `packet` of `p` through the kernel in use, with the test kKind.
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
-                     const PacketLanes& p, uint32_t packet, Hit* hits,
+                     PacketLanes& p, uint32_t packet, Hit* hits,
                      KdPacketWork<kPacketGroups>& work) {
 #if RTSIM_AVX2_KERNEL
     if (kernelInUse().load(std::memory_order_relaxed) == PacketKernel::Avx2) {
@@ -90,22 +85,52 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
 #if RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES
     PacketLanes p;
     uint32_t packet = 0;
-    int lead = -1;
     if (!formats_ && !instanced_ && !tree_.nodes.empty()) {
-        for (int l = 0; l < kLanes; ++l) {
-            if (!(lanes >> l & 1u) || !isTraceable(rays[l])) continue;
-            p.tr[l] = makeTraversalRay(rays[l], tree_.bounds);
-            if (lead >= 0 && !sameSigns(p.tr[l], p.tr[lead])) continue;
-            alone &= ~(1u << l);
-            // A ray that misses the root cell misses, with no work (as traverseKdTree).
-            if (!clipRayToBox(p.tr[l], tree_.bounds, p.tnear[l], p.tfar[l])) continue;
-            if (lead < 0) lead = l;
-            p.pr[l] = prepareRay(rays[l]);
-            packet |= 1u << l;
+        // Every lane prepared, four at a time; the packet is the lanes inside the root cell
+        // with the signs of the first of them. A ray that misses the root cell misses, with
+        // no work (as traverseKdTree); an untraceable one is the single-ray query's.
+        p.rays = rays;
+        uint32_t traceable = 0, inside = 0, negative[3] = {0, 0, 0}, kz_x = 0, kz_y = 0,
+                 swapped = 0;
+        for (int g = 0; g < kPacketGroups; ++g) {
+            const RaySetupLanes4 s = setupRayLanes4(rays + 4 * g, tree_.bounds, size_t(4 * g),
+                                                    p.lanes, p.tnear, p.tfar, p.hit_margin,
+                                                    p.wt[g]);
+            traceable |= s.traceable << (4 * g);
+            inside |= s.inside << (4 * g);
+            for (int a = 0; a < 3; ++a) negative[a] |= s.negative[a] << (4 * g);
+            kz_x |= s.kz_x << (4 * g);
+            kz_y |= s.kz_y << (4 * g);
+            swapped |= s.swapped << (4 * g);
         }
+        traceable &= lanes;
+        inside &= lanes;
+        uint32_t same_signs = 0;
+        if (inside) {
+            const int lead = __builtin_ctz(inside);
+            same_signs = ~0u;
+            for (int a = 0; a < 3; ++a)
+                same_signs &= (negative[a] >> lead & 1u) ? negative[a] : ~negative[a];
+        }
+        packet = inside & same_signs;
+        alone = (lanes & ~traceable) | (inside & ~same_signs);
         if (__builtin_popcount(packet) < 2) {  // one lane: the single-ray loop is faster
             alone |= packet;
             packet = 0;
+        }
+        // The four-lane watertight test per group whose packet lanes share the permutation.
+        for (int g = 0; g < kPacketGroups && packet; ++g) {
+            const uint32_t in = (packet >> (4 * g)) & 15u;
+            if (!in) continue;
+            auto uniform = [&](uint32_t m) {
+                const uint32_t x = (m >> (4 * g)) & in;
+                return x == 0 || x == in;
+            };
+            if (!uniform(kz_x) || !uniform(kz_y) || !uniform(swapped)) continue;
+            const int l = __builtin_ctz(in << (4 * g));
+            watertightPermutation(kz_x >> l & 1u, kz_y >> l & 1u, swapped >> l & 1u, p.wt[g].kx,
+                                  p.wt[g].ky, p.wt[g].kz);
+            p.four_lane_groups |= 1u << g;
         }
     }
     if (packet) {

@@ -1,7 +1,7 @@
 // The packet kernel of GoldenTracer's packet queries (golden/tracer_packets.cpp): the lanes of
 // one packet, prepared, through the tree (datapath/kd_traversal_packet.h) with the triangle
 // test kKind, the watertight test four lanes at a time where a group of four shares its shear
-// permutation. Written once over a lanes type L (the traversal's SIMD arithmetic): SseLanes
+// permutation (golden/tracer_packets.cpp prepares the lanes). Written once over a lanes type L (the traversal's SIMD arithmetic): SseLanes
 // in golden/tracer_packets.cpp, eight AVX lanes in golden/tracer_packets_avx2.cpp, which
 // includes this header after switching its instruction set. Templates only, for that reason:
 // PacketLanes and every other header it uses come before (golden/packet_lanes.h).
@@ -18,49 +18,19 @@ namespace rtsim::packet_kernel {
 
 #if RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES
 
-/// The packet traversal of the lanes `packet` of `p` (signs shared, each clipped to the root
-/// cell) with the triangle test kKind and the lanes type L. Lane l's hit goes to hits[l], its
+/// The packet traversal of the lanes `packet` of `p` (prepared, signs shared, each clipped to
+/// the root cell) with the triangle test kKind and the lanes type L. Lane l's hit goes to hits[l], its
 /// work to `work`.
 template <bool kAnyHit, TriangleTestKind kKind, class L>
 void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
-                     const PacketLanes& p, uint32_t packet, Hit* hits,
+                     PacketLanes& p, uint32_t packet, Hit* hits,
                      KdPacketWork<kPacketGroups>& work) {
     static_assert(L::kLanes == kPacketLanes, "the lanes type holds the packet");
-    KdLaneRays<kPacketLanes> lanes;
-    alignas(32) float hit_margin[kPacketLanes] = {};
-    for (int l = 0; l < kPacketLanes; ++l)
-        if (packet >> l & 1u) {
-            lanes.set(size_t(l), p.tr[l]);
-            hit_margin[l] = p.tr[l].hit_margin;
-        }
-    // The four-lane watertight test, per group of four lanes that share one shear
-    // permutation (`four_lane_groups`, a bit per group); other groups test lane by lane.
-    WatertightLanes4 wt[kPacketGroups];
-    uint32_t four_lane_groups = 0;
-    if constexpr (kKind == TriangleTestKind::Watertight) {
-        for (int g = 0; g < kPacketGroups; ++g) {
-            bool shared = true, first_lane = true;
-            for (int l = 4 * g; l < 4 * g + 4 && shared; ++l) {
-                if (!(packet >> l & 1u)) continue;
-                const WatertightRay& w = p.pr[l].wt;
-                if (first_lane) {
-                    wt[g].kx = w.kx;
-                    wt[g].ky = w.ky;
-                    wt[g].kz = w.kz;
-                    first_lane = false;
-                } else if (!wt[g].sharesPermutation(w)) {
-                    shared = false;
-                }
-                wt[g].set(l - 4 * g, w);
-            }
-            if (shared && !first_lane) four_lane_groups |= 1u << g;
-        }
-    }
     auto one_by_one = [&](uint32_t id, uint32_t active, Hit* h) {
         uint32_t replaced = 0;
         for (; active; active &= active - 1) {
             const int l = __builtin_ctz(active);
-            if (intersectTriangleWith<kKind>(p.pr[l], vr ? vr + id : nullptr,
+            if (intersectTriangleWith<kKind>(p.preparedRay(l), vr ? vr + id : nullptr,
                                              ur ? ur + id : nullptr, id, h[l]))
                 replaced |= 1u << l;
         }
@@ -72,11 +42,11 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
         for (int g = 0; g < kPacketGroups; ++g) {
             const uint32_t in = (active >> (4 * g)) & 15u;
             if (!in) continue;
-            if (!(four_lane_groups >> g & 1u)) {
+            if (!(p.four_lane_groups >> g & 1u)) {
                 alone |= in << (4 * g);
                 continue;
             }
-            const WatertightLanesResult res = intersectWatertight4(wt[g], vr[id]);
+            const WatertightLanesResult res = intersectWatertight4(p.wt[g], vr[id]);
             if (const uint32_t crossed = res.crossed & in) {
                 alignas(16) float t[4], u[4], v[4];
                 _mm_store_ps(t, res.t);
@@ -88,7 +58,7 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
                     cand.t = t[k];
                     cand.u = u[k];
                     cand.v = v[k];
-                    if (acceptCandidate(cand, p.pr[4 * g + k].ray, id, h[4 * g + k]))
+                    if (acceptCandidate(cand, p.rays[4 * g + k], id, h[4 * g + k]))
                         replaced |= 1u << (4 * g + k);
                 }
             }
@@ -98,8 +68,9 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
         if (alone) replaced |= one_by_one(id, alone, h);
         return replaced;
     };
-    traverseKdTreePacket<kAnyHit, L>(tree.nodes.data(), tree.tri_ids.data(), lanes, hit_margin,
-                                     packet, p.tnear, p.tfar, hits, intersect, work);
+    traverseKdTreePacket<kAnyHit, L>(tree.nodes.data(), tree.tri_ids.data(), p.lanes,
+                                     p.hit_margin, packet, p.tnear, p.tfar, hits, intersect,
+                                     work);
 }
 
 #endif
