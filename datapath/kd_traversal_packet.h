@@ -149,6 +149,10 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
     uint32_t active = lanes;
     uint32_t finished = 0;  // any-hit lanes that have hit
     V tnear = L::load(tnear0), tfar = L::load(tfar0);
+    // The lanes share the sign: on a negative direction the right child is first (bit a).
+    uint32_t right_first_axes = 0;
+    for (int a = 0; a < 3; ++a)
+        if (r.negative_bits[a] & lanes) right_first_axes |= 1u << a;
     for (;;) {
         KdNode node = nodes[index];
         bool descended = true;
@@ -156,8 +160,7 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
             KdPacketWork<G>::count(work.steps, active);
             const int a = node.axis();
             const uint32_t left_child = node.leftChild();
-            // The lanes share the sign: the right child is first on a negative direction.
-            const bool right_first = (r.negative_bits[a] & active) != 0;
+            const uint32_t right_first = (right_first_axes >> a) & 1u;
             // The common case, every active lane crossing the plane at a finite t:
             // kdTraversalStep's crossing rule alone (lo / hi finite; a lane parallel to the
             // axis has an infinite margin, so it takes the general step). Every lane is
@@ -185,8 +188,8 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
                 descended = false;  // the margins make this unreachable; stay safe anyway
                 break;
             }
-            const uint32_t first_child = left_child + uint32_t(right_first);
-            const uint32_t second_child = left_child + uint32_t(!right_first);
+            const uint32_t first_child = left_child + right_first;
+            const uint32_t second_child = left_child + (right_first ^ 1u);
             // Into the first child if any lane visits it, deferring the second child's lanes;
             // else into the second. The deferred entry is written in any case and kept by
             // bumping sp.
