@@ -52,6 +52,8 @@ template <int G>
 struct SseLanes {
     static constexpr int kGroups = G;
     static constexpr int kLanes = 4 * G;
+    /// Whether the lanes type tests a triangle in every lane at once (else group by group).
+    static constexpr bool kWideWatertight = false;
     struct V {
         __m128 g[G];
     };

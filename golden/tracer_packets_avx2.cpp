@@ -20,16 +20,81 @@
 #pragma GCC push_options
 #pragma GCC target("avx2")
 
+#define RTSIM_LANES_ISA avx2
+#include "datapath/triangle_test_watertight_lanes_body.h"
+#undef RTSIM_LANES_ISA
+
 #include "datapath/kd_traversal_packet.h"
 #include "golden/tracer_packets_kernel.h"
 
 namespace rtsim::packet_kernel {
 namespace {
 
+/// AVX's lanes arithmetic for the watertight test's body (intersectWatertightLanes): the
+/// predicates of SSE's cmpeqps, cmpltps, cmpgtps (lt with the operands exchanged) and
+/// cmpunordps.
+struct WatertightAvx8Ops {
+    static constexpr uint32_t kAllLanes = 255u;
+    static RTSIM_FORCE_INLINE __m256 set1(float x) { return _mm256_set1_ps(x); }
+    static RTSIM_FORCE_INLINE __m256 sub(__m256 a, __m256 b) { return _mm256_sub_ps(a, b); }
+    static RTSIM_FORCE_INLINE __m256 mul(__m256 a, __m256 b) { return _mm256_mul_ps(a, b); }
+    static RTSIM_FORCE_INLINE __m256 add(__m256 a, __m256 b) { return _mm256_add_ps(a, b); }
+    static RTSIM_FORCE_INLINE __m256 div(__m256 a, __m256 b) { return _mm256_div_ps(a, b); }
+    static RTSIM_FORCE_INLINE __m256 eq(__m256 a, __m256 b) {
+        return _mm256_cmp_ps(a, b, _CMP_EQ_OQ);
+    }
+    static RTSIM_FORCE_INLINE __m256 lt(__m256 a, __m256 b) {
+        return _mm256_cmp_ps(a, b, _CMP_LT_OS);
+    }
+    static RTSIM_FORCE_INLINE __m256 gt(__m256 a, __m256 b) {
+        return _mm256_cmp_ps(b, a, _CMP_LT_OS);
+    }
+    static RTSIM_FORCE_INLINE __m256 unord(__m256 a, __m256 b) {
+        return _mm256_cmp_ps(a, b, _CMP_UNORD_Q);
+    }
+    static RTSIM_FORCE_INLINE __m256 or_(__m256 a, __m256 b) { return _mm256_or_ps(a, b); }
+    static RTSIM_FORCE_INLINE __m256 and_(__m256 a, __m256 b) { return _mm256_and_ps(a, b); }
+    static RTSIM_FORCE_INLINE uint32_t bits(__m256 m) {
+        return uint32_t(_mm256_movemask_ps(m));
+    }
+};
+
 /// Eight lanes in one AVX register: the lanes type of traverseKdTreePacket (see SseLanes).
 struct Avx2Lanes {
     static constexpr int kGroups = 2;
     static constexpr int kLanes = 8;
+    static constexpr bool kWideWatertight = true;
+    /// The two groups' shear constants as eight lanes, and their shared permutation.
+    struct WideRay {
+        __m256 sx, sy, sz, ox, oy, oz;
+        int kx, ky, kz;
+    };
+    static RTSIM_FORCE_INLINE bool sharePermutation(const WatertightLanes4 (&wt)[2]) {
+        return wt[0].kx == wt[1].kx && wt[0].ky == wt[1].ky && wt[0].kz == wt[1].kz;
+    }
+    static RTSIM_FORCE_INLINE WideRay wideRay(const WatertightLanes4 (&wt)[2]) {
+        auto both = [&](const float* lo, const float* hi) {
+            return _mm256_set_m128(_mm_load_ps(hi), _mm_load_ps(lo));
+        };
+        return WideRay{both(wt[0].sx, wt[1].sx), both(wt[0].sy, wt[1].sy),
+                       both(wt[0].sz, wt[1].sz), both(wt[0].ox, wt[1].ox),
+                       both(wt[0].oy, wt[1].oy), both(wt[0].oz, wt[1].oz),
+                       wt[0].kx,                 wt[0].ky,
+                       wt[0].kz};
+    }
+    /// The watertight test of `tri` in all eight lanes: t, u, v stored, the crossing and
+    /// exact-zero lanes as bits.
+    static RTSIM_FORCE_INLINE void intersectWide(const WideRay& w, const TriangleRecord& tri,
+                                                 float* t, float* u, float* v,
+                                                 uint32_t& crossed, uint32_t& exact_zero) {
+        __m256 tt, uu, vv;
+        avx2::intersectWatertightLanes<WatertightAvx8Ops>(w.sx, w.sy, w.sz, w.ox, w.oy, w.oz,
+                                                          w.kx, w.ky, w.kz, tri, tt, uu, vv,
+                                                          crossed, exact_zero);
+        _mm256_store_ps(t, tt);
+        _mm256_store_ps(u, uu);
+        _mm256_store_ps(v, vv);
+    }
     using V = __m256;
     static RTSIM_FORCE_INLINE V load(const float* p) { return _mm256_loadu_ps(p); }
     static RTSIM_FORCE_INLINE V rsub(V a, float s) { return _mm256_sub_ps(_mm256_set1_ps(s), a); }

@@ -32,6 +32,13 @@ set_tests_properties(Layers.CheckRefusesUpwardIncludes PROPERTIES
                      ENVIRONMENT "RTSIM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 
 # The regression corpus (tests/regression/): every recorded figure and image unchanged.
+# The AVX2 packet kernel's object keeps AVX2 to its own functions (scripts/check_isa.py).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  add_test(NAME Isa.Avx2KernelKeepsToItself
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_isa.py
+                   --only tracer_packets_avx2 --allow Avx2Lanes --allow tracePacketAvx2
+                   "$<TARGET_OBJECTS:rtsim_golden>")
+endif()
 add_test(NAME Regression.CorpusIdentical
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/regression.py check
                  ${CMAKE_CURRENT_SOURCE_DIR}/regression/corpus --rtsim $<TARGET_FILE:rtsim>)
