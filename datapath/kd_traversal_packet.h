@@ -131,8 +131,9 @@ struct SseLanes {
 /// lanes, hits) -> uint32_t` tests one triangle in the given lanes and returns the lanes
 /// whose hit it replaced (the closerHit rule and the ray's [tmin, tmax] are its business, as
 /// for traverseKdTree). hits[l] comes in as lane l's best hit so far. kAnyHit: a lane stops
-/// at its first hit.
-template <bool kAnyHit, class L, class IntersectLanes>
+/// at its first hit. kCount: count the lanes' work into `work` (else it is left alone: a
+/// caller that wants no counters pays nothing for them).
+template <bool kAnyHit, bool kCount, class L, class IntersectLanes>
 void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
                           const KdLaneRays<L::kLanes>& r, const float* hit_margin,
                           uint32_t lanes, const float* tnear0, const float* tfar0, Hit* hits,
@@ -159,7 +160,7 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
         KdNode node = nodes[index];
         bool descended = true;
         while (!node.isLeaf()) {
-            KdPacketWork<G>::count(work.steps, active);
+            if constexpr (kCount) KdPacketWork<G>::count(work.steps, active);
             const int a = node.axis();
             const uint32_t left_child = node.leftChild();
             const uint32_t right_first = (right_first_axes >> a) & 1u;
@@ -219,18 +220,18 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
             node = nodes[index];
         }
         if (descended) {
-            KdPacketWork<G>::count(work.leaves, active);
+            if constexpr (kCount) KdPacketWork<G>::count(work.leaves, active);
             const uint32_t count = node.triangleCount();
             const uint32_t first = node.firstTriangle();
             if constexpr (kAnyHit) {
                 for (uint32_t i = 0; i < count && active; ++i) {
-                    KdPacketWork<G>::count(work.tests, active);
+                    if constexpr (kCount) KdPacketWork<G>::count(work.tests, active);
                     const uint32_t hit_lanes = intersect(tri_ids[first + i], active, hits);
                     finished |= hit_lanes;
                     active &= ~hit_lanes;
                 }
             } else {
-                work.countTests(active, count);
+                if constexpr (kCount) work.countTests(active, count);
                 for (uint32_t i = 0; i < count; ++i) intersect(tri_ids[first + i], active, hits);
             }
         }

@@ -67,7 +67,7 @@ private:
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketAvx2(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
-                     KdPacketWork<kPacketGroups>& work);
+                     KdPacketWork<kPacketGroups>& work, bool count);
 #endif
 
 }  // namespace rtsim::packet_kernel

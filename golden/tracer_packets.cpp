@@ -33,15 +33,16 @@ std::atomic<PacketKernel>& kernelInUse() {
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
-                     KdPacketWork<kPacketGroups>& work) {
+                     KdPacketWork<kPacketGroups>& work, bool count) {
 #if RTSIM_AVX2_KERNEL
     if (kernelInUse().load(std::memory_order_relaxed) == PacketKernel::Avx2) {
-        packet_kernel::tracePacketAvx2<kAnyHit, kKind>(tree, vr, ur, p, packet, hits, work);
+        packet_kernel::tracePacketAvx2<kAnyHit, kKind>(tree, vr, ur, p, packet, hits, work,
+                                                       count);
         return;
     }
 #endif
-    packet_kernel::tracePacketWith<kAnyHit, kKind, SseLanes<kPacketGroups>>(tree, vr, ur, p,
-                                                                           packet, hits, work);
+    packet_kernel::tracePacketWith<kAnyHit, kKind, SseLanes<kPacketGroups>>(
+        tree, vr, ur, p, packet, hits, work, count);
 }
 
 #endif
@@ -138,20 +139,21 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
         for (int l = 0; l < kLanes; ++l)
             if (!(packet >> l & 1u)) p.tnear[l] = p.tfar[l] = 0.0f;
         KdPacketWork<kPacketGroups> work;
+        const bool count = counters != nullptr;  // the work is counted only when asked for
         const TriangleRecord* vr = vertex_records_.empty() ? nullptr : vertex_records_.data();
         const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : unit_records_.data();
         switch (test_) {
             case TriangleTestKind::Watertight:
                 tracePacketWith<kAnyHit, TriangleTestKind::Watertight>(tree_, vr, ur, p, packet,
-                                                                       hits, work);
+                                                                       hits, work, count);
                 break;
             case TriangleTestKind::MollerTrumbore:
-                tracePacketWith<kAnyHit, TriangleTestKind::MollerTrumbore>(tree_, vr, ur, p,
-                                                                           packet, hits, work);
+                tracePacketWith<kAnyHit, TriangleTestKind::MollerTrumbore>(
+                    tree_, vr, ur, p, packet, hits, work, count);
                 break;
             case TriangleTestKind::UnitTriangle:
-                tracePacketWith<kAnyHit, TriangleTestKind::UnitTriangle>(tree_, vr, ur, p,
-                                                                         packet, hits, work);
+                tracePacketWith<kAnyHit, TriangleTestKind::UnitTriangle>(
+                    tree_, vr, ur, p, packet, hits, work, count);
                 break;
         }
         if (counters) work.addTo(counters, packet);

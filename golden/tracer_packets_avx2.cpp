@@ -144,14 +144,14 @@ private:
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketAvx2(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
-                     KdPacketWork<kPacketGroups>& work) {
-    tracePacketWith<kAnyHit, kKind, Avx2Lanes>(tree, vr, ur, p, packet, hits, work);
+                     KdPacketWork<kPacketGroups>& work, bool count) {
+    tracePacketWith<kAnyHit, kKind, Avx2Lanes>(tree, vr, ur, p, packet, hits, work, count);
 }
 
 #define RTSIM_AVX2_KERNEL_FOR(any_hit, kind)                                                 \
     template void tracePacketAvx2<any_hit, TriangleTestKind::kind>(                          \
         const KdTree&, const TriangleRecord*, const UnitTriangleRecord*, PacketLanes&, \
-        uint32_t, Hit*, KdPacketWork<kPacketGroups>&);
+        uint32_t, Hit*, KdPacketWork<kPacketGroups>&, bool);
 RTSIM_AVX2_KERNEL_FOR(false, Watertight)
 RTSIM_AVX2_KERNEL_FOR(true, Watertight)
 RTSIM_AVX2_KERNEL_FOR(false, MollerTrumbore)

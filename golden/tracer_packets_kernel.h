@@ -19,12 +19,12 @@ namespace rtsim::packet_kernel {
 #if RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES
 
 /// The packet traversal of the lanes `packet` of `p` (prepared, signs shared, each clipped to
-/// the root cell) with the triangle test kKind and the lanes type L. Lane l's hit goes to hits[l], its
-/// work to `work`.
+/// the root cell) with the triangle test kKind and the lanes type L. Lane l's hit goes to
+/// hits[l]; its work to `work` if `count` (else `work` is left alone).
 template <bool kAnyHit, TriangleTestKind kKind, class L>
 void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
-                     KdPacketWork<kPacketGroups>& work) {
+                     KdPacketWork<kPacketGroups>& work, bool count) {
     static_assert(L::kLanes == kPacketLanes, "the lanes type holds the packet");
     auto one_by_one = [&](uint32_t id, uint32_t active, Hit* h) {
         uint32_t replaced = 0;
@@ -98,9 +98,14 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
         if (alone) replaced |= one_by_one(id, alone, h);
         return replaced;
     };
-    traverseKdTreePacket<kAnyHit, L>(tree.nodes.data(), tree.tri_ids.data(), p.lanes,
-                                     p.hit_margin, packet, p.tnear, p.tfar, hits, intersect,
-                                     work);
+    if (count)
+        traverseKdTreePacket<kAnyHit, true, L>(tree.nodes.data(), tree.tri_ids.data(), p.lanes,
+                                               p.hit_margin, packet, p.tnear, p.tfar, hits,
+                                               intersect, work);
+    else
+        traverseKdTreePacket<kAnyHit, false, L>(tree.nodes.data(), tree.tri_ids.data(), p.lanes,
+                                                p.hit_margin, packet, p.tnear, p.tfar, hits,
+                                                intersect, work);
 }
 
 #endif

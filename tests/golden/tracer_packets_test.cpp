@@ -43,7 +43,8 @@ struct KernelScope {
 };
 
 /// Compares intersectPacket / occludedPacket of `rays` (in packets of kLanes consecutive rays,
-/// with every lane mask in `masks`) with the single-ray queries, with the kernel in use
+/// with every lane mask in `masks`, with and without counters) with the single-ray queries,
+/// with the kernel in use
 /// (comparePackets: with every available kernel); returns the number of lanes that differ and adds the lanes' work to `work` (so the
 /// caller can see the packets did work).
 size_t comparePacketsWithKernel(const GoldenTracer& tracer, const std::vector<Ray>& rays,
@@ -61,6 +62,19 @@ size_t comparePacketsWithKernel(const GoldenTracer& tracer, const std::vector<Ra
             for (int l = 0; l < kLanes; ++l) hits[l] = marker;
             tracer.intersectPacket(&rays[p], mask, hits, counters);
             tracer.occludedPacket(&rays[p], mask, occluded, occluded_counters);
+            // Without counters (the work is then not counted at all): the same hits.
+            Hit hits_uncounted[kLanes];
+            bool occluded_uncounted[kLanes] = {};
+            for (int l = 0; l < kLanes; ++l) hits_uncounted[l] = marker;
+            tracer.intersectPacket(&rays[p], mask, hits_uncounted);
+            tracer.occludedPacket(&rays[p], mask, occluded_uncounted);
+            for (int l = 0; l < kLanes; ++l)
+                if (!sameHit(hits[l], hits_uncounted[l]) ||
+                    occluded[l] != occluded_uncounted[l]) {
+                    if (++differing <= 5)
+                        ADD_FAILURE() << what << ": ray " << p + l << " mask " << mask
+                                      << ": the hit without counters differs";
+                }
             for (int l = 0; l < kLanes; ++l) {
                 if (!(mask >> l & 1u)) {
                     if (!sameHit(hits[l], marker) || counters[l] != TraceCounters{})
