@@ -55,7 +55,10 @@ bool packetKernelAvailable(PacketKernel k) {
             return RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES;
         case PacketKernel::Avx2:
 #if RTSIM_AVX2_KERNEL && RTSIM_KD_TRAVERSAL_LANES && RTSIM_WATERTIGHT_LANES
-            return __builtin_cpu_supports("avx2");
+            // The kernel's file targets AVX2 with BMI1, BMI2 and POPCNT (every AVX2 processor
+            // has them; checked all the same).
+            return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("bmi") &&
+                   __builtin_cpu_supports("bmi2") && __builtin_cpu_supports("popcnt");
 #else
             return false;
 #endif

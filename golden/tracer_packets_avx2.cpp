@@ -1,11 +1,12 @@
 // The packet kernel with eight lanes in one AVX register (golden/tracer_packets_kernel.h with
 // Avx2Lanes): the same operations per lane as SseLanes<2>, in the same order and rounding (no
-// fused multiply-add: AVX2 alone, not FMA), so the same hits and counts bit for bit; the
-// tracer takes it when the processor has AVX2 (golden/tracer_packets.cpp). Compiled for AVX2
-// by a target pragma on this file's own code only: every header with inline functions shared
-// with the rest of the program is included before the switch, so no out-of-line copy that
-// another translation unit could link to is built for AVX2 (templates take the target of their
-// definition). The general step of a lane parallel to the axis stays SSE2, four lanes at a time.
+// fused multiply-add: AVX2, BMI1/2 and POPCNT, not FMA), so the same hits and counts bit for
+// bit; the tracer takes it when the processor has them (golden/tracer_packets.cpp). Compiled
+// for them by a target pragma on this file's own code only: every header with inline
+// functions shared with the rest of the program is included before the switch, so no
+// out-of-line copy that another translation unit could link to is built for AVX2 (templates
+// take the target of their definition; scripts/check_isa.py checks the object). The general
+// step of a lane parallel to the axis stays SSE2, four lanes at a time.
 #include "golden/packet_lanes.h"
 
 #if RTSIM_AVX2_KERNEL
@@ -18,7 +19,7 @@
 #include "datapath/triangle_test_watertight_lanes.h"
 
 #pragma GCC push_options
-#pragma GCC target("avx2")
+#pragma GCC target("avx2,bmi,bmi2,popcnt")
 
 #define RTSIM_LANES_ISA avx2
 #include "datapath/triangle_test_watertight_lanes_body.h"

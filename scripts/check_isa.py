@@ -6,7 +6,7 @@ so that no out-of-line copy of a shared inline function (which the linker may pi
 translation unit) is built for AVX2: a processor without AVX2 would then crash in code that
 never asked for it. This script disassembles the object files given (objdump) and fails if a
 function whose name matches none of the --allow patterns uses an AVX register or a
-VEX-encoded instruction.
+VEX-encoded, BMI or POPCNT instruction.
 
     check_isa.py --allow Avx2Lanes --allow tracePacketAvx2 OBJECT...
 """
@@ -18,6 +18,10 @@ import sys
 # VEX-encoded SIMD mnemonics start with 'v' (vmovaps, vaddps, vpxor, vzeroupper, ...);
 # the few scalar x86 mnemonics that also do are listed so they are not mistaken for AVX.
 _NOT_VEX = {"verr", "verw"}
+# The bit-manipulation and population-count instructions the kernel's target adds (BMI1,
+# BMI2, POPCNT, LZCNT), beyond the x86-64 baseline.
+_BEYOND_BASELINE = {"andn", "bextr", "blsi", "blsmsk", "blsr", "tzcnt", "bzhi", "mulx", "pdep",
+                    "pext", "rorx", "sarx", "shlx", "shrx", "popcnt", "lzcnt"}
 _FUNC = re.compile(r"^[0-9a-f]+ <(.*)>:$")
 _INSN = re.compile(r"^\s*[0-9a-f]+:\s+([a-z][a-z0-9]*)\b(.*)$")
 
@@ -35,7 +39,7 @@ def wide_functions(disassembly):
             continue
         mnemonic, operands = m.group(1), m.group(2)
         if (mnemonic.startswith("v") and mnemonic not in _NOT_VEX) or "%ymm" in operands \
-                or "%zmm" in operands:
+                or "%zmm" in operands or mnemonic in _BEYOND_BASELINE:
             found.add(current)
     return found
 
@@ -65,7 +69,7 @@ def main(argv):
             else:
                 bad.append((obj, name))
     for obj, name in bad:
-        print(f"{obj}: {name} uses AVX but is not one of the kernel's own functions")
+        print(f"{obj}: {name} uses AVX, BMI or POPCNT but is not one of the kernel's own functions")
     if allowed_seen == 0:
         print("check_isa: no allowed function uses the wider set (the kernel was not built for "
               "it?)", file=sys.stderr)
