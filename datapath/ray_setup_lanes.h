@@ -125,9 +125,9 @@ RTSIM_FORCE_INLINE RaySetupLanes4 setupRayLanes4(const Ray* rays, const Aabb& bo
         __m128 tn = tmin, tf = tmax, missed = zero;
         for (int a = 0; a < 3; ++a) {
             const __m128 lo = _mm_set1_ps(bounds.lo[a]), hi = _mm_set1_ps(bounds.hi[a]);
-            missed = _mm_or_ps(missed, _mm_and_ps(parallel[a],
-                                                  _mm_or_ps(_mm_cmplt_ps(o[a], _mm_sub_ps(lo, space)),
-                                                            _mm_cmpgt_ps(o[a], _mm_add_ps(hi, space)))));
+            const __m128 outside = _mm_or_ps(_mm_cmplt_ps(o[a], _mm_sub_ps(lo, space)),
+                                             _mm_cmpgt_ps(o[a], _mm_add_ps(hi, space)));
+            missed = _mm_or_ps(missed, _mm_and_ps(parallel[a], outside));
             __m128 t0 = _mm_mul_ps(_mm_sub_ps(lo, o[a]), inv[a]);
             __m128 t1 = _mm_mul_ps(_mm_sub_ps(hi, o[a]), inv[a]);
             const __m128 swap = _mm_cmpgt_ps(t0, t1);

@@ -7,8 +7,9 @@
 // file; rtsim::avx2 in golden/tracer_packets_avx2.cpp, after that file's target pragma, so
 // that its template is compiled for AVX2 and no other file's is).
 //
-// Ops: kAllLanes (a bit per lane), set1(float), sub, mul, add, div, the comparison masks eq, lt, gt, unord (all ones
-// where true), or_, and_, and bits(mask) (bit l for lane l), every one per lane.
+// Ops: kAllLanes (a bit per lane), set1(float), sub, mul, add, div, the comparison masks eq,
+// lt, gt, unord (all ones where true), or_, and_, and bits(mask) (bit l for lane l), every
+// one per lane.
 #ifndef RTSIM_LANES_ISA
 #error "define RTSIM_LANES_ISA (the namespace of this instruction set) before including"
 #endif

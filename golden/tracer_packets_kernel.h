@@ -1,9 +1,10 @@
 // The packet kernel of GoldenTracer's packet queries (golden/tracer_packets.cpp): the lanes of
-// one packet, prepared, through the tree (datapath/kd_traversal_packet.h) with the triangle
-// test kKind, the watertight test four lanes at a time where a group of four shares its shear
-// permutation (golden/tracer_packets.cpp prepares the lanes). Written once over a lanes type L (the traversal's SIMD arithmetic): SseLanes
-// in golden/tracer_packets.cpp, eight AVX lanes in golden/tracer_packets_avx2.cpp, which
-// includes this header after switching its instruction set. Templates only, for that reason:
+// one packet, prepared by the caller, through the tree (datapath/kd_traversal_packet.h) with
+// the triangle test kKind, the watertight test four lanes at a time where a group of four
+// shares its shear permutation (all eight at once where the lanes type is that wide). Written
+// once over a lanes type L (the traversal's SIMD arithmetic): SseLanes in
+// golden/tracer_packets.cpp, eight AVX lanes in golden/tracer_packets_avx2.cpp, which includes
+// this header after switching its instruction set. Templates only, for that reason:
 // PacketLanes and every other header it uses come before (golden/packet_lanes.h).
 #pragma once
 

@@ -128,7 +128,8 @@ TEST(RaySetupLanes, HardRaysAsTheScalarSetup) {
     rays.push_back(makeRay(glm::vec3(0.0f), glm::vec3(0.3f, 0.2f, 1.0f), 1.0f, 1.0f));
     rays.push_back(makeRay(glm::vec3(0.0f), glm::vec3(0.3f, 0.2f, 1.0f), 100.0f, inf));
     rays.push_back(makeRay(glm::vec3(inf), glm::vec3(1.0f)));
-    while (rays.size() % kLanes) rays.push_back(makeRay(glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, 1.0f)));
+    while (rays.size() % kLanes)
+        rays.push_back(makeRay(glm::vec3(0.0f), glm::vec3(0.0f, 0.0f, 1.0f)));
     EXPECT_GT(compareSetup(rays, kBox), 1000u);
     // An empty box: every ray misses it (clipRayToBox), and the rest is still the scalar's.
     EXPECT_GT(compareSetup(rays, Aabb{}), 1000u);

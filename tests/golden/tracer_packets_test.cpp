@@ -44,9 +44,9 @@ struct KernelScope {
 
 /// Compares intersectPacket / occludedPacket of `rays` (in packets of kLanes consecutive rays,
 /// with every lane mask in `masks`, with and without counters) with the single-ray queries,
-/// with the kernel in use
-/// (comparePackets: with every available kernel); returns the number of lanes that differ and adds the lanes' work to `work` (so the
-/// caller can see the packets did work).
+/// with the kernel in use (comparePackets: with every available kernel); returns the number of
+/// lanes that differ and adds the lanes' work to `work` (so the caller can see the packets did
+/// work).
 size_t comparePacketsWithKernel(const GoldenTracer& tracer, const std::vector<Ray>& rays,
                                 const std::vector<uint32_t>& masks, TraceCounters& work,
                                 const std::string& what) {
