@@ -5,12 +5,14 @@
 // SystemC-free.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <type_traits>
 
 #include "datapath/intersect_triangle.h"
 #include "datapath/intersect_triangle_format.h"
 #include "datapath/triangle_record.h"
+#include "datapath/triangle_test_watertight_lanes.h"
 #include "intersection_unit/iu_config.h"
 
 namespace rtsim::iu {
@@ -41,6 +43,97 @@ inline bool testTriangleLane(TriangleTestKind test, const PreparedRay& ray, cons
     }
     return false;
 }
+
+#if RTSIM_WATERTIGHT_LANES
+
+/// A packet's lanes in groups of four for the four-lane watertight test
+/// (datapath/triangle_test_watertight_lanes.h): group g holds lanes 4g .. 4g + 3, and is
+/// `shared` when its prepared lanes share the shear's axis permutation. N: the packet's most
+/// lanes, a multiple of four.
+template <size_t N>
+struct WatertightGroups {
+    static_assert(N % 4 == 0 && N / 4 <= 32, "groups of four lanes, at most 32 groups");
+    std::array<WatertightLanes4, N / 4> wt{};
+    uint32_t shared = 0;  ///< bit g: group g's `lanes` share one permutation
+
+    /// Group the lanes `lanes` of `prepared`.
+    void prepare(const PreparedRay* prepared, uint64_t lanes) {
+        shared = 0;
+        for (size_t g = 0; g < N / 4; ++g) {
+            const uint32_t in = uint32_t(lanes >> (4 * g)) & 15u;
+            if (!in) continue;
+            bool same = true, first = true;
+            for (int i = 0; i < 4 && same; ++i) {
+                if (!(in >> i & 1u)) continue;
+                const WatertightRay& w = prepared[4 * g + size_t(i)].wt;
+                if (first) {
+                    wt[g].kx = w.kx;
+                    wt[g].ky = w.ky;
+                    wt[g].kz = w.kz;
+                    first = false;
+                } else if (!wt[g].sharesPermutation(w)) {
+                    same = false;
+                }
+                wt[g].set(i, w);
+            }
+            if (same) shared |= 1u << g;
+        }
+    }
+};
+
+/// testTriangleLane (the watertight test) of every lane in `mask` against the record at
+/// `bytes`, decoded once: four lanes at a time in the groups of `groups` that share their
+/// permutation (prepared for at least `mask`'s lanes), lane by lane in the others and where
+/// an edge function is an exact zero; lane l's hit goes to hits[l]. Returns the lanes that
+/// hit. Bit for bit testTriangleLane of each lane.
+template <size_t N>
+uint64_t testWatertightLanes(const PreparedRay* prepared, const WatertightGroups<N>& groups,
+                             const uint8_t* bytes, uint32_t tri_id, uint64_t mask, Hit* hits) {
+    const TriangleRecord v = decodeRecord<TriangleRecord>(bytes);
+    uint64_t hit_mask = 0;
+    uint64_t alone = 0;
+    for (size_t g = 0; g < N / 4; ++g) {
+        const uint32_t in = uint32_t(mask >> (4 * g)) & 15u;
+        if (!in) continue;
+        if (!(groups.shared >> g & 1u)) {
+            alone |= uint64_t(in) << (4 * g);
+            continue;
+        }
+        const WatertightLanesResult res = intersectWatertight4(groups.wt[g], v);
+        if (const uint32_t crossed = res.crossed & in) {
+            alignas(16) float t[4], u[4], w[4];
+            _mm_store_ps(t, res.t);
+            _mm_store_ps(u, res.u);
+            _mm_store_ps(w, res.v);
+            for (uint32_t c = crossed; c; c &= c - 1) {
+                const int k = __builtin_ctz(c);
+                const size_t l = 4 * g + size_t(k);
+                TriangleCandidate cand;
+                cand.t = t[k];
+                cand.u = u[k];
+                cand.v = w[k];
+                Hit h;
+                if (acceptCandidate(cand, prepared[l].ray, tri_id, h)) {
+                    hit_mask |= uint64_t(1) << l;
+                    hits[l] = h;
+                }
+            }
+        }
+        alone |= uint64_t(res.exact_zero & in) << (4 * g);  // decided in double, alone
+    }
+    for (uint64_t m = alone; m; m &= m - 1) {
+        const size_t l = size_t(__builtin_ctzll(m));
+        Hit h;
+        if (intersectTriangleWith<TriangleTestKind::Watertight>(prepared[l], &v, nullptr, tri_id,
+                                                                h)) {
+            hit_mask |= uint64_t(1) << l;
+            hits[l] = h;
+        }
+    }
+    return hit_mask;
+}
+
+#endif  // RTSIM_WATERTIGHT_LANES
 
 /// testTriangleLane with the test computed in the format `ray` was prepared in
 /// (prepareRayInFormat: intersection.format), the golden model's format test

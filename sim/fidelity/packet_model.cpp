@@ -132,12 +132,21 @@ struct PacketModel::Impl {
         std::vector<tu::PacketCell> stack;
         std::array<PreparedRay, rtl::kMaxPacketLanes> prepared{};
         std::array<Hit, rtl::kMaxPacketLanes> candidates{};
+#if RTSIM_WATERTIGHT_LANES
+        /// The float watertight test runs four lanes at a time (iu::testWatertightLanes, the
+        /// same hits as the lane-by-lane test).
+        bool four_lane_test = false;
+        iu::WatertightGroups<rtl::kMaxPacketLanes> groups;
+#endif
         std::unordered_set<uint64_t> fetched;
         rgs::LaneShade shaded;
         std::deque<Pending> secondary;  ///< the tree's packets spawned, not yet walked
 
         Walker(const Setup& s, const PacketHitObserver* obs) : Setup(s), observer(obs) {
             if (precision) format_lanes.precision = *precision;
+#if RTSIM_WATERTIGHT_LANES
+            four_lane_test = !test_format && cfg.intersection.test == TriangleTestKind::Watertight;
+#endif
         }
 
         template <class Record>
@@ -232,6 +241,12 @@ struct PacketModel::Impl {
                     throw std::out_of_range("analytic model: triangle record beyond the image");
                 const uint8_t* bytes = image.bytes.data() + rec;
                 uint64_t hit_mask = 0;
+#if RTSIM_WATERTIGHT_LANES
+                if (four_lane_test) {
+                    hit_mask = iu::testWatertightLanes(prepared.data(), groups, bytes, tri, mask,
+                                                       candidates.data());
+                } else
+#endif
                 for (uint64_t m = mask; m; m &= m - 1) {
                     const size_t l = size_t(__builtin_ctzll(m));
                     Hit h;
@@ -268,6 +283,9 @@ struct PacketModel::Impl {
                 if (test_format)
                     format_prepared[l] = prepareRayInFormat(prepared[l].ray, *test_format);
             }
+#if RTSIM_WATERTIGHT_LANES
+            if (four_lane_test) groups.prepare(prepared.data(), traceable);
+#endif
             stack.clear();
             // No lane enters the tree: the packet is done at once.
             if (!walk.active) newGroup(w, StepKind::Start, 1);
