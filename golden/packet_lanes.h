@@ -63,7 +63,8 @@ private:
 
 #if RTSIM_AVX2_KERNEL
 /// tracePacketWith (golden/tracer_packets_kernel.h) with the AVX2 lanes, for the test kKind
-/// (golden/tracer_packets_avx2.cpp); call it only when the processor has AVX2.
+/// (golden/tracer_packets_avx2.cpp); call it only when the processor has AVX2, BMI1/2 and
+/// POPCNT (packetKernelAvailable).
 template <bool kAnyHit, TriangleTestKind kKind>
 void tracePacketAvx2(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
