@@ -119,30 +119,12 @@ RTSIM_FORCE_INLINE KdStepLanes4 kdTraversalStepLanes(const KdLaneRays<N>& r, int
     return s;
 }
 
-/// kdTraversalStepLanes of lanes l0 .. l0 + 3 in the packet walk's terms: the first and the
-/// second child's visits (4-bit masks) and intervals, the first child the right one when
-/// `right_first` (datapath/kd_traversal_packet.h: a group with a lane parallel to the axis or
-/// whose plane distance overflows).
-template <size_t N>
-RTSIM_FORCE_INLINE void kdGeneralStep4(const KdLaneRays<N>& r, int axis, float split,
-                                       size_t l0, bool right_first, __m128 tn, __m128 tf,
-                                       uint32_t& f, uint32_t& s, __m128& first_tnear,
-                                       __m128& first_tfar, __m128& second_tnear,
-                                       __m128& second_tfar) {
-    const KdStepLanes4 st = kdTraversalStepLanes(r, axis, split, l0, tn, tf);
-    const uint32_t left = uint32_t(_mm_movemask_ps(st.visit_left));
-    const uint32_t right = uint32_t(_mm_movemask_ps(st.visit_right));
-    f = right_first ? right : left;
-    s = right_first ? left : right;
-    first_tnear = right_first ? st.right_tnear : st.left_tnear;
-    first_tfar = right_first ? st.right_tfar : st.left_tfar;
-    second_tnear = right_first ? st.left_tnear : st.right_tnear;
-    second_tfar = right_first ? st.left_tfar : st.right_tfar;
-}
-
-/// kdGeneralStep4 of each group g < G (lanes 4g .. 4g + 3) that has a lane in `odd`, on
-/// arrays of the groups' registers; the visits' bits and intervals of the other groups are
-/// left as they are.
+/// The general step (kdTraversalStepLanes) in the packet walk's terms, of each group g < G
+/// (lanes 4g .. 4g + 3) that has a lane in `odd` (datapath/kd_traversal_packet.h: a lane
+/// parallel to the axis or whose plane distance overflows), on arrays of the groups'
+/// registers: the first and the second child's visits (bit l for lane l) and intervals, the
+/// first child the right one when `right_first`. The other groups' bits and intervals are left
+/// as they are.
 template <int G, size_t N>
 RTSIM_FORCE_INLINE void kdGeneralStepGroups(const KdLaneRays<N>& r, int axis, float split,
                                             bool right_first, uint32_t odd, const __m128* tn,
@@ -151,12 +133,16 @@ RTSIM_FORCE_INLINE void kdGeneralStepGroups(const KdLaneRays<N>& r, int axis, fl
                                             __m128* second_tnear, __m128* second_tfar) {
     for (int i = 0; i < G; ++i) {
         if (!((odd >> (4 * i)) & 15u)) continue;
-        uint32_t fg, sg;
-        kdGeneralStep4(r, axis, split, size_t(4 * i), right_first, tn[i], tf[i], fg, sg,
-                       first_tnear[i], first_tfar[i], second_tnear[i], second_tfar[i]);
+        const KdStepLanes4 st = kdTraversalStepLanes(r, axis, split, size_t(4 * i), tn[i], tf[i]);
+        const uint32_t left = uint32_t(_mm_movemask_ps(st.visit_left));
+        const uint32_t right = uint32_t(_mm_movemask_ps(st.visit_right));
         const uint32_t keep = ~(15u << (4 * i));
-        f = (f & keep) | (fg << (4 * i));
-        s = (s & keep) | (sg << (4 * i));
+        f = (f & keep) | ((right_first ? right : left) << (4 * i));
+        s = (s & keep) | ((right_first ? left : right) << (4 * i));
+        first_tnear[i] = right_first ? st.right_tnear : st.left_tnear;
+        first_tfar[i] = right_first ? st.right_tfar : st.left_tfar;
+        second_tnear[i] = right_first ? st.left_tnear : st.right_tnear;
+        second_tfar[i] = right_first ? st.left_tfar : st.right_tfar;
     }
 }
 

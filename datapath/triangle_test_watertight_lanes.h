@@ -94,6 +94,59 @@ RTSIM_FORCE_INLINE WatertightLanesResult intersectWatertight4(const WatertightLa
     return out;
 }
 
+/// Each lane k of `crossed` (bit k) as the candidate (t[k], u[k], v[k]): take(k, candidate)
+/// -> bool, whether the lane took it. Returns the lanes that did.
+template <class Take>
+RTSIM_FORCE_INLINE uint32_t forEachCandidate(const float* t, const float* u, const float* v,
+                                             uint32_t crossed, Take&& take) {
+    uint32_t taken = 0;
+    for (uint32_t c = crossed; c; c &= c - 1) {
+        const int k = __builtin_ctz(c);
+        TriangleCandidate cand;
+        cand.t = t[k];
+        cand.u = u[k];
+        cand.v = v[k];
+        if (take(k, cand)) taken |= 1u << k;
+    }
+    return taken;
+}
+
+/// The four-lane test of `tri` in a packet's groups of four lanes (group g: lanes 4g .. 4g + 3,
+/// with the constants wt[g], g < groups): each group with a lane in `active` that is in
+/// `shared` (its lanes share the permutation) is tested at once, and each of its active lanes
+/// that crosses goes to take(lane, candidate) -> bool, whether it took it (those lanes are
+/// added to `taken`). Returns the active lanes left to the scalar test: those of the other
+/// groups and those with an exact-zero edge function. Mask: an unsigned integer of at least
+/// 4 * groups bits.
+template <class Mask, class Take>
+RTSIM_FORCE_INLINE Mask testWatertightGroups(const WatertightLanes4* wt, int groups, Mask shared,
+                                             const TriangleRecord& tri, Mask active, Mask& taken,
+                                             Take&& take) {
+    Mask alone = 0;
+    for (int g = 0; g < groups; ++g) {
+        const uint32_t in = uint32_t(active >> (4 * g)) & 15u;
+        if (!in) continue;
+        if (!(shared >> g & 1u)) {
+            alone |= Mask(in) << (4 * g);
+            continue;
+        }
+        const WatertightLanesResult res = intersectWatertight4(wt[g], tri);
+        if (const uint32_t crossed = res.crossed & in) {
+            alignas(16) float t[4], u[4], v[4];
+            _mm_store_ps(t, res.t);
+            _mm_store_ps(u, res.u);
+            _mm_store_ps(v, res.v);
+            taken |= Mask(forEachCandidate(t, u, v, crossed,
+                                           [&](int k, const TriangleCandidate& c) {
+                                               return take(4 * g + k, c);
+                                           }))
+                     << (4 * g);
+        }
+        alone |= Mask(res.exact_zero & in) << (4 * g);  // decided in double, alone
+    }
+    return alone;
+}
+
 #endif  // RTSIM_WATERTIGHT_LANES
 
 }  // namespace rtsim

@@ -31,7 +31,7 @@ std::atomic<PacketKernel>& kernelInUse() {
 
 /// The packet `packet` of `p` through the kernel in use, with the test kKind.
 template <bool kAnyHit, TriangleTestKind kKind>
-void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
+void traceWithKernel(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
                      KdPacketWork<kPacketGroups>& work, bool count) {
 #if RTSIM_AVX2_KERNEL
@@ -147,15 +147,15 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
         const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : unit_records_.data();
         switch (test_) {
             case TriangleTestKind::Watertight:
-                tracePacketWith<kAnyHit, TriangleTestKind::Watertight>(tree_, vr, ur, p, packet,
+                traceWithKernel<kAnyHit, TriangleTestKind::Watertight>(tree_, vr, ur, p, packet,
                                                                        hits, work, count);
                 break;
             case TriangleTestKind::MollerTrumbore:
-                tracePacketWith<kAnyHit, TriangleTestKind::MollerTrumbore>(
+                traceWithKernel<kAnyHit, TriangleTestKind::MollerTrumbore>(
                     tree_, vr, ur, p, packet, hits, work, count);
                 break;
             case TriangleTestKind::UnitTriangle:
-                tracePacketWith<kAnyHit, TriangleTestKind::UnitTriangle>(
+                traceWithKernel<kAnyHit, TriangleTestKind::UnitTriangle>(
                     tree_, vr, ur, p, packet, hits, work, count);
                 break;
         }

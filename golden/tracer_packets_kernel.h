@@ -37,22 +37,6 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
         }
         return replaced;
     };
-    // The lanes of `crossed` (bit k: lane base + k) whose candidate (t[k], u[k], v[k]) is in
-    // the ray's interval and beats its best hit take it; returns those lanes.
-    auto accept = [&](const float* t, const float* u, const float* v, uint32_t crossed,
-                      int base, uint32_t id, Hit* h) {
-        uint32_t replaced = 0;
-        for (uint32_t c = crossed; c; c &= c - 1) {
-            const int k = __builtin_ctz(c);
-            TriangleCandidate cand;
-            cand.t = t[k];
-            cand.u = u[k];
-            cand.v = v[k];
-            if (acceptCandidate(cand, p.rays[base + k], id, h[base + k]))
-                replaced |= 1u << (base + k);
-        }
-        return replaced;
-    };
     // Every lane in one test where the lanes type is that wide and the groups share the
     // permutation (L::kWideWatertight: the AVX2 kernel's eight lanes).
     [[maybe_unused]] const bool wide = [&] {
@@ -66,36 +50,26 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
     }();
     auto intersect = [&](uint32_t id, uint32_t active, Hit* h) {
         if (kKind != TriangleTestKind::Watertight) return one_by_one(id, active, h);
-        uint32_t replaced = 0, alone = 0;
+        uint32_t replaced = 0;
+        // A crossing lane takes the candidate if it is in the ray's interval and beats the
+        // lane's best hit.
+        auto take = [&p, h, id](int l, const TriangleCandidate& cand) {
+            return acceptCandidate(cand, p.rays[l], id, h[l]);
+        };
         if constexpr (L::kWideWatertight) {
             if (wide) {
                 alignas(32) float t[kPacketLanes], u[kPacketLanes], v[kPacketLanes];
                 uint32_t crossed = 0, exact_zero = 0;
                 L::intersectWide(wide_ray, vr[id], t, u, v, crossed, exact_zero);
-                replaced = accept(t, u, v, crossed & active, 0, id, h);
+                replaced = forEachCandidate(t, u, v, crossed & active, take);
                 // An exact zero edge function: the scalar test decides it in double.
                 if (const uint32_t zero = exact_zero & active) replaced |= one_by_one(id, zero, h);
                 return replaced;
             }
         }
-        for (int g = 0; g < kPacketGroups; ++g) {
-            const uint32_t in = (active >> (4 * g)) & 15u;
-            if (!in) continue;
-            if (!(p.four_lane_groups >> g & 1u)) {
-                alone |= in << (4 * g);
-                continue;
-            }
-            const WatertightLanesResult res = intersectWatertight4(p.wt[g], vr[id]);
-            if (const uint32_t crossed = res.crossed & in) {
-                alignas(16) float t[4], u[4], v[4];
-                _mm_store_ps(t, res.t);
-                _mm_store_ps(u, res.u);
-                _mm_store_ps(v, res.v);
-                replaced |= accept(t, u, v, crossed, 4 * g, id, h);
-            }
-            // An exact zero edge function: the scalar test decides it in double.
-            alone |= (res.exact_zero & in) << (4 * g);
-        }
+        const uint32_t alone =
+            testWatertightGroups(p.wt, kPacketGroups, p.four_lane_groups, vr[id], active,
+                                 replaced, take);
         if (alone) replaced |= one_by_one(id, alone, h);
         return replaced;
     };

@@ -91,36 +91,14 @@ uint64_t testWatertightLanes(const PreparedRay* prepared, const WatertightGroups
                              const uint8_t* bytes, uint32_t tri_id, uint64_t mask, Hit* hits) {
     const TriangleRecord v = decodeRecord<TriangleRecord>(bytes);
     uint64_t hit_mask = 0;
-    uint64_t alone = 0;
-    for (size_t g = 0; g < N / 4; ++g) {
-        const uint32_t in = uint32_t(mask >> (4 * g)) & 15u;
-        if (!in) continue;
-        if (!(groups.shared >> g & 1u)) {
-            alone |= uint64_t(in) << (4 * g);
-            continue;
-        }
-        const WatertightLanesResult res = intersectWatertight4(groups.wt[g], v);
-        if (const uint32_t crossed = res.crossed & in) {
-            alignas(16) float t[4], u[4], w[4];
-            _mm_store_ps(t, res.t);
-            _mm_store_ps(u, res.u);
-            _mm_store_ps(w, res.v);
-            for (uint32_t c = crossed; c; c &= c - 1) {
-                const int k = __builtin_ctz(c);
-                const size_t l = 4 * g + size_t(k);
-                TriangleCandidate cand;
-                cand.t = t[k];
-                cand.u = u[k];
-                cand.v = w[k];
-                Hit h;
-                if (acceptCandidate(cand, prepared[l].ray, tri_id, h)) {
-                    hit_mask |= uint64_t(1) << l;
-                    hits[l] = h;
-                }
-            }
-        }
-        alone |= uint64_t(res.exact_zero & in) << (4 * g);  // decided in double, alone
-    }
+    const uint64_t alone = testWatertightGroups(
+        groups.wt.data(), int(N / 4), uint64_t(groups.shared), v, mask, hit_mask,
+        [&](int l, const TriangleCandidate& cand) {
+            Hit h;
+            if (!acceptCandidate(cand, prepared[l].ray, tri_id, h)) return false;
+            hits[l] = h;
+            return true;
+        });
     for (uint64_t m = alone; m; m &= m - 1) {
         const size_t l = size_t(__builtin_ctzll(m));
         Hit h;
