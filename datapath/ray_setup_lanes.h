@@ -32,18 +32,11 @@ struct RaySetupLanes4 {
     uint32_t kz_x = 0, kz_y = 0, swapped = 0;
 };
 
-/// The watertight permutation of a lane with the masks of RaySetupLanes4, as
-/// makeWatertightRay sets it.
+/// The watertight permutation of a lane with the masks of RaySetupLanes4.
 inline void watertightPermutation(bool kz_x, bool kz_y, bool swapped, int& kx, int& ky,
                                   int& kz) {
     kz = kz_x ? 0 : (kz_y ? 1 : 2);
-    kx = (kz + 1) % 3;
-    ky = (kx + 1) % 3;
-    if (swapped) {
-        const int t = kx;
-        kx = ky;
-        ky = t;
-    }
+    watertightShearAxes(kz, swapped, kx, ky);
 }
 
 /// The setup of rays[0 .. 3] into lanes l0 .. l0 + 3 (l0 a multiple of 4) of `lanes`, of

@@ -27,6 +27,7 @@
 
 #include "datapath/format_arith.h"
 #include "datapath/ray.h"
+#include "datapath/triangle_test_watertight.h"
 #include "datapath/triangle_candidate.h"
 #include "datapath/triangle_record.h"
 
@@ -68,9 +69,7 @@ inline FormatWatertightRay makeFormatWatertightRay(const FormatArith& A, const R
     FormatWatertightRay w;
     const glm::vec3 a = glm::abs(ray.dir);
     w.kz = (a.x >= a.y) ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
-    w.kx = (w.kz + 1) % 3;
-    w.ky = (w.kx + 1) % 3;
-    if (ray.dir[w.kz] < 0.0f) std::swap(w.kx, w.ky);
+    watertightShearAxes(w.kz, ray.dir[w.kz] < 0.0f, w.kx, w.ky);
     const double dz = A.in(ray.dir[w.kz]);
     w.sx = A.div(A.in(ray.dir[w.kx]), dz);
     w.sy = A.div(A.in(ray.dir[w.ky]), dz);

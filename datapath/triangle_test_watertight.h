@@ -30,15 +30,21 @@ struct WatertightRay {
 };
 
 /// Precompute the shear of a traceable ray (non-zero direction).
+/// The shear's other two axes once kz is chosen: kx = kz + 1 and ky = kz + 2 (mod 3),
+/// exchanged where dir[kz] < 0 (`swapped`) so that the triangle's winding is kept.
+RTSIM_FORCE_INLINE void watertightShearAxes(int kz, bool swapped, int& kx, int& ky) {
+    kx = (kz + 1) % 3;
+    ky = (kx + 1) % 3;
+    if (swapped) std::swap(kx, ky);
+}
+
 RTSIM_FORCE_INLINE WatertightRay makeWatertightRay(const Ray& ray) {
     WatertightRay w;
     w.org = ray.org;
     glm::vec3 a = glm::abs(ray.dir);
     // The axis of largest |dir| component; ties go to the lower axis, deterministically.
     w.kz = (a.x >= a.y) ? (a.x >= a.z ? 0 : 2) : (a.y >= a.z ? 1 : 2);
-    w.kx = (w.kz + 1) % 3;
-    w.ky = (w.kx + 1) % 3;
-    if (ray.dir[w.kz] < 0.0f) std::swap(w.kx, w.ky);
+    watertightShearAxes(w.kz, ray.dir[w.kz] < 0.0f, w.kx, w.ky);
     w.sx = ray.dir[w.kx] / ray.dir[w.kz];
     w.sy = ray.dir[w.ky] / ray.dir[w.kz];
     w.sz = 1.0f / ray.dir[w.kz];
