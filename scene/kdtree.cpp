@@ -25,6 +25,10 @@
 
 #include <sys/mman.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
@@ -42,14 +46,23 @@ constexpr int kHardDepthLimit = 60;
 
 enum EventType : uint8_t { kEnd = 0, kPlanar = 1, kStart = 2 };
 
-/// One sweep event: where a triangle's clipped bounds start, end, or lie flat on an axis.
+/// An event's code: its type in the top two bits, its triangle below (so at most 2^30
+/// triangles).
+constexpr int kTypeShift = 30;
+constexpr uint32_t kTriMask = (uint32_t(1) << kTypeShift) - 1;
+constexpr uint32_t kFirstPlanarCode = uint32_t(kPlanar) << kTypeShift;  ///< codes below: ends
+constexpr uint32_t kFirstStartCode = uint32_t(kStart) << kTypeShift;    ///< codes from: starts
+
+/// One sweep event, in 8 bytes: where a triangle's clipped bounds start, end, or lie flat on
+/// an axis. The axis is not stored: a node keeps its events axis by axis (NodeEvents).
+/// Ordering by (pos, code) orders by position, then type, then triangle.
 struct Event {
     float pos;
-    uint32_t tri;
-    uint8_t axis;
-    uint8_t type;
+    uint32_t code;  ///< type << kTypeShift | triangle
     Event() {}  // left uninitialised: buffers are sized first and then written
-    Event(float p, uint32_t t, uint8_t a, uint8_t ty) : pos(p), tri(t), axis(a), type(ty) {}
+    Event(float p, uint32_t tri, uint8_t type) : pos(p), code(uint32_t(type) << kTypeShift | tri) {}
+    uint32_t tri() const { return code & kTriMask; }
+    uint8_t type() const { return uint8_t(code >> kTypeShift); }
 };
 
 /// Allocator of the event buffers: buffers of 4 MiB and more are 2 MiB-aligned and marked for
@@ -86,12 +99,17 @@ struct LargeBufferAllocator {
 
 using EventVector = std::vector<Event, LargeBufferAllocator<Event>>;
 
+/// The order of one axis's events: position, then type (end < planar < start), then triangle.
 bool eventLess(const Event& a, const Event& b) {
-    if (a.axis != b.axis) return a.axis < b.axis;
-    if (a.pos != b.pos) return a.pos < b.pos;
-    if (a.type != b.type) return a.type < b.type;
-    return a.tri < b.tri;
+    return a.pos < b.pos || (a.pos == b.pos && a.code < b.code);
 }
+
+/// A node's events, axis after axis, each axis's sorted by eventLess: axis a's are
+/// [begin[a], begin[a + 1]) of `events`.
+struct NodeEvents {
+    EventVector events;
+    size_t begin[4] = {0, 0, 0, 0};
+};
 
 enum Side : uint8_t { kBoth = 0, kLeftOnly = 1, kRightOnly = 2 };
 
@@ -102,18 +120,97 @@ double surfaceArea(const Aabb& b) {
     return 2.0 * (ex * ey + ey * ez + ez * ex);
 }
 
-/// Append the events of one triangle's clipped bounds (positions normalised: -0 -> +0).
-void appendEvents(const Aabb& b, uint32_t tri, EventVector& out) {
+/// Append the events of one triangle's clipped bounds to each axis's list (positions
+/// normalised: -0 -> +0).
+void appendEvents(const Aabb& b, uint32_t tri, EventVector out[3]) {
     for (int a = 0; a < 3; ++a) {
         float lo = b.lo[a] + 0.0f;
         float hi = b.hi[a] + 0.0f;
         if (lo == hi) {
-            out.push_back({lo, tri, uint8_t(a), kPlanar});
+            out[a].push_back({lo, tri, kPlanar});
         } else {
-            out.push_back({lo, tri, uint8_t(a), kStart});
-            out.push_back({hi, tri, uint8_t(a), kEnd});
+            out[a].push_back({lo, tri, kStart});
+            out[a].push_back({hi, tri, kEnd});
         }
     }
+}
+
+/// The events of one position in a sorted axis: how many, and how many of them are ends and
+/// ends or planars (which come first in the sorted order).
+struct EventGroup {
+    uint32_t size = 0, ends = 0, ends_and_planars = 0;
+};
+
+/// Every event buffer holds this many events past its last one, initialised, so that
+/// scanGroup may load eight events from any event on.
+constexpr size_t kEventPad = 8;
+
+/// Make `v` hold its first `n` events and the padding after them.
+void padEvents(EventVector& v, size_t n) {
+    v.resize(n + kEventPad);
+    std::fill(v.begin() + std::ptrdiff_t(n), v.end(), Event(0.0f, 0, kEnd));
+}
+
+/// Count on from ev[i] while the position stays ev[i]'s (and before `end`).
+inline void scanGroupScalar(const Event* ev, size_t i, size_t end, EventGroup& g) {
+    const float p = ev[i].pos;
+    do {
+        const uint32_t code = ev[i].code;
+        g.ends += code < kFirstPlanarCode;
+        g.ends_and_planars += code < kFirstStartCode;
+        ++g.size;
+        ++i;
+    } while (i < end && ev[i].pos == p);
+}
+
+/// The group of events at ev[i]'s position, from ev[i] on (i < end; the buffer is padded,
+/// kEventPad). Groups are short (on a grid a few triangles share a coordinate) and of varying
+/// length, so a loop that ends at the group's end mispredicts once a group: eight events are
+/// compared at once instead, and the counts read off the masks (ends, then planars, lead the
+/// group).
+inline EventGroup scanGroup(const Event* ev, size_t i, size_t end) {
+    EventGroup g;
+#if defined(__SSE2__)
+    static_assert(sizeof(Event) == 8, "two events in 16 bytes");
+    static_assert(kEventPad >= 8, "eight events are loaded");
+    {
+        const __m128 p = _mm_set1_ps(ev[i].pos);
+        unsigned same = 0, ends = 0, ends_and_planars = 0;
+#pragma GCC unroll 2
+        for (int half = 0; half < 2; ++half) {
+            const float* f = reinterpret_cast<const float*>(ev + i + 4 * half);
+            const __m128 a = _mm_loadu_ps(f);      // pos0 code0 pos1 code1
+            const __m128 b = _mm_loadu_ps(f + 4);  // pos2 code2 pos3 code3
+            const __m128 pos = _mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+            const __m128i code = _mm_castps_si128(_mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1)));
+            const __m128i type = _mm_srli_epi32(code, kTypeShift);
+            const int shift = 4 * half;
+            same |= unsigned(_mm_movemask_ps(_mm_cmpeq_ps(pos, p))) << shift;
+            ends |= unsigned(_mm_movemask_ps(
+                        _mm_castsi128_ps(_mm_cmpeq_epi32(type, _mm_setzero_si128()))))
+                    << shift;
+            // kStart is the only type with the top bit set.
+            ends_and_planars |= (~unsigned(_mm_movemask_ps(_mm_castsi128_ps(code))) & 0xFu)
+                                << shift;
+        }
+        same &= (1u << std::min<size_t>(end - i, 8)) - 1;  // not past the axis's events
+        const uint32_t size = uint32_t(__builtin_ctz(~same));  // same's bit 0 is set
+        g.size = size;
+        g.ends = std::min(size, uint32_t(__builtin_ctz(~ends)));
+        g.ends_and_planars = std::min(size, uint32_t(__builtin_ctz(~ends_and_planars)));
+        if (size < 8) return g;
+        if (end - i == 8 || ev[i + 8].pos != ev[i].pos) return g;
+        EventGroup rest;
+        scanGroupScalar(ev, i + 8, end, rest);
+        g.size += rest.size;
+        g.ends += rest.ends;
+        g.ends_and_planars += rest.ends_and_planars;
+        return g;
+    }
+#else
+    scanGroupScalar(ev, i, end, g);
+    return g;
+#endif
 }
 
 struct SplitChoice {
@@ -130,6 +227,9 @@ struct Scratch {
     std::vector<uint8_t> side;   ///< classification in the current node
     std::vector<uint32_t> slot;  ///< index of a straddling triangle's clipped bounds
     std::vector<EventVector> spares;  ///< this thread's recycled event buffers (EventPool)
+    std::vector<uint32_t> both;       ///< splitEvents: the straddling triangles, in order
+    std::vector<Aabb> boxes;          ///< splitEvents: their clipped bounds in the parent
+    EventVector new_left[3], new_right[3];  ///< splitEvents: their events in each child, by axis
     void ensure(size_t n) {
         if (side.size() < n) {
             side.resize(n);
@@ -216,8 +316,7 @@ public:
 
     /// Build the part rooted at a cell: split nodes in parallel tasks while they hold at least
     /// parallel_cutoff triangles, serial subtrees below that.
-    std::unique_ptr<Part> buildPart(EventVector& events, uint32_t n, const Aabb& cell,
-                                    int depth) {
+    std::unique_ptr<Part> buildPart(NodeEvents& events, uint32_t n, const Aabb& cell, int depth) {
         auto part = std::make_unique<Part>();
         if (n < parallel_cutoff_) {
             buildSerial(part->subtree, events, n, cell, depth);
@@ -229,7 +328,7 @@ public:
         if (!split.found) {
             part->subtree.nodes.emplace_back();
             makeLeaf(part->subtree, 0, events, depth);
-            pool_.release(scratch_.local().spares, events);
+            pool_.release(scratch_.local().spares, events.events);
             return part;
         }
         splitEvents(scratch_.local(), events, split, cell, c);
@@ -244,7 +343,7 @@ public:
 
 private:
     struct Children {
-        EventVector events_left, events_right;
+        NodeEvents events_left, events_right;
         uint32_t n_left = 0, n_right = 0;
         Aabb left_cell, right_cell;
     };
@@ -252,16 +351,12 @@ private:
     /// The best plane of a node: the first candidate, in (axis, position) order, of least
     /// cost strictly below the leaf's. The axes are swept in parallel in large nodes; the
     /// result is the same.
-    SplitChoice findPlane(const EventVector& events, uint32_t n, const Aabb& cell,
+    SplitChoice findPlane(const NodeEvents& events, uint32_t n, const Aabb& cell,
                           bool parallel) const {
         SplitChoice leaf;
         leaf.cost = params_.intersect_cost * double(n) * surfaceArea(cell);
-        const Event* ev = events.data();
-        const size_t m = events.size();
-        size_t bounds[4] = {0, 0, 0, 0};  // axis a's events: [bounds[a], bounds[a + 1])
-        for (int a = 0; a < 3; ++a)
-            bounds[a + 1] = size_t(std::partition_point(ev + bounds[a], ev + m,
-                                                        [a](const Event& e) { return e.axis <= a; }) - ev);
+        const Event* ev = events.events.data();
+        const size_t* bounds = events.begin;
         SplitChoice per_axis[3] = {leaf, leaf, leaf};
         auto sweep = [&](int a) { sweepAxis(ev, bounds[a], bounds[a + 1], a, n, cell, per_axis[a]); };
         if (parallel) tbb::parallel_invoke([&] { sweep(0); }, [&] { sweep(1); }, [&] { sweep(2); });
@@ -276,7 +371,7 @@ private:
     void sweepAxis(const Event* ev, size_t begin, size_t end, int axis, uint32_t n,
                    const Aabb& cell, SplitChoice& best) const {
         const double sa = surfaceArea(cell);
-        const double kt = params_.traversal_cost;
+        const double kt_sa = params_.traversal_cost * sa;
         const double ki = params_.intersect_cost;
         const double lambda = params_.empty_bonus;
         uint32_t nl = 0, nr = n;
@@ -290,29 +385,27 @@ private:
         while (i < end) {
             // The events at one position: ends, then planars, then starts.
             const float p = ev[i].pos;
-            const size_t group = i;
-            while (i < end && ev[i].pos == p && ev[i].type == kEnd) ++i;
-            const uint32_t p_end = uint32_t(i - group);
-            const size_t planar_from = i;
-            while (i < end && ev[i].pos == p && ev[i].type == kPlanar) ++i;
-            const uint32_t p_planar = uint32_t(i - planar_from);
-            const size_t start_from = i;
-            while (i < end && ev[i].pos == p) ++i;
-            const uint32_t p_start = uint32_t(i - start_from);
-            const uint32_t np = p_planar;
+            const EventGroup g = scanGroup(ev, i, end);
+            i += g.size;
+            const uint32_t p_end = g.ends;
+            const uint32_t p_planar = g.ends_and_planars - g.ends;
+            const uint32_t p_start = g.size - g.ends_and_planars;
             nr -= p_planar + p_end;
-            if (lo < p && p < hi) {
+            {
+                // The cost is computed for every position and the plane inside the cell
+                // tested with it: candidates outside it are frequent and irregular (clipped
+                // bounds end on the cell), a branch on them would mispredict.
                 const double sl = cap + side * (double(p) - double(lo));
                 const double sr = cap + side * (double(hi) - double(p));
                 auto cost = [&](uint32_t cl, uint32_t cr) {
-                    double c = kt * sa + ki * (sl * double(cl) + sr * double(cr));
-                    return (cl == 0 || cr == 0) ? lambda * c : c;
+                    const double c = kt_sa + ki * (sl * double(cl) + sr * double(cr));
+                    return c * ((cl == 0) | (cr == 0) ? lambda : 1.0);
                 };
-                const double c_left = cost(nl + np, nr);
-                const double c_right = cost(nl, nr + np);
+                const double c_left = cost(nl + p_planar, nr);
+                const double c_right = cost(nl, nr + p_planar);
                 const bool planar_left = c_left <= c_right;
                 const double c = planar_left ? c_left : c_right;
-                if (c < best.cost) {
+                if ((lo < p) & (p < hi) & (c < best.cost)) {
                     best.found = true;
                     best.axis = axis;
                     best.pos = p;
@@ -326,10 +419,11 @@ private:
         }
     }
 
-    void makeLeaf(Subtree& out, uint32_t index, const EventVector& events, int depth) {
+    /// A leaf listing the node's triangles (each has one start or planar event on axis 0).
+    void makeLeaf(Subtree& out, uint32_t index, const NodeEvents& events, int depth) {
         const size_t first = out.tri_ids.size();
-        for (const Event& e : events)
-            if (e.axis == 0 && e.type != kEnd) out.tri_ids.push_back(e.tri);
+        for (size_t i = events.begin[0]; i < events.begin[1]; ++i)
+            if (events.events[i].code >= kFirstPlanarCode) out.tri_ids.push_back(events.events[i].tri());
         std::sort(out.tri_ids.begin() + first, out.tri_ids.end());
         const size_t count = out.tri_ids.size() - first;
         if (count > kKdMaxPayload || first > 0xFFFFFFFFu)
@@ -338,22 +432,21 @@ private:
         out.max_depth = std::max(out.max_depth, uint32_t(depth));
     }
 
-    void buildSerial(Subtree& out, EventVector& events, uint32_t n, const Aabb& cell,
-                     int depth) {
+    void buildSerial(Subtree& out, NodeEvents& events, uint32_t n, const Aabb& cell, int depth) {
         out.nodes.emplace_back();
         buildNode(scratch_.local(), out, 0, events, n, cell, depth);
     }
 
     /// One node of a serial subtree and, recursively, its descendants, on this thread's
     /// scratch `local` (looked up once per subtree, not per node).
-    void buildNode(Scratch& local, Subtree& out, uint32_t index, EventVector& events, uint32_t n,
+    void buildNode(Scratch& local, Subtree& out, uint32_t index, NodeEvents& events, uint32_t n,
                    const Aabb& cell, int depth) {
         SplitChoice split;
         if (n > 0 && depth < depth_limit_) split = findPlane(events, n, cell, false);
         Children c;
         if (!split.found) {
             makeLeaf(out, index, events, depth);
-            pool_.release(local.spares, events);
+            pool_.release(local.spares, events.events);
             return;
         }
         splitEvents(local, events, split, cell, c);
@@ -370,68 +463,98 @@ private:
 
     /// Split a node's sorted events at the chosen plane into the children's sorted events
     /// (the parent's are released).
-    void splitEvents(Scratch& scratch, EventVector& events, const SplitChoice& split, const Aabb& cell,
-                     Children& c) {
+    void splitEvents(Scratch& scratch, NodeEvents& events, const SplitChoice& split,
+                     const Aabb& cell, Children& c) {
         scratch.ensure(tris_.size());
         uint8_t* side = scratch.side.data();
         uint32_t* slot = scratch.slot.data();
+        const Event* ev = events.events.data();
         const int k = split.axis;
         const float p = split.pos;
         // Classify from the split axis's events alone: every triangle has a start and an end
-        // (start first in the sorted order) or one planar event there.
+        // (start first in the sorted order) or one planar event there. A triangle whose end
+        // is at or before the plane started before it (left only), one whose start is at or
+        // after it ends after it (right only): so the one-sided triangles are counted here.
+        uint32_t n_left = 0, n_right = 0;
         for (size_t i = split.axis_begin; i < split.axis_end; ++i) {
-            const Event& e = events[i];
-            if (e.type == kStart) side[e.tri] = e.pos >= p ? kRightOnly : kBoth;
-            else if (e.type == kEnd) {
-                if (e.pos <= p) side[e.tri] = kLeftOnly;
+            const Event e = ev[i];
+            const uint8_t type = e.type();
+            if (type == kStart) {
+                const bool right = e.pos >= p;
+                side[e.tri()] = right ? kRightOnly : kBoth;
+                n_right += right;
+            } else if (type == kEnd) {
+                if (e.pos <= p) {
+                    side[e.tri()] = kLeftOnly;
+                    ++n_left;
+                }
             } else {
-                side[e.tri] = (e.pos < p || (e.pos == p && split.planar_left)) ? kLeftOnly
-                                                                               : kRightOnly;
+                const bool left = e.pos < p || (e.pos == p && split.planar_left);
+                side[e.tri()] = left ? kLeftOnly : kRightOnly;
+                n_left += left;
+                n_right += !left;
             }
         }
         // One pass: the one-sided events go, still sorted, straight into the children's
         // buffers (sized for the worst case, all of the parent's); the clipped bounds of the
         // straddling triangles are recovered from their events (axis 0 comes first: it
         // assigns the slot).
-        const size_t m = events.size();
-        const Event* ev = events.data();
-        c.events_left = pool_.acquire(scratch.spares, m);
-        c.events_right = pool_.acquire(scratch.spares, m);
-        c.events_left.resize(m);
-        c.events_right.resize(m);
-        Event* out_l = c.events_left.data();
-        Event* out_r = c.events_right.data();
-        std::vector<Aabb> boxes;
-        std::vector<uint32_t> both;
-        for (size_t i = 0; i < m; ++i) {
-            const Event& e = ev[i];
-            const uint8_t s = side[e.tri];
-            const bool counts = e.axis == 0 && e.type != kEnd;
-            if (s == kLeftOnly) {
-                *out_l++ = e;
-                c.n_left += counts;
-            } else if (s == kRightOnly) {
-                *out_r++ = e;
-                c.n_right += counts;
-            } else {
-                if (counts) {
-                    slot[e.tri] = uint32_t(both.size());
-                    both.push_back(e.tri);
+        const size_t m = events.begin[3];
+        c.events_left.events = pool_.acquire(scratch.spares, m + kEventPad);
+        c.events_right.events = pool_.acquire(scratch.spares, m + kEventPad);
+        c.events_left.events.resize(m);
+        c.events_right.events.resize(m);
+        Event* const base_l = c.events_left.events.data();
+        Event* const base_r = c.events_right.events.data();
+        Event* out_l = base_l;
+        Event* out_r = base_r;
+        std::vector<Aabb>& boxes = scratch.boxes;
+        std::vector<uint32_t>& both = scratch.both;
+        boxes.clear();
+        both.clear();
+        static_assert(kLeftOnly == 1 && kRightOnly == 2, "the cursors move by the side's bits");
+        for (int a = 0; a < 3; ++a) {
+            c.events_left.begin[a] = size_t(out_l - base_l);
+            c.events_right.begin[a] = size_t(out_r - base_r);
+            for (size_t i = events.begin[a]; i < events.begin[a + 1]; ++i) {
+                const Event e = ev[i];
+                const uint32_t tri = e.tri();
+                const uint8_t s = side[tri];
+                if (s != kBoth) {
+                    // A one-sided event is written to both buffers, and only its side's
+                    // cursor moves on: no branch on the side.
+                    *out_l = e;
+                    *out_r = e;
+                    out_l += s & 1;
+                    out_r += s >> 1;
+                    continue;
+                }
+                const uint8_t type = e.type();
+                if (a == 0 && type != kEnd) {
+                    slot[tri] = uint32_t(both.size());
+                    both.push_back(tri);
                     boxes.emplace_back();
                 }
-                Aabb& b = boxes[slot[e.tri]];
-                if (e.type != kEnd) b.lo[e.axis] = e.pos;
-                if (e.type != kStart) b.hi[e.axis] = e.pos;
+                Aabb& b = boxes[slot[tri]];
+                if (type != kEnd) b.lo[a] = e.pos;
+                if (type != kStart) b.hi[a] = e.pos;
             }
         }
-        const size_t left_events = size_t(out_l - c.events_left.data());
-        const size_t right_events = size_t(out_r - c.events_right.data());
-        pool_.release(scratch.spares, events);  // the parent's events are no longer needed
+        c.events_left.begin[3] = size_t(out_l - base_l);
+        c.events_right.begin[3] = size_t(out_r - base_r);
+        c.n_left = n_left;
+        c.n_right = n_right;
+        pool_.release(scratch.spares, events.events);  // the parent's events are no longer needed
         c.left_cell = cell;
         c.right_cell = cell;
         c.left_cell.hi[k] = p;
         c.right_cell.lo[k] = p;
-        EventVector new_left, new_right;
+        EventVector* new_left = scratch.new_left;
+        EventVector* new_right = scratch.new_right;
+        for (int a = 0; a < 3; ++a) {
+            new_left[a].clear();
+            new_right[a].clear();
+        }
         for (size_t j = 0; j < both.size(); ++j) {
             const uint32_t t = both[j];
             const Aabb& b = boxes[j];
@@ -458,23 +581,33 @@ private:
                 ++c.n_right;
             }
         }
-        std::sort(new_left.begin(), new_left.end(), eventLess);
-        std::sort(new_right.begin(), new_right.end(), eventLess);
-        // Merge the new events in from the back of each child's buffer.
-        mergeFromBack(c.events_left, left_events, new_left);
-        mergeFromBack(c.events_right, right_events, new_right);
+        for (int a = 0; a < 3; ++a) {
+            std::sort(new_left[a].begin(), new_left[a].end(), eventLess);
+            std::sort(new_right[a].begin(), new_right[a].end(), eventLess);
+        }
+        mergeFromBack(c.events_left, new_left);
+        mergeFromBack(c.events_right, new_right);
     }
 
-    /// v holds `kept` sorted events: make it those and `added` (sorted) in one sorted run,
-    /// merging from the back so that nothing is moved twice.
-    static void mergeFromBack(EventVector& v, size_t kept, const EventVector& added) {
-        v.resize(kept);
-        v.resize(kept + added.size());
-        Event* d = v.data();
-        size_t i = kept, j = added.size(), k = kept + added.size();
-        while (j > 0) {
-            if (i > 0 && eventLess(added[j - 1], d[i - 1])) d[--k] = d[--i];
-            else d[--k] = added[--j];
+    /// `v` holds each axis's kept events, sorted, in [v.begin[a], v.begin[a + 1]): merge each
+    /// axis's `added` (sorted) in, from the back and the last axis first, so that nothing is
+    /// moved twice and no event is overwritten before it is read.
+    static void mergeFromBack(NodeEvents& v, const EventVector added[3]) {
+        const size_t kept = v.begin[3];
+        size_t shift = added[0].size() + added[1].size() + added[2].size();
+        padEvents(v.events, kept + shift);
+        Event* d = v.events.data();
+        for (int a = 2; a >= 0; --a) {
+            const EventVector& add = added[a];
+            shift -= add.size();  // the events added to the axes before a
+            const size_t first = v.begin[a];
+            size_t i = v.begin[a + 1], j = add.size(), k = v.begin[a + 1] + shift + add.size();
+            v.begin[a + 1] = k;
+            while (j > 0) {
+                if (i > first && eventLess(add[j - 1], d[i - 1])) d[--k] = d[--i];
+                else d[--k] = add[--j];
+            }
+            if (shift > 0) std::copy_backward(d + first, d + i, d + k);
         }
     }
 
@@ -551,26 +684,38 @@ uint32_t positionKey(const Event& e) {
     return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
 }
 
-/// Stable LSD radix sort of one axis's events by position (four 8-bit digits). Events enter
-/// ordered by (type, triangle), so equal positions keep that order: the result is the order
-/// of eventLess.
+/// Stable LSD radix sort of one axis's events by position (digits of 11, 11 and 10 bits, all
+/// counted in one pass). Events enter ordered by (type, triangle), so equal positions keep
+/// that order: the result is the order of eventLess.
 void radixSortAxis(Event* ev, size_t n) {
     if (n == 0) return;
-    constexpr size_t kBuckets = 256;
-    EventVector buffer(n);
+    constexpr int kDigits = 3;
+    constexpr int kShift[kDigits] = {0, 11, 22};
+    constexpr uint32_t kMask[kDigits] = {0x7FF, 0x7FF, 0x3FF};
+    constexpr size_t kBuckets = 2048;
+    std::vector<size_t> counts(kDigits * kBuckets, 0);
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t key = positionKey(ev[i]);
+        for (int d = 0; d < kDigits; ++d) ++counts[d * kBuckets + ((key >> kShift[d]) & kMask[d])];
+    }
+    EventVector buffer;
     Event* from = ev;
-    Event* to = buffer.data();
-    for (int shift = 0; shift < 32; shift += 8) {
-        size_t count[kBuckets] = {};
-        for (size_t i = 0; i < n; ++i) ++count[(positionKey(from[i]) >> shift) & 0xFF];
-        if (count[(positionKey(from[0]) >> shift) & 0xFF] == n) continue;  // one digit value
+    Event* to = nullptr;
+    for (int d = 0; d < kDigits; ++d) {
+        size_t* count = counts.data() + d * kBuckets;
+        if (count[(positionKey(from[0]) >> kShift[d]) & kMask[d]] == n) continue;  // one value
+        if (!to) {
+            buffer.resize(n);
+            to = buffer.data();
+        }
         size_t sum = 0;
-        for (size_t& c : count) {
-            const size_t k = c;
-            c = sum;
+        for (size_t b = 0; b < kBuckets; ++b) {
+            const size_t k = count[b];
+            count[b] = sum;
             sum += k;
         }
-        for (size_t i = 0; i < n; ++i) to[count[(positionKey(from[i]) >> shift) & 0xFF]++] = from[i];
+        for (size_t i = 0; i < n; ++i)
+            to[count[(positionKey(from[i]) >> kShift[d]) & kMask[d]]++] = from[i];
         std::swap(from, to);
     }
     if (from != ev) std::copy(from, from + n, ev);
@@ -578,33 +723,40 @@ void radixSortAxis(Event* ev, size_t n) {
 
 /// The root's events over every finite triangle, sorted by eventLess: each axis's slice
 /// generated in (type, triangle) order and radix-sorted by position, the axes in parallel.
-EventVector sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t count) {
+NodeEvents sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t count) {
     // Each axis's slice of the result: two events per triangle, one if it is flat there.
     size_t flat[3] = {0, 0, 0};
     for (const Triangle& t : triangles) {
         if (!finiteTriangle(t)) continue;
         for (int a = 0; a < 3; ++a) flat[a] += t.p[0][a] == t.p[1][a] && t.p[1][a] == t.p[2][a];
     }
-    size_t begin[4] = {0, 0, 0, 0};
+    NodeEvents root;
+    size_t* begin = root.begin;
     for (int a = 0; a < 3; ++a) begin[a + 1] = begin[a] + 2 * size_t(count) - flat[a];
-    EventVector events(begin[3]);
+    padEvents(root.events, begin[3]);
+    EventVector& events = root.events;
     auto make = [&](int a) {
-        // Ends, then planars, then starts, each in triangle order.
-        Event* out = events.data() + begin[a];
-        for (uint8_t type : {kEnd, kPlanar, kStart}) {
-            for (size_t i = 0; i < triangles.size(); ++i) {
-                const Triangle& t = triangles[i];
-                if (!finiteTriangle(t)) continue;
-                const float lo = std::min({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
-                const float hi = std::max({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
-                if ((lo == hi) != (type == kPlanar)) continue;
-                *out++ = Event(type == kEnd ? hi : lo, uint32_t(i), uint8_t(a), type);
+        // Ends, then planars, then starts, each in triangle order: one pass writing to the
+        // three runs, whose lengths are known.
+        Event* end_out = events.data() + begin[a];
+        Event* planar_out = end_out + (size_t(count) - flat[a]);
+        Event* start_out = planar_out + flat[a];
+        for (size_t i = 0; i < triangles.size(); ++i) {
+            const Triangle& t = triangles[i];
+            if (!finiteTriangle(t)) continue;
+            const float lo = std::min({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
+            const float hi = std::max({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
+            if (lo == hi) {
+                *planar_out++ = Event(lo, uint32_t(i), kPlanar);
+            } else {
+                *end_out++ = Event(hi, uint32_t(i), kEnd);
+                *start_out++ = Event(lo, uint32_t(i), kStart);
             }
         }
         radixSortAxis(events.data() + begin[a], begin[a + 1] - begin[a]);
     };
     tbb::parallel_invoke([&] { make(0); }, [&] { make(1); }, [&] { make(2); });
-    return events;
+    return root;
 }
 
 /// Expected cost per ray of the finished tree (plain SAH: no empty-space factor), from a pass
@@ -629,10 +781,10 @@ void sahPass(const KdTree& tree, uint32_t index, const Aabb& cell, const KdBuild
 
 KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& params) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (triangles.size() > 0xFFFFFFFFull)
-        throw std::runtime_error("kdtree: more than 2^32 triangles");
+    if (triangles.size() > size_t(kTriMask) + 1)
+        throw std::runtime_error("kdtree: more than 2^30 triangles");
     KdTree tree;
-    EventVector events;
+    NodeEvents events;
     uint32_t count = 0;
     for (size_t i = 0; i < triangles.size(); ++i) {
         const Triangle& t = triangles[i];

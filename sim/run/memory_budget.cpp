@@ -15,8 +15,8 @@ namespace {
 
 constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
 
-/// Per triangle: root events, sort buffers and the root's children (12 bytes x 6 each).
-constexpr double kBuildBytesPerTriangle = 3 * 6 * 12;
+/// Per triangle: root events, sort buffers and the root's children (8 bytes x 6 each).
+constexpr double kBuildBytesPerTriangle = 3 * 6 * 8;
 /// Per triangle and thread: the builder's side and slot scratch.
 constexpr double kScratchBytesPerTriangle = 5;
 /// Per triangle in the memory image: a 48-byte intersection record, a 64-byte shading record.

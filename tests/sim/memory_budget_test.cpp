@@ -55,7 +55,7 @@ TEST(MemoryBudget, EstimateFollowsItsFigures) {
     // Before the build, a large scene's build phase dominates and grows with the threads.
     const MemoryEstimate b1 = estimateBeforeBuild(10'000'000, 64 * 64, 1, FrameUse::Golden);
     const MemoryEstimate b8 = estimateBeforeBuild(10'000'000, 64 * 64, 8, FrameUse::Golden);
-    EXPECT_NEAR(b1.kd_build, 221e7, 1.0);
+    EXPECT_NEAR(b1.kd_build, 149e7, 1.0);
     EXPECT_NEAR(b8.kd_build - b1.kd_build, 35e7, 1.0);
     EXPECT_GT(b1.total(), b1.resident + b1.kd_tree + b1.memory_image + b1.host_images - 1.0);
     EXPECT_GT(residentBytes(), 0u);
