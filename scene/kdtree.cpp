@@ -596,6 +596,7 @@ private:
         const size_t kept = v.begin[3];
         size_t shift = added[0].size() + added[1].size() + added[2].size();
         padEvents(v.events, kept + shift);
+        if (shift == 0) return;  // no triangle straddles the plane (most nodes)
         Event* d = v.events.data();
         for (int a = 2; a >= 0; --a) {
             const EventVector& add = added[a];
