@@ -516,15 +516,19 @@ private:
         for (int a = 0; a < 3; ++a) {
             c.events_left.begin[a] = size_t(out_l - base_l);
             c.events_right.begin[a] = size_t(out_r - base_r);
-            for (size_t i = events.begin[a]; i < events.begin[a + 1]; ++i) {
+            const size_t axis_end = events.begin[a + 1];
+            for (size_t i = events.begin[a]; i < axis_end; ++i) {
+                // The event moves as one 8-byte word.
+                uint64_t word;
+                std::memcpy(&word, ev + i, sizeof word);
                 const Event e = ev[i];
                 const uint32_t tri = e.tri();
                 const uint8_t s = side[tri];
                 if (s != kBoth) {
                     // A one-sided event is written to both buffers, and only its side's
                     // cursor moves on: no branch on the side.
-                    *out_l = e;
-                    *out_r = e;
+                    std::memcpy(static_cast<void*>(out_l), &word, sizeof word);
+                    std::memcpy(static_cast<void*>(out_r), &word, sizeof word);
                     out_l += s & 1;
                     out_r += s >> 1;
                     continue;
