@@ -726,13 +726,16 @@ void radixSortAxis(Event* ev, size_t n) {
     if (from != ev) std::copy(from, from + n, ev);
 }
 
-/// The root's events over every finite triangle, sorted by eventLess: each axis's slice
-/// generated in (type, triangle) order and radix-sorted by position, the axes in parallel.
-NodeEvents sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t count) {
+/// The root's events over the finite triangles (finite[i] says which), sorted by eventLess:
+/// each axis's slice generated in (type, triangle) order and radix-sorted by position, the axes
+/// in parallel.
+NodeEvents sortedRootEvents(const std::vector<Triangle>& triangles,
+                            const std::vector<uint8_t>& finite, uint32_t count) {
     // Each axis's slice of the result: two events per triangle, one if it is flat there.
     size_t flat[3] = {0, 0, 0};
-    for (const Triangle& t : triangles) {
-        if (!finiteTriangle(t)) continue;
+    for (size_t i = 0; i < triangles.size(); ++i) {
+        if (!finite[i]) continue;
+        const Triangle& t = triangles[i];
         for (int a = 0; a < 3; ++a) flat[a] += t.p[0][a] == t.p[1][a] && t.p[1][a] == t.p[2][a];
     }
     NodeEvents root;
@@ -747,8 +750,8 @@ NodeEvents sortedRootEvents(const std::vector<Triangle>& triangles, uint32_t cou
         Event* planar_out = end_out + (size_t(count) - flat[a]);
         Event* start_out = planar_out + flat[a];
         for (size_t i = 0; i < triangles.size(); ++i) {
+            if (!finite[i]) continue;
             const Triangle& t = triangles[i];
-            if (!finiteTriangle(t)) continue;
             const float lo = std::min({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
             const float hi = std::max({t.p[0][a], t.p[1][a], t.p[2][a]}) + 0.0f;
             if (lo == hi) {
@@ -791,9 +794,11 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
     KdTree tree;
     NodeEvents events;
     uint32_t count = 0;
+    std::vector<uint8_t> finite(triangles.size());
     for (size_t i = 0; i < triangles.size(); ++i) {
         const Triangle& t = triangles[i];
-        if (!finiteTriangle(t)) continue;  // can never be hit; loaders reject these anyway
+        finite[i] = finiteTriangle(t);
+        if (!finite[i]) continue;  // can never be hit; loaders reject these anyway
         Aabb b;
         for (const glm::vec3& p : t.p) b.extend(p);
         tree.bounds.extend(b);
@@ -809,7 +814,7 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
     const uint32_t cutoff = std::max<uint32_t>(4096, count / 64);
     uint32_t max_depth = 0;
     auto build = [&] {
-        events = sortedRootEvents(triangles, count);
+        events = sortedRootEvents(triangles, finite, count);
         KdBuilder builder(triangles, params, limit, cutoff);
         const std::unique_ptr<Part> root = builder.buildPart(events, count, tree.bounds, 0);
         max_depth = PartFlattener(tree).flatten(*root);
