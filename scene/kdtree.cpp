@@ -402,7 +402,8 @@ private:
                     return c * ((cl == 0) | (cr == 0) ? lambda : 1.0);
                 };
                 const double c_left = cost(nl + p_planar, nr);
-                const double c_right = cost(nl, nr + p_planar);
+                // Planar events are rare on most scenes: the second placement only with them.
+                const double c_right = p_planar ? cost(nl, nr + p_planar) : c_left;
                 const bool planar_left = c_left <= c_right;
                 const double c = planar_left ? c_left : c_right;
                 if ((lo < p) & (p < hi) & (c < best.cost)) {
@@ -768,21 +769,35 @@ NodeEvents sortedRootEvents(const std::vector<Triangle>& triangles,
 }
 
 /// Expected cost per ray of the finished tree (plain SAH: no empty-space factor), from a pass
-/// over its nodes with the cells recomputed from the split planes.
-void sahPass(const KdTree& tree, uint32_t index, const Aabb& cell, const KdBuildParams& params,
-             double& cost) {
-    const KdNode& node = tree.nodes[index];
-    const double sa = surfaceArea(cell);
-    if (node.isLeaf()) {
-        cost += params.intersect_cost * double(node.triangleCount()) * sa;
-        return;
+/// over its nodes with the cells recomputed from the split planes: depth first, a node before
+/// its left subtree and that before its right (the order of the sum), with an explicit stack
+/// (a cache hit runs this pass too, so it is kept cheap).
+double sahPass(const KdTree& tree, const KdBuildParams& params) {
+    struct Item {
+        uint32_t index;
+        Aabb cell;
+    };
+    std::vector<Item> stack;
+    stack.reserve(2 * size_t(kHardDepthLimit) + 2);
+    stack.push_back({0, tree.bounds});
+    double cost = 0.0;
+    while (!stack.empty()) {
+        const Item item = stack.back();
+        stack.pop_back();
+        const KdNode& node = tree.nodes[item.index];
+        const double sa = surfaceArea(item.cell);
+        if (node.isLeaf()) {
+            cost += params.intersect_cost * double(node.triangleCount()) * sa;
+            continue;
+        }
+        cost += params.traversal_cost * sa;
+        Item left{node.leftChild(), item.cell}, right{node.leftChild() + 1, item.cell};
+        left.cell.hi[node.axis()] = node.split();
+        right.cell.lo[node.axis()] = node.split();
+        stack.push_back(right);
+        stack.push_back(left);
     }
-    cost += params.traversal_cost * sa;
-    Aabb left = cell, right = cell;
-    left.hi[node.axis()] = node.split();
-    right.lo[node.axis()] = node.split();
-    sahPass(tree, node.leftChild(), left, params, cost);
-    sahPass(tree, node.leftChild() + 1, right, params, cost);
+    return cost;
 }
 
 }  // namespace
@@ -868,9 +883,7 @@ void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limi
     if (tree.bounds.empty()) {
         s.sah_cost = 0.0;
     } else if (root_sa > 0.0 && std::isfinite(root_sa)) {
-        double cost = 0.0;
-        sahPass(tree, 0, tree.bounds, params, cost);
-        s.sah_cost = cost / root_sa;
+        s.sah_cost = sahPass(tree, params) / root_sa;
     } else {
         // A root cell without area (all triangles on a line or a point): every ray that
         // reaches it tests every reference.
