@@ -391,31 +391,22 @@ private:
             const uint32_t p_planar = g.ends_and_planars - g.ends;
             const uint32_t p_start = g.size - g.ends_and_planars;
             nr -= p_planar + p_end;
-            {
-                // The cost is computed for every position and the plane inside the cell
-                // tested with it: candidates outside it are frequent and irregular (clipped
-                // bounds end on the cell), a branch on them would mispredict.
-                const double sl = cap + side * (double(p) - double(lo));
-                const double sr = cap + side * (double(hi) - double(p));
-                auto cost = [&](uint32_t cl, uint32_t cr) {
-                    const double c = kt_sa + ki * (sl * double(cl) + sr * double(cr));
-                    return c * ((cl == 0) | (cr == 0) ? lambda : 1.0);
-                };
-                const double c_left = cost(nl + p_planar, nr);
-                // Planar events are rare on most scenes: the second placement only with them.
-                const double c_right = p_planar ? cost(nl, nr + p_planar) : c_left;
-                const bool planar_left = c_left <= c_right;
-                const double c = planar_left ? c_left : c_right;
-                if ((lo < p) & (p < hi) & (c < best.cost)) {
-                    best.found = true;
-                    best.axis = axis;
-                    best.pos = p;
-                    best.planar_left = planar_left;
-                    best.cost = c;
-                    best.axis_begin = begin;
-                    best.axis_end = end;
-                }
-            }
+            // The cost is computed at every position and the plane's being inside the cell
+            // tested with it: positions outside are frequent and irregular (clipped bounds
+            // end on the cell), a branch on them would mispredict.
+            const double sl = cap + side * (double(p) - double(lo));
+            const double sr = cap + side * (double(hi) - double(p));
+            auto cost = [&](uint32_t cl, uint32_t cr) {
+                const double c = kt_sa + ki * (sl * double(cl) + sr * double(cr));
+                return c * ((cl == 0) | (cr == 0) ? lambda : 1.0);
+            };
+            const double c_left = cost(nl + p_planar, nr);
+            // Planar events are rare on most scenes: the second placement only with them.
+            const double c_right = p_planar ? cost(nl, nr + p_planar) : c_left;
+            const bool planar_left = c_left <= c_right;
+            const double c = planar_left ? c_left : c_right;
+            if ((lo < p) & (p < hi) & (c < best.cost))
+                best = SplitChoice{true, axis, p, planar_left, c, begin, end};
             nl += p_start + p_planar;
         }
     }
@@ -519,7 +510,8 @@ private:
             c.events_right.begin[a] = size_t(out_r - base_r);
             const size_t axis_end = events.begin[a + 1];
             for (size_t i = events.begin[a]; i < axis_end; ++i) {
-                // The event moves as one 8-byte word.
+                // The event moves as one 8-byte word, loaded as such: copied as the struct,
+                // its two fields were moved apart (0.19 G more instructions on terrain:708).
                 uint64_t word;
                 std::memcpy(&word, ev + i, sizeof word);
                 const Event e = ev[i];
@@ -857,6 +849,13 @@ KdTree buildKdTreeOverBoxes(const std::vector<Aabb>& boxes, KdBuildParams params
         t.p[1] = usable ? b.hi : glm::vec3(kInfinity);
     }
     return buildKdTree(proxies, params);
+}
+
+double kdBuildBytesPerTriangle() { return 3 * 6 * double(sizeof(Event)); }
+
+double kdBuildScratchBytesPerTriangle() {
+    return double(sizeof(decltype(Scratch::side)::value_type) +
+                  sizeof(decltype(Scratch::slot)::value_type));
 }
 
 void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limit,

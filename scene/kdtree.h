@@ -57,6 +57,13 @@ KdTree buildKdTree(const std::vector<Triangle>& triangles, const KdBuildParams& 
 /// left out.
 KdTree buildKdTreeOverBoxes(const std::vector<Aabb>& boxes, KdBuildParams params = {});
 
+/// The build's peak memory per triangle, for estimates made before it (sim/run/memory_budget):
+/// the root's events (up to six per triangle), the radix sort's buffers and the root split's
+/// two children, as many again each; and, per thread, the scratch indexed by triangle (its
+/// side and slot).
+double kdBuildBytesPerTriangle();
+double kdBuildScratchBytesPerTriangle();
+
 /// Fill tree.stats from the finished tree (every field but build_seconds and cache).
 void computeKdTreeStats(KdTree& tree, size_t triangle_count, uint32_t depth_limit,
                         uint32_t max_depth, const KdBuildParams& params);

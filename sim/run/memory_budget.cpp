@@ -9,16 +9,14 @@
 
 #include <unistd.h>
 
+#include "scene/kdtree.h"
+
 namespace rtsim {
 
 namespace {
 
 constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
 
-/// Per triangle: root events, sort buffers and the root's children (8 bytes x 6 each).
-constexpr double kBuildBytesPerTriangle = 3 * 6 * 8;
-/// Per triangle and thread: the builder's side and slot scratch.
-constexpr double kScratchBytesPerTriangle = 5;
 /// Per triangle in the memory image: a 48-byte intersection record, a 64-byte shading record.
 constexpr double kImageBytesPerTriangle = 48 + 64;
 /// Per pixel: the image's framebuffer (RGBA32F).
@@ -67,7 +65,8 @@ MemoryEstimate estimateBeforeBuild(uint64_t triangles, uint64_t pixels, unsigned
                                   FrameUse use) {
     MemoryEstimate e = framePhase(triangles, pixels, kNodesPerTriangle * double(triangles),
                                   kReferencesPerTriangle * double(triangles), false, use);
-    e.kd_build = (kBuildBytesPerTriangle + kScratchBytesPerTriangle * std::max(1u, threads)) *
+    e.kd_build = (kdBuildBytesPerTriangle() +
+                  kdBuildScratchBytesPerTriangle() * std::max(1u, threads)) *
                  double(triangles);
     return e;
 }

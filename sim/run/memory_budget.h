@@ -3,9 +3,11 @@
 //
 // The estimate adds, to what the process holds already (its resident set after loading the
 // scene: libraries, the scene's triangles, materials and textures), the larger of two phases:
-//  - the kd-tree build: the root's events (up to 6 per triangle, 8 bytes each), the radix
-//    sort's buffers (as many again), then the root split's two children (as many again), and
-//    each thread's scratch (5 bytes per triangle): 144 + 5 x threads bytes per triangle;
+//  - the kd-tree build, as the builder states it (kdBuildBytesPerTriangle and
+//    kdBuildScratchBytesPerTriangle in scene/kdtree.h): the root's events (up to 6 per
+//    triangle, 8 bytes each), the radix sort's buffers (as many again), then the root split's
+//    two children (as many again), and each thread's scratch (5 bytes per triangle): 144 + 5 x
+//    threads bytes per triangle;
 //  - the frame: the tree (8-byte nodes, 4-byte list entries), the memory image (48-byte
 //    triangle and 64-byte shading records per triangle, the framebuffer's 16 bytes per pixel)
 //    and the host's images (golden and chip RGB, 12 bytes per pixel each, and the files'
