@@ -106,10 +106,17 @@ private:
 
     /// Index of the first live interval ending after t (or at t, with `at_too`).
     size_t firstEnding(double t, bool at_too) const {
+        const auto before = [&](const std::pair<double, double>& x) {
+            return x.second < t || (!at_too && x.second == t);
+        };
+        // Bookings are mostly for times near the latest ones: look at the last few intervals
+        // first, then search the rest.
         size_t lo = head_, hi = busy_.size();
+        for (int k = 0; k < 4 && hi > lo; ++k, --hi)
+            if (before(busy_[hi - 1])) return hi;
         while (lo < hi) {
             const size_t mid = (lo + hi) / 2;
-            if (busy_[mid].second < t || (!at_too && busy_[mid].second == t))
+            if (before(busy_[mid]))
                 lo = mid + 1;
             else
                 hi = mid;
@@ -127,6 +134,7 @@ public:
     explicit Pool(uint32_t servers = 1) : cal_(std::max<uint32_t>(1, servers)) {}
     /// Book d units on the server where they start earliest at or after t; returns the start.
     double reserve(double t, double d) {
+        if (cal_.size() == 1) return cal_[0].reserve(t, d);
         size_t best = 0;
         double start = cal_[0].earliest(t, d);
         for (size_t i = 1; i < cal_.size() && start > t; ++i) {

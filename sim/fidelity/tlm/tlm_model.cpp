@@ -6,7 +6,6 @@
 #include <cmath>
 #include <deque>
 #include <memory>
-#include <queue>
 #include <unordered_map>
 
 #include "datapath/triangle_record.h"
@@ -14,6 +13,7 @@
 #include "memory/dram_address_map.h"
 #include "shading_unit/shading_timing.h"
 #include "shading_unit/tile_walk.h"
+#include "sim/fidelity/tlm/event_queue.h"
 #include "traversal_unit/traversal_timing.h"
 #include "rtl_model/occupancy.h"
 
@@ -200,7 +200,6 @@ struct Event {
     EventKind kind;
     Packet* packet;
     uint32_t tree;  ///< TreeDone: the tree; JobFetch: the job
-    bool operator>(const Event& o) const { return t != o.t ? t > o.t : order > o.order; }
 };
 
 class Engine {
@@ -283,7 +282,7 @@ private:
     std::vector<Pipe> pipes_;
     std::vector<std::unique_ptr<Packet>> store_;
     std::vector<Packet*> free_packets_;
-    std::priority_queue<Event, std::vector<Event>, std::greater<Event>> queue_;
+    EventQueue<Event> queue_;  ///< in (t, order) order
     uint64_t order_ = 0;
     double now_ = 0, end_ = 0;
     analytic::AnalyticTotals* totals_ = nullptr;  ///< where finished packets' counters go

@@ -5,9 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <queue>
+#include <random>
+#include <vector>
 
 #include "memory/dram_tlm.h"
 #include "sim/config/chip_config.h"
+#include "sim/fidelity/tlm/event_queue.h"
 #include "sim/fidelity/tlm/tlm_model.h"
 #include "sim/run/prepared_frame.h"
 #include "sim/run/scene_setup.h"
@@ -37,6 +41,80 @@ TEST(TlmOccupancy, CalendarFillsGapsWhateverTheBookingOrder) {
     c.occupy(99, 103);                  // a stall over [99, 103): only the new 3 units count
     EXPECT_EQ(c.busy(), 20);
     EXPECT_EQ(c.reserve(100, 1), 103);
+}
+
+// A calendar's bookings against a brute-force one: every unit of time booked or free, the
+// first free run of d at or after t found by walking them. Bookings come near a moving
+// present, some far behind it (the cases the search from the back does not cover).
+TEST(TlmOccupancy, CalendarMatchesABruteForceCalendar) {
+    std::mt19937 rng(7);
+    tlm::Calendar c;
+    std::vector<bool> booked(20000, false);
+    int now = 0;
+    for (int i = 0; i < 4000; ++i) {
+        now += int(rng() % 3);
+        const int back = rng() % 10 == 0 ? int(rng() % 400) : int(rng() % 6);
+        const int t = std::max(0, now - back);
+        const int d = 1 + int(rng() % 4);
+        int s = t;
+        while (true) {
+            int k = 0;
+            while (k < d && !booked[size_t(s + k)]) ++k;
+            if (k == d) break;
+            s += k + 1;
+        }
+        for (int k = 0; k < d; ++k) booked[size_t(s + k)] = true;
+        ASSERT_EQ(c.reserve(t, d), s) << "booking " << i << " at " << t << " for " << d;
+    }
+}
+
+// The calendar queue pops events in the order of a min-heap on (time, order), whatever mix of
+// same-cycle, fractional, far-ahead and current-time events it is given.
+TEST(TlmEventQueue, PopsInTheOrderOfAHeap) {
+    struct E {
+        double t;
+        uint64_t order;
+    };
+    struct Later {
+        bool operator()(const E& a, const E& b) const {
+            return a.t != b.t ? a.t > b.t : a.order > b.order;
+        }
+    };
+    std::mt19937 rng(11);
+    tlm::EventQueue<E> q;
+    std::priority_queue<E, std::vector<E>, Later> ref;
+    uint64_t order = 0;
+    double now = 0;
+    size_t popped = 0;
+    const auto schedule = [&](double t) {
+        q.push({t, order});
+        ref.push({t, order});
+        ++order;
+    };
+    for (int i = 0; i < 50; ++i) schedule(double(rng() % 3000));
+    while (!ref.empty()) {
+        ASSERT_EQ(q.size(), ref.size());
+        const E a = q.top(), b = ref.top();
+        ASSERT_EQ(a.order, b.order) << "event " << popped;
+        ASSERT_EQ(a.t, b.t);
+        q.pop();
+        ref.pop();
+        ++popped;
+        now = a.t;
+        if (order < 200000) {
+            const int n = rng() % 4 == 0 ? 2 : 1;
+            for (int k = 0; k < n; ++k) {
+                const uint32_t r = rng() % 100;
+                if (r < 30) schedule(now);                                 // this cycle
+                else if (r < 45) schedule(now + double(rng() % 8) / 8.0);  // fractional
+                else if (r < 95) schedule(std::floor(now) + double(rng() % 300));
+                else schedule(now + 1000 + double(rng() % 5000));  // beyond the ring
+            }
+        }
+    }
+    EXPECT_TRUE(q.empty());
+    EXPECT_GT(popped, 100000u);
+    EXPECT_THROW(q.push({now - 2, order}), std::logic_error);  // the past
 }
 
 TEST(TlmOccupancy, PoolTakesTheServerFreeEarliest) {
