@@ -36,7 +36,8 @@ WALL_CLOCK = [
     ("golden", "wall_seconds"), ("golden", "rays_per_second"), ("golden", "fps"),
     ("simulator", "*"),
     ("fidelity", "wall_seconds"), ("fidelity", "hit_check_seconds"),
-    ("fidelity", "calibration_seconds"), ("sampling", "calibration", "seconds"),
+    ("fidelity", "calibration_seconds"), ("fidelity", "phase_one", "seconds"),
+    ("sampling", "calibration", "seconds"),
     ("fidelity", "model_threads"),  # the host's cores by default; the results are the same
     ("kdtree", "build_seconds"),
     ("kdtree", "cache"),  # the host's cache state (hit, miss or off), not the model

@@ -46,6 +46,7 @@ struct RunArgs {
     int32_t sample_warming = -1;  ///< --sample-warming (-1: not given, none)
     int32_t sample_cooldown = -1;  ///< --sample-cooldown (-1: automatic)
     std::string sample_calibrate = "auto";  ///< --sample-calibrate
+    std::string sample_phase_one;  ///< --sample-phase-one FILE (sim/run/phase_one.h)
     std::string fidelity = "cycle";  ///< --fidelity
     double sample_ci = 0.0;  ///< --sample-ci: the cycles' 95% half-width wanted, % (0: off)
     int frames = 0;          ///< --frames: simulate a sequence of this many frames (0: one)
@@ -80,7 +81,7 @@ int runRun(const RunArgs& a) {
     r.model_threads = a.model_threads;
     r.fidelity = a.fidelity;
     r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming,
-                a.sample_cooldown, a.sample_calibrate};
+                a.sample_cooldown, a.sample_calibrate, a.sample_phase_one};
     r.traces = traceOptions(a);
     const RunResult res = runFrame(r);
     printRunSummary(r.out, res.stats);
@@ -107,6 +108,8 @@ std::vector<std::string> childArguments(const RunArgs& a, const SceneArgs& scene
     if (a.sample_warming >= 0) v.insert(v.end(), {"--sample-warming", std::to_string(a.sample_warming)});
     if (a.sample_cooldown >= 0) v.insert(v.end(), {"--sample-cooldown", std::to_string(a.sample_cooldown)});
     if (a.sample_calibrate != "auto") v.insert(v.end(), {"--sample-calibrate", a.sample_calibrate});
+    if (!a.sample_phase_one.empty())
+        v.insert(v.end(), {"--sample-phase-one", a.sample_phase_one});
     return v;
 }
 
@@ -223,7 +226,7 @@ int runToInterval(const RunArgs& a) {
                                     "run; use them with --sample instead");
     const std::string sample = a.sample.empty() ? "1/16" : a.sample;
     parseSampleSpec(sample);  // bad input before any run
-    const std::vector<std::string> common = childArguments(a, a.scene);
+    std::vector<std::string> common = childArguments(a, a.scene);
     const std::string exe = selfExecutable();
     ensureDirectory(a.out);
     nlohmann::json attempts = nlohmann::json::array();
@@ -249,6 +252,11 @@ int runToInterval(const RunArgs& a) {
             return status == 0 ? 3 : status;
         }
         last_dir = dir;
+        // The calibration's phase one depends on the frame, not the sample: the later
+        // attempts reuse the first one's (sim/run/phase_one.h).
+        if (a.sample_phase_one.empty() && k == 1 &&
+            std::filesystem::exists(dir + "/phase_one.json"))
+            common.insert(common.end(), {"--sample-phase-one", dir + "/phase_one.json"});
         const nlohmann::json& sm = j["sampling"];
         const nlohmann::json& c = sm["estimates"]["cycles"];
         const double value = c["value"].get<double>();
@@ -359,6 +367,11 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "by the golden model's work; auto: tlm for --fidelity cycle, none for tlm")
         ->check(CLI::IsMember({"auto", "tlm", "none"}))
         ->capture_default_str();
+    cmd->add_option("--sample-phase-one", a->sample_phase_one,
+                    "--sample, calibrated by tlm: take the calibration's phase one (the tlm "
+                    "model of the whole frame) from FILE, the phase_one.json an earlier sampled "
+                    "run of the same frame wrote, instead of running it; a file of another "
+                    "frame, configuration or build of rtsim is refused");
     cmd->add_option("--fidelity", a->fidelity,
                     "cycle: simulate the clocked chip; tlm: time the chip's packets as "
                     "transactions through the units with resource occupancy, no clock; "

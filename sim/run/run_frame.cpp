@@ -17,6 +17,7 @@
 #include "sim/fidelity/frame_bounds.h"
 #include "sim/fidelity/sampling/functional_warming.h"
 #include "sim/fidelity/tlm/tlm_model.h"
+#include "sim/run/phase_one.h"
 #include "sim/run/prepared_frame.h"
 #include "sim/run/scene_json.h"
 #include "sim/run/stats_json.h"
@@ -123,27 +124,34 @@ SampledRun sampledRun(const Frame& f, const traces::TileShares* shares,
 /// Two-phase sampling's model runs (sim/fidelity/sampling/sampling.h, estimateCalibrated): the
 /// tlm model of the whole frame and of the sampled run's own tiles, in the same order.
 struct TlmCalibration {
-    tlm::TlmTotals frame;   ///< the tlm model of the whole frame (phase one)
+    PhaseOne phase_one;     ///< the tlm model's totals over the whole frame
+    bool reused = false;    ///< phase_one came from --sample-phase-one (else it ran here)
     tlm::TlmTotals sample;  ///< of the sampled run's tiles, with their shares (phase two)
     Calibration cal;        ///< both as the estimator reads them (cal.sample.shares: sample's)
 };
 
 /// Run the calibration of `f`'s sample on `threads` model threads, with a progress bar when
-/// `bar_shown`. It reads the scene's sections of the memory image only (not the framebuffer the
-/// chip writes), so it may run beside the chip.
-std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, int threads, bool bar_shown) {
+/// `bar_shown`; its phase one is `reuse` when given (a PhaseOne of this frame), else run here.
+/// It reads the scene's sections of the memory image only (not the framebuffer the chip
+/// writes), so it may run beside the chip.
+std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, int threads, bool bar_shown,
+                                                 const std::optional<PhaseOne>& reuse) {
     const auto t0 = std::chrono::steady_clock::now();
     const ChipConfig& cfg = f.pf.cc.chip;
     auto c = std::make_unique<TlmCalibration>();
     std::optional<ProgressBar> bar;
     if (bar_shown) bar.emplace("tlm calibration");
-    rgs::ShadingFrame whole = f.pf.frame;
-    whole.sample_positions.clear();
-    {
+    if (reuse) {
+        c->phase_one = *reuse;
+        c->reused = true;
+    } else {
+        rgs::ShadingFrame whole = f.pf.frame;
+        whole.sample_positions.clear();
         fidelity::PacketModel model(cfg, f.pf.setup.image, whole, unsigned(threads));
-        c->frame = tlm::runTlm(cfg, f.pf.kinds, model);
+        c->phase_one.totals = tlm::runTlm(cfg, f.pf.kinds, model).final_snapshot;
+        c->phase_one.seconds = secondsSince(t0);
+        if (bar) bar->update(0.8);
     }
-    if (bar) bar->update(0.8);
     {
         fidelity::PacketModel model(cfg, f.pf.setup.image, f.pf.frame, unsigned(threads));
         tlm::TlmOptions opt;
@@ -154,7 +162,7 @@ std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, int threads, bo
     if (bar) bar->finish();
     c->cal.model = "tlm";
     c->cal.sample = sampledRun(f, c->sample.shares.get(), c->sample.final_snapshot, f.pf.kinds);
-    c->cal.frame = c->frame.final_snapshot;
+    c->cal.frame = c->phase_one.totals;
     c->cal.seconds = secondsSince(t0);
     return c;
 }
@@ -257,10 +265,16 @@ RunResult runCycle(const RunRequest& r) {
         trace_opts.rays_identity = rayTraceIdentity(cfg, image, uint32_t(p.camera.width),
                                                     uint32_t(p.camera.height), p.scene.name);
 
-    startRunResults(r.out, f.pf.cc);
     // (A plan of the whole frame needs no calibration: its figures are the run's own.)
     const bool calibrated = f.plan && f.plan->positions.size() < f.plan->frame_tiles &&
                             sampleCalibration(r.sample, r.fidelity) == "tlm";
+    // The phase one's key, over the image before the chip writes its framebuffer; a stored
+    // phase one of this frame (--sample-phase-one) is read before any result is written.
+    const std::string phase_one_key = calibrated ? phaseOneKey(frameHeader(f), image) : "";
+    std::optional<PhaseOne> reuse;
+    if (calibrated && !r.sample.phase_one.empty())
+        reuse = readPhaseOne(r.sample.phase_one, phase_one_key);
+    startRunResults(r.out, f.pf.cc);
     // With more than one model thread the calibration runs on a thread of its own beside the
     // chip (one model thread: the command's time is the chip's plus the calibration's), else
     // before it.
@@ -269,9 +283,11 @@ RunResult runCycle(const RunRequest& r) {
     const auto t_models = std::chrono::steady_clock::now();
     std::unique_ptr<TlmCalibration> calibration;
     std::future<std::unique_ptr<TlmCalibration>> pending;
-    if (calibrated && !beside) calibration = calibrateWithTlm(f, r.model_threads, true);
+    if (calibrated && !beside)
+        calibration = calibrateWithTlm(f, r.model_threads, true, reuse);
     if (beside)
-        pending = std::async(std::launch::async, [&f] { return calibrateWithTlm(f, 1, false); });
+        pending = std::async(std::launch::async,
+                             [&f, &reuse] { return calibrateWithTlm(f, 1, false, reuse); });
     Chip chip(cfg, image, f.pf.frame, trace_opts);
     rtl::StatsRegistry stats;
     const ChipOutcome outcome = simulate(chip, "chip " + p.scene.name, stats);
@@ -297,6 +313,16 @@ RunResult runCycle(const RunRequest& r) {
         if (calibration) {
             j["fidelity"]["calibration_seconds"] = calibration->cal.seconds;
             j["fidelity"]["calibration_beside_chip"] = beside;
+            // What the phase one took when it ran (here, or in the run that stored it).
+            j["fidelity"]["phase_one"] = {{"reused", calibration->reused},
+                                          {"file", calibration->reused ? r.sample.phase_one
+                                                                       : "phase_one.json"},
+                                          {"seconds", calibration->phase_one.seconds}};
+            if (!calibration->reused) {
+                calibration->phase_one.key = phase_one_key;
+                writePhaseOne(r.out + "/phase_one.json", calibration->phase_one);
+                files.push_back("phase_one.json");
+            }
         }
         j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);
         std::vector<glm::vec3> chip_rgb = readFramebuffer(image, p.camera.width, p.camera.height);

@@ -30,9 +30,10 @@ uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos) {
 std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
     if (a.sample.empty()) {
         if (a.chunk || a.warmup >= 0 || a.warming >= 0 || a.cooldown >= 0 ||
-            a.calibrate != "auto")
+            a.calibrate != "auto" || !a.phase_one.empty())
             throw std::invalid_argument("--sample-chunk, --sample-warmup, --sample-cooldown, "
-                                        "--sample-warming and --sample-calibrate need --sample");
+                                        "--sample-warming, --sample-calibrate and "
+                                        "--sample-phase-one need --sample");
         return std::nullopt;
     }
     SampleSpec spec = parseSampleSpec(a.sample);
@@ -54,8 +55,12 @@ std::string sampleCalibration(const SampleArgs& a, const std::string& fidelity) 
     if (a.calibrate == "tlm" && fidelity == "tlm")
         throw std::invalid_argument("--sample-calibrate tlm: the tlm mode would calibrate "
                                     "itself; use it with --fidelity cycle");
-    if (a.calibrate == "auto") return fidelity == "cycle" ? "tlm" : "none";
-    return a.calibrate;
+    const std::string model =
+        a.calibrate == "auto" ? (fidelity == "cycle" ? "tlm" : "none") : a.calibrate;
+    if (!a.phase_one.empty() && model != "tlm")
+        throw std::invalid_argument("--sample-phase-one: only a run calibrated by the tlm model "
+                                    "(the cycle mode's default) has a phase one");
+    return model;
 }
 
 std::vector<double> tileWork(const std::vector<uint32_t>& work,

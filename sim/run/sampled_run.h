@@ -26,6 +26,7 @@ struct SampleArgs {
     int32_t warming = -1;        ///< --sample-warming (-1: not given, none)
     int32_t cooldown = -1;       ///< --sample-cooldown (-1: automatic)
     std::string calibrate = "auto";  ///< --sample-calibrate: auto, tlm or none
+    std::string phase_one;       ///< --sample-phase-one FILE: the calibration's stored phase one
 };
 
 /// The model that calibrates a sampled run of mode `fidelity` (cycle or tlm): "tlm" or

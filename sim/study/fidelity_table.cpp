@@ -100,6 +100,10 @@ FidelityRow fidelityRow(const std::string& mode, const nlohmann::json& j, int ex
     if (!r.ok) return r;
     const nlohmann::json& fid = at(j, {"fidelity"});
     r.wall_seconds = number(at(fid, {"wall_seconds"}), number(at(j, {"simulator", "wall_seconds"})));
+    // A run that reused a stored phase one (--sample-phase-one) is charged the time that phase
+    // one took, so that every row is the cost of one run on its own.
+    if (at(fid, {"phase_one", "reused"}) == true && at(fid, {"calibration_beside_chip"}) == false)
+        r.wall_seconds += number(at(fid, {"phase_one", "seconds"}));
     const nlohmann::json& est = at(j, {"sampling", "estimates"});
     r.fps.value = number(at(j, {"frame", "fps"}));
     r.fps.ci95 = interval(at(est, {"fps"}));

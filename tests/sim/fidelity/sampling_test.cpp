@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <numeric>
@@ -459,6 +460,50 @@ TEST(SampledRun, CalibratedByTheTlmModel) {
     EXPECT_EQ(n["sampling"]["measured_first_tiles"], sm["measured_first_tiles"]);
 }
 
+// The calibration's phase one depends on the frame only: a run stores it (phase_one.json), a run
+// of another seed reuses it and gives the estimate it gives when it runs its own; a file of
+// another frame or not a phase one is bad input, refused before any result is written.
+TEST(SampledRun, AStoredPhaseOneIsReusedForTheSameFrameOnly) {
+    const std::string size = "--width 256 --height 192";
+    const std::string first = test::makeTempDir("phase_one_first");
+    const test::RunResult r = test::runRtsim(
+        "run cornell --tessellation 0 " + size + " --max-depth 3 --sample-every 0 "
+        "--set shading.packets_in_flight=4 --sample 1/8 --seed 2 --model-threads 1 --out " + first);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const std::string file = first + "/phase_one.json";
+    ASSERT_TRUE(std::filesystem::exists(file));
+    const nlohmann::json stored = test::readJsonFile(file);
+    const nlohmann::json a = test::readJsonFile(first + "/stats.json");
+    EXPECT_FALSE(a["fidelity"]["phase_one"]["reused"].get<bool>());
+    EXPECT_EQ(stored["totals"]["cycle"], a["sampling"]["calibration"]["frame_cycles"]);
+    const nlohmann::json own = runCornell("phase_one_own", "--sample 1/8 --seed 5", 0, size);
+    const nlohmann::json reused =
+        runCornell("phase_one_reused", "--sample 1/8 --seed 5 --sample-phase-one " + file, 0, size);
+    ASSERT_TRUE(own.is_object() && reused.is_object());
+    EXPECT_TRUE(reused["fidelity"]["phase_one"]["reused"].get<bool>());
+    EXPECT_EQ(reused["fidelity"]["phase_one"]["seconds"], stored["seconds"]);
+    EXPECT_EQ(reused["sampling"]["estimates"], own["sampling"]["estimates"]);
+    EXPECT_EQ(reused["sampling"]["calibration"]["frame_cycles"],
+              own["sampling"]["calibration"]["frame_cycles"]);
+    EXPECT_EQ(reused["frame"], own["frame"]);
+    // Another frame (another size; another configuration) is refused, and so is a file that
+    // is not a phase one.
+    const std::string junk = test::makeTempDir("phase_one_junk") + "/junk.json";
+    std::ofstream(junk) << "{\"format\": \"something else\"}";
+    for (const std::string& bad : {"--width 128 --height 96 --sample 1/8 --sample-phase-one " + file,
+                                  size + " --set pipelines=2 --sample 1/8 --sample-phase-one " + file,
+                                  size + " --sample 1/8 --sample-phase-one " + junk,
+                                  size + " --sample-phase-one " + file}) {
+        const std::string out = test::makeTempDir("phase_one_bad");
+        const test::RunResult b = test::runRtsim(
+            "run cornell --tessellation 0 --max-depth 3 --sample-every 0 "
+            "--set shading.packets_in_flight=4 " + bad + " --out " + out);
+        EXPECT_EQ(b.status, 2) << bad << "\n" << b.output;
+        EXPECT_NE(b.output.find("--sample-phase-one"), std::string::npos) << b.output;
+        EXPECT_FALSE(std::filesystem::exists(out + "/stats.json")) << bad;
+    }
+}
+
 // A sample that would render more than half the frame simulates it whole: exact figures, no
 // calibration.
 TEST(SampledRun, ASampleOfMostOfTheFrameSimulatesItWhole) {
@@ -515,6 +560,13 @@ TEST(SampledRun, SampleCiGrowsTheSampleUntilTheIntervalIsMet) {
     EXPECT_TRUE(ci["met"].get<bool>() ? hw <= 0.005 : last == j["sampling"]["frame_tiles"].get<uint64_t>());
     EXPECT_EQ(j["sampling"]["measured_tiles"].get<uint64_t>(), last);
     EXPECT_TRUE(std::filesystem::exists(out + "/sample-ci/1/stats.json"));
+    // The first attempt is calibrated and stores its phase one; a later attempt that is a
+    // sample again reuses it (one that simulates the whole frame needs none).
+    EXPECT_TRUE(std::filesystem::exists(out + "/sample-ci/1/phase_one.json"));
+    const nlohmann::json second = test::readJsonFile(out + "/sample-ci/2/stats.json");
+    if (second["fidelity"].contains("phase_one")) {
+        EXPECT_TRUE(second["fidelity"]["phase_one"]["reused"].get<bool>());
+    }
     EXPECT_TRUE(std::filesystem::exists(out + "/chip.png"));
     // One run's traces do not go with repeated runs.
     const test::RunResult bad = test::runRtsim(
@@ -626,6 +678,14 @@ TEST(FidelityTable, FailedModesAreShownNotHidden) {
     EXPECT_NEAR(r.speedup, 20.0, 1e-9);
     EXPECT_NEAR(r.fps.error, 0.1, 1e-9);
     EXPECT_NEAR(r.hit_rates[0].second.error, -0.05, 1e-9);
+    // A run that reused a stored phase one is charged its time (one model thread: the
+    // calibration ran before the chip); beside the chip it is not added.
+    nlohmann::json reused = fast;
+    reused["fidelity"]["phase_one"] = {{"reused", true}, {"seconds", 0.5}};
+    reused["fidelity"]["calibration_beside_chip"] = false;
+    EXPECT_NEAR(fidelityRow("cycle-sampled", reused, 0, 1.0, &ref).speedup, 10.0, 1e-9);
+    reused["fidelity"]["calibration_beside_chip"] = true;
+    EXPECT_NEAR(fidelityRow("cycle-sampled", reused, 0, 1.0, &ref).speedup, 20.0, 1e-9);
     const FidelityRow failed = fidelityRow("analytic", nlohmann::json(), 3, 0.1, &ref);
     EXPECT_FALSE(failed.ok);
     const std::string text = fidelityText({ref, r, failed}, "t");
