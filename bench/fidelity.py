@@ -39,6 +39,9 @@ def run_case(a, scene, config, out):
            "--out", out]
     if config != "default":
         cmd += ["--config", config]
+    for opt in ("chunk", "warmup", "cooldown"):
+        if getattr(a, "sample_" + opt) is not None:
+            cmd += ["--sample-" + opt, str(getattr(a, "sample_" + opt))]
     env = dict(os.environ, SYSTEMC_DISABLE_COPYRIGHT_MESSAGE="1")
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if proc.returncode not in (0, 1):
@@ -99,6 +102,9 @@ def main():
     ap.add_argument("--modes", default="cycle,cycle-sampled,tlm,tlm-sampled,analytic")
     ap.add_argument("--sample", default="1/16")
     ap.add_argument("--seeds", type=int, default=5)
+    for opt in ("chunk", "warmup", "cooldown"):
+        ap.add_argument("--sample-" + opt, type=int,
+                        help=f"the sampled modes' --sample-{opt} (default: rtsim run's)")
     ap.add_argument("--out", default="out/bench-fidelity")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
@@ -110,14 +116,18 @@ def main():
         rows += summarise(scene, config, run_case(a, scene, config, os.path.join(a.out, tag)))
     with open(os.path.join(a.out, "summary.json"), "w") as f:
         json.dump({"width": a.width, "height": a.height, "sample": a.sample, "seeds": a.seeds,
-                   "rows": rows}, f, indent=2)
+                   "sample_chunk": a.sample_chunk, "sample_warmup": a.sample_warmup,
+                   "sample_cooldown": a.sample_cooldown, "rows": rows}, f, indent=2)
+    design = "".join(f", --sample-{o} {getattr(a, 'sample_' + o)}"
+                     for o in ("chunk", "warmup", "cooldown")
+                     if getattr(a, "sample_" + o) is not None)
     keys = ["scene", "config", "mode", "ok", "runs", "wall_seconds", "speedup", "fps_error",
             "median_abs_fps_error", "worst_fps_error", "covered", "ci_half_width"]
     with open(os.path.join(a.out, "summary.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
-    lines = [f"{a.width}x{a.height}, --sample {a.sample}, seeds 1-{a.seeds}; fps errors against "
+    lines = [f"{a.width}x{a.height}, --sample {a.sample}{design}, seeds 1-{a.seeds}; fps errors against "
              "the cycle mode of the same frame (sampled: median |error| / worst over the seeds)",
              "",
              "| scene | config | mode | speed-up | fps error | worst | 95% CI (analytic: band) held | half-width |",

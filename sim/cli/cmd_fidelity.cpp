@@ -35,6 +35,9 @@ struct FidelityArgs {
     std::string sample = "1/16";
     uint64_t seed = 1;
     uint32_t seeds = 1;
+    uint32_t chunk = 0;     ///< --sample-chunk (0: rtsim run's default)
+    int32_t warmup = -1;    ///< --sample-warmup (-1: rtsim run's default)
+    int32_t cooldown = -1;  ///< --sample-cooldown (-1: rtsim run's default)
     int max_depth = 5;
 };
 
@@ -64,6 +67,13 @@ int runFidelity(const FidelityArgs& a) {
         std::vector<std::string> args = common;
         args.insert(args.end(), m.args.begin(), m.args.end());
         const bool calibrated = m.name.rfind("cycle-sampled", 0) == 0;
+        if (calibrated || m.name.rfind("tlm-sampled", 0) == 0) {  // the sample's design
+            if (a.chunk) args.insert(args.end(), {"--sample-chunk", std::to_string(a.chunk)});
+            if (a.warmup >= 0)
+                args.insert(args.end(), {"--sample-warmup", std::to_string(a.warmup)});
+            if (a.cooldown >= 0)
+                args.insert(args.end(), {"--sample-cooldown", std::to_string(a.cooldown)});
+        }
         if (calibrated && !phase_one.empty())
             args.insert(args.end(), {"--sample-phase-one", phase_one});
         std::fprintf(stderr, "rtsim fidelity: %s ...\n", m.name.c_str());
@@ -138,6 +148,15 @@ void registerFidelityCommand(CLI::App& app, int& exit_status) {
                     "many intervals held the cycle mode's value")
         ->check(CLI::Range(1u, 1000u))
         ->capture_default_str();
+    cmd->add_option("--sample-chunk", a->chunk,
+                    "cycle-sampled and tlm-sampled: tiles per block (see rtsim run --sample-chunk)")
+        ->check(CLI::Range(1u, 1u << 24));
+    cmd->add_option("--sample-warmup", a->warmup,
+                    "cycle-sampled and tlm-sampled: tiles simulated before each block")
+        ->check(CLI::Range(0, 1 << 24));
+    cmd->add_option("--sample-cooldown", a->cooldown,
+                    "cycle-sampled and tlm-sampled: tiles simulated after each block")
+        ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--max-depth", a->max_depth, "bound on the ray tree depth")
         ->check(CLI::Range(1, 64))
         ->capture_default_str();

@@ -618,6 +618,32 @@ TEST(FidelityCommand, TabulatesEveryModeAgainstCycle) {
     EXPECT_NE(r.output.find("cycle-sampled"), std::string::npos);
 }
 
+// The sample's design options reach the sampled modes; the first calibrated seed runs the phase
+// one and the others reuse it, each row charged its time.
+TEST(FidelityCommand, PassesTheSampleDesignAndReusesThePhaseOne) {
+    const std::string out = test::makeTempDir("fidelity_design");
+    const test::RunResult r = test::runRtsim(
+        "fidelity cornell --tessellation 0 --width 128 --height 96 --max-depth 2 "
+        "--set shading.packets_in_flight=4 --modes cycle,cycle-sampled --sample 1/8 --seeds 2 "
+        "--sample-chunk 4 --sample-warmup 2 --sample-cooldown 2 --out " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    const nlohmann::json s1 = test::readJsonFile(out + "/cycle-sampled.s1/stats.json");
+    const nlohmann::json s2 = test::readJsonFile(out + "/cycle-sampled.s2/stats.json");
+    for (const nlohmann::json* s : {&s1, &s2}) {
+        EXPECT_EQ((*s)["sampling"]["block_tiles"], 4);
+        EXPECT_EQ((*s)["sampling"]["warmup_tiles"], 2);
+        EXPECT_EQ((*s)["sampling"]["cooldown_tiles"], 2);
+    }
+    ASSERT_TRUE(s1["fidelity"].contains("phase_one")) << s1["sampling"].dump();
+    EXPECT_FALSE(s1["fidelity"]["phase_one"]["reused"].get<bool>());
+    EXPECT_TRUE(s2["fidelity"]["phase_one"]["reused"].get<bool>());
+    const nlohmann::json j = test::readJsonFile(out + "/fidelity.json");
+    ASSERT_EQ(j["modes"].size(), 3u);
+    EXPECT_NEAR(j["modes"][2]["wall_seconds"].get<double>(),
+                s2["fidelity"]["wall_seconds"].get<double>() +
+                    s1["fidelity"]["phase_one"]["seconds"].get<double>(), 1e-9);
+}
+
 // --seeds: each sampled mode runs with every seed against the one cycle run, and the summary
 // gives the per-seed errors, the worst and how many intervals held the cycle value.
 TEST(FidelityCommand, SeedsShareOneCycleReference) {
