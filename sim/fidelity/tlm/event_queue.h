@@ -16,7 +16,6 @@
 
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <queue>
 #include <stdexcept>
 #include <vector>
