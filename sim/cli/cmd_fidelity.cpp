@@ -7,7 +7,6 @@
 // mode's image differs from the golden one; 2 bad input.
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,6 +17,7 @@
 #include "sim/study/fidelity_table.h"
 #include "sim/util/output_files.h"
 #include "sim/report/python_script.h"
+#include "sim/run/phase_one.h"
 #include "sim/fidelity/sampling/sampling.h"
 #include "sim/study/sweep_executor.h"
 #include "sim/study/sweep_runs.h"
@@ -42,7 +42,13 @@ struct FidelityArgs {
 };
 
 int runFidelity(const FidelityArgs& a) {
-    const std::vector<FidelityMode> modes = fidelityModes(a.modes, a.sample, a.seed, a.seeds);
+    std::vector<std::string> design;  // the sample's blocks, warm-up and cool-down
+    if (a.chunk) design.insert(design.end(), {"--sample-chunk", std::to_string(a.chunk)});
+    if (a.warmup >= 0) design.insert(design.end(), {"--sample-warmup", std::to_string(a.warmup)});
+    if (a.cooldown >= 0)
+        design.insert(design.end(), {"--sample-cooldown", std::to_string(a.cooldown)});
+    const std::vector<FidelityMode> modes =
+        fidelityModes(a.modes, a.sample, a.seed, a.seeds, design);
     parseSampleSpec(a.sample);  // a bad --sample is bad input here, not a failed mode
     // Every mode on one form of the scene: the flattened one, the only form the approximate
     // modes model (a two-level scene's cycle reference would otherwise be another chip).
@@ -66,15 +72,7 @@ int runFidelity(const FidelityArgs& a) {
         ensureDirectory(dir);
         std::vector<std::string> args = common;
         args.insert(args.end(), m.args.begin(), m.args.end());
-        const bool calibrated = m.name.rfind("cycle-sampled", 0) == 0;
-        if (calibrated || m.name.rfind("tlm-sampled", 0) == 0) {  // the sample's design
-            if (a.chunk) args.insert(args.end(), {"--sample-chunk", std::to_string(a.chunk)});
-            if (a.warmup >= 0)
-                args.insert(args.end(), {"--sample-warmup", std::to_string(a.warmup)});
-            if (a.cooldown >= 0)
-                args.insert(args.end(), {"--sample-cooldown", std::to_string(a.cooldown)});
-        }
-        if (calibrated && !phase_one.empty())
+        if (m.calibrated && !phase_one.empty())
             args.insert(args.end(), {"--sample-phase-one", phase_one});
         std::fprintf(stderr, "rtsim fidelity: %s ...\n", m.name.c_str());
         const auto start = std::chrono::steady_clock::now();
@@ -82,8 +80,7 @@ int runFidelity(const FidelityArgs& a) {
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         const nlohmann::json j = readJsonOrNull(dir + "/stats.json");
-        if (calibrated && phase_one.empty() && std::filesystem::exists(dir + "/phase_one.json"))
-            phase_one = dir + "/phase_one.json";
+        if (m.calibrated && phase_one.empty()) phase_one = storedPhaseOne(dir);
         FidelityRow r = fidelityRow(m.name, j, status, seconds, rows.empty() ? nullptr : &rows[0]);
         if (!r.ok) r.error = "see " + dir + "/log.txt: " + fileTail(dir + "/log.txt", 1);
         if (status == 2 && rows.empty()) {

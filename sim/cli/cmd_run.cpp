@@ -13,6 +13,7 @@
 
 #include "sim/cli/cli_commands.h"
 #include "sim/fidelity/sampling/sampling.h"
+#include "sim/run/phase_one.h"
 #include "sim/run/run_frame.h"
 #include "sim/study/child_run.h"
 #include "sim/study/sweep_runs.h"
@@ -254,9 +255,9 @@ int runToInterval(const RunArgs& a) {
         last_dir = dir;
         // The calibration's phase one depends on the frame, not the sample: the later
         // attempts reuse the first one's (sim/run/phase_one.h).
-        if (a.sample_phase_one.empty() && k == 1 &&
-            std::filesystem::exists(dir + "/phase_one.json"))
-            common.insert(common.end(), {"--sample-phase-one", dir + "/phase_one.json"});
+        const std::string stored = storedPhaseOne(dir);
+        if (a.sample_phase_one.empty() && k == 1 && !stored.empty())
+            common.insert(common.end(), {"--sample-phase-one", stored});
         const nlohmann::json& sm = j["sampling"];
         const nlohmann::json& c = sm["estimates"]["cycles"];
         const double value = c["value"].get<double>();

@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
@@ -80,6 +81,11 @@ std::string phaseOneKey(const nlohmann::json& header, const MemoryImage& image) 
     std::snprintf(hex, sizeof hex, "%016llx",
                   static_cast<unsigned long long>(traces::traversalImageHash(parts)));
     return hex;
+}
+
+std::string storedPhaseOne(const std::string& run_dir) {
+    const std::string path = run_dir + "/" + kPhaseOneFile;
+    return std::filesystem::exists(path) ? path : "";
 }
 
 void writePhaseOne(const std::string& path, const PhaseOne& p) {

@@ -22,6 +22,12 @@
 
 namespace rtsim {
 
+/// The file a calibrated run writes its phase one to, in its output directory.
+inline constexpr const char* kPhaseOneFile = "phase_one.json";
+
+/// The phase one a run stored in its output directory `run_dir` (its path), or "" if none.
+std::string storedPhaseOne(const std::string& run_dir);
+
 /// A stored phase one.
 struct PhaseOne {
     std::string model = "tlm";       ///< the model that ran it

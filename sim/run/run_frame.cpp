@@ -270,7 +270,8 @@ RunResult runCycle(const RunRequest& r) {
                             sampleCalibration(r.sample, r.fidelity) == "tlm";
     // The phase one's key, over the image before the chip writes its framebuffer; a stored
     // phase one of this frame (--sample-phase-one) is read before any result is written.
-    const std::string phase_one_key = calibrated ? phaseOneKey(frameHeader(f), image) : "";
+    nlohmann::json j = frameHeader(f);  // stats.json's header; it names the frame's phase one
+    const std::string phase_one_key = calibrated ? phaseOneKey(j, image) : "";
     std::optional<PhaseOne> reuse;
     if (calibrated && !r.sample.phase_one.empty())
         reuse = readPhaseOne(r.sample.phase_one, phase_one_key);
@@ -296,7 +297,6 @@ RunResult runCycle(const RunRequest& r) {
         beside ? secondsSince(t_models)
                : outcome.wall_seconds + (calibration ? calibration->cal.seconds : 0.0);
 
-    nlohmann::json j = frameHeader(f);
     j["hardware"] = chip.hardware();
     j["outcome"] = outcomeJson(outcome);
     std::vector<std::string> files = {"config.toml"};
@@ -316,12 +316,12 @@ RunResult runCycle(const RunRequest& r) {
             // What the phase one took when it ran (here, or in the run that stored it).
             j["fidelity"]["phase_one"] = {{"reused", calibration->reused},
                                           {"file", calibration->reused ? r.sample.phase_one
-                                                                       : "phase_one.json"},
+                                                                       : kPhaseOneFile},
                                           {"seconds", calibration->phase_one.seconds}};
             if (!calibration->reused) {
                 calibration->phase_one.key = phase_one_key;
-                writePhaseOne(r.out + "/phase_one.json", calibration->phase_one);
-                files.push_back("phase_one.json");
+                writePhaseOne(r.out + "/" + kPhaseOneFile, calibration->phase_one);
+                files.push_back(kPhaseOneFile);
             }
         }
         j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);

@@ -52,7 +52,8 @@ nlohmann::json figureJson(const FidelityFigure& f, bool is_reference) {
 }  // namespace
 
 std::vector<FidelityMode> fidelityModes(const std::string& list, const std::string& sample,
-                                        uint64_t seed, uint32_t seeds) {
+                                        uint64_t seed, uint32_t seeds,
+                                        const std::vector<std::string>& design) {
     if (seeds == 0) throw std::invalid_argument("--seeds: at least 1");
     std::vector<FidelityMode> modes;
     std::stringstream ss(list);
@@ -67,6 +68,8 @@ std::vector<FidelityMode> fidelityModes(const std::string& list, const std::stri
                 FidelityMode ms{seeds > 1 ? name + ".s" + s : name, {}};
                 if (name == "tlm-sampled") ms.args = {"--fidelity", "tlm"};
                 ms.args.insert(ms.args.end(), {"--sample", sample, "--seed", s});
+                ms.args.insert(ms.args.end(), design.begin(), design.end());
+                ms.calibrated = name == "cycle-sampled";
                 modes.push_back(ms);
             }
             continue;

@@ -15,15 +15,18 @@ namespace rtsim {
 struct FidelityMode {
     std::string name;               ///< cycle, cycle-sampled, tlm, analytic
     std::vector<std::string> args;  ///< added to the common `rtsim run` arguments
+    bool calibrated = false;        ///< a cycle-sampled run: calibrated by the tlm model
 };
 
 /// The modes named in `list` (comma-separated: cycle, cycle-sampled, tlm, tlm-sampled,
 /// analytic), with the sample fraction of the sampled modes and their seeds: `seeds` runs of
-/// each, with seeds seed .. seed + seeds - 1 (named "cycle-sampled.s<seed>" when seeds > 1).
+/// each, with seeds seed .. seed + seeds - 1 (named "cycle-sampled.s<seed>" when seeds > 1),
+/// and `design` (the sample's --sample-chunk, --sample-warmup, ... options) added to theirs.
 /// `cycle` (the reference) must be among them. Throws std::invalid_argument naming an unknown
 /// mode.
 std::vector<FidelityMode> fidelityModes(const std::string& list, const std::string& sample,
-                                        uint64_t seed, uint32_t seeds = 1);
+                                        uint64_t seed, uint32_t seeds = 1,
+                                        const std::vector<std::string>& design = {});
 
 
 
