@@ -12,6 +12,7 @@ DramTlm::DramTlm(const DramConfig& cfg, double chip_mhz)
     activates_.resize(size_t(cfg.channels) * cfg.ranks);
     columns_.resize(cfg.channels);
     bus_.resize(cfg.channels);
+    queue_.assign(cfg.channels, tlm::Slots(cfg.queue_depth));
 }
 
 double DramTlm::ddr(const DramLocation& loc, uint64_t addr, uint32_t size, bool write, double a) {
@@ -58,12 +59,16 @@ double DramTlm::ddr(const DramLocation& loc, uint64_t addr, uint32_t size, bool 
     return end;
 }
 
-double DramTlm::access(uint64_t addr, uint32_t size, bool write, double t) {
+double DramTlm::access(uint64_t addr, uint32_t size, bool write, double t, double* waited) {
     ++(write ? stats_.writes : stats_.reads);
     const DramLocation loc = map_.decode(addr);
     // Commands issue on DRAM clock edges: the first edge strictly after the request was
     // pushed into the crossing at chip time t (memory/memory_interface.h).
-    const double a = std::floor(toDram(t) + 1e-9) + 1;
+    // It enters the queue then, or when an entry frees if all are held.
+    tlm::Slots& queue = queue_[loc.channel];
+    const double edge = std::floor(toDram(t) + 1e-9) + 1;
+    const double a = queue.acquire(edge);
+    if (waited) *waited = toChip(a - edge);
     double done;
     if (cfg_.model == DramModel::Simple) {
         const double bytes_per_cycle = cfg_.bandwidth_gbps * 1000.0 / cfg_.clock_mhz;
@@ -73,6 +78,7 @@ double DramTlm::access(uint64_t addr, uint32_t size, bool write, double t) {
     } else {
         done = ddr(loc, addr, size, write, a);
     }
+    queue.release(done);  // held until the response
     const double back = toChip(done);
     if (!write) stats_.read_latency += back - t;
     return back;

@@ -12,9 +12,13 @@
 // with every ACT booked for tRRD on its rank's activate calendar (ACT >= previous + tRRD), every
 // column command for tCCD on its channel's column calendar, and the burst's data (tCL after RD,
 // tCWL after WR) for BL/2 cycles on the channel's data bus calendar; the response is at the end
-// of the last burst. The closed-row policy precharges right after each access. Not modelled:
-// FR-FCFS reordering (row hits are not served ahead of older requests), the queue depth, refresh,
-// read/write turnaround (as in dram_ddr.h) — the tlm mode's documented simplifications.
+// of the last burst. The closed-row policy precharges right after each access. The queue: a
+// request holds one of its channel's queue_depth entries from its arrival to its response (as
+// the clocked models hold a slot), so a request arriving while all are held waits for the
+// earliest to free (`waited` says how long, so that an in-order requester can hold its next
+// request as long). Not modelled: FR-FCFS reordering (row hits are not served ahead of older
+// requests), refresh, read/write turnaround (as in dram_ddr.h) — the tlm mode's documented
+// simplifications.
 // Simple: each channel's bus is a calendar; a request holds it size / bandwidth and is answered
 // latency_ns after its transfer.
 #pragma once
@@ -45,8 +49,9 @@ public:
 
     /// A request of `size` bytes at `addr` (within one interleave block) pushed towards the
     /// DRAM at chip time `t` (first seen at the DRAM edge strictly after t); returns the chip
-    /// time the DRAM pushes its response (read data, write acknowledgement).
-    double access(uint64_t addr, uint32_t size, bool write, double t);
+    /// time the DRAM pushes its response (read data, write acknowledgement); `waited` (if
+    /// given): the chip cycles it waited for an entry of its channel's queue.
+    double access(uint64_t addr, uint32_t size, bool write, double t, double* waited = nullptr);
 
     /// Data bus cycles booked per channel, in chip cycles.
     std::vector<double> busBusyChipCycles() const;
@@ -72,6 +77,7 @@ private:
     std::vector<tlm::Calendar> activates_;      ///< per channel and rank: tRRD spacing
     std::vector<tlm::Calendar> columns_;        ///< per channel: tCCD spacing
     std::vector<tlm::Calendar> bus_;            ///< per channel: data bursts
+    std::vector<tlm::Slots> queue_;             ///< per channel: queue_depth request entries
     DramTlmStats stats_;
 };
 

@@ -136,15 +136,13 @@ public:
     double reserve(double t, double d) {
         if (cal_.size() == 1) return cal_[0].reserve(t, d);
         size_t best = 0;
-        double start = cal_[0].earliest(t, d);
-        for (size_t i = 1; i < cal_.size() && start > t; ++i) {
-            const double s = cal_[i].earliest(t, d);
-            if (s < start) {
-                start = s;
-                best = i;
-            }
-        }
+        earliestOn(t, d, best);
         return cal_[best].reserve(t, d);
+    }
+    /// Where reserve(t, d) would start, booking nothing.
+    double earliest(double t, double d) const {
+        size_t best = 0;
+        return earliestOn(t, d, best);
     }
     /// Mark every server busy over [s, e) (Calendar::occupy): nothing else starts meanwhile
     /// (a stalled in-order input).
@@ -164,6 +162,19 @@ public:
 
 private:
     std::vector<Calendar> cal_;
+
+    /// The earliest start of d at or after t over the servers, and the first server giving it.
+    double earliestOn(double t, double d, size_t& best) const {
+        double start = cal_[0].earliest(t, d);
+        for (size_t i = 1; i < cal_.size() && start > t; ++i) {
+            const double s = cal_[i].earliest(t, d);
+            if (s < start) {
+                start = s;
+                best = i;
+            }
+        }
+        return start;
+    }
 };
 
 class Slots {

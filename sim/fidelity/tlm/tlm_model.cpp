@@ -39,10 +39,11 @@ public:
     explicit MemorySide(const ChipConfig& cfg)
         : dram_(cfg.dram, cfg.clock_mhz), map_(cfg.dram), arbiters_(cfg.dram.channels) {}
 
-    /// A request pushed by a cache at `t`: the chip time its response is back at the cache.
-    double access(uint64_t addr, uint32_t size, bool write, double t) {
+    /// A request pushed by a cache at `t`: the chip time its response is back at the cache;
+    /// `waited` (if given): the cycles it waited for an entry of the DRAM's queue.
+    double access(uint64_t addr, uint32_t size, bool write, double t, double* waited = nullptr) {
         const double granted = arbiters_[map_.channelOf(addr)].reserve(t + kChannel, 1);
-        const double done = dram_.access(addr, size, write, granted);
+        const double done = dram_.access(addr, size, write, granted, waited);
         return std::floor(done) + 1 + kChannel;
     }
     void forget(double t) {
@@ -146,6 +147,8 @@ struct Tree {
     uint32_t index = 0;  ///< its tile's position in the frame's walk
     uint32_t outstanding = 0;
     std::vector<rtl::LineAccess> writes;
+    size_t writes_left = 0;  ///< writes not yet sent
+    double acked = 0;        ///< when the writes so far are acknowledged
 };
 
 /// Per pipeline: the units' resources and the RGS's queues.
@@ -170,6 +173,9 @@ struct Pipe {
     Pool ports[2] = {Pool(1), Pool(1)};  ///< RGS shading / texture read ports
     Slots outstanding[2];                ///< RGS reads in flight per port
     Pool fb{1};         ///< RGS framebuffer writes: one per cycle
+    /// Framebuffer writes waiting for the RGS's write port, oldest first: (tree, write).
+    std::deque<std::pair<uint32_t, uint32_t>> fb_pending;
+    bool fb_sending = false;  ///< an FbWrite event is scheduled for the head of fb_pending
     double generator_busy = 0;  ///< cycles the primary generator worked
     double thread_busy = 0;     ///< cycles threads held packets, summed
     uint32_t trees_in_flight = 0;
@@ -190,6 +196,7 @@ enum class EventKind : uint8_t {
     Generated,   ///< a primary packet is generated (waits for a thread)
     ThreadFree,  ///< a TU thread is free
     PacketDone,  ///< a packet is shaded: its spawned packets are ready
+    FbWrite,     ///< the RGS's next framebuffer write is pushed
     TreeDone,    ///< a ray tree's last framebuffer write is acknowledged
 };
 
@@ -695,18 +702,25 @@ private:
             const uint32_t tree = pk->tree;
             free_packets_.push_back(pk);
             if (--tr.outstanding == 0) {
-                // The tile's rows to the framebuffer, one write per cycle.
-                double acked = e.t;
-                for (const rtl::LineAccess& x : tr.writes) {
-                    fb_bytes_sent_ += x.size;
-                    const double sent = pl.fb.reserve(e.t, 1) + kChannel;
-                    acked = std::max(acked, mem_.access(x.addr, x.size, true, sent) + kChannel);
+                // The tile's rows to the framebuffer: queued on the RGS's write port, which
+                // pushes one per cycle while the memory takes them (FbWrite).
+                tr.writes_left = tr.writes.size();
+                tr.acked = e.t;
+                if (tr.writes.empty())
+                    schedule(e.t, e.pipe, EventKind::TreeDone, nullptr, tree);
+                for (size_t i = 0; i < tr.writes.size(); ++i)
+                    pl.fb_pending.emplace_back(tree, uint32_t(i));
+                if (!pl.fb_pending.empty() && !pl.fb_sending) {
+                    pl.fb_sending = true;
+                    schedule(pl.fb.earliest(e.t, 1), e.pipe, EventKind::FbWrite);
                 }
-                schedule(acked, e.pipe, EventKind::TreeDone, nullptr, tree);
             }
             dispatch(e.pipe, e.t);
             break;
         }
+        case EventKind::FbWrite:
+            sendWrite(e.pipe, e.t);
+            break;
         case EventKind::TreeDone:
             end_ = std::max(end_, e.t);
             if (shares_)
@@ -716,6 +730,28 @@ private:
             generate(e.pipe, e.t);
             break;
         }
+    }
+
+    /// Pipeline p pushes the write at the head of its port at `t`. The port is in order: its
+    /// next write follows a cycle later, and as much later again as this one waited for an
+    /// entry of the DRAM's queue (a full queue holds the writer), so that under a full queue
+    /// the pipelines' rows reach the banks interleaved, as the chip's do.
+    void sendWrite(uint32_t p, double t) {
+        Pipe& pl = pipes_[p];
+        const auto [tree, i] = pl.fb_pending.front();
+        pl.fb_pending.pop_front();
+        Tree& tr = pl.trees[tree];
+        const rtl::LineAccess& x = tr.writes[i];
+        const double sent = pl.fb.reserve(t, 1);
+        fb_bytes_sent_ += x.size;
+        double waited = 0;
+        tr.acked = std::max(
+            tr.acked, mem_.access(x.addr, x.size, true, sent + kChannel, &waited) + kChannel);
+        if (--tr.writes_left == 0) schedule(tr.acked, p, EventKind::TreeDone, nullptr, tree);
+        if (pl.fb_pending.empty())
+            pl.fb_sending = false;
+        else
+            schedule(pl.fb.earliest(sent + 1 + waited, 1), p, EventKind::FbWrite);
     }
 
     void occupancy(TlmTotals& out) const {

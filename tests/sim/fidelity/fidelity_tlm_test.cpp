@@ -185,6 +185,31 @@ TEST(TlmDram, ActivatesOfOneRankAreTrrdApart) {
     EXPECT_EQ(m.access(bank1, 64, false, 0), 1 + d.tRRD + d.tRCD + d.tCL + d.burstCycles());
 }
 
+TEST(TlmDram, AFullQueueHoldsARequestUntilAnEntryFrees) {
+    mem::DramConfig d = ddr();
+    d.queue_depth = 2;
+    d.validate();
+    mem::DramTlm m(d, d.clock_mhz);
+    // Banks 0, 1 and 2 of channel 0, all pushed at 0: the first two enter the queue at once,
+    // the third when the first has answered (an entry is held to the response).
+    const uint64_t bank = uint64_t(d.row_bytes) * d.channels;
+    double w0 = -1, w1 = -1, w2 = -1;
+    const double r0 = m.access(0, 64, false, 0, &w0);
+    m.access(bank, 64, false, 0, &w1);
+    const double r2 = m.access(2 * bank, 64, false, 0, &w2);
+    EXPECT_EQ(w0, 0);
+    EXPECT_EQ(w1, 0);
+    EXPECT_EQ(w2, r0 - 1);  // seen at the edge after 0, entered at r0
+    EXPECT_EQ(r2, r0 + d.tRCD + d.tCL + d.burstCycles());
+    // With room for all three, the third is only tRRD behind the second.
+    mem::DramConfig deep = ddr();
+    mem::DramTlm n(deep, deep.clock_mhz);
+    n.access(0, 64, false, 0);
+    n.access(bank, 64, false, 0);
+    EXPECT_EQ(n.access(2 * bank, 64, false, 0),
+              1 + 2 * deep.tRRD + deep.tRCD + deep.tCL + deep.burstCycles());
+}
+
 TEST(TlmDram, SimpleModelIsLatencyPlusTransferInOrder) {
     mem::DramConfig d;
     d.model = mem::DramModel::Simple;
@@ -267,6 +292,36 @@ INSTANTIATE_TEST_SUITE_P(
         AccuracyCase{"balls_two_pipelines", test::sharedScene("nff/balls.nff"), 48, 32,
                      {"pipelines=2", "packet.rays=16"}}),
     [](const ::testing::TestParamInfo<AccuracyCase>& i) { return i.param.name; });
+
+// A frame bound by its framebuffer writes (cornell_box.obj under saarcor: 1 MiB written, 7 KiB
+// read, the DRAM's queue full nearly all the frame): the pipelines' writers are held by the
+// full queue and their rows reach the banks interleaved, as the chip's memory interface grants
+// them, so the row hits and the frame follow the chip's. With each tile's writes booked
+// together (before 2026-12-25) the row hits were 8,257 against the chip's 14,113 and the frame
+// 11 % short.
+TEST(TlmModel, AWriteBoundFrameInterleavesThePipelinesRows) {
+    const std::string scene = test::sharedScene("obj/cornell_box.obj");
+    const std::string dir = test::makeTempDir("tlm_chip_write_bound");
+    const test::RunResult run = test::runRtsim("run " + scene +
+                                               " --config saarcor --width 256 --height 256"
+                                               " --sample-every 0 --out " + dir);
+    ASSERT_EQ(run.status, 0) << run.output;
+    const nlohmann::json chip = test::readJsonFile(dir + "/stats.json");
+    const double chip_cycles = chip["frame"]["cycles"].get<double>();
+    const double chip_hits = chip["stats"]["dram"]["channel0"]["row_hits"].get<double>();
+    SceneArgs sa;
+    sa.scene = scene;
+    sa.width = 256;
+    sa.height = 256;
+    PreparedFrame m;
+    prepareFrame(m, sa, "saarcor", {}, 5);
+    fidelity::PacketModel model(m.cc.chip, m.setup.image, m.frame);
+    const tlm::TlmTotals t = tlm::runTlm(m.cc.chip, m.kinds, model);
+    EXPECT_NEAR(t.cycles / chip_cycles, 1.0, 0.03) << "tlm " << t.cycles << " vs " << chip_cycles;
+    EXPECT_NEAR(double(t.dram.row_hits) / chip_hits, 1.0, 0.1)
+        << "tlm " << t.dram.row_hits << " vs " << chip_hits;
+    EXPECT_EQ(t.dram.writes, 256u * 256u * 16u / 64u);
+}
 
 // The frame follows the parameters that limit it: a slower DRAM, fewer threads and a longer
 // step each make it longer; the work counters do not move.
