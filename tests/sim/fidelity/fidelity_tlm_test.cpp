@@ -273,7 +273,8 @@ std::ostream& operator<<(std::ostream& os, const AccuracyCase& c) {
 class TlmAccuracy : public ::testing::TestWithParam<AccuracyCase> {};
 
 // The documented accuracy of the mode (README, "Fidelity modes"): the frame within 8% of the
-// clocked chip's, on a compute-bound and a memory-bound configuration, one and two pipelines.
+// clocked chip's, on a compute-bound and a memory-bound configuration, one and two pipelines,
+// and a DRAM queue of one entry.
 TEST_P(TlmAccuracy, FrameWithinEightPercentOfTheCycleModel) {
     const AccuracyCase& c = GetParam();
     const double chip = chipCycles(c.name, c.scene, c.width, c.height, c.sets);
@@ -290,7 +291,12 @@ INSTANTIATE_TEST_SUITE_P(
         AccuracyCase{"cornell_slow_dram", "cornell", 64, 64,
                      {"dram.model=simple", "dram.bandwidth_gbps=1.0", "dram.latency_ns=200"}},
         AccuracyCase{"balls_two_pipelines", test::sharedScene("nff/balls.nff"), 48, 32,
-                     {"pipelines=2", "packet.rays=16"}}),
+                     {"pipelines=2", "packet.rays=16"}},
+        // A one-entry DRAM queue: every request waits for the one before to be answered
+        // (without the queue's entries the model ran 45 % short of the chip here).
+        AccuracyCase{"cornell_queue_depth_1", "cornell", 64, 64, {"dram.queue_depth=1"}},
+        AccuracyCase{"cornell_simple_dram_queue_depth_1", "cornell", 64, 64,
+                     {"dram.model=simple", "dram.queue_depth=1"}}),
     [](const ::testing::TestParamInfo<AccuracyCase>& i) { return i.param.name; });
 
 // A frame bound by its framebuffer writes (cornell_box.obj under saarcor: 1 MiB written, 7 KiB
