@@ -173,9 +173,9 @@ struct Pipe {
     Pool ports[2] = {Pool(1), Pool(1)};  ///< RGS shading / texture read ports
     Slots outstanding[2];                ///< RGS reads in flight per port
     Pool fb{1};         ///< RGS framebuffer writes: one per cycle
-    /// Framebuffer writes waiting for the RGS's write port, oldest first: (tree, write).
+    /// Framebuffer writes waiting for the RGS's write port, oldest first: (tree, write). While
+    /// it is not empty an FbWrite event is scheduled for its head.
     std::deque<std::pair<uint32_t, uint32_t>> fb_pending;
-    bool fb_sending = false;  ///< an FbWrite event is scheduled for the head of fb_pending
     double generator_busy = 0;  ///< cycles the primary generator worked
     double thread_busy = 0;     ///< cycles threads held packets, summed
     uint32_t trees_in_flight = 0;
@@ -708,12 +708,10 @@ private:
                 tr.acked = e.t;
                 if (tr.writes.empty())
                     schedule(e.t, e.pipe, EventKind::TreeDone, nullptr, tree);
+                else if (pl.fb_pending.empty())  // the port was idle
+                    schedule(pl.fb.earliest(e.t, 1), e.pipe, EventKind::FbWrite);
                 for (size_t i = 0; i < tr.writes.size(); ++i)
                     pl.fb_pending.emplace_back(tree, uint32_t(i));
-                if (!pl.fb_pending.empty() && !pl.fb_sending) {
-                    pl.fb_sending = true;
-                    schedule(pl.fb.earliest(e.t, 1), e.pipe, EventKind::FbWrite);
-                }
             }
             dispatch(e.pipe, e.t);
             break;
@@ -748,9 +746,7 @@ private:
         tr.acked = std::max(
             tr.acked, mem_.access(x.addr, x.size, true, sent + kChannel, &waited) + kChannel);
         if (--tr.writes_left == 0) schedule(tr.acked, p, EventKind::TreeDone, nullptr, tree);
-        if (pl.fb_pending.empty())
-            pl.fb_sending = false;
-        else
+        if (!pl.fb_pending.empty())
             schedule(pl.fb.earliest(sent + 1 + waited, 1), p, EventKind::FbWrite);
     }
 

@@ -232,14 +232,16 @@ struct TlmRun {
     tlm::TlmTotals totals;
 };
 
-/// The tlm model's frame of `scene` at w x h under `sets`.
-TlmRun tlmFrame(const std::string& scene, int w, int h, const std::vector<std::string>& sets) {
+/// The tlm model's frame of `scene` at w x h under `sets` (on the preset `config`, or the
+/// built-in configuration).
+TlmRun tlmFrame(const std::string& scene, int w, int h, const std::vector<std::string>& sets,
+                const std::string& config = "") {
     SceneArgs sa;
     sa.scene = scene;
     sa.width = w;
     sa.height = h;
     PreparedFrame m;
-    prepareFrame(m, sa, "", sets, 5);
+    prepareFrame(m, sa, config, sets, 5);
     fidelity::PacketModel model(m.cc.chip, m.setup.image, m.frame);
     TlmRun r;
     r.totals = tlm::runTlm(m.cc.chip, m.kinds, model);
@@ -247,16 +249,24 @@ TlmRun tlmFrame(const std::string& scene, int w, int h, const std::vector<std::s
     return r;
 }
 
-/// The clocked chip's frame cycles (rtsim run in a child process).
-double chipCycles(const std::string& tag, const std::string& scene, int w, int h,
-                  const std::vector<std::string>& sets) {
+/// The clocked chip's stats.json (rtsim run in a child process; on the preset `config`, or
+/// the built-in configuration).
+nlohmann::json chipStats(const std::string& tag, const std::string& scene, int w, int h,
+                         const std::vector<std::string>& sets, const std::string& config = "") {
     const std::string dir = test::makeTempDir("tlm_chip_" + tag);
     std::string args = "run " + scene + " --width " + std::to_string(w) + " --height " +
                        std::to_string(h) + " --out " + dir + " --sample-every 0";
+    if (!config.empty()) args += " --config " + config;
     for (const std::string& s : sets) args += " --set " + s;
     const test::RunResult run = test::runRtsim(args);
     EXPECT_EQ(run.status, 0) << run.output;
-    return test::readJsonFile(dir + "/stats.json")["frame"]["cycles"].get<double>();
+    return test::readJsonFile(dir + "/stats.json");
+}
+
+/// The clocked chip's frame cycles.
+double chipCycles(const std::string& tag, const std::string& scene, int w, int h,
+                  const std::vector<std::string>& sets) {
+    return chipStats(tag, scene, w, h, sets)["frame"]["cycles"].get<double>();
 }
 
 struct AccuracyCase {
@@ -307,22 +317,10 @@ INSTANTIATE_TEST_SUITE_P(
 // 11 % short.
 TEST(TlmModel, AWriteBoundFrameInterleavesThePipelinesRows) {
     const std::string scene = test::sharedScene("obj/cornell_box.obj");
-    const std::string dir = test::makeTempDir("tlm_chip_write_bound");
-    const test::RunResult run = test::runRtsim("run " + scene +
-                                               " --config saarcor --width 256 --height 256"
-                                               " --sample-every 0 --out " + dir);
-    ASSERT_EQ(run.status, 0) << run.output;
-    const nlohmann::json chip = test::readJsonFile(dir + "/stats.json");
+    const nlohmann::json chip = chipStats("write_bound", scene, 256, 256, {}, "saarcor");
     const double chip_cycles = chip["frame"]["cycles"].get<double>();
     const double chip_hits = chip["stats"]["dram"]["channel0"]["row_hits"].get<double>();
-    SceneArgs sa;
-    sa.scene = scene;
-    sa.width = 256;
-    sa.height = 256;
-    PreparedFrame m;
-    prepareFrame(m, sa, "saarcor", {}, 5);
-    fidelity::PacketModel model(m.cc.chip, m.setup.image, m.frame);
-    const tlm::TlmTotals t = tlm::runTlm(m.cc.chip, m.kinds, model);
+    const tlm::TlmTotals t = tlmFrame(scene, 256, 256, {}, "saarcor").totals;
     EXPECT_NEAR(t.cycles / chip_cycles, 1.0, 0.03) << "tlm " << t.cycles << " vs " << chip_cycles;
     EXPECT_NEAR(double(t.dram.row_hits) / chip_hits, 1.0, 0.1)
         << "tlm " << t.dram.row_hits << " vs " << chip_hits;
