@@ -338,8 +338,9 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "write every ray packet entering traversal to FILE (binary; see rtsim replay)");
     cmd->add_option("--sample", a->sample,
                     "sampled simulation: simulate a random sample of the frame's blocks of tiles, "
-                    "stratified by the golden model's work (a fraction like 1/16, or a tile "
-                    "count), and estimate cycles, DRAM bandwidth and hit rates with 95% "
+                    "stratified by their cost (the tlm model's shares when calibrated, else "
+                    "the golden model's work; a fraction like 1/16, or a tile count), and "
+                    "estimate cycles, DRAM bandwidth and hit rates with 95% "
                     "confidence intervals (stats.json \"sampling\"); the image is compared on "
                     "the tiles rendered");
     cmd->add_option("--seed", a->seed, "seed of the --sample draw")->capture_default_str();
@@ -363,8 +364,8 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--sample-calibrate", a->sample_calibrate,
                     "--sample: the model that calibrates the estimate (two-phase sampling): "
-                    "tlm runs the tlm model on the whole frame and on the sample, and scales "
-                    "the sampled run as the model scales; none extrapolates the tiles' shares "
+                    "tlm runs the tlm model on the whole frame (its tiles' shares draw the "
+                    "sample) and on the sample, and scales the sampled run as the model scales; none extrapolates the tiles' shares "
                     "by the golden model's work; auto: tlm for --fidelity cycle, none for tlm")
         ->check(CLI::IsMember({"auto", "tlm", "none"}))
         ->capture_default_str();

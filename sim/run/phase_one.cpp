@@ -18,7 +18,7 @@ namespace rtsim {
 namespace {
 
 constexpr const char* kFormat = "rtsim-phase-one";
-constexpr int kVersion = 1;
+constexpr int kVersion = 2;  // 2: the tiles' shares (the sample design's auxiliary)
 
 /// The executable's size and modification time: a build of rtsim (its model) by its file.
 std::string buildIdentity() {
@@ -91,7 +91,8 @@ std::string storedPhaseOne(const std::string& run_dir) {
 void writePhaseOne(const std::string& path, const PhaseOne& p) {
     const nlohmann::json j = {{"format", kFormat}, {"version", kVersion},
                               {"key", p.key},      {"model", p.model},
-                              {"seconds", p.seconds}, {"totals", snapshotJson(p.totals)}};
+                              {"seconds", p.seconds}, {"totals", snapshotJson(p.totals)},
+                              {"tile_cycles", p.tile_cycles}};
     writeFileAtomic(path, j.dump(2) + "\n");
 }
 
@@ -117,12 +118,15 @@ PhaseOne readPhaseOne(const std::string& path, const std::string& key) {
         p.model = j.at("model").get<std::string>();
         p.seconds = j.at("seconds").get<double>();
         p.totals = snapshotFrom(j.at("totals"));
+        p.tile_cycles = j.at("tile_cycles").get<std::vector<double>>();
     } catch (const std::exception& e) {
         throw std::invalid_argument(where + "bad field (" + e.what() + ")");
     }
     if (p.key != key)
         throw std::invalid_argument(where + "the phase one of another frame, configuration or "
                                     "build of rtsim (key " + p.key + ", this frame's " + key + ")");
+    if (p.tile_cycles.empty())
+        throw std::invalid_argument(where + "no tile_cycles (the tiles' shares of the frame)");
     if (p.model != "tlm")
         throw std::invalid_argument(where + "model '" + p.model + "', expected tlm");
     return p;

@@ -1,9 +1,10 @@
 // The phase one of a calibrated sampled run (two-phase sampling, sim/fidelity/sampling/
-// sampling.h): the tlm model's totals over the whole frame, kept in a file so that later
-// sampled runs of the same frame reuse them instead of running the model again. The phase one
-// depends on the frame only, not on the sample: `rtsim fidelity --seeds N` runs it for its first
-// seed and `rtsim run --sample-ci` for its first attempt, and pass the file to the others
-// (`rtsim run --sample-phase-one FILE`).
+// sampling.h): the tlm model's totals over the whole frame and every tile's occupancy share of
+// its cycles (the sample design's auxiliary: the plan is drawn from them), kept in a file so
+// that later sampled runs of the same frame reuse them instead of running the model again. The
+// phase one depends on the frame only, not on the sample: `rtsim fidelity --seeds N` runs it
+// for its first seed and `rtsim run --sample-ci` for its first attempt, and pass the file to
+// the others (`rtsim run --sample-phase-one FILE`).
 //
 // The file (`phase_one.json` in a calibrated run's output directory) names the frame by a key:
 // FNV-1a 64 over the memory image's sections (every one but the framebuffer), the chip
@@ -14,6 +15,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +36,9 @@ struct PhaseOne {
     std::string key;                 ///< phaseOneKey of its frame (16 hex digits)
     double seconds = 0.0;            ///< the model run's wall time when it ran
     traces::SeriesSnapshot totals;   ///< the model's totals over the whole frame
+    /// Every tile's occupancy share of the model's cycles over the whole frame, by walk
+    /// position (traces/tile_shares.h): the sample design's auxiliary.
+    std::vector<double> tile_cycles;
 };
 
 /// The key of the frame described by `header` (a run's stats.json header: config, camera,

@@ -44,14 +44,36 @@ struct Frame {
     PreparedFrame pf;
     std::vector<uint32_t> pixel_pos;  ///< each pixel's tile position in the walk
     uint32_t frame_tiles = 0;
+    std::optional<SampleSpec> spec;  ///< --sample
     std::optional<SamplePlan> plan;  ///< --sample
     std::vector<double> tile_work;   ///< the golden model's work per walk position (--sample)
+    /// The plan's auxiliary per walk position: tile_work, or a calibrated run's phase-one
+    /// shares (drawPlan).
+    std::vector<double> design_aux;
     CacheWarming warming;            ///< the sample's functional warming
     GoldenImage golden;
     nlohmann::json image_json;  ///< toJson(memory image), before the frame runs
 };
 
-/// Prepare the frame, render the golden model in the chip's formats and plan the sample.
+/// Draw `f`'s sample plan from the per-tile auxiliary `aux` (by walk position; `name` says
+/// which in stats.json), warm its caches functionally when asked, and point the shading units'
+/// walk at its tiles.
+void drawPlan(Frame& f, const RunRequest& r, std::vector<double> aux, const char* name) {
+    const ChipConfig& cfg = f.pf.cc.chip;
+    const uint32_t in_flight = cfg.shading.packets_in_flight * cfg.pipelines;
+    f.plan = planSample(aux, *f.spec, cfg.pipelines, in_flight);
+    f.plan->auxiliary = name;
+    f.design_aux = std::move(aux);
+    f.pf.frame.sample_positions.clear();
+    f.warming = {};
+    if (f.spec->warming > 0)
+        f.warming = functionalWarming(*f.plan, uint32_t(f.spec->warming), cfg, f.pf.setup.image,
+                                      f.pf.frame, f.pf.kinds, unsigned(r.model_threads));
+    f.pf.frame.sample_positions = f.plan->positions;
+}
+
+/// Prepare the frame, render the golden model in the chip's formats and plan the sample (from
+/// the golden model's work; a calibrated run draws it again from its phase one).
 void startFrame(Frame& f, const RunRequest& r) {
     // Only the full cycle model simulates the two-level form (the packet models, sampling and
     // ray recording work on the flattened scene).
@@ -62,7 +84,8 @@ void startFrame(Frame& f, const RunRequest& r) {
     const PreparedScene& p = f.pf.setup.prepared;
     f.pixel_pos = pixelTilePositions(cfg, p.camera);
     f.frame_tiles = frameTiles(f.pixel_pos);
-    const std::optional<SampleSpec> spec = sampleSpec(r.sample, f.frame_tiles);
+    f.spec = sampleSpec(r.sample, f.frame_tiles);
+    const std::optional<SampleSpec>& spec = f.spec;
     if (spec) sampleCalibration(r.sample, r.fidelity);  // a bad choice before any work
     f.image_json = toJson(f.pf.setup.image);
 
@@ -83,12 +106,7 @@ void startFrame(Frame& f, const RunRequest& r) {
     bar.finish();
     if (spec) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
-        const uint32_t in_flight = cfg.shading.packets_in_flight * cfg.pipelines;
-        f.plan = planSample(f.tile_work, *spec, cfg.pipelines, in_flight);
-        if (spec->warming > 0)
-            f.warming = functionalWarming(*f.plan, uint32_t(spec->warming), cfg, f.pf.setup.image,
-                                          f.pf.frame, f.pf.kinds, unsigned(r.model_threads));
-        f.pf.frame.sample_positions = f.plan->positions;
+        drawPlan(f, r, f.tile_work, "golden_work");
     }
 }
 
@@ -121,6 +139,26 @@ SampledRun sampledRun(const Frame& f, const traces::TileShares* shares,
     return run;
 }
 
+/// The phase one of `f`'s calibration: the tlm model of the whole frame on `threads` model
+/// threads, its totals and every tile's occupancy share.
+PhaseOne runPhaseOne(const Frame& f, int threads) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ChipConfig& cfg = f.pf.cc.chip;
+    ProgressBar bar("tlm phase one");
+    rgs::ShadingFrame whole = f.pf.frame;
+    whole.sample_positions.clear();
+    fidelity::PacketModel model(cfg, f.pf.setup.image, whole, unsigned(threads));
+    tlm::TlmOptions opt;
+    opt.tile_shares = f.frame_tiles;
+    const tlm::TlmTotals t = tlm::runTlm(cfg, f.pf.kinds, model, opt);
+    bar.finish();
+    PhaseOne p;
+    p.totals = t.final_snapshot;
+    p.tile_cycles = t.shares->cycles();
+    p.seconds = secondsSince(t0);
+    return p;
+}
+
 /// Two-phase sampling's model runs (sim/fidelity/sampling/sampling.h, estimateCalibrated): the
 /// tlm model of the whole frame and of the sampled run's own tiles, in the same order.
 struct TlmCalibration {
@@ -130,28 +168,19 @@ struct TlmCalibration {
     Calibration cal;        ///< both as the estimator reads them (cal.sample.shares: sample's)
 };
 
-/// Run the calibration of `f`'s sample on `threads` model threads, with a progress bar when
-/// `bar_shown`; its phase one is `reuse` when given (a PhaseOne of this frame), else run here.
-/// It reads the scene's sections of the memory image only (not the framebuffer the chip
-/// writes), so it may run beside the chip.
+/// The phase two of `f`'s calibration on `threads` model threads, with a progress bar when
+/// `bar_shown`; `phase_one` is the frame's (run here, or `reused` from a file: its time is then
+/// not this run's). It reads the scene's sections of the memory image only (not the
+/// framebuffer the chip writes), so it may run beside the chip.
 std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, int threads, bool bar_shown,
-                                                 const std::optional<PhaseOne>& reuse) {
+                                                 const PhaseOne& phase_one, bool reused) {
     const auto t0 = std::chrono::steady_clock::now();
     const ChipConfig& cfg = f.pf.cc.chip;
     auto c = std::make_unique<TlmCalibration>();
     std::optional<ProgressBar> bar;
     if (bar_shown) bar.emplace("tlm calibration");
-    if (reuse) {
-        c->phase_one = *reuse;
-        c->reused = true;
-    } else {
-        rgs::ShadingFrame whole = f.pf.frame;
-        whole.sample_positions.clear();
-        fidelity::PacketModel model(cfg, f.pf.setup.image, whole, unsigned(threads));
-        c->phase_one.totals = tlm::runTlm(cfg, f.pf.kinds, model).final_snapshot;
-        c->phase_one.seconds = secondsSince(t0);
-        if (bar) bar->update(0.8);
-    }
+    c->phase_one = phase_one;
+    c->reused = reused;
     {
         fidelity::PacketModel model(cfg, f.pf.setup.image, f.pf.frame, unsigned(threads));
         tlm::TlmOptions opt;
@@ -163,7 +192,7 @@ std::unique_ptr<TlmCalibration> calibrateWithTlm(const Frame& f, int threads, bo
     c->cal.model = "tlm";
     c->cal.sample = sampledRun(f, c->sample.shares.get(), c->sample.final_snapshot, f.pf.kinds);
     c->cal.frame = c->phase_one.totals;
-    c->cal.seconds = secondsSince(t0);
+    c->cal.seconds = secondsSince(t0) + (reused ? 0.0 : phase_one.seconds);
     return c;
 }
 
@@ -176,8 +205,8 @@ void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileSh
     const SampledRun run = sampledRun(f, shares, final_snapshot, kinds);
     const std::vector<double> pixels = tilePixels(f.pixel_pos, f.frame_tiles);
     applyEstimate(j,
-                  cal ? estimateCalibrated(*f.plan, run, *cal, f.tile_work, pixels)
-                      : estimateFrame(*f.plan, run, f.tile_work, pixels),
+                  cal ? estimateCalibrated(*f.plan, run, *cal, f.design_aux, pixels)
+                      : estimateFrame(*f.plan, run, f.design_aux, pixels),
                   *f.plan);
 }
 
@@ -258,7 +287,6 @@ RunResult runCycle(const RunRequest& r) {
     const PreparedScene& p = f.pf.setup.prepared;
     MemoryImage& image = f.pf.setup.image;
     trace_opts.tile_shares = true;  // the sampled estimate's measure, and every tile's cost
-    trace_opts.warming = f.warming;
     // The ray trace's header hashes the image's traversal sections (a full pass over them):
     // only when rays are recorded.
     if (!trace_opts.record_rays.empty())
@@ -266,8 +294,8 @@ RunResult runCycle(const RunRequest& r) {
                                                     uint32_t(p.camera.height), p.scene.name);
 
     // (A plan of the whole frame needs no calibration: its figures are the run's own.)
-    const bool calibrated = f.plan && f.plan->positions.size() < f.plan->frame_tiles &&
-                            sampleCalibration(r.sample, r.fidelity) == "tlm";
+    bool calibrated = f.plan && f.plan->positions.size() < f.plan->frame_tiles &&
+                      sampleCalibration(r.sample, r.fidelity) == "tlm";
     // The phase one's key, over the image before the chip writes its framebuffer; a stored
     // phase one of this frame (--sample-phase-one) is read before any result is written.
     nlohmann::json j = frameHeader(f);  // stats.json's header; it names the frame's phase one
@@ -275,20 +303,37 @@ RunResult runCycle(const RunRequest& r) {
     std::optional<PhaseOne> reuse;
     if (calibrated && !r.sample.phase_one.empty())
         reuse = readPhaseOne(r.sample.phase_one, phase_one_key);
+    if (reuse && reuse->tile_cycles.size() != f.frame_tiles)
+        throw std::invalid_argument("--sample-phase-one " + r.sample.phase_one + ": the shares of " +
+                                    std::to_string(reuse->tile_cycles.size()) +
+                                    " tiles, the frame has " + std::to_string(f.frame_tiles));
     startRunResults(r.out, f.pf.cc);
-    // With more than one model thread the calibration runs on a thread of its own beside the
+    // The phase one comes first: the plan is drawn again from its tiles' shares, which follow
+    // the chip's cost where the golden model's work does not (DRAM and cache behaviour).
+    const auto t_models = std::chrono::steady_clock::now();
+    PhaseOne phase_one;
+    if (calibrated) {
+        phase_one = reuse ? *reuse : runPhaseOne(f, r.model_threads);
+        drawPlan(f, r, phase_one.tile_cycles, "tlm_share_cycles");
+        // Drawn so, the sample may render more than half the frame: the whole frame then, exact
+        // and uncalibrated (the phase one is not needed).
+        calibrated = f.plan->positions.size() < f.plan->frame_tiles;
+    }
+    trace_opts.warming = f.warming;
+    // With more than one model thread the phase two runs on a thread of its own beside the
     // chip (one model thread: the command's time is the chip's plus the calibration's), else
     // before it.
     const bool beside =
         calibrated && r.model_threads != 1 && std::thread::hardware_concurrency() > 1;
-    const auto t_models = std::chrono::steady_clock::now();
+    const bool reused = reuse.has_value();
     std::unique_ptr<TlmCalibration> calibration;
     std::future<std::unique_ptr<TlmCalibration>> pending;
     if (calibrated && !beside)
-        calibration = calibrateWithTlm(f, r.model_threads, true, reuse);
+        calibration = calibrateWithTlm(f, r.model_threads, true, phase_one, reused);
     if (beside)
-        pending = std::async(std::launch::async,
-                             [&f, &reuse] { return calibrateWithTlm(f, 1, false, reuse); });
+        pending = std::async(std::launch::async, [&f, &phase_one, reused] {
+            return calibrateWithTlm(f, 1, false, phase_one, reused);
+        });
     Chip chip(cfg, image, f.pf.frame, trace_opts);
     rtl::StatsRegistry stats;
     const ChipOutcome outcome = simulate(chip, "chip " + p.scene.name, stats);

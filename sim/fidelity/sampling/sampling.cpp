@@ -656,6 +656,7 @@ nlohmann::json SampleEstimate::toJson(const SamplePlan& plan) const {
     j["head_tiles"] = plan.head_tiles;
     j["drawn_rendered_tiles"] = plan.drawn_rendered;
     j["estimator"] = estimator;
+    j["auxiliary"] = plan.auxiliary;
     j["calibration"] = calibration;
     j["seed"] = plan.seed;
     j["blocks_measured"] = plan.measured.size();

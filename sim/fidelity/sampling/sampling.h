@@ -10,9 +10,10 @@
 // measures every rendered tile's occupancy share of the cycles and counters
 // (traces/tile_shares.h). A tile's share is its cost in a full pipeline.
 //
-// Design (planSample). Each block's auxiliary x is the golden model's work of its tiles
-// (traversal steps, leaves and tests of every ray of their pixels), which the chip's cost
-// follows. The frame's head and tail (the blocks of its first and last packets_in_flight x
+// Design (planSample). Each block's auxiliary x is a per-tile measure its cost follows: in a
+// calibrated run the tlm model's occupancy share of its tiles in the whole frame (the phase
+// one's, which sees the DRAM and cache behaviour), else the golden model's work of its tiles
+// (traversal steps, leaves and tests of every ray of their pixels). The frame's head and tail (the blocks of its first and last packets_in_flight x
 // pipelines tiles: those in flight while the chip's schedule settles, and while the pipelines
 // drain, whose shares the drain truncates) and every block too expensive for any stratum (x
 // above a stratum's share of the total) are measured with certainty, so the sampled run starts
@@ -119,6 +120,9 @@ struct SamplePlan {
     /// frame instead (positions then holds every tile).
     uint32_t drawn_rendered = 0;
     uint64_t seed = 1;
+    /// What the auxiliary x is: "golden_work" (the golden model's work of each tile) or
+    /// "tlm_share_cycles" (the tlm model's occupancy share of each tile in the whole frame).
+    std::string auxiliary = "golden_work";
     std::vector<uint32_t> positions;     ///< walk positions rendered, ascending
     std::vector<SampleStratum> strata;   ///< the certainty stratum first
     std::vector<SampleBlock> measured;   ///< in walk order
@@ -129,7 +133,8 @@ struct SamplePlan {
 };
 
 /// Draw the plan for a frame whose tiles (by walk position) have auxiliary `tile_aux` (the
-/// golden model's work; its size is the frame's tile count) on a chip of `pipelines`
+/// golden model's work or the tlm model's shares; its size is the frame's tile count; the
+/// caller names it in SamplePlan::auxiliary) on a chip of `pipelines`
 /// pipelines holding `in_flight` ray trees in all. Throws std::invalid_argument when the
 /// sample is larger than the frame.
 SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spec,

@@ -457,7 +457,10 @@ TEST(SampledRun, CalibratedByTheTlmModel) {
     EXPECT_EQ(one["sampling"]["estimates"], sm["estimates"]);
     EXPECT_EQ(n["sampling"]["estimator"], "shares");
     EXPECT_TRUE(n["sampling"]["calibration"].is_null());
-    EXPECT_EQ(n["sampling"]["measured_first_tiles"], sm["measured_first_tiles"]);
+    // The calibrated plan is drawn from the phase one's tiles' shares, the other from the
+    // golden model's work.
+    EXPECT_EQ(sm["auxiliary"], "tlm_share_cycles");
+    EXPECT_EQ(n["sampling"]["auxiliary"], "golden_work");
 }
 
 // The calibration's phase one depends on the frame only: a run stores it (phase_one.json), a run
@@ -476,6 +479,24 @@ TEST(SampledRun, AStoredPhaseOneIsReusedForTheSameFrameOnly) {
     const nlohmann::json a = test::readJsonFile(first + "/stats.json");
     EXPECT_FALSE(a["fidelity"]["phase_one"]["reused"].get<bool>());
     EXPECT_EQ(stored["totals"]["cycle"], a["sampling"]["calibration"]["frame_cycles"]);
+    // Every tile's share of the model's cycles, the plan's auxiliary: they add up to the
+    // model's frame less its drain.
+    ASSERT_EQ(stored["tile_cycles"].size(), a["sampling"]["frame_tiles"].get<size_t>());
+    double shares = 0;
+    for (const auto& v : stored["tile_cycles"]) shares += v.get<double>();
+    EXPECT_GT(shares, 0.9 * stored["totals"]["cycle"].get<double>());
+    EXPECT_LE(shares, stored["totals"]["cycle"].get<double>());
+    // The run's plan is the one drawn from them.
+    SampleSpec spec = parseSampleSpec("1/8");
+    spec.seed = 2;
+    const uint32_t pipelines = a["config"]["pipelines"].get<uint32_t>();
+    const SamplePlan plan = planSample(
+        stored["tile_cycles"].get<std::vector<double>>(), spec, pipelines,
+        pipelines * a["config"]["shading"]["packets_in_flight"].get<uint32_t>());
+    std::vector<uint32_t> firsts;
+    for (const SampleBlock& b : plan.measured) firsts.push_back(b.first);
+    EXPECT_EQ(a["sampling"]["measured_first_tiles"].get<std::vector<uint32_t>>(), firsts);
+    EXPECT_EQ(a["sampling"]["auxiliary"], "tlm_share_cycles");
     const nlohmann::json own = runCornell("phase_one_own", "--sample 1/8 --seed 5", 0, size);
     const nlohmann::json reused =
         runCornell("phase_one_reused", "--sample 1/8 --seed 5 --sample-phase-one " + file, 0, size);
@@ -488,11 +509,22 @@ TEST(SampledRun, AStoredPhaseOneIsReusedForTheSameFrameOnly) {
     EXPECT_EQ(reused["frame"], own["frame"]);
     // Another frame (another size; another configuration) is refused, and so is a file that
     // is not a phase one.
-    const std::string junk = test::makeTempDir("phase_one_junk") + "/junk.json";
+    const std::string junk_dir = test::makeTempDir("phase_one_junk");
+    const std::string junk = junk_dir + "/junk.json";
     std::ofstream(junk) << "{\"format\": \"something else\"}";
+    // This frame's phase one without its tiles' shares, and with the shares of fewer tiles.
+    nlohmann::json no_shares = stored, few_shares = stored;
+    no_shares.erase("tile_cycles");
+    few_shares["tile_cycles"].erase(few_shares["tile_cycles"].size() - 1);
+    const std::string no_shares_file = junk_dir + "/no_shares.json";
+    const std::string few_shares_file = junk_dir + "/few_shares.json";
+    std::ofstream(no_shares_file) << no_shares.dump();
+    std::ofstream(few_shares_file) << few_shares.dump();
     for (const std::string& bad : {"--width 128 --height 96 --sample 1/8 --sample-phase-one " + file,
                                   size + " --set pipelines=2 --sample 1/8 --sample-phase-one " + file,
                                   size + " --sample 1/8 --sample-phase-one " + junk,
+                                  size + " --sample 1/8 --sample-phase-one " + no_shares_file,
+                                  size + " --sample 1/8 --sample-phase-one " + few_shares_file,
                                   size + " --sample-phase-one " + file}) {
         const std::string out = test::makeTempDir("phase_one_bad");
         const test::RunResult b = test::runRtsim(
