@@ -410,6 +410,9 @@ RunResult runCycle(const RunRequest& r) {
                        byScanlineTile(f, chip.tileShares()->cycles(),
                                       f.plan ? f.plan->positions : std::vector<uint32_t>{})}};
         if (f.plan) j["tiles"]["golden_work"] = byScanlineTile(f, f.tile_work, {});
+        // A calibrated plan's auxiliary: the phase one's share of each tile.
+        if (f.plan && f.plan->auxiliary == "tlm_share_cycles")
+            j["tiles"]["tlm_share_cycles"] = byScanlineTile(f, f.design_aux, {});
     }
     writeRunResults(j, r.out, chip.timeSeries(), stats, files, res.status);
     if (!outcome.completed) res.error = outcome.error;

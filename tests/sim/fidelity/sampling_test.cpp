@@ -497,6 +497,11 @@ TEST(SampledRun, AStoredPhaseOneIsReusedForTheSameFrameOnly) {
     for (const SampleBlock& b : plan.measured) firsts.push_back(b.first);
     EXPECT_EQ(a["sampling"]["measured_first_tiles"].get<std::vector<uint32_t>>(), firsts);
     EXPECT_EQ(a["sampling"]["auxiliary"], "tlm_share_cycles");
+    // stats.json maps them by tile, as it maps the golden work.
+    double mapped = 0;
+    for (const auto& v : a["tiles"]["tlm_share_cycles"]) mapped += v.get<double>();
+    EXPECT_NEAR(mapped, shares, 1e-9 * shares);  // the same values, summed in another order
+    EXPECT_EQ(a["tiles"]["tlm_share_cycles"].size(), a["tiles"]["golden_work"].size());
     const nlohmann::json own = runCornell("phase_one_own", "--sample 1/8 --seed 5", 0, size);
     const nlohmann::json reused =
         runCornell("phase_one_reused", "--sample 1/8 --seed 5 --sample-phase-one " + file, 0, size);
