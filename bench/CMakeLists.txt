@@ -17,3 +17,8 @@ add_executable(kdtree_build kdtree_build.cpp)
 target_link_libraries(kdtree_build PRIVATE rtsim_scene CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(kdtree_build PRIVATE
   RTSIM_SHARED_SCENES="${CMAKE_SOURCE_DIR}/../shared/scenes")
+
+# The sample design's own error on frames of known tile costs (bench/sample_design.cpp).
+add_executable(sample_design sample_design.cpp)
+target_link_libraries(sample_design PRIVATE rtsim_fidelity CLI11::CLI11
+                      nlohmann_json::nlohmann_json)

@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "bench/bench_main.h"
 #include "scene/kdtree.h"
 #include "scene/loader.h"
 
@@ -77,11 +78,4 @@ int run(int argc, char** argv) {
 }  // namespace
 }  // namespace rtsim
 
-int main(int argc, char** argv) {
-    try {
-        return rtsim::run(argc, argv);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "kdtree_build: %s\n", e.what());
-        return 1;
-    }
-}
+int main(int argc, char** argv) { return rtsim::benchMain("kdtree_build", rtsim::run, argc, argv); }

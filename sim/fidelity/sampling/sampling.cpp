@@ -359,9 +359,24 @@ struct Design {
             sxy += g[h] * (x[i] - xbar[h]) * (y[i] - ybar[h]) / (n[h] - 1);
             sxx += g[h] * (x[i] - xbar[h]) * (x[i] - xbar[h]) / (n[h] - 1);
         }
-        // The slope only where the residuals leave enough degrees of freedom to fit it (else
-        // the stratified expansion, b = 0: sorting by x already stratifies by it).
-        const double b = sxx > 0 && dof >= kMinRegressionDof ? sxy / sxx : 0.0;
+        // The fitted slope where the residuals leave enough degrees of freedom to fit it; else
+        // the combined ratio estimate, b = Y^ / X^ (the stratified expansions of y and x over
+        // the drawn strata), which needs no fit: sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) is
+        // then Y^ X / X^, exact when y is proportional to x. (The expansion alone, b = 0,
+        // leaves the draw's luck in the estimate: the design study, bench/sample_design,
+        // measured a median error of 5-10 % with y = x exactly on 256x256 frames of 8 drawn
+        // blocks.)
+        double b = 0.0;
+        if (sxx > 0 && dof >= kMinRegressionDof) {
+            b = sxy / sxx;
+        } else {
+            double y_hat = 0, x_hat = 0;
+            for (size_t h = 1; h < H; ++h) {
+                y_hat += plan.strata[h].blocks * ybar[h];
+                x_hat += plan.strata[h].blocks * xbar[h];
+            }
+            b = x_hat > 0 ? y_hat / x_hat : 0.0;
+        }
         for (size_t h = 1; h < H; ++h)
             if (n[h] > 0)
                 out.value += plan.strata[h].blocks * (ybar[h] + b * (X[h] / plan.strata[h].blocks - xbar[h]));

@@ -23,6 +23,7 @@
 
 #include "sim/study/fidelity_table.h"
 #include "sim/fidelity/sampling/sampling.h"
+#include "sim/fidelity/sampling/sequential_run.h"
 
 namespace rtsim {
 namespace {
@@ -146,45 +147,6 @@ TEST(SamplePlan, SmallSamplesWholeFramesAndErrors) {
 /// The pixels of tile t of a frame: every 8th tile is a partial one at the image's edge.
 double tilePixels(size_t t) { return t % 8 == 7 ? 16.0 : 64.0; }
 
-/// The shares of a sampled run on one pipeline whose tiles run one after the other, tile k
-/// costing cost[k] cycles, reading 10 bytes per cycle and writing 16 bytes per pixel (its
-/// share of each is its own), and that run's totals.
-struct FakeRun {
-    std::unique_ptr<traces::TileShares> shares;
-    traces::SeriesSnapshot fin;
-};
-FakeRun sequentialRun(const SamplePlan& p, const std::vector<double>& cost) {
-    FakeRun r;
-    r.shares = std::make_unique<traces::TileShares>(uint32_t(p.positions.size()), 1, 4);
-    double t = 0;
-    uint64_t bytes = 0, written = 0;
-    for (uint32_t j = 0; j < p.positions.size(); ++j) {
-        const double c = cost[p.positions[j]];
-        r.shares->start(j, 0, t, {bytes, written, 0, 0});
-        t += c;
-        bytes += uint64_t(std::llround(10 * c));
-        written += uint64_t(16 * tilePixels(p.positions[j]));
-        r.shares->finish(j, t, {bytes, written, 0, 0});
-    }
-    r.fin.cycle = uint64_t(std::llround(t));
-    r.fin.dram_bytes_read = bytes;
-    r.fin.dram_bytes_written = written;
-    r.fin.cache_reads = {0};
-    r.fin.cache_hits = {0};
-    return r;
-}
-
-/// The fake run as the estimator reads it (one pipeline at 100 MHz, a node cache).
-SampledRun fakeSampledRun(const FakeRun& r) {
-    SampledRun run;
-    run.shares = r.shares.get();
-    run.final_snapshot = r.fin;
-    run.pipelines = 1;
-    run.clock_mhz = 100.0;
-    run.cache_names = {"node"};
-    return run;
-}
-
 /// tilePixels of each of `tiles` tiles.
 std::vector<double> framePixels(size_t tiles) {
     std::vector<double> pixels(tiles);
@@ -192,9 +154,17 @@ std::vector<double> framePixels(size_t tiles) {
     return pixels;
 }
 
-SampleEstimate estimateSequential(const SamplePlan& p, const FakeRun& r,
+/// A sampled run on one pipeline whose tiles run one after the other (rtsim::sequentialRun),
+/// tile k costing cost[k] cycles, reading 10 bytes per cycle and writing 16 bytes per pixel.
+SequentialRun sequentialRun(const SamplePlan& p, const std::vector<double>& cost) {
+    std::vector<double> written = framePixels(cost.size());
+    for (double& w : written) w *= 16;
+    return rtsim::sequentialRun(p, cost, written, 10.0);
+}
+
+SampleEstimate estimateSequential(const SamplePlan& p, const SequentialRun& r,
                                   const std::vector<double>& work) {
-    return estimateFrame(p, fakeSampledRun(r), work, framePixels(work.size()));
+    return estimateFrame(p, r.sampledRun(), work, framePixels(work.size()));
 }
 
 // Costs that follow the work exactly (an affine law: a fixed cost per tile plus one per unit of
@@ -207,7 +177,7 @@ TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
     SampleSpec spec = parseSampleSpec("1/16");
     spec.chunk = 4;  // many blocks: the estimator, not the default design, is under test
     const SamplePlan p = planSample(work, spec, 1, 16);
-    const FakeRun r = sequentialRun(p, cost);
+    const SequentialRun r = sequentialRun(p, cost);
     const SampleEstimate e = estimateSequential(p, r, work);
     EXPECT_NEAR(e.cycles.value / truth, 1.0, 1e-3);
     EXPECT_LT(e.cycles.relativeHalfWidth(), 1e-3);
@@ -222,14 +192,38 @@ TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
     EXPECT_NEAR(e.fps.value, 100e6 / e.cycles.value, 1e-9);
     // Sampling all of it: the sampled run's own totals.
     const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
-    const FakeRun ra = sequentialRun(all, cost);
+    const SequentialRun ra = sequentialRun(all, cost);
     const SampleEstimate ea = estimateSequential(all, ra, work);
-    EXPECT_DOUBLE_EQ(ea.cycles.value, double(ra.fin.cycle));
+    EXPECT_DOUBLE_EQ(ea.cycles.value, double(ra.final_snapshot.cycle));
     EXPECT_DOUBLE_EQ(ea.cycles.low, ea.cycles.high);
     // Shares that do not cover the plan are a logic error, not an estimate.
     SampledRun bad;
     bad.cache_names = {"node"};
     EXPECT_THROW(estimateFrame(p, bad, work, work), std::logic_error);
+}
+
+// A small sample (the default blocks of a 256x256 frame: 8 drawn blocks in 4 strata, too few
+// degrees of freedom to fit a slope) still uses the auxiliary, by the combined ratio estimate:
+// costs proportional to the work are estimated exactly on every draw, where the stratified
+// expansion alone missed them by several percent.
+TEST(SampleEstimate, SmallSamplesEstimateCostsProportionalToTheWorkExactly) {
+    const std::vector<double> work = lumpyWork(1024, 5);
+    std::vector<double> cost(work.size());
+    for (size_t t = 0; t < work.size(); ++t) cost[t] = 3.0 * work[t];
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    double worst = 0;
+    for (uint64_t seed = 1; seed <= 20; ++seed) {
+        SampleSpec spec = parseSampleSpec("1/16");
+        spec.seed = seed;
+        const SamplePlan p = planSample(work, spec, 1, 16);
+        ASSERT_LT(p.positions.size(), p.frame_tiles);
+        const SampleEstimate e = estimateSequential(p, sequentialRun(p, cost), work);
+        ASSERT_GT(e.degrees_of_freedom, 0u);
+        ASSERT_LT(e.degrees_of_freedom, 8u);  // the case under test: no fitted slope
+        worst = std::max(worst, std::fabs(e.cycles.value / truth - 1.0));
+        EXPECT_LE(e.cycles.low, e.cycles.high);
+    }
+    EXPECT_LT(worst, 1e-6);
 }
 
 // Noisy costs: over many draws the estimate is unbiased, and its 95% interval covers the
@@ -265,7 +259,7 @@ TEST(SampleEstimate, IntervalsCoverTheTruthAtTheirLevel) {
 /// `model_cost` on them (both run one tile after another, as sequentialRun does): the model on
 /// the sample and on the whole frame.
 struct FakeCalibration {
-    FakeRun sample, frame;
+    SequentialRun sample, frame;
     Calibration cal;
 };
 std::unique_ptr<FakeCalibration> fakeCalibration(const SamplePlan& p, const std::vector<double>& work,
@@ -275,17 +269,17 @@ std::unique_ptr<FakeCalibration> fakeCalibration(const SamplePlan& p, const std:
     const SamplePlan all = planSample(work, parseSampleSpec("1/1"), 1, 16);
     c->frame = sequentialRun(all, model_cost);
     c->cal.model = "fake";
-    c->cal.sample = fakeSampledRun(c->sample);
-    c->cal.frame = c->frame.fin;
+    c->cal.sample = c->sample.sampledRun();
+    c->cal.frame = c->frame.final_snapshot;
     return c;
 }
 
 SampleEstimate estimateCalibratedSequential(const SamplePlan& p, const std::vector<double>& cost,
                                             const std::vector<double>& model_cost,
                                             const std::vector<double>& work) {
-    const FakeRun r = sequentialRun(p, cost);
+    const SequentialRun r = sequentialRun(p, cost);
     const std::unique_ptr<FakeCalibration> c = fakeCalibration(p, work, model_cost);
-    return estimateCalibrated(p, fakeSampledRun(r), c->cal, work, framePixels(work.size()));
+    return estimateCalibrated(p, r.sampledRun(), c->cal, work, framePixels(work.size()));
 }
 
 // Two-phase sampling: a chip whose every tile costs k times what the model says is estimated
@@ -316,8 +310,8 @@ TEST(SampleEstimate, CalibratedIsExactWhenTheChipScalesAsTheModel) {
     // A calibration of another layout is a logic error, not an estimate.
     const std::unique_ptr<FakeCalibration> c = fakeCalibration(p, work, model);
     c->cal.sample.cache_names = {"list"};
-    const FakeRun r = sequentialRun(p, cost);
-    EXPECT_THROW(estimateCalibrated(p, fakeSampledRun(r), c->cal, work, work), std::logic_error);
+    const SequentialRun r = sequentialRun(p, cost);
+    EXPECT_THROW(estimateCalibrated(p, r.sampledRun(), c->cal, work, work), std::logic_error);
 }
 
 // Two-phase sampling with a model that is only correlated with the chip (each tile's cost off
