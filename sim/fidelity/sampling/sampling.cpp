@@ -340,7 +340,6 @@ struct Design {
         }
         Total out;
         std::vector<double> g(H, 0.0);
-        double sxy = 0, sxx = 0;
         for (size_t h = 0; h < H; ++h) {
             if (h == 0) {
                 out.value += ybar[0];  // the certain blocks: their sum
@@ -353,22 +352,36 @@ struct Design {
             const double f = double(n[h]) / double(st.blocks);
             g[h] = n[h] >= 2 ? double(st.blocks) * st.blocks * (1.0 - f) / n[h] : 0.0;
         }
-        for (size_t i = 0; i < y.size(); ++i) {
-            const uint32_t h = plan.measured[i].stratum;
-            if (h == 0 || g[h] == 0) continue;
-            sxy += g[h] * (x[i] - xbar[h]) * (y[i] - ybar[h]) / (n[h] - 1);
-            sxx += g[h] * (x[i] - xbar[h]) * (x[i] - xbar[h]) / (n[h] - 1);
-        }
-        // The fitted slope where the residuals leave enough degrees of freedom to fit it; else
-        // the combined ratio estimate, b = Y^ / X^ (the stratified expansions of y and x over
-        // the drawn strata), which needs no fit: sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) is
-        // then Y^ X / X^, exact when y is proportional to x. (The expansion alone, b = 0,
-        // leaves the draw's luck in the estimate: the design study, bench/sample_design,
-        // measured a median error of 5-10 % with y = x exactly on 256x256 frames of 8 drawn
-        // blocks.)
+        // The slope. With enough residual degrees of freedom, the design-weighted least-squares
+        // slope of y on x over every drawn block (weights N_h / n_h), across the strata: the
+        // strata are cut along x, so x hardly varies within one, and a slope fitted within
+        // them is the noise's (the design study, bench/sample_design, measured +74.6 % on a
+        // frame whose strata held blocks of equal work). Below that, the combined ratio
+        // b = Y^ / X^ (the stratified expansions of y and x over the drawn strata), which
+        // needs no fit: sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) is then Y^ X / X^, exact
+        // when y is proportional to x (the expansion alone, b = 0, measured 5-10 % median
+        // error there with y = x exactly). Either way the estimate is exact when y is an
+        // affine (above) or proportional (below) function of x.
         double b = 0.0;
-        if (sxx > 0 && dof >= kMinRegressionDof) {
-            b = sxy / sxx;
+        if (dof >= kMinRegressionDof) {
+            double sw = 0, swx = 0, swy = 0;
+            for (size_t i = 0; i < y.size(); ++i) {
+                const uint32_t h = plan.measured[i].stratum;
+                if (h == 0) continue;
+                const double w = double(plan.strata[h].blocks) / n[h];
+                sw += w;
+                swx += w * x[i];
+                swy += w * y[i];
+            }
+            double sxy = 0, sxx = 0;
+            for (size_t i = 0; i < y.size(); ++i) {
+                const uint32_t h = plan.measured[i].stratum;
+                if (h == 0) continue;
+                const double w = double(plan.strata[h].blocks) / n[h];
+                sxy += w * (x[i] - swx / sw) * (y[i] - swy / sw);
+                sxx += w * (x[i] - swx / sw) * (x[i] - swx / sw);
+            }
+            b = sxx > 0 ? sxy / sxx : 0.0;
         } else {
             double y_hat = 0, x_hat = 0;
             for (size_t h = 1; h < H; ++h) {

@@ -27,9 +27,11 @@
 // makes the strata as homogeneous as x can.
 //
 // Estimator (estimateFrame). A quantity's total over the blocks is the combined regression
-// estimate sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) + the certain blocks' sum, b the pooled
-// within-strata slope of y on x (below 8 residual degrees of freedom, too few to fit it, the
-// combined ratio b = Y^ / X^ of the strata's expansions, which makes the estimate Y^ X / X^);
+// estimate sum_h N_h (ybar_h + b (Xbar_h - xbar_h)) + the certain blocks' sum, b the
+// design-weighted (N_h / n_h) least-squares slope of y on x across the drawn blocks (the strata
+// are cut along x, so within them x hardly varies); below 8 residual degrees of freedom, too
+// few to fit it, the combined ratio b = Y^ / X^ of the strata's expansions, which makes the
+// estimate Y^ X / X^;
 // its variance is
 // sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the residuals e = y - ybar_h - b (x - xbar_h), and
 // its 95% interval uses Student's t with n - H - 1 degrees of freedom (n measured sampled

@@ -167,6 +167,18 @@ SampleEstimate estimateSequential(const SamplePlan& p, const SequentialRun& r,
     return estimateFrame(p, r.sampledRun(), work, framePixels(work.size()));
 }
 
+/// One seeded draw of a 1/16 sample of `work`'s frame in blocks of `chunk` tiles (0: the
+/// default), on one pipeline of 16 trees in flight, and its shares estimate from a sequential
+/// run of tiles costing `cost`.
+SampleEstimate drawAndEstimate(const std::vector<double>& work, const std::vector<double>& cost,
+                               uint64_t seed, uint32_t chunk) {
+    SampleSpec spec = parseSampleSpec("1/16");
+    spec.seed = seed;
+    spec.chunk = chunk;
+    const SamplePlan p = planSample(work, spec, 1, 16);
+    return estimateSequential(p, sequentialRun(p, cost), work);
+}
+
 // Costs that follow the work exactly (an affine law: a fixed cost per tile plus one per unit of
 // work) are estimated exactly, with an interval of no width.
 TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
@@ -213,17 +225,41 @@ TEST(SampleEstimate, SmallSamplesEstimateCostsProportionalToTheWorkExactly) {
     const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
     double worst = 0;
     for (uint64_t seed = 1; seed <= 20; ++seed) {
-        SampleSpec spec = parseSampleSpec("1/16");
-        spec.seed = seed;
-        const SamplePlan p = planSample(work, spec, 1, 16);
-        ASSERT_LT(p.positions.size(), p.frame_tiles);
-        const SampleEstimate e = estimateSequential(p, sequentialRun(p, cost), work);
-        ASSERT_GT(e.degrees_of_freedom, 0u);
+        const SampleEstimate e = drawAndEstimate(work, cost, seed, 0);
+        ASSERT_GT(e.degrees_of_freedom, 0u);  // a sample, not the whole frame
         ASSERT_LT(e.degrees_of_freedom, 8u);  // the case under test: no fitted slope
         worst = std::max(worst, std::fabs(e.cycles.value / truth - 1.0));
         EXPECT_LE(e.cycles.low, e.cycles.high);
     }
     EXPECT_LT(worst, 1e-6);
+}
+
+// Work in a few levels, as a flat-shaded frame's (a run of tiles that see nothing, the rest
+// nearly equal, a unit more here and there): the strata cut along the work hold blocks of
+// almost equal work, so a slope fitted within them is the noise's and extrapolated the lowest,
+// widest stratum by +75 % (cornell_box.obj under rpu, bench/sample_design). The slope across
+// the drawn blocks keeps every draw close.
+TEST(SampleEstimate, WorkInFewLevelsKeepsTheSlopeSane) {
+    std::mt19937_64 rng(7);
+    std::normal_distribution<double> noise(0.0, 1.0);
+    std::vector<double> work(4096), cost(work.size());
+    for (size_t t = 0; t < work.size(); ++t) {
+        const size_t run = t / 256;
+        work[t] = run % 4 == 0 ? 0.0 : 1000.0 + 100.0 * double(run % 3) + double(rng() % 8 == 0);
+        cost[t] = std::max(1.0, 240.0 + 0.3 * work[t] + 40.0 * noise(rng));
+    }
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    double worst = 0;
+    int covered = 0;
+    const int draws = 100;
+    for (int seed = 1; seed <= draws; ++seed) {
+        const SampleEstimate e = drawAndEstimate(work, cost, uint64_t(seed), 4);
+        ASSERT_GE(e.degrees_of_freedom, 8u);  // the case under test: a fitted slope
+        worst = std::max(worst, std::fabs(e.cycles.value / truth - 1.0));
+        covered += e.cycles.low <= truth && truth <= e.cycles.high;
+    }
+    EXPECT_LT(worst, 0.03);
+    EXPECT_GE(covered, int(0.85 * draws)) << "coverage " << covered << "/" << draws;
 }
 
 // Noisy costs: over many draws the estimate is unbiased, and its 95% interval covers the
@@ -240,11 +276,7 @@ TEST(SampleEstimate, IntervalsCoverTheTruthAtTheirLevel) {
     const int draws = 300;
     double mean_error = 0, worst = 0;
     for (int seed = 1; seed <= draws; ++seed) {
-        SampleSpec spec = parseSampleSpec("1/16");
-        spec.seed = uint64_t(seed);
-        spec.chunk = 4;
-        const SamplePlan p = planSample(work, spec, 1, 16);
-        const SampleEstimate e = estimateSequential(p, sequentialRun(p, cost), work);
+        const SampleEstimate e = drawAndEstimate(work, cost, uint64_t(seed), 4);
         covered += e.cycles.low <= truth && truth <= e.cycles.high;
         const double err = e.cycles.value / truth - 1.0;
         mean_error += err / draws;
