@@ -31,6 +31,13 @@ add_test(NAME Layers.CheckRefusesUpwardIncludes
 set_tests_properties(Layers.CheckRefusesUpwardIncludes PROPERTIES
                      ENVIRONMENT "RTSIM_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
 
+# The sample design study (bench/sample_design) on a real frame of known tile costs.
+add_test(NAME Bench.SampleDesign
+         COMMAND ${Python3_EXECUTABLE} -m unittest -v sample_design_test
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(Bench.SampleDesign PROPERTIES TIMEOUT 300 ENVIRONMENT
+  "SYSTEMC_DISABLE_COPYRIGHT_MESSAGE=1;RTSIM_BINARY=$<TARGET_FILE:rtsim>;SAMPLE_DESIGN_BINARY=$<TARGET_FILE:sample_design>;RTSIM_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+
 # The regression corpus (tests/regression/): every recorded figure and image unchanged.
 # The AVX2 packet kernel's object keeps AVX2 to its own functions (scripts/check_isa.py).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
