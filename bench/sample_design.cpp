@@ -16,7 +16,7 @@
 // costs themselves as its auxiliary: the error left with a perfect auxiliary.
 //
 //   sample_design STATS.json... [--sample 1/16] [--seeds 20] [--aux golden_work|shares]
-//                 [--json FILE]
+//                 [--sample-chunk L] [--sample-warmup W] [--sample-cooldown C] [--json FILE]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -120,6 +120,13 @@ int run(int argc, char** argv) {
     app.add_option("--aux", aux, "the design's auxiliary")
         ->check(CLI::IsMember({"golden_work", "shares"}));
     app.add_option("--json", json_path, "also write every run's figures as JSON");
+    int chunk = 0, warmup = -1, cooldown = -1;
+    app.add_option("--sample-chunk", chunk, "tiles per block (default: the run's)")
+        ->check(CLI::Range(1, 1 << 20));
+    app.add_option("--sample-warmup", warmup, "warm-up tiles (default: the run's)")
+        ->check(CLI::Range(0, 1 << 20));
+    app.add_option("--sample-cooldown", cooldown, "cool-down tiles (default: the run's)")
+        ->check(CLI::Range(0, 1 << 20));
     CLI11_PARSE(app, argc, argv);
 
     std::vector<KnownFrame> frames;  // every input read before any output
@@ -140,9 +147,9 @@ int run(int argc, char** argv) {
         for (int s = 1; s <= seeds; ++s) {
             SampleSpec spec = parseSampleSpec(sample);
             spec.seed = uint64_t(s);
-            spec.chunk = k.blocks.chunk;
-            spec.warmup = k.blocks.warmup;
-            spec.cooldown = k.blocks.cooldown;
+            spec.chunk = chunk > 0 ? uint32_t(chunk) : k.blocks.chunk;
+            spec.warmup = warmup >= 0 ? warmup : k.blocks.warmup;
+            spec.cooldown = cooldown >= 0 ? cooldown : k.blocks.cooldown;
             const SamplePlan plan = planSample(x, spec, k.pipelines, k.in_flight);
             if (plan.positions.size() == plan.frame_tiles) {
                 ++whole;  // the drawn sample rendered more than half: the whole frame, exact
