@@ -249,10 +249,12 @@ constexpr int kLanes = GoldenTracer::kPacketLanes;
 /// rgb[l]: each pixel's shadow rays towards one light go as one packet query
 /// (occludedPacket), so a lane's shading and its counts are shadeHit's. Lane l's primary and
 /// shadow work is added to lane_work[l] (not to tally.counters); its secondary rays' work goes
-/// to tally.counters, and secondary_work[l] gains its work (TraceCounters::work).
+/// to tally.counters, and secondary_work[l] gains its work (TraceCounters::work). If
+/// `packet_share` is not null, packet_share[l] gains lane l's share of each shadow packet's
+/// lock-step work (GoldenTracer::occludedPacket's packet_work, split evenly among its lanes).
 void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hits,
                         uint32_t lanes, ThreadTally& tally, TraceCounters* lane_work,
-                        uint64_t* secondary_work, glm::vec3* rgb) {
+                        uint64_t* secondary_work, double* packet_share, glm::vec3* rgb) {
     Surface surf[kLanes];
     glm::vec3 direct[kLanes];
     glm::vec3 shadow_org[kLanes];
@@ -284,12 +286,18 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
             if (ctx.effects.shadows && reach) {
                 Ray shadow[kLanes];
                 bool occluded[kLanes] = {};
-                TraceCounters work[kLanes];
+                TraceCounters work[kLanes], packet_work;
                 for (int l = 0; l < kLanes; ++l)
                     if (reach >> l & 1u) shadow[l] = t[l].shadow;
                 timedPacket(tally.rays.shadow, tally.shadow, reach, [&] {
-                    ctx.tracer.occludedPacket(shadow, reach, occluded, work);
+                    ctx.tracer.occludedPacket(shadow, reach, occluded, work,
+                                              packet_share ? &packet_work : nullptr);
                 });
+                if (packet_share) {
+                    const double share = double(packet_work.work()) / __builtin_popcount(reach);
+                    for (int l = 0; l < kLanes; ++l)
+                        if (reach >> l & 1u) packet_share[l] += share;
+                }
                 for (int l = 0; l < kLanes; ++l)
                     if (reach >> l & 1u) {
                         lane_work[l] += work[l];
@@ -335,7 +343,10 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
         img.normal.assign(pixels, glm::vec3(0.0f));
         img.primid.assign(pixels, kNoHit);
     }
-    if (options.work) img.work.assign(pixels, 0);
+    if (options.work) {
+        img.work.assign(pixels, 0);
+        img.packet_work.assign(pixels, 0.0f);
+    }
     const CameraBasis basis = makeCameraBasis(camera);
     const int tile = std::max(1, options.tile_size);
     const int tiles_x = (img.width + tile - 1) / tile;
@@ -373,12 +384,18 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
                     rays[l] = primaryRay(basis, x, y);
                     lanes |= 1u << l;
                 }
+                TraceCounters packet_work;
                 timedPacket(tally.rays.primary, tally.primary, lanes, [&] {
-                    ctx.tracer.intersectPacket(rays, lanes, hits, lane_work);
+                    ctx.tracer.intersectPacket(rays, lanes, hits, lane_work,
+                                               options.work ? &packet_work : nullptr);
                 });
                 glm::vec3 rgb[kLanes];
                 uint64_t secondary_work[kLanes] = {};
-                shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work, rgb);
+                double packet_share[kLanes] = {};
+                shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work,
+                                   options.work ? packet_share : nullptr, rgb);
+                const double primary_share =
+                    lanes ? double(packet_work.work()) / __builtin_popcount(lanes) : 0.0;
                 for (int l = 0; l < kLanes; ++l) {
                     if (!(lanes >> l & 1u)) continue;
                     const size_t i = pixel[l];
@@ -387,6 +404,8 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
                     tally.counters += lane_work[l];
                     if (options.work) {
                         img.work[i] = uint32_t(lane_work[l].work() + secondary_work[l]);
+                        img.packet_work[i] = float(primary_share + packet_share[l] +
+                                                   double(secondary_work[l]));
                     }
                     if (options.aov && hit.valid()) {
                         const Triangle tri = ctx.tracer.worldTriangle(hit.prim);

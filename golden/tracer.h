@@ -135,12 +135,17 @@ public:
     /// intersect(rays[l], &counters[l]) gives (golden/tracer_packets.cpp). Coherent rays (one
     /// sign of the direction per axis) are traced together in SIMD (packetKernel()); the
     /// others one by one. `rays`, `hits` and (if not null) `counters` have kPacketLanes
-    /// entries; lanes not in `lanes` are left alone.
+    /// entries; lanes not in `lanes` are left alone. `packet_work` (with `counters` only)
+    /// gains the packet's lock-step work: each step, leaf and test the SIMD packet takes once,
+    /// however many of its lanes take it, and each lane traced alone its own (the measure a
+    /// chip that traverses packets in lock-step pays; the sample design's auxiliary).
     void intersectPacket(const Ray* rays, uint32_t lanes, Hit* hits,
-                         TraceCounters* counters = nullptr) const;
+                         TraceCounters* counters = nullptr,
+                         TraceCounters* packet_work = nullptr) const;
     /// occluded() of up to kPacketLanes rays, as intersectPacket is intersect() of each.
     void occludedPacket(const Ray* rays, uint32_t lanes, bool* occluded,
-                        TraceCounters* counters = nullptr) const;
+                        TraceCounters* counters = nullptr,
+                        TraceCounters* packet_work = nullptr) const;
     /// Closest hit by testing every triangle (the reference for tree tests).
     Hit intersectBruteForce(const Ray& ray) const;
 
@@ -161,7 +166,8 @@ public:
 private:
     /// The packet queries (golden/tracer_packets.cpp); kAnyHit: occludedPacket.
     template <bool kAnyHit>
-    void tracePacket(const Ray* rays, uint32_t lanes, Hit* hits, TraceCounters* counters) const;
+    void tracePacket(const Ray* rays, uint32_t lanes, Hit* hits, TraceCounters* counters,
+                     TraceCounters* packet_work) const;
     /// The queries in formats_ (golden/tracer_formats.cpp).
     Hit traceInFormats(const Ray& ray, bool any_hit, TraceCounters* counters) const;
     /// Traversal steps + intersection tests of the chip's float datapath for `ray` (the work
@@ -229,6 +235,12 @@ struct GoldenImage {
     /// + intersection tests, both levels) of the pixel's whole ray tree, the work a sampled
     /// simulation extrapolates by.
     std::vector<uint32_t> work;
+    /// Per pixel (GoldenOptions::work): the pixel's share of the lock-step work of the packets
+    /// its primary and shadow rays went in (each packet's steps, leaves and tests counted once,
+    /// split evenly among its lanes; GoldenTracer::intersectPacket), plus its secondary rays'
+    /// own work: what a chip that traverses packets in lock-step pays for the pixel, the
+    /// sample design's auxiliary (sim/fidelity/sampling/sampling.h).
+    std::vector<float> packet_work;
     RayCounts rays;
     TraceCounters counters;
     RayTimes trace_seconds;           ///< per kind, summed over threads

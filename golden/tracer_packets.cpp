@@ -81,7 +81,7 @@ const char* packetKernelName(PacketKernel k) {
 
 template <bool kAnyHit>
 void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
-                               TraceCounters* counters) const {
+                               TraceCounters* counters, TraceCounters* packet_work) const {
     if (kLanes < 32) lanes &= (1u << kLanes) - 1u;
     for (int l = 0; l < kLanes; ++l)
         if (lanes >> l & 1u) hits[l] = Hit{};
@@ -160,28 +160,38 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
                 break;
         }
         if (counters) work.addTo(counters, packet);
+        if (packet_work) {  // every step, leaf and test once: group 0 counts each, any mask
+            for (unsigned m = 0; m < 16; ++m) {
+                packet_work->traversal_steps += work.steps[0][m];
+                packet_work->leaves_visited += work.leaves[0][m];
+                packet_work->intersection_tests += work.tests[0][m];
+            }
+        }
     }
 #endif
     for (int l = 0; l < kLanes; ++l) {
         if (!(alone >> l & 1u)) continue;
-        TraceCounters* c = counters ? &counters[l] : nullptr;
+        TraceCounters own;
+        TraceCounters* c = counters ? &own : nullptr;
         if constexpr (kAnyHit) {
             if (occluded(rays[l], c)) hits[l].prim = 0;  // any hit: a valid prim marks it
         } else {
             hits[l] = intersect(rays[l], c);
         }
+        if (counters) counters[l] += own;
+        if (packet_work) *packet_work += own;  // a lane alone is a packet of one
     }
 }
 
 void GoldenTracer::intersectPacket(const Ray* rays, uint32_t lanes, Hit* hits,
-                                   TraceCounters* counters) const {
-    tracePacket<false>(rays, lanes, hits, counters);
+                                   TraceCounters* counters, TraceCounters* packet_work) const {
+    tracePacket<false>(rays, lanes, hits, counters, packet_work);
 }
 
 void GoldenTracer::occludedPacket(const Ray* rays, uint32_t lanes, bool* occluded,
-                                  TraceCounters* counters) const {
+                                  TraceCounters* counters, TraceCounters* packet_work) const {
     Hit hits[kLanes];
-    tracePacket<true>(rays, lanes, hits, counters);
+    tracePacket<true>(rays, lanes, hits, counters, packet_work);
     for (int l = 0; l < kLanes; ++l)
         if (lanes >> l & 1u) occluded[l] = hits[l].valid();
 }

@@ -339,7 +339,8 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
     cmd->add_option("--sample", a->sample,
                     "sampled simulation: simulate a random sample of the frame's blocks of tiles, "
                     "stratified by their cost (the tlm model's shares when calibrated, else "
-                    "the golden model's work; a fraction like 1/16, or a tile count), and "
+                    "the golden model's lock-step packet work; a fraction like 1/16, or a tile "
+                    "count), and "
                     "estimate cycles, DRAM bandwidth and hit rates with 95% "
                     "confidence intervals (stats.json \"sampling\"); the image is compared on "
                     "the tiles rendered");
@@ -366,7 +367,7 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "--sample: the model that calibrates the estimate (two-phase sampling): "
                     "tlm runs the tlm model on the whole frame (its tiles' shares draw the "
                     "sample) and on the sample, and scales the sampled run as the model scales; none extrapolates the tiles' shares "
-                    "by the golden model's work; auto: tlm for --fidelity cycle, none for tlm")
+                    "by the golden model's packet work; auto: tlm for --fidelity cycle, none for tlm")
         ->check(CLI::IsMember({"auto", "tlm", "none"}))
         ->capture_default_str();
     cmd->add_option("--sample-phase-one", a->sample_phase_one,

@@ -47,7 +47,9 @@ struct Frame {
     std::optional<SampleSpec> spec;  ///< --sample
     std::optional<SamplePlan> plan;  ///< --sample
     std::vector<double> tile_work;   ///< the golden model's work per walk position (--sample)
-    /// The plan's auxiliary per walk position: tile_work, or a calibrated run's phase-one
+    /// The golden model's lock-step packet work per walk position (GoldenImage::packet_work).
+    std::vector<double> tile_packet_work;
+    /// The plan's auxiliary per walk position: tile_packet_work, or a calibrated run's phase-one
     /// shares (drawPlan).
     std::vector<double> design_aux;
     CacheWarming warming;            ///< the sample's functional warming
@@ -73,7 +75,7 @@ void drawPlan(Frame& f, const RunRequest& r, std::vector<double> aux, const char
 }
 
 /// Prepare the frame, render the golden model in the chip's formats and plan the sample (from
-/// the golden model's work; a calibrated run draws it again from its phase one).
+/// the golden model's packet work; a calibrated run draws it again from its phase one).
 void startFrame(Frame& f, const RunRequest& r) {
     // Only the full cycle model simulates the two-level form (the packet models, sampling and
     // ray recording work on the flattened scene).
@@ -106,7 +108,8 @@ void startFrame(Frame& f, const RunRequest& r) {
     bar.finish();
     if (spec) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
-        drawPlan(f, r, f.tile_work, "golden_work");
+        f.tile_packet_work = tileWork(f.golden.packet_work, f.pixel_pos, f.frame_tiles);
+        drawPlan(f, r, f.tile_packet_work, "golden_packet_work");
     }
 }
 
@@ -409,7 +412,10 @@ RunResult runCycle(const RunRequest& r) {
                       {"share_cycles",
                        byScanlineTile(f, chip.tileShares()->cycles(),
                                       f.plan ? f.plan->positions : std::vector<uint32_t>{})}};
-        if (f.plan) j["tiles"]["golden_work"] = byScanlineTile(f, f.tile_work, {});
+        if (f.plan) {
+            j["tiles"]["golden_work"] = byScanlineTile(f, f.tile_work, {});
+            j["tiles"]["golden_packet_work"] = byScanlineTile(f, f.tile_packet_work, {});
+        }
         // A calibrated plan's auxiliary: the phase one's share of each tile.
         if (f.plan && f.plan->auxiliary == "tlm_share_cycles")
             j["tiles"]["tlm_share_cycles"] = byScanlineTile(f, f.design_aux, {});
@@ -481,7 +487,8 @@ RunResult runModel(const RunRequest& r) {
                       {"columns", grid.columns},
                       {"rows", grid.rows},
                       {"share_cycles", byScanlineTile(f, timed.shares->cycles(), f.plan->positions)},
-                      {"golden_work", byScanlineTile(f, f.tile_work, {})}};
+                      {"golden_work", byScanlineTile(f, f.tile_work, {})},
+                      {"golden_packet_work", byScanlineTile(f, f.tile_packet_work, {})}};
     }
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);

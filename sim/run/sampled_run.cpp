@@ -63,13 +63,6 @@ std::string sampleCalibration(const SampleArgs& a, const std::string& fidelity) 
     return model;
 }
 
-std::vector<double> tileWork(const std::vector<uint32_t>& work,
-                             const std::vector<uint32_t>& pixel_pos, uint32_t tiles) {
-    std::vector<double> by_position(tiles, 0.0);
-    for (size_t i = 0; i < pixel_pos.size(); ++i) by_position[pixel_pos[i]] += work[i];
-    return by_position;
-}
-
 std::vector<double> tilePixels(const std::vector<uint32_t>& pixel_pos, uint32_t tiles) {
     std::vector<double> px(tiles, 0.0);
     for (uint32_t k : pixel_pos) px[k] += 1.0;

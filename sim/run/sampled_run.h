@@ -46,9 +46,15 @@ uint32_t frameTiles(const std::vector<uint32_t>& pixel_pos);
 /// than the frame's `tiles`).
 std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles);
 
-/// The golden model's work (GoldenImage::work) of each tile, by position in the tile order.
-std::vector<double> tileWork(const std::vector<uint32_t>& work,
-                             const std::vector<uint32_t>& pixel_pos, uint32_t tiles);
+/// A per-pixel measure of the golden model (GoldenImage::work or packet_work) summed over each
+/// tile, by position in the tile order.
+template <class W>
+std::vector<double> tileWork(const std::vector<W>& work, const std::vector<uint32_t>& pixel_pos,
+                             uint32_t tiles) {
+    std::vector<double> by_position(tiles, 0.0);
+    for (size_t i = 0; i < pixel_pos.size(); ++i) by_position[pixel_pos[i]] += double(work[i]);
+    return by_position;
+}
 
 /// The pixels of each tile, by position in the tile order (the framebuffer writes' auxiliary).
 std::vector<double> tilePixels(const std::vector<uint32_t>& pixel_pos, uint32_t tiles);

@@ -28,6 +28,7 @@ TEST(GoldenThreads, ImageBitIdenticalFor1And2And8Threads) {
     cam.height = 64;
     GoldenOptions o;
     o.aov = true;
+    o.work = true;
     o.tile_size = 8;
     o.threads = 1;
     GoldenImage one = renderGolden(scene, tree, cam, effects, o);
@@ -50,6 +51,8 @@ TEST(GoldenThreads, ImageBitIdenticalFor1And2And8Threads) {
         EXPECT_TRUE(sameBits(one.normal, img.normal)) << threads << " threads";
         EXPECT_EQ(one.z, img.z);
         EXPECT_EQ(one.primid, img.primid);
+        EXPECT_EQ(one.work, img.work);
+        EXPECT_EQ(one.packet_work, img.packet_work);
         EXPECT_EQ(one.rays.total(), img.rays.total());
         EXPECT_EQ(one.rays.shadow, img.rays.shadow);
         EXPECT_EQ(one.counters.intersection_tests, img.counters.intersection_tests);

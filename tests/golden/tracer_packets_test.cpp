@@ -271,6 +271,70 @@ TEST(GoldenPackets, AdversarialLanesAsTheSingleRayQuery) {
     }
 }
 
+// The lock-step packet work (intersectPacket's packet_work): a packet whose lanes are one ray
+// walks as one ray, so it counts that ray's work once; any packet counts at least its dearest
+// lane's work and at most the sum of its lanes', the same in both kernels; rays traced alone
+// (emulated formats) count their own.
+TEST(GoldenPackets, PacketWorkCountsEachStepOnceWhateverItsLanes) {
+    LoadOptions lo;
+    lo.tessellation = 0;
+    Scene scene = loadScene(test::sharedScene("nff/teapot.nff"), lo);
+    KdTree tree = buildKdTree(scene.triangles);
+    GoldenTracer tracer(scene, tree, TriangleTestKind::Watertight);
+    const std::vector<Ray> primary = quadRays(scene, 48, 36);
+    {
+        // The frame's dearest ray, eight times.
+        size_t dearest = 0;
+        uint64_t most = 0;
+        for (size_t i = 0; i < primary.size(); ++i) {
+            TraceCounters c;
+            tracer.intersect(primary[i], &c);
+            if (c.work() > most) most = c.work(), dearest = i;
+        }
+        Ray same[kLanes];
+        for (Ray& r : same) r = primary[dearest];
+        TraceCounters alone, lanes[kLanes], packet;
+        tracer.intersect(same[0], &alone);
+        Hit hits[kLanes];
+        tracer.intersectPacket(same, kFull, hits, lanes, &packet);
+        EXPECT_GT(alone.traversal_steps, 0u);
+        EXPECT_EQ(packet, alone);
+        for (const TraceCounters& c : lanes) EXPECT_EQ(c, alone);
+    }
+    auto packetWork = [&](const GoldenTracer& t) {
+        std::vector<uint64_t> out;
+        uint64_t shared = 0;
+        for (size_t q = 0; q + kLanes <= primary.size(); q += kLanes) {
+            TraceCounters lanes[kLanes], packet;
+            Hit hits[kLanes];
+            t.intersectPacket(primary.data() + q, kFull, hits, lanes, &packet);
+            uint64_t sum = 0, dearest = 0;
+            for (const TraceCounters& c : lanes) {
+                sum += c.work();
+                dearest = std::max(dearest, c.work());
+            }
+            EXPECT_GE(packet.work(), dearest) << "quad " << q / kLanes;
+            EXPECT_LE(packet.work(), sum) << "quad " << q / kLanes;
+            shared += sum - packet.work();
+            out.push_back(packet.work());
+        }
+        EXPECT_GT(shared, 0u);  // coherent primary rays share most of their walk
+        return out;
+    };
+    const std::vector<uint64_t> widest = packetWork(tracer);
+    {
+        const KernelScope scope(PacketKernel::Sse2);
+        EXPECT_EQ(packetWork(tracer), widest);
+    }
+    GoldenTracer fp16(scene, tree, TriangleTestKind::Watertight,
+                      DatapathFormats::both(NumberFormat::fp16()));
+    TraceCounters lanes[kLanes], packet, sum;
+    Hit hits[kLanes];
+    fp16.intersectPacket(primary.data(), kFull, hits, lanes, &packet);
+    for (const TraceCounters& c : lanes) sum += c;
+    EXPECT_EQ(packet, sum);
+}
+
 TEST(GoldenPackets, EmulatedFormatsTakeTheSingleRayPath) {
     Scene scene = loadScene("cornell", LoadOptions{});
     KdTree tree = buildKdTree(scene.triangles);

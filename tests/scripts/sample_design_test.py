@@ -1,6 +1,7 @@
 """bench/sample_design on a real frame: with the tiles' own shares as the auxiliary the design
 and estimator are exact on every seed (the oracle holds no context error), with the golden
-work they give finite errors and intervals for every seed, and bad input is an error naming the
+packet work (the design's) and the golden work they give finite errors and intervals for every
+seed, and bad input is an error naming the
 file, with nothing written."""
 import json
 import os
@@ -41,14 +42,15 @@ class SampleDesign(unittest.TestCase):
             self.assertLess(abs(r["error"]), 1e-6)  # the run's cycles are whole
             self.assertLess(r["rendered"], 0.5)
 
-    def test_the_golden_work_gives_finite_errors_and_intervals(self):
-        runs, text = self.design()
-        self.assertEqual(len(runs), 6, text)
-        errors = [abs(r["error"]) for r in runs]
-        self.assertTrue(all(e == e and e < 1.0 for e in errors), errors)
-        self.assertGreater(max(errors), 0.0)  # not the oracle's own auxiliary
-        self.assertTrue(all(0 < r["half_width"] < 10 for r in runs))
-        self.assertIn("all", text)
+    def test_the_golden_auxiliaries_give_finite_errors_and_intervals(self):
+        for aux in ("golden_packet_work", "golden_work"):
+            runs, text = self.design("--aux", aux)
+            self.assertEqual(len(runs), 6, text)
+            errors = [abs(r["error"]) for r in runs]
+            self.assertTrue(all(e == e and e < 1.0 for e in errors), errors)
+            self.assertGreater(max(errors), 0.0)  # not the oracle's own auxiliary
+            self.assertTrue(all(0 < r["half_width"] < 10 for r in runs))
+            self.assertIn("all", text)
 
     def test_bad_input_is_an_error(self):
         sampled = os.path.join(self.tmp.name, "sampled")

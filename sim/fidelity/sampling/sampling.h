@@ -12,8 +12,8 @@
 //
 // Design (planSample). Each block's auxiliary x is a per-tile measure its cost follows: in a
 // calibrated run the tlm model's occupancy share of its tiles in the whole frame (the phase
-// one's, which sees the DRAM and cache behaviour), else the golden model's work of its tiles
-// (traversal steps, leaves and tests of every ray of their pixels). The frame's head and tail (the blocks of its first and last packets_in_flight x
+// one's, which sees the DRAM and cache behaviour), else the golden model's lock-step packet
+// work of its tiles (GoldenImage::packet_work: each packet's steps, leaves and tests once). The frame's head and tail (the blocks of its first and last packets_in_flight x
 // pipelines tiles: those in flight while the chip's schedule settles, and while the pipelines
 // drain, whose shares the drain truncates) and every block too expensive for any stratum (x
 // above a stratum's share of the total) are measured with certainty, so the sampled run starts
@@ -124,9 +124,10 @@ struct SamplePlan {
     /// frame instead (positions then holds every tile).
     uint32_t drawn_rendered = 0;
     uint64_t seed = 1;
-    /// What the auxiliary x is: "golden_work" (the golden model's work of each tile) or
-    /// "tlm_share_cycles" (the tlm model's occupancy share of each tile in the whole frame).
-    std::string auxiliary = "golden_work";
+    /// What the auxiliary x is: "golden_packet_work" (the golden model's lock-step packet work
+    /// of each tile), "tlm_share_cycles" (the tlm model's occupancy share of each tile in the
+    /// whole frame), or "golden_work" (every ray's own work; studies).
+    std::string auxiliary = "golden_packet_work";
     std::vector<uint32_t> positions;     ///< walk positions rendered, ascending
     std::vector<SampleStratum> strata;   ///< the certainty stratum first
     std::vector<SampleBlock> measured;   ///< in walk order
@@ -137,7 +138,7 @@ struct SamplePlan {
 };
 
 /// Draw the plan for a frame whose tiles (by walk position) have auxiliary `tile_aux` (the
-/// golden model's work or the tlm model's shares; its size is the frame's tile count; the
+/// golden model's packet work or the tlm model's shares; its size is the frame's tile count; the
 /// caller names it in SamplePlan::auxiliary) on a chip of `pipelines`
 /// pipelines holding `in_flight` ray trees in all. Throws std::invalid_argument when the
 /// sample is larger than the frame.

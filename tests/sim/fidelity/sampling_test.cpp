@@ -486,7 +486,7 @@ TEST(SampledRun, CalibratedByTheTlmModel) {
     // The calibrated plan is drawn from the phase one's tiles' shares, the other from the
     // golden model's work.
     EXPECT_EQ(sm["auxiliary"], "tlm_share_cycles");
-    EXPECT_EQ(n["sampling"]["auxiliary"], "golden_work");
+    EXPECT_EQ(n["sampling"]["auxiliary"], "golden_packet_work");
 }
 
 // The calibration's phase one depends on the frame only: a run stores it (phase_one.json), a run
