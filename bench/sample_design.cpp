@@ -47,19 +47,15 @@ struct KnownFrame {
     SampleSpec blocks;             ///< chunk, warm-up and cool-down of the run
 };
 
+/// j's value at the dotted `path` ("tiles.share_cycles"); file `name` lacks it: an error.
 const nlohmann::json& key(const nlohmann::json& j, const std::string& path, const char* name) {
-    const nlohmann::json* at = &j;
-    size_t from = 0;
-    while (from <= path.size()) {
-        const size_t dot = std::min(path.find('.', from), path.size());
-        const std::string part = path.substr(from, dot - from);
-        if (!at->is_object() || !at->contains(part) || (*at)[part].is_null())
-            throw std::runtime_error(std::string(name) + ": no key '" + path +
-                                     "' (expected the stats.json of a run with --sample 1/1)");
-        at = &(*at)[part];
-        from = dot + 1;
-    }
-    return *at;
+    std::string pointer = "/" + path;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    const nlohmann::json::json_pointer at(pointer);
+    if (!j.contains(at) || j.at(at).is_null())
+        throw std::runtime_error(std::string(name) + ": no key '" + path +
+                                 "' (expected the stats.json of a run with --sample 1/1)");
+    return j.at(at);
 }
 
 KnownFrame loadFrame(const std::string& file) {

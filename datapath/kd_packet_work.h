@@ -29,6 +29,16 @@ struct KdPacketWork {
     RTSIM_FORCE_INLINE void countTests(uint32_t active, uint32_t n) {
         for (int g = 0; g < G; ++g) tests[g][(active >> (4 * g)) & 15u] += n;
     }
+    /// Add the packet's own work to `c`: each step, leaf and test once, however many lanes
+    /// took it (every count is made for each group, group 0's mask 0 included, so group 0's
+    /// counts over all masks are the packet's).
+    void addPacketTo(TraversalCounters& c) const {
+        for (unsigned m = 0; m < 16; ++m) {
+            c.traversal_steps += steps[0][m];
+            c.leaves_visited += leaves[0][m];
+            c.intersection_tests += tests[0][m];
+        }
+    }
     /// Add lane l's work to counters[l] for each lane l set in `lanes`.
     void addTo(TraversalCounters* counters, uint32_t lanes) const {
         for (int l = 0; l < 4 * G; ++l) {

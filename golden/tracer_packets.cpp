@@ -160,13 +160,7 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
                 break;
         }
         if (counters) work.addTo(counters, packet);
-        if (packet_work) {  // every step, leaf and test once: group 0 counts each, any mask
-            for (unsigned m = 0; m < 16; ++m) {
-                packet_work->traversal_steps += work.steps[0][m];
-                packet_work->leaves_visited += work.leaves[0][m];
-                packet_work->intersection_tests += work.tests[0][m];
-            }
-        }
+        if (packet_work) work.addPacketTo(*packet_work);
     }
 #endif
     for (int l = 0; l < kLanes; ++l) {

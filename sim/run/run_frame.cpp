@@ -58,20 +58,23 @@ struct Frame {
 };
 
 /// Draw `f`'s sample plan from the per-tile auxiliary `aux` (by walk position; `name` says
-/// which in stats.json), warm its caches functionally when asked, and point the shading units'
-/// walk at its tiles.
-void drawPlan(Frame& f, const RunRequest& r, std::vector<double> aux, const char* name) {
+/// which in stats.json) and point the shading units' walk at its tiles.
+void drawPlan(Frame& f, std::vector<double> aux, const char* name) {
     const ChipConfig& cfg = f.pf.cc.chip;
     const uint32_t in_flight = cfg.shading.packets_in_flight * cfg.pipelines;
     f.plan = planSample(aux, *f.spec, cfg.pipelines, in_flight);
     f.plan->auxiliary = name;
     f.design_aux = std::move(aux);
-    f.pf.frame.sample_positions.clear();
-    f.warming = {};
-    if (f.spec->warming > 0)
-        f.warming = functionalWarming(*f.plan, uint32_t(f.spec->warming), cfg, f.pf.setup.image,
-                                      f.pf.frame, f.pf.kinds, unsigned(r.model_threads));
     f.pf.frame.sample_positions = f.plan->positions;
+}
+
+/// The functional warming of `f`'s final plan, when asked (--sample-warming): once, after a
+/// calibrated run has drawn its plan again from the phase one.
+void warmPlan(Frame& f, const RunRequest& r) {
+    if (!f.plan || f.spec->warming <= 0) return;
+    f.warming = functionalWarming(*f.plan, uint32_t(f.spec->warming), f.pf.cc.chip,
+                                  f.pf.setup.image, f.pf.frame, f.pf.kinds,
+                                  unsigned(r.model_threads));
 }
 
 /// Prepare the frame, render the golden model in the chip's formats and plan the sample (from
@@ -109,7 +112,7 @@ void startFrame(Frame& f, const RunRequest& r) {
     if (spec) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
         f.tile_packet_work = tileWork(f.golden.packet_work, f.pixel_pos, f.frame_tiles);
-        drawPlan(f, r, f.tile_packet_work, "golden_packet_work");
+        drawPlan(f, f.tile_packet_work, "golden_packet_work");
     }
 }
 
@@ -317,11 +320,12 @@ RunResult runCycle(const RunRequest& r) {
     PhaseOne phase_one;
     if (calibrated) {
         phase_one = reuse ? *reuse : runPhaseOne(f, r.model_threads);
-        drawPlan(f, r, phase_one.tile_cycles, "tlm_share_cycles");
+        drawPlan(f, phase_one.tile_cycles, "tlm_share_cycles");
         // Drawn so, the sample may render more than half the frame: the whole frame then, exact
         // and uncalibrated (the phase one is not needed).
         calibrated = f.plan->positions.size() < f.plan->frame_tiles;
     }
+    warmPlan(f, r);
     trace_opts.warming = f.warming;
     // With more than one model thread the phase two runs on a thread of its own beside the
     // chip (one model thread: the command's time is the chip's plus the calibration's), else
@@ -432,6 +436,7 @@ RunResult runModel(const RunRequest& r) {
     const bool tlm = r.fidelity == "tlm";
     Frame f;
     startFrame(f, r);
+    warmPlan(f, r);
     const ChipConfig& cfg = f.pf.cc.chip;
     const std::vector<CacheKind>& kinds = f.pf.kinds;
     const FrameSetup& setup = f.pf.setup;

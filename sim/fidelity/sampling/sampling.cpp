@@ -362,33 +362,24 @@ struct Design {
         // when y is proportional to x (the expansion alone, b = 0, measured 5-10 % median
         // error there with y = x exactly). Either way the estimate is exact when y is an
         // affine (above) or proportional (below) function of x.
-        double b = 0.0;
+        double n_hat = 0, y_hat = 0, x_hat = 0;  // the drawn strata's expansions
+        for (size_t h = 1; h < H; ++h) {
+            if (n[h] > 0) n_hat += plan.strata[h].blocks;
+            y_hat += plan.strata[h].blocks * ybar[h];
+            x_hat += plan.strata[h].blocks * xbar[h];
+        }
+        double b = x_hat > 0 ? y_hat / x_hat : 0.0;
         if (dof >= kMinRegressionDof) {
-            double sw = 0, swx = 0, swy = 0;
-            for (size_t i = 0; i < y.size(); ++i) {
-                const uint32_t h = plan.measured[i].stratum;
-                if (h == 0) continue;
-                const double w = double(plan.strata[h].blocks) / n[h];
-                sw += w;
-                swx += w * x[i];
-                swy += w * y[i];
-            }
+            const double xm = x_hat / n_hat, ym = y_hat / n_hat;  // the weighted means
             double sxy = 0, sxx = 0;
             for (size_t i = 0; i < y.size(); ++i) {
                 const uint32_t h = plan.measured[i].stratum;
                 if (h == 0) continue;
                 const double w = double(plan.strata[h].blocks) / n[h];
-                sxy += w * (x[i] - swx / sw) * (y[i] - swy / sw);
-                sxx += w * (x[i] - swx / sw) * (x[i] - swx / sw);
+                sxy += w * (x[i] - xm) * (y[i] - ym);
+                sxx += w * (x[i] - xm) * (x[i] - xm);
             }
             b = sxx > 0 ? sxy / sxx : 0.0;
-        } else {
-            double y_hat = 0, x_hat = 0;
-            for (size_t h = 1; h < H; ++h) {
-                y_hat += plan.strata[h].blocks * ybar[h];
-                x_hat += plan.strata[h].blocks * xbar[h];
-            }
-            b = x_hat > 0 ? y_hat / x_hat : 0.0;
         }
         for (size_t h = 1; h < H; ++h)
             if (n[h] > 0)
