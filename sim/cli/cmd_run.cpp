@@ -44,7 +44,7 @@ struct RunArgs {
     uint64_t seed = 1;         ///< --seed
     uint32_t sample_chunk = 0;  ///< --sample-chunk (0: automatic)
     int32_t sample_warmup = -1;  ///< --sample-warmup (-1: automatic)
-    int32_t sample_warming = -1;  ///< --sample-warming (-1: not given, none)
+    std::string sample_warming;  ///< --sample-warming (empty: not given; all or a tile count)
     int32_t sample_cooldown = -1;  ///< --sample-cooldown (-1: automatic)
     std::string sample_calibrate = "auto";  ///< --sample-calibrate
     std::string sample_phase_one;  ///< --sample-phase-one FILE (sim/run/phase_one.h)
@@ -81,7 +81,8 @@ int runRun(const RunArgs& a) {
     r.golden_threads = a.golden_threads;
     r.model_threads = a.model_threads;
     r.fidelity = a.fidelity;
-    r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup, a.sample_warming,
+    r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup,
+                parseSampleWarming(a.sample_warming),
                 a.sample_cooldown, a.sample_calibrate, a.sample_phase_one};
     r.traces = traceOptions(a);
     const RunResult res = runFrame(r);
@@ -106,7 +107,7 @@ std::vector<std::string> childArguments(const RunArgs& a, const SceneArgs& scene
                        std::to_string(a.seed)});
     if (a.sample_chunk) v.insert(v.end(), {"--sample-chunk", std::to_string(a.sample_chunk)});
     if (a.sample_warmup >= 0) v.insert(v.end(), {"--sample-warmup", std::to_string(a.sample_warmup)});
-    if (a.sample_warming >= 0) v.insert(v.end(), {"--sample-warming", std::to_string(a.sample_warming)});
+    if (!a.sample_warming.empty()) v.insert(v.end(), {"--sample-warming", a.sample_warming});
     if (a.sample_cooldown >= 0) v.insert(v.end(), {"--sample-cooldown", std::to_string(a.sample_cooldown)});
     if (a.sample_calibrate != "auto") v.insert(v.end(), {"--sample-calibrate", a.sample_calibrate});
     if (!a.sample_phase_one.empty())
@@ -359,10 +360,10 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "block)")
         ->check(CLI::Range(0, 1 << 24));
     cmd->add_option("--sample-warming", a->sample_warming,
-                    "--sample: skipped tiles before each rendered segment whose reads warm the "
-                    "caches functionally, without time (default 0: none; README, \"Fidelity "
-                    "modes\", says what it was measured to do)")
-        ->check(CLI::Range(0, 1 << 24));
+                    "--sample: the skipped tiles before each rendered segment whose reads warm "
+                    "the caches functionally, without time: all (the whole gap since the "
+                    "segment before), a count, or 0 (none, the default; README, \"Fidelity "
+                    "modes\", says what each was measured to do)");
     cmd->add_option("--sample-calibrate", a->sample_calibrate,
                     "--sample: the model that calibrates the estimate (two-phase sampling): "
                     "tlm runs the tlm model on the whole frame (its tiles' shares draw the "

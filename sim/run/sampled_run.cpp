@@ -2,7 +2,9 @@
 #include "sim/run/sampled_run.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "shading_unit/tile_walk.h"
@@ -46,6 +48,18 @@ std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
         throw std::invalid_argument("--sample: " + std::to_string(spec.tiles) +
                                     " tiles asked, the frame has " + std::to_string(tiles));
     return spec;
+}
+
+int32_t parseSampleWarming(const std::string& text) {
+    if (text.empty()) return -1;
+    if (text == "all") return kWarmTheGap;
+    char* end = nullptr;
+    errno = 0;
+    const long n = std::strtol(text.c_str(), &end, 10);
+    if (end == text.c_str() || *end != '\0' || errno != 0 || n < 0 || n > (1L << 24))
+        throw std::invalid_argument("--sample-warming: expected all or a tile count in [0, " +
+                                    std::to_string(1 << 24) + "], got '" + text + "'");
+    return int32_t(n);
 }
 
 std::string sampleCalibration(const SampleArgs& a, const std::string& fidelity) {

@@ -23,11 +23,15 @@ struct SampleArgs {
     uint64_t seed = 1;           ///< --seed
     uint32_t chunk = 0;          ///< --sample-chunk (0: automatic)
     int32_t warmup = -1;         ///< --sample-warmup (-1: automatic)
-    int32_t warming = -1;        ///< --sample-warming (-1: not given, none)
+    int32_t warming = -1;        ///< --sample-warming (-1: not given, none; kWarmTheGap: all)
     int32_t cooldown = -1;       ///< --sample-cooldown (-1: automatic)
     std::string calibrate = "auto";  ///< --sample-calibrate: auto, tlm or none
     std::string phase_one;       ///< --sample-phase-one FILE: the calibration's stored phase one
 };
+
+/// `--sample-warming`'s value: "" (not given: -1), "all" (kWarmTheGap) or a tile count in
+/// [0, 2^24]; throws std::invalid_argument naming the expected forms.
+int32_t parseSampleWarming(const std::string& text);
 
 /// The model that calibrates a sampled run of mode `fidelity` (cycle or tlm): "tlm" or
 /// "none" (auto: tlm for the cycle mode, none for the tlm mode, which would calibrate itself);

@@ -21,8 +21,13 @@ CacheWarming functionalWarming(const SamplePlan& plan, uint32_t warm_tiles, cons
     for (uint32_t j = 0; j < plan.positions.size(); ++j) {
         const uint32_t t0 = plan.positions[j];
         if (j > 0 && plan.positions[j - 1] + 1 == t0) continue;
+        // Only the gap since the previous segment: the tiles before it already warmed the
+        // caches before that segment ran, and warming them again would put their lines above
+        // that segment's own.
+        const uint32_t gap_start = j > 0 ? plan.positions[j - 1] + 1 : 0;
+        const uint32_t from = t0 - std::min(warm_tiles, t0 - gap_start);
         std::vector<uint32_t> tiles;
-        for (uint32_t t = t0 >= warm_tiles ? t0 - warm_tiles : 0; t < t0; ++t)
+        for (uint32_t t = from; t < t0; ++t)
             if (!rendered[t]) tiles.push_back(t);
         if (tiles.empty()) continue;
         warm.insert(warm.end(), tiles.begin(), tiles.end());

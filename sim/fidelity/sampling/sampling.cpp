@@ -129,6 +129,7 @@ SamplePlan planSample(const std::vector<double>& tile_aux, const SampleSpec& spe
     p.chunk = std::min<uint32_t>(N, spec.chunk ? spec.chunk : defaultBlockTiles(pipelines, in_flight));
     p.warmup = spec.warmup >= 0 ? uint32_t(spec.warmup) : defaultWarmupTiles(p.chunk);
     p.cooldown = spec.cooldown >= 0 ? uint32_t(spec.cooldown) : defaultCooldownTiles(p.chunk);
+    p.warming = spec.warming > 0 ? uint32_t(spec.warming) : 0;
     const uint32_t L = p.chunk;
     const uint32_t blocks = (N + L - 1) / L;
     std::vector<double> x(blocks, 0.0);
@@ -671,6 +672,9 @@ nlohmann::json SampleEstimate::toJson(const SamplePlan& plan) const {
     j["block_tiles"] = plan.chunk;
     j["warmup_tiles"] = plan.warmup;
     j["cooldown_tiles"] = plan.cooldown;
+    // The functional warming: "all" (every skipped tile), a count, or 0 (none).
+    j["warming_tiles"] = plan.warming >= uint32_t(kWarmTheGap) ? nlohmann::json("all")
+                                                              : nlohmann::json(plan.warming);
     j["tail_tiles"] = plan.tail_tiles;
     j["head_tiles"] = plan.head_tiles;
     j["drawn_rendered_tiles"] = plan.drawn_rendered;

@@ -75,11 +75,14 @@ struct SampleSpec {
     int32_t cooldown = -1;  ///< C: tiles rendered after a measured block, unmeasured
                             ///< (-1: defaultCooldownTiles)
     /// Skipped tiles before each rendered segment whose reads warm the caches functionally
-    /// (sim/fidelity/sampling/functional_warming.h; 0 or -1: none, the default: measured to
-    /// hurt, see README "Fidelity modes").
+    /// (sim/fidelity/sampling/functional_warming.h; kWarmTheGap: every one since the segment
+    /// before; 0 or -1: none, the default: measured in README "Fidelity modes").
     int32_t warming = -1;
     bool enabled() const { return fraction > 0.0 || tiles > 0; }
 };
+
+/// SampleSpec::warming: every skipped tile of the gap before a segment.
+constexpr int32_t kWarmTheGap = 1 << 24;
 
 /// "1/16", "0.0625" (a fraction in (0, 1]) or "256" (a tile count >= 1); throws
 /// std::invalid_argument naming the expected forms.
@@ -118,6 +121,8 @@ struct SamplePlan {
     uint32_t chunk = 0;        ///< L
     uint32_t warmup = 0;       ///< W
     uint32_t cooldown = 0;     ///< C
+    /// The functional warming's skipped tiles before each segment (SampleSpec::warming; 0: none)
+    uint32_t warming = 0;
     uint32_t tail_tiles = 0;   ///< the frame's last tiles, always measured (the drain's)
     uint32_t head_tiles = 0;   ///< the frame's first tiles, always measured (the start's)
     /// Tiles the drawn sample would render; more than half the frame and the plan is the whole

@@ -587,9 +587,18 @@ TEST(SampledRun, FunctionalWarmingWarmsTheCachesNotTheImage) {
     for (const std::string mode : {"", " --fidelity tlm"}) {
         const std::string base = "--sample 1/4 --seed 3 --sample-warmup 0" + mode;
         const std::string size = "--width 128 --height 96";
-        const nlohmann::json cold = runCornell("sampled_cold", base, 0, size);
+        const nlohmann::json cold = runCornell("sampled_cold", base + " --sample-warming 0", 0, size);
         const nlohmann::json warm = runCornell("sampled_warm", base + " --sample-warming 32", 0, size);
         ASSERT_TRUE(cold.is_object() && warm.is_object());
+        EXPECT_EQ(cold["sampling"]["warming_tiles"], 0);
+        EXPECT_EQ(warm["sampling"]["warming_tiles"], 32);
+        // "all": every skipped tile of each gap; not given: none.
+        const nlohmann::json all = runCornell("sampled_all", base + " --sample-warming all", 0, size);
+        const nlohmann::json dflt = runCornell("sampled_default", base, 0, size);
+        ASSERT_TRUE(all.is_object() && dflt.is_object());
+        EXPECT_EQ(all["sampling"]["warming_tiles"], "all");
+        EXPECT_EQ(dflt["sampling"]["warming_tiles"], 0);
+        EXPECT_EQ(dflt["sampling"]["estimates"], cold["sampling"]["estimates"]) << mode;
         if (mode.empty()) {
             EXPECT_TRUE(warm["comparison"]["bit_exact"].get<bool>());
         }
@@ -641,7 +650,9 @@ TEST(SampledRun, BadSampleArgumentsAreErrors) {
     for (const char* bad : {"--sample 0", "--sample 3/2", "--sample-chunk 4",
                             "--sample 100000", "--sample-calibrate tlm",
                             "--sample 1/4 --sample-calibrate tlm --fidelity tlm",
-                            "--sample 1/4 --sample-calibrate golden"}) {
+                            "--sample 1/4 --sample-calibrate golden",
+                            "--sample 1/4 --sample-warming some", "--sample 1/4 --sample-warming -3",
+                            "--sample 1/4 --sample-warming 4x", "--sample-warming all"}) {
         const std::string out = test::makeTempDir("sampled_bad");
         const test::RunResult r = test::runRtsim(
             std::string("run cornell --width 16 --height 16 ") + bad + " --out " + out);
