@@ -56,9 +56,9 @@ int32_t parseSampleWarming(const std::string& text) {
     char* end = nullptr;
     errno = 0;
     const long n = std::strtol(text.c_str(), &end, 10);
-    if (end == text.c_str() || *end != '\0' || errno != 0 || n < 0 || n > (1L << 24))
+    if (end == text.c_str() || *end != '\0' || errno != 0 || n < 0 || n >= kWarmTheGap)
         throw std::invalid_argument("--sample-warming: expected all or a tile count in [0, " +
-                                    std::to_string(1 << 24) + "], got '" + text + "'");
+                                    std::to_string(kWarmTheGap - 1) + "], got '" + text + "'");
     return int32_t(n);
 }
 

@@ -30,7 +30,7 @@ struct SampleArgs {
 };
 
 /// `--sample-warming`'s value: "" (not given: -1), "all" (kWarmTheGap) or a tile count in
-/// [0, 2^24]; throws std::invalid_argument naming the expected forms.
+/// [0, kWarmTheGap); throws std::invalid_argument naming the expected forms.
 int32_t parseSampleWarming(const std::string& text);
 
 /// The model that calibrates a sampled run of mode `fidelity` (cycle or tlm): "tlm" or

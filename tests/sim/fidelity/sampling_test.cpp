@@ -652,7 +652,8 @@ TEST(SampledRun, BadSampleArgumentsAreErrors) {
                             "--sample 1/4 --sample-calibrate tlm --fidelity tlm",
                             "--sample 1/4 --sample-calibrate golden",
                             "--sample 1/4 --sample-warming some", "--sample 1/4 --sample-warming -3",
-                            "--sample 1/4 --sample-warming 4x", "--sample-warming all"}) {
+                            "--sample 1/4 --sample-warming 4x", "--sample 1/4 --sample-warming 16777216",
+                            "--sample-warming all"}) {
         const std::string out = test::makeTempDir("sampled_bad");
         const test::RunResult r = test::runRtsim(
             std::string("run cornell --width 16 --height 16 ") + bad + " --out " + out);
