@@ -82,7 +82,9 @@ int runRun(const RunArgs& a) {
     r.model_threads = a.model_threads;
     r.fidelity = a.fidelity;
     r.sample = {a.sample, a.seed, a.sample_chunk, a.sample_warmup,
-                parseSampleWarming(a.sample_warming),
+                a.sample_warming.empty()  ? -1
+                : a.sample_warming == "all" ? kWarmTheGap
+                                            : std::stoi(a.sample_warming),  // checked below
                 a.sample_cooldown, a.sample_calibrate, a.sample_phase_one};
     r.traces = traceOptions(a);
     const RunResult res = runFrame(r);
@@ -363,7 +365,8 @@ void registerRunCommand(CLI::App& app, int& exit_status) {
                     "--sample: the skipped tiles before each rendered segment whose reads warm "
                     "the caches functionally, without time: all (the whole gap since the "
                     "segment before), a count, or 0 (none, the default; README, \"Fidelity "
-                    "modes\", says what each was measured to do)");
+                    "modes\", says what each was measured to do)")
+        ->check(CLI::IsMember({"all"}) | CLI::Range(0, kWarmTheGap - 1));
     cmd->add_option("--sample-calibrate", a->sample_calibrate,
                     "--sample: the model that calibrates the estimate (two-phase sampling): "
                     "tlm runs the tlm model on the whole frame (its tiles' shares draw the "

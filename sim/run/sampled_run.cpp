@@ -2,9 +2,7 @@
 #include "sim/run/sampled_run.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 
 #include "shading_unit/tile_walk.h"
@@ -48,18 +46,6 @@ std::optional<SampleSpec> sampleSpec(const SampleArgs& a, uint32_t tiles) {
         throw std::invalid_argument("--sample: " + std::to_string(spec.tiles) +
                                     " tiles asked, the frame has " + std::to_string(tiles));
     return spec;
-}
-
-int32_t parseSampleWarming(const std::string& text) {
-    if (text.empty()) return -1;
-    if (text == "all") return kWarmTheGap;
-    char* end = nullptr;
-    errno = 0;
-    const long n = std::strtol(text.c_str(), &end, 10);
-    if (end == text.c_str() || *end != '\0' || errno != 0 || n < 0 || n >= kWarmTheGap)
-        throw std::invalid_argument("--sample-warming: expected all or a tile count in [0, " +
-                                    std::to_string(kWarmTheGap - 1) + "], got '" + text + "'");
-    return int32_t(n);
 }
 
 std::string sampleCalibration(const SampleArgs& a, const std::string& fidelity) {

@@ -29,10 +29,6 @@ struct SampleArgs {
     std::string phase_one;       ///< --sample-phase-one FILE: the calibration's stored phase one
 };
 
-/// `--sample-warming`'s value: "" (not given: -1), "all" (kWarmTheGap) or a tile count in
-/// [0, kWarmTheGap); throws std::invalid_argument naming the expected forms.
-int32_t parseSampleWarming(const std::string& text);
-
 /// The model that calibrates a sampled run of mode `fidelity` (cycle or tlm): "tlm" or
 /// "none" (auto: tlm for the cycle mode, none for the tlm mode, which would calibrate itself);
 /// throws std::invalid_argument on another value, or tlm for the tlm mode.
