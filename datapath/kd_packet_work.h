@@ -5,11 +5,28 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "datapath/ray.h"
 #include "datapath/traversal_counters.h"
 
 namespace rtsim {
+
+/// One node a packet traversal visited (KdPacketWork::visits): which lanes took it, and at a
+/// leaf how many triangles the packet tested there. A record of the walk from which the
+/// lock-step work of a wider packet of the same rays follows (golden/packet_footprint.h): such
+/// a packet visits a node when any of its rays does.
+struct KdNodeVisit {
+    /// The node's index; kAloneWork: not a node but the work of a ray whose walk has no such
+    /// record (the two-level form, emulated formats), `tests` of it (TraversalCounters::work),
+    /// which no wider packet shares.
+    uint32_t node = 0;
+    uint32_t lanes = 0;  ///< the lanes that visited it
+    uint32_t tests = 0;  ///< at a leaf: the triangles tested (0 at an inner node)
+    bool leaf = false;   ///< a leaf (else an inner node: one traversal step)
+};
+/// KdNodeVisit::node of a record of a ray's work without its walk.
+inline constexpr uint32_t kAloneWork = 0xffffffffu;
 
 /// The work of a packet traversal of G groups of four lanes, counted per group and per set of
 /// active lanes in the group (index: the group's 4-bit mask), so the hot loop increments one
@@ -20,6 +37,9 @@ struct KdPacketWork {
     uint32_t steps[G][16] = {};
     uint32_t leaves[G][16] = {};
     uint32_t tests[G][16] = {};
+    /// When not null (and the work counted), each node the packet visits is appended, in the
+    /// order visited.
+    std::vector<KdNodeVisit>* visits = nullptr;
 
     /// Count one step (leaf, test) of the lanes `active` in `counts`.
     static RTSIM_FORCE_INLINE void count(uint32_t (&counts)[G][16], uint32_t active) {

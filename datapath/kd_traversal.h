@@ -27,6 +27,7 @@
 
 #include "datapath/aabb.h"
 #include "datapath/kd_node.h"
+#include "datapath/kd_packet_work.h"
 #include "datapath/ray.h"
 #include "datapath/ray_box.h"
 #include "datapath/traversal_counters.h"
@@ -159,11 +160,13 @@ RTSIM_FORCE_INLINE bool workBudgetSpent(const PreparedRay& r, TraversalCounters&
 /// the overload for it. The loop itself does no arithmetic on t but the early-termination
 /// comparison, so both datapaths share it. A PreparedRay with a work budget (HasWorkBudget)
 /// stops the ray, with the best hit found so far and c.capped_rays incremented, before the
-/// step or test that would exceed it; `c` must then count this ray's work only.
-template <bool kAnyHit, class PreparedRay, class Scalar, class IntersectTri>
+/// step or test that would exceed it; `c` must then count this ray's work only. kLog: append
+/// each node visited to *visits (KdNodeVisit, lane 0; at a leaf the triangles tested).
+template <bool kAnyHit, bool kLog = false, class PreparedRay, class Scalar, class IntersectTri>
 void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const PreparedRay& r,
                         Scalar tnear, Scalar tfar, const Ray& ray, Hit& hit,
-                        IntersectTri& intersect_tri, TraversalCounters& c) {
+                        IntersectTri& intersect_tri, TraversalCounters& c,
+                        [[maybe_unused]] std::vector<KdNodeVisit>* visits = nullptr) {
     // One spare entry: the descent below writes the deferred child before it knows whether
     // to keep it, and checks the depth after.
     KdStackEntryT<Scalar> stack[kKdStackSize + 1];
@@ -175,6 +178,7 @@ void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const Prep
         while (!node.isLeaf()) {
             if (workBudgetSpent(r, c)) return;
             ++c.traversal_steps;
+            if constexpr (kLog) visits->push_back({index, 1u, 0u, false});
             const KdStepT<Scalar> s = kdTraversalStep(r, node, tnear, tfar);
             // Bitwise, not short-circuit, tests of the visit flags: they are data-dependent,
             // and one predictable branch is cheaper than two unpredictable ones.
@@ -199,8 +203,12 @@ void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const Prep
             for (uint32_t i = 0; i < count; ++i) {
                 if (workBudgetSpent(r, c)) return;
                 ++c.intersection_tests;
-                if (intersect_tri(tri_ids[first + i], ray, hit) && kAnyHit) return;
+                if (intersect_tri(tri_ids[first + i], ray, hit) && kAnyHit) {
+                    if constexpr (kLog) visits->push_back({index, 1u, i + 1, true});
+                    return;
+                }
             }
+            if constexpr (kLog) visits->push_back({index, 1u, count, true});
         }
         // Next deferred cell that can still hold a closer hit. A cell starting (with slack)
         // beyond the best hit is dropped. The stack is not sorted by distance in general:
@@ -218,15 +226,17 @@ void traverseKdTreeLoop(const KdNode* nodes, const uint32_t* tri_ids, const Prep
     }
 }
 
-/// The traversal proper; `ray` must be traceable (the callers check).
-template <bool kAnyHit, class IntersectTri>
+/// The traversal proper; `ray` must be traceable (the callers check). kLog: as for
+/// traverseKdTreeLoop.
+template <bool kAnyHit, bool kLog = false, class IntersectTri>
 void traverseKdTreeImpl(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
                         const Ray& ray, Hit& hit, IntersectTri& intersect_tri,
-                        TraversalCounters& c) {
+                        TraversalCounters& c, std::vector<KdNodeVisit>* visits = nullptr) {
     const TraversalRay r = makeTraversalRay(ray, bounds);
     float tnear, tfar;
     if (!clipRayToBox(r, bounds, tnear, tfar)) return;
-    traverseKdTreeLoop<kAnyHit>(nodes, tri_ids, r, tnear, tfar, ray, hit, intersect_tri, c);
+    traverseKdTreeLoop<kAnyHit, kLog>(nodes, tri_ids, r, tnear, tfar, ray, hit, intersect_tri, c,
+                                      visits);
 }
 
 }  // namespace detail
@@ -246,13 +256,16 @@ void traverseKdTree(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bo
 }
 
 /// traverseKdTree for a caller that has already checked isTraceable(ray) (the golden tracer
-/// checks it once per ray before preparing the ray's constants); identical otherwise.
-template <bool kAnyHit, class IntersectTri>
+/// checks it once per ray before preparing the ray's constants); identical otherwise. kLog:
+/// each node the ray visits is appended to *visits (KdNodeVisit, lane 0).
+template <bool kAnyHit, bool kLog = false, class IntersectTri>
 void traverseKdTreeTraceable(const KdNode* nodes, const uint32_t* tri_ids, const Aabb& bounds,
                              const Ray& ray, Hit& hit, IntersectTri&& intersect_tri,
-                             TraversalCounters* counters) {
+                             TraversalCounters* counters,
+                             std::vector<KdNodeVisit>* visits = nullptr) {
     TraversalCounters c;
-    detail::traverseKdTreeImpl<kAnyHit>(nodes, tri_ids, bounds, ray, hit, intersect_tri, c);
+    detail::traverseKdTreeImpl<kAnyHit, kLog>(nodes, tri_ids, bounds, ray, hit, intersect_tri, c,
+                                              visits);
     if (counters) *counters += c;
 }
 

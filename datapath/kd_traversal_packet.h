@@ -132,8 +132,9 @@ struct SseLanes {
 /// whose hit it replaced (the closerHit rule and the ray's [tmin, tmax] are its business, as
 /// for traverseKdTree). hits[l] comes in as lane l's best hit so far. kAnyHit: a lane stops
 /// at its first hit. kCount: count the lanes' work into `work` (else it is left alone: a
-/// caller that wants no counters pays nothing for them).
-template <bool kAnyHit, bool kCount, class L, class IntersectLanes>
+/// caller that wants no counters pays nothing for them). kLog (with kCount): also append each
+/// node visited to *work.visits (KdNodeVisit).
+template <bool kAnyHit, bool kCount, bool kLog, class L, class IntersectLanes>
 void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
                           const KdLaneRays<L::kLanes>& r, const float* hit_margin,
                           uint32_t lanes, const float* tnear0, const float* tfar0, Hit* hits,
@@ -161,6 +162,7 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
         bool descended = true;
         while (!node.isLeaf()) {
             if constexpr (kCount) KdPacketWork<G>::count(work.steps, active);
+            if constexpr (kLog) work.visits->push_back({index, active, 0, false});
             const int a = node.axis();
             const uint32_t left_child = node.leftChild();
             const uint32_t right_first = (right_first_axes >> a) & 1u;
@@ -223,17 +225,22 @@ void traverseKdTreePacket(const KdNode* nodes, const uint32_t* tri_ids,
             if constexpr (kCount) KdPacketWork<G>::count(work.leaves, active);
             const uint32_t count = node.triangleCount();
             const uint32_t first = node.firstTriangle();
+            [[maybe_unused]] const uint32_t entered = active;
+            [[maybe_unused]] uint32_t tested = count;
             if constexpr (kAnyHit) {
-                for (uint32_t i = 0; i < count && active; ++i) {
+                uint32_t i = 0;
+                for (; i < count && active; ++i) {
                     if constexpr (kCount) KdPacketWork<G>::count(work.tests, active);
                     const uint32_t hit_lanes = intersect(tri_ids[first + i], active, hits);
                     finished |= hit_lanes;
                     active &= ~hit_lanes;
                 }
+                tested = i;
             } else {
                 if constexpr (kCount) work.countTests(active, count);
                 for (uint32_t i = 0; i < count; ++i) intersect(tri_ids[first + i], active, hits);
             }
+            if constexpr (kLog) work.visits->push_back({index, entered, tested, true});
         }
         // The next deferred cell that still has lanes.
         for (;;) {

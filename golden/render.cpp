@@ -16,12 +16,16 @@
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
 #include <thread>
 
 #include "datapath/ray_offset.h"
 #include "datapath/secondary_rays.h"
 #include "datapath/shading.h"
 #include "datapath/texture_sample.h"
+#include "golden/packet_footprint.h"
 #include "golden/tracer.h"
 #include "scene/shading_lights.h"
 
@@ -66,6 +70,13 @@ struct ThreadTally {
     RayCounts rays;
     TraceCounters counters;
     KindTimer primary, shadow, reflection, refraction;
+    /// GoldenOptions::chip_packet_side: the chip packets' work of the thread's tile
+    std::optional<PacketFootprint> footprint;
+    std::vector<KdNodeVisit> visits;  ///< scratch of the packet queries' node visits
+    /// With the footprint: the pixel whose ray tree is being traced, and the path through it
+    /// of the ray being traced (PacketFootprint::childPath).
+    int pixel_x = 0, pixel_y = 0;
+    uint64_t path = PacketFootprint::kPrimaryPath;
 
     RayTimes seconds() const {
         RayTimes t;
@@ -131,6 +142,27 @@ glm::vec3 diffuseAlbedo(const FrameContext& ctx, const Material& m, const Triang
 
 glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayKind kind,
                         ThreadTally& tally);
+
+/// A ray of the tree traced alone (a secondary ray, or a shadow ray of one, towards light
+/// `light` - 1), its work added to tally.counters; kAnyHit: whether it is occluded (the hit's
+/// validity). With the thread's footprint, its node visits go to the footprint as the pixel's
+/// rays of tally.path and `light`.
+template <bool kAnyHit>
+Hit traceOne(const FrameContext& ctx, const Ray& ray, uint32_t light, ThreadTally& tally) {
+    std::vector<KdNodeVisit>* visits = nullptr;
+    if (tally.footprint) {
+        tally.visits.clear();
+        visits = &tally.visits;
+    }
+    Hit hit;
+    if constexpr (kAnyHit) {
+        if (ctx.tracer.occluded(ray, &tally.counters, visits)) hit.prim = 0;  // valid: occluded
+    } else {
+        hit = ctx.tracer.intersect(ray, &tally.counters, visits);
+    }
+    if (visits) tally.footprint->add(tally.path, light, tally.pixel_x, tally.pixel_y, *visits);
+    return hit;
+}
 
 /// What the shading of a hit reads of the surface: the material, the facing geometric normal,
 /// the point, the shading normal and the albedo there.
@@ -205,12 +237,18 @@ glm::vec3 finishRadiance(const FrameContext& ctx, const Surface& s, const glm::v
     if (can_spawn && ctx.effects.reflection && mat.reflectivity > 0.0f) {
         const Ray r = reflectionRay(s.p, s.d, s.ns, s.ng_f, ctx.test_format);
         ++tally.rays.reflection;
+        const uint64_t parent = tally.path;
+        tally.path = PacketFootprint::childPath(parent, 1);
         reflected = traceRadiance(ctx, r, depth + 1, RayKind::Reflection, tally);
+        tally.path = parent;
     }
     if (can_spawn && ctx.effects.refraction && mat.transmission > 0.0f) {
         const Ray r = refractionRay(s.p, s.d, s.ns, s.ng_f, s.entering, mat.ior, ctx.test_format);
         ++tally.rays.refraction;
+        const uint64_t parent = tally.path;
+        tally.path = PacketFootprint::childPath(parent, 2);
         refracted = traceRadiance(ctx, r, depth + 1, RayKind::Refraction, tally);
+        tally.path = parent;
     }
     return combineRadiance(mat.emission, direct, mat.reflectivity, mat.transmission, reflected,
                            refracted);
@@ -227,13 +265,15 @@ glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int 
         direct = headLightRadiance(s.ns, s.d, s.albedo, s.mat->specular, s.mat->shininess);
     } else {
         const glm::vec3 shadow_org = offsetRayOrigin(s.p, s.ng_f, ctx.test_format);
-        for (const ShadingLight& light : ctx.lights) {
-            const LightTerm t = lightTerm(s, light, shadow_org);
+        for (size_t light_index = 0; light_index < ctx.lights.size(); ++light_index) {
+            const LightTerm t = lightTerm(s, ctx.lights[light_index], shadow_org);
             if (!t.reaches) continue;
             if (ctx.effects.shadows) {
                 ++tally.rays.shadow;
-                if (timed(tally.shadow,
-                          [&] { return ctx.tracer.occluded(t.shadow, &tally.counters); }))
+                if (timed(tally.shadow, [&] {
+                        return traceOne<true>(ctx, t.shadow, 1 + uint32_t(light_index), tally)
+                            .valid();
+                    }))
                     continue;
             }
             direct += t.value;
@@ -245,6 +285,26 @@ glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int 
 /// Lanes of the golden tracer's packet queries (a tile's primary rays go in blocks of this many).
 constexpr int kLanes = GoldenTracer::kPacketLanes;
 
+/// Where a packet query's node visits go (GoldenOptions::chip_packet_side): the thread's
+/// footprint of the chip's packets, for the golden packet at pixel (qx, qy); inert when
+/// `footprint` is null.
+struct FootprintSink {
+    PacketFootprint* footprint = nullptr;
+    std::vector<KdNodeVisit>* visits = nullptr;  ///< the thread's scratch
+    int qx = 0, qy = 0;
+    /// The vector for the next query's visits (null when inert).
+    std::vector<KdNodeVisit>* begin() const {
+        if (!footprint) return nullptr;
+        visits->clear();
+        return visits;
+    }
+    /// The query's visits, of the primary rays (light 0) or their shadow rays towards light
+    /// `light` - 1 (PacketFootprint::add), to the footprint.
+    void end(uint32_t light) const {
+        if (footprint) footprint->add(PacketFootprint::kPrimaryPath, light, qx, qy, *visits);
+    }
+};
+
 /// shadeHit of the primary rays of a packet (the lanes `lanes`, with hits `hits`), written to
 /// rgb[l]: each pixel's shadow rays towards one light go as one packet query
 /// (occludedPacket), so a lane's shading and its counts are shadeHit's. Lane l's primary and
@@ -254,7 +314,8 @@ constexpr int kLanes = GoldenTracer::kPacketLanes;
 /// lock-step work (GoldenTracer::occludedPacket's packet_work, split evenly among its lanes).
 void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hits,
                         uint32_t lanes, ThreadTally& tally, TraceCounters* lane_work,
-                        uint64_t* secondary_work, double* packet_share, glm::vec3* rgb) {
+                        uint64_t* secondary_work, double* packet_share,
+                        const FootprintSink& footprint, glm::vec3* rgb) {
     Surface surf[kLanes];
     glm::vec3 direct[kLanes];
     glm::vec3 shadow_org[kLanes];
@@ -275,7 +336,8 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
             shadow_org[l] = offsetRayOrigin(surf[l].p, surf[l].ng_f, ctx.test_format);
     }
     if (!ctx.effects.head_light) {
-        for (const ShadingLight& light : ctx.lights) {
+        for (size_t light_index = 0; light_index < ctx.lights.size(); ++light_index) {
+            const ShadingLight& light = ctx.lights[light_index];
             LightTerm t[kLanes];
             uint32_t reach = 0;
             for (int l = 0; l < kLanes; ++l)
@@ -289,10 +351,12 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
                 TraceCounters work[kLanes], packet_work;
                 for (int l = 0; l < kLanes; ++l)
                     if (reach >> l & 1u) shadow[l] = t[l].shadow;
+                std::vector<KdNodeVisit>* visits = footprint.begin();
                 timedPacket(tally.rays.shadow, tally.shadow, reach, [&] {
                     ctx.tracer.occludedPacket(shadow, reach, occluded, work,
-                                              packet_share ? &packet_work : nullptr);
+                                              packet_share ? &packet_work : nullptr, visits);
                 });
+                footprint.end(1 + uint32_t(light_index));
                 if (packet_share) {
                     const double share = double(packet_work.work()) / __builtin_popcount(reach);
                     for (int l = 0; l < kLanes; ++l)
@@ -311,6 +375,11 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
     for (int l = 0; l < kLanes; ++l) {
         if (!(shaded >> l & 1u)) continue;
         const uint64_t before = tally.counters.work();
+        if (footprint.footprint) {
+            tally.pixel_x = footprint.qx + l % GoldenTracer::kPacketWidth;
+            tally.pixel_y = footprint.qy + l / GoldenTracer::kPacketWidth;
+            tally.path = PacketFootprint::kPrimaryPath;
+        }
         rgb[l] = finishRadiance(ctx, surf[l], direct[l], 1, tally);
         secondary_work[l] += tally.counters.work() - before;
     }
@@ -320,7 +389,7 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
 glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayKind kind,
                         ThreadTally& tally) {
     KindTimer& kind_timer = kind == RayKind::Reflection ? tally.reflection : tally.refraction;
-    const Hit hit = timed(kind_timer, [&] { return ctx.tracer.intersect(ray, &tally.counters); });
+    const Hit hit = timed(kind_timer, [&] { return traceOne<false>(ctx, ray, 0, tally); });
     return shadeHit(ctx, ray, hit, depth, tally);
 }
 
@@ -346,6 +415,7 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
     if (options.work) {
         img.work.assign(pixels, 0);
         img.packet_work.assign(pixels, 0.0f);
+        if (options.chip_packet_side > 0) img.chip_packet_work.assign(pixels, 0.0f);
     }
     const CameraBasis basis = makeCameraBasis(camera);
     const int tile = std::max(1, options.tile_size);
@@ -367,9 +437,21 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
     // alone), and so do the block's shadow rays towards each light (shadePrimaryPacket);
     // reflection and refraction rays, and their shadow rays, are traced one by one.
     constexpr int kPw = GoldenTracer::kPacketWidth, kPh = GoldenTracer::kPacketHeight;
+    const bool footprints = options.work && options.chip_packet_side > 0;
+    if (footprints && tile % options.chip_packet_side != 0)
+        throw std::invalid_argument("golden: chip packets of side " +
+                                    std::to_string(options.chip_packet_side) +
+                                    " do not divide tiles of " + std::to_string(tile));
     auto renderTile = [&](int t, ThreadTally& tally) {
         const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
         const int x1 = std::min(img.width, x0 + tile), y1 = std::min(img.height, y0 + tile);
+        FootprintSink sink;
+        if (footprints) {
+            if (!tally.footprint) tally.footprint.emplace(options.chip_packet_side, options.chip_test_lanes);
+            tally.footprint->beginTile(x0, y0, x1, y1);
+            sink.footprint = &*tally.footprint;
+            sink.visits = &tally.visits;
+        }
         for (int qy = y0; qy < y1; qy += kPh)
             for (int qx = x0; qx < x1; qx += kPw) {
                 Ray rays[kLanes];
@@ -385,15 +467,19 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
                     lanes |= 1u << l;
                 }
                 TraceCounters packet_work;
+                sink.qx = qx;
+                sink.qy = qy;
+                std::vector<KdNodeVisit>* visits = sink.begin();
                 timedPacket(tally.rays.primary, tally.primary, lanes, [&] {
                     ctx.tracer.intersectPacket(rays, lanes, hits, lane_work,
-                                               options.work ? &packet_work : nullptr);
+                                               options.work ? &packet_work : nullptr, visits);
                 });
+                sink.end(0);
                 glm::vec3 rgb[kLanes];
                 uint64_t secondary_work[kLanes] = {};
                 double packet_share[kLanes] = {};
                 shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work,
-                                   options.work ? packet_share : nullptr, rgb);
+                                   options.work ? packet_share : nullptr, sink, rgb);
                 const double primary_share =
                     lanes ? double(packet_work.work()) / __builtin_popcount(lanes) : 0.0;
                 for (int l = 0; l < kLanes; ++l) {
@@ -416,6 +502,7 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
                     }
                 }
             }
+        if (footprints) tally.footprint->endTile(img.chip_packet_work.data(), img.width);
     };
 
     auto worker = [&](int w) {

@@ -56,11 +56,11 @@ Hit GoldenTracer::intersectBruteForce(const Ray& ray) const {
 namespace {
 
 /// Trace through the tree with the tracer's records and the test kKind; kAnyHit stops at the
-/// first hit.
-template <bool kAnyHit, TriangleTestKind kKind>
+/// first hit; kLog appends the nodes visited to *visits.
+template <bool kAnyHit, bool kLog, TriangleTestKind kKind>
 Hit traceTreeWith(const KdTree& tree, const std::vector<TriangleRecord>& vertex_records,
                   const std::vector<UnitTriangleRecord>& unit_records, const Ray& ray,
-                  TraceCounters* counters) {
+                  TraceCounters* counters, std::vector<KdNodeVisit>* visits) {
     Hit hit;
     if (tree.nodes.empty() || !isTraceable(ray)) return hit;
     const PreparedRay pr = prepareRay(ray);
@@ -71,37 +71,62 @@ Hit traceTreeWith(const KdTree& tree, const std::vector<TriangleRecord>& vertex_
                                             id, h);
     };
     // isTraceable was checked above: the traversal does not check it again.
-    traverseKdTreeTraceable<kAnyHit>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds, ray, hit,
-                                     intersect_tri, counters);
+    traverseKdTreeTraceable<kAnyHit, kLog>(tree.nodes.data(), tree.tri_ids.data(), tree.bounds,
+                                           ray, hit, intersect_tri, counters, visits);
     return hit;
 }
 
 /// traceTreeWith with the test chosen once per ray, outside the traversal loop.
-template <bool kAnyHit>
+template <bool kAnyHit, bool kLog = false>
 Hit traceTree(const KdTree& tree, TriangleTestKind test,
               const std::vector<TriangleRecord>& vertex_records,
               const std::vector<UnitTriangleRecord>& unit_records, const Ray& ray,
-              TraceCounters* counters) {
+              TraceCounters* counters, std::vector<KdNodeVisit>* visits = nullptr) {
     switch (test) {
         case TriangleTestKind::Watertight:
-            return traceTreeWith<kAnyHit, TriangleTestKind::Watertight>(
-                tree, vertex_records, unit_records, ray, counters);
+            return traceTreeWith<kAnyHit, kLog, TriangleTestKind::Watertight>(
+                tree, vertex_records, unit_records, ray, counters, visits);
         case TriangleTestKind::MollerTrumbore:
-            return traceTreeWith<kAnyHit, TriangleTestKind::MollerTrumbore>(
-                tree, vertex_records, unit_records, ray, counters);
+            return traceTreeWith<kAnyHit, kLog, TriangleTestKind::MollerTrumbore>(
+                tree, vertex_records, unit_records, ray, counters, visits);
         case TriangleTestKind::UnitTriangle:
-            return traceTreeWith<kAnyHit, TriangleTestKind::UnitTriangle>(
-                tree, vertex_records, unit_records, ray, counters);
+            return traceTreeWith<kAnyHit, kLog, TriangleTestKind::UnitTriangle>(
+                tree, vertex_records, unit_records, ray, counters, visits);
     }
     return Hit{};
 }
 
+/// The query `trace(counters)` of a ray whose walk leaves no record of its nodes (the two-level
+/// form, emulated formats): its work added to `counters` and, unshared, to `visits` as one
+/// kAloneWork record.
+template <class Trace>
+auto withoutWalkRecord(TraceCounters* counters, std::vector<KdNodeVisit>& visits, Trace&& trace) {
+    TraceCounters own;
+    const auto result = trace(&own);
+    if (counters) *counters += own;
+    visits.push_back({kAloneWork, 1u, uint32_t(own.work()), false});
+    return result;
+}
+
 }  // namespace
 
-Hit GoldenTracer::intersect(const Ray& ray, TraceCounters* counters) const {
-    if (instanced_) return traceInstanced<false>(ray, counters);
-    if (formats_) return traceInFormats(ray, false, counters);
-    return traceTree<false>(tree_, test_, vertex_records_, unit_records_, ray, counters);
+template <bool kAnyHit>
+Hit GoldenTracer::traceRay(const Ray& ray, TraceCounters* counters,
+                           std::vector<KdNodeVisit>* visits) const {
+    if (visits && (instanced_ || formats_))
+        return withoutWalkRecord(counters, *visits,
+                                 [&](TraceCounters* c) { return traceRay<kAnyHit>(ray, c, nullptr); });
+    if (visits)
+        return traceTree<kAnyHit, true>(tree_, test_, vertex_records_, unit_records_, ray, counters,
+                                         visits);
+    if (instanced_) return traceInstanced<kAnyHit>(ray, counters);
+    if (formats_) return traceInFormats(ray, kAnyHit, counters);
+    return traceTree<kAnyHit>(tree_, test_, vertex_records_, unit_records_, ray, counters);
+}
+
+Hit GoldenTracer::intersect(const Ray& ray, TraceCounters* counters,
+                            std::vector<KdNodeVisit>* visits) const {
+    return traceRay<false>(ray, counters, visits);
 }
 
 uint64_t GoldenTracer::floatTraversalWork(const Ray& ray, bool any_hit) const {
@@ -113,10 +138,9 @@ uint64_t GoldenTracer::floatTraversalWork(const Ray& ray, bool any_hit) const {
     return c.traversal_steps + c.intersection_tests;
 }
 
-bool GoldenTracer::occluded(const Ray& ray, TraceCounters* counters) const {
-    if (instanced_) return traceInstanced<true>(ray, counters).valid();
-    if (formats_) return traceInFormats(ray, true, counters).valid();
-    return traceTree<true>(tree_, test_, vertex_records_, unit_records_, ray, counters).valid();
+bool GoldenTracer::occluded(const Ray& ray, TraceCounters* counters,
+                            std::vector<KdNodeVisit>* visits) const {
+    return traceRay<true>(ray, counters, visits).valid();
 }
 
 }  // namespace rtsim

@@ -11,6 +11,7 @@
 
 #include "datapath/camera.h"
 #include "datapath/chip_formats.h"
+#include "datapath/kd_packet_work.h"
 #include "datapath/kd_traversal_format.h"
 #include "datapath/number_format.h"
 #include "datapath/ray.h"
@@ -121,10 +122,14 @@ public:
                  std::optional<DatapathFormats> formats = std::nullopt);
 
     /// Closest hit in [ray.tmin, ray.tmax] with the deterministic tie-break (smaller t, then
-    /// smaller triangle id). Untraceable rays (NaN/Inf, zero direction) miss.
-    Hit intersect(const Ray& ray, TraceCounters* counters = nullptr) const;
-    /// Any hit in [ray.tmin, ray.tmax] (shadow rays).
-    bool occluded(const Ray& ray, TraceCounters* counters = nullptr) const;
+    /// smaller triangle id). Untraceable rays (NaN/Inf, zero direction) miss. If `visits` is not
+    /// null, it gains the nodes the ray visited (KdNodeVisit, lane 0), or where the walk has no
+    /// such record (the two-level form, emulated formats) one kAloneWork record of its work.
+    Hit intersect(const Ray& ray, TraceCounters* counters = nullptr,
+                  std::vector<KdNodeVisit>* visits = nullptr) const;
+    /// Any hit in [ray.tmin, ray.tmax] (shadow rays); `visits` as for intersect.
+    bool occluded(const Ray& ray, TraceCounters* counters = nullptr,
+                  std::vector<KdNodeVisit>* visits = nullptr) const;
     /// The packet queries' pixel block: kPacketWidth x kPacketHeight primary rays, lane
     /// l = x + kPacketWidth * y (the shape that traced fastest, bench/golden_vs_embree).
     static constexpr int kPacketWidth = 4;
@@ -139,13 +144,17 @@ public:
     /// gains the packet's lock-step work: each step, leaf and test the SIMD packet takes once,
     /// however many of its lanes take it, and each lane traced alone its own (the measure a
     /// chip that traverses packets in lock-step pays; the sample design's auxiliary).
+    /// `visits` (with `counters` only) gains the nodes the packet visited with the lanes that
+    /// took each, in order, those of the lanes traced alone after (KdNodeVisit, as intersect
+    /// gives them; golden/packet_footprint.h turns them into the lock-step work of wider
+    /// packets).
     void intersectPacket(const Ray* rays, uint32_t lanes, Hit* hits,
-                         TraceCounters* counters = nullptr,
-                         TraceCounters* packet_work = nullptr) const;
+                         TraceCounters* counters = nullptr, TraceCounters* packet_work = nullptr,
+                         std::vector<KdNodeVisit>* visits = nullptr) const;
     /// occluded() of up to kPacketLanes rays, as intersectPacket is intersect() of each.
     void occludedPacket(const Ray* rays, uint32_t lanes, bool* occluded,
-                        TraceCounters* counters = nullptr,
-                        TraceCounters* packet_work = nullptr) const;
+                        TraceCounters* counters = nullptr, TraceCounters* packet_work = nullptr,
+                        std::vector<KdNodeVisit>* visits = nullptr) const;
     /// Closest hit by testing every triangle (the reference for tree tests).
     Hit intersectBruteForce(const Ray& ray) const;
 
@@ -167,7 +176,10 @@ private:
     /// The packet queries (golden/tracer_packets.cpp); kAnyHit: occludedPacket.
     template <bool kAnyHit>
     void tracePacket(const Ray* rays, uint32_t lanes, Hit* hits, TraceCounters* counters,
-                     TraceCounters* packet_work) const;
+                     TraceCounters* packet_work, std::vector<KdNodeVisit>* visits) const;
+    /// intersect (kAnyHit false) and occluded (true): the hit, or any hit.
+    template <bool kAnyHit>
+    Hit traceRay(const Ray& ray, TraceCounters* counters, std::vector<KdNodeVisit>* visits) const;
     /// The queries in formats_ (golden/tracer_formats.cpp).
     Hit traceInFormats(const Ray& ray, bool any_hit, TraceCounters* counters) const;
     /// Traversal steps + intersection tests of the chip's float datapath for `ray` (the work
@@ -218,6 +230,11 @@ struct GoldenOptions {
     int tile_size = 16;       ///< pixels per tile side (work unit of the threads)
     bool aov = false;         ///< also produce Z, N and primid
     bool work = false;        ///< also produce the per-pixel work (GoldenImage::work)
+    /// With `work`: also GoldenImage::chip_packet_work for the chip's square packets of this
+    /// side in pixels (1, 2, 4 or 8, a divisor of tile_size; 0: not produced).
+    int chip_packet_side = 0;
+    /// The chip's ray-triangle tests a beat, for GoldenImage::chip_packet_work (>= 1).
+    int chip_test_lanes = 1;
     TriangleTestKind test = TriangleTestKind::Watertight;
     /// Render with the emulated datapaths of these formats instead of the chip's float ones.
     std::optional<DatapathFormats> formats;
@@ -241,6 +258,12 @@ struct GoldenImage {
     /// own work: what a chip that traverses packets in lock-step pays for the pixel, the
     /// sample design's auxiliary (sim/fidelity/sampling/sampling.h).
     std::vector<float> packet_work;
+    /// Per pixel (GoldenOptions::chip_packet_side): the pixel's share of the lock-step work of
+    /// the chip's packets of that side (golden/packet_footprint.h: each distinct node its
+    /// primary rays visit, and its shadow rays towards each light, once, a triangle test in
+    /// the beats of chip_test_lanes), plus its secondary rays' own work; the sample design's
+    /// auxiliary.
+    std::vector<float> chip_packet_work;
     RayCounts rays;
     TraceCounters counters;
     RayTimes trace_seconds;           ///< per kind, summed over threads

@@ -81,7 +81,8 @@ const char* packetKernelName(PacketKernel k) {
 
 template <bool kAnyHit>
 void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
-                               TraceCounters* counters, TraceCounters* packet_work) const {
+                               TraceCounters* counters, TraceCounters* packet_work,
+                               std::vector<KdNodeVisit>* visits) const {
     if (kLanes < 32) lanes &= (1u << kLanes) - 1u;
     for (int l = 0; l < kLanes; ++l)
         if (lanes >> l & 1u) hits[l] = Hit{};
@@ -143,6 +144,7 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
             if (!(packet >> l & 1u)) p.tnear[l] = p.tfar[l] = 0.0f;
         KdPacketWork<kPacketGroups> work;
         const bool count = counters != nullptr;  // the work is counted only when asked for
+        if (count) work.visits = visits;
         const TriangleRecord* vr = vertex_records_.empty() ? nullptr : vertex_records_.data();
         const UnitTriangleRecord* ur = unit_records_.empty() ? nullptr : unit_records_.data();
         switch (test_) {
@@ -167,25 +169,31 @@ void GoldenTracer::tracePacket(const Ray* rays, uint32_t lanes, Hit* hits,
         if (!(alone >> l & 1u)) continue;
         TraceCounters own;
         TraceCounters* c = counters ? &own : nullptr;
+        std::vector<KdNodeVisit>* v = counters ? visits : nullptr;
+        const size_t first = v ? v->size() : 0;
         if constexpr (kAnyHit) {
-            if (occluded(rays[l], c)) hits[l].prim = 0;  // any hit: a valid prim marks it
+            if (occluded(rays[l], c, v)) hits[l].prim = 0;  // any hit: a valid prim marks it
         } else {
-            hits[l] = intersect(rays[l], c);
+            hits[l] = intersect(rays[l], c, v);
         }
+        if (v)  // the lane's visits, as its own
+            for (size_t k = first; k < v->size(); ++k) (*v)[k].lanes = 1u << l;
         if (counters) counters[l] += own;
         if (packet_work) *packet_work += own;  // a lane alone is a packet of one
     }
 }
 
 void GoldenTracer::intersectPacket(const Ray* rays, uint32_t lanes, Hit* hits,
-                                   TraceCounters* counters, TraceCounters* packet_work) const {
-    tracePacket<false>(rays, lanes, hits, counters, packet_work);
+                                   TraceCounters* counters, TraceCounters* packet_work,
+                                   std::vector<KdNodeVisit>* visits) const {
+    tracePacket<false>(rays, lanes, hits, counters, packet_work, visits);
 }
 
 void GoldenTracer::occludedPacket(const Ray* rays, uint32_t lanes, bool* occluded,
-                                  TraceCounters* counters, TraceCounters* packet_work) const {
+                                  TraceCounters* counters, TraceCounters* packet_work,
+                                  std::vector<KdNodeVisit>* visits) const {
     Hit hits[kLanes];
-    tracePacket<true>(rays, lanes, hits, counters, packet_work);
+    tracePacket<true>(rays, lanes, hits, counters, packet_work, visits);
     for (int l = 0; l < kLanes; ++l)
         if (lanes >> l & 1u) occluded[l] = hits[l].valid();
 }

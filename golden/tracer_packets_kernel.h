@@ -21,7 +21,8 @@ namespace rtsim::packet_kernel {
 
 /// The packet traversal of the lanes `packet` of `p` (prepared, signs shared, each clipped to
 /// the root cell) with the triangle test kKind and the lanes type L. Lane l's hit goes to
-/// hits[l]; its work to `work` if `count` (else `work` is left alone).
+/// hits[l]; its work to `work` if `count` (else `work` is left alone), and then the nodes it
+/// visits to *work.visits if that is not null.
 template <bool kAnyHit, TriangleTestKind kKind, class L>
 void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTriangleRecord* ur,
                      PacketLanes& p, uint32_t packet, Hit* hits,
@@ -73,14 +74,17 @@ void tracePacketWith(const KdTree& tree, const TriangleRecord* vr, const UnitTri
         if (alone) replaced |= one_by_one(id, alone, h);
         return replaced;
     };
-    if (count)
-        traverseKdTreePacket<kAnyHit, true, L>(tree.nodes.data(), tree.tri_ids.data(), p.lanes,
-                                               p.hit_margin, packet, p.tnear, p.tfar, hits,
-                                               intersect, work);
+    const KdNode* nodes = tree.nodes.data();
+    const uint32_t* ids = tree.tri_ids.data();
+    if (count && work.visits)
+        traverseKdTreePacket<kAnyHit, true, true, L>(nodes, ids, p.lanes, p.hit_margin, packet,
+                                                     p.tnear, p.tfar, hits, intersect, work);
+    else if (count)
+        traverseKdTreePacket<kAnyHit, true, false, L>(nodes, ids, p.lanes, p.hit_margin, packet,
+                                                      p.tnear, p.tfar, hits, intersect, work);
     else
-        traverseKdTreePacket<kAnyHit, false, L>(tree.nodes.data(), tree.tri_ids.data(), p.lanes,
-                                                p.hit_margin, packet, p.tnear, p.tfar, hits,
-                                                intersect, work);
+        traverseKdTreePacket<kAnyHit, false, false, L>(nodes, ids, p.lanes, p.hit_margin, packet,
+                                                       p.tnear, p.tfar, hits, intersect, work);
 }
 
 #endif
