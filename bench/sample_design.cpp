@@ -7,8 +7,9 @@
 //
 // Input: the stats.json of a run that rendered every tile and measured its shares (`rtsim run
 // SCENE --fidelity tlm --sample 1/1`, or `--fidelity cycle --sample 1/1 --sample-calibrate
-// none`): tiles.share_cycles are the tiles' costs, tiles.golden_packet_work the design's
-// auxiliary (tiles.golden_work, every ray's own work, with --aux golden_work),
+// none`): tiles.share_cycles are the tiles' costs, tiles.chip_packet_work the design's
+// auxiliary (with --aux golden_packet_work the golden model's own 4 x 2 packets' work,
+// tiles.golden_packet_work; with --aux golden_work every ray's own work, tiles.golden_work),
 // config.packet.tile_order the walk, sampling.block_tiles / warmup_tiles / cooldown_tiles the
 // blocks, config.pipelines and config.shading.packets_in_flight the chip. For seeds 1..N it
 // draws the plan (planSample) and estimates the frame's cycles (estimateFrame, the shares
@@ -16,7 +17,8 @@
 // (sequentialRun); the truth is the sum of all the shares. `--aux shares` gives the design the
 // costs themselves as its auxiliary: the error left with a perfect auxiliary.
 //
-//   sample_design STATS.json... [--sample 1/16] [--seeds 20] [--aux golden_work|golden_packet_work|shares]
+//   sample_design STATS.json... [--sample 1/16] [--seeds 20]
+//                 [--aux chip_packet_work|golden_packet_work|golden_work|shares]
 //                 [--sample-chunk L] [--sample-warmup W] [--sample-cooldown C] [--json FILE]
 #include <algorithm>
 #include <cmath>
@@ -42,6 +44,7 @@ struct KnownFrame {
     std::vector<double> cost;      ///< each tile's cycle share in the full run
     std::vector<double> work;      ///< the golden model's work of each tile
     std::vector<double> packet_work;  ///< and its lock-step packet work
+    std::vector<double> chip_work;    ///< and the lock-step work of the chip's packets
     std::vector<double> pixels;    ///< each tile's pixels
     uint32_t pipelines = 1, in_flight = 1;
     SampleSpec blocks;             ///< chunk, warm-up and cool-down of the run
@@ -74,15 +77,16 @@ KnownFrame loadFrame(const std::string& file) {
     const auto share = key(j, "tiles.share_cycles", f).get<std::vector<double>>();
     const auto work = key(j, "tiles.golden_work", f).get<std::vector<double>>();
     const auto packet_work = key(j, "tiles.golden_packet_work", f).get<std::vector<double>>();
+    const auto chip_work = key(j, "tiles.chip_packet_work", f).get<std::vector<double>>();
     const auto cols = key(j, "tiles.columns", f).get<uint32_t>();
     const auto rows = key(j, "tiles.rows", f).get<uint32_t>();
     const auto side = key(j, "tiles.tile_size", f).get<uint32_t>();
     const auto width = key(j, "camera.width", f).get<uint32_t>();
     const auto height = key(j, "camera.height", f).get<uint32_t>();
     if (share.size() != size_t(cols) * rows || work.size() != share.size() ||
-        packet_work.size() != share.size())
-        throw std::runtime_error(file + ": tiles.share_cycles, golden_work and "
-                                        "golden_packet_work must hold columns x rows tiles");
+        packet_work.size() != share.size() || chip_work.size() != share.size())
+        throw std::runtime_error(file + ": tiles.share_cycles, golden_work, golden_packet_work "
+                                        "and chip_packet_work must hold columns x rows tiles");
     const std::string order_name = key(j, "config.packet.tile_order", f).get<std::string>();
     if (order_name != "scanline" && order_name != "morton")
         throw std::runtime_error(file + ": config.packet.tile_order '" + order_name +
@@ -94,6 +98,7 @@ KnownFrame loadFrame(const std::string& file) {
         k.cost.push_back(share[t]);
         k.work.push_back(work[t]);
         k.packet_work.push_back(packet_work[t]);
+        k.chip_work.push_back(chip_work[t]);
         const uint32_t x = t % cols * side, y = t / cols * side;
         k.pixels.push_back(double(std::min(side, width - x)) * std::min(side, height - y));
     }
@@ -113,13 +118,13 @@ double quantile(std::vector<double> v, double q) {
 int run(int argc, char** argv) {
     CLI::App app{"The sample design's own error on frames of known tile costs"};
     std::vector<std::string> files;
-    std::string sample = "1/16", aux = "golden_packet_work", json_path;
+    std::string sample = "1/16", aux = "chip_packet_work", json_path;
     int seeds = 20;
     app.add_option("stats", files, "stats.json of runs with --sample 1/1")->required();
     app.add_option("--sample", sample, "the sample (as rtsim run --sample)");
     app.add_option("--seeds", seeds, "seeds 1..N")->check(CLI::Range(1, 100000));
     app.add_option("--aux", aux, "the design's auxiliary")
-        ->check(CLI::IsMember({"golden_work", "golden_packet_work", "shares"}));
+        ->check(CLI::IsMember({"golden_work", "golden_packet_work", "chip_packet_work", "shares"}));
     app.add_option("--json", json_path, "also write every run's figures as JSON");
     int chunk = 0, warmup = -1, cooldown = -1;
     app.add_option("--sample-chunk", chunk, "tiles per block (default: the run's)")
@@ -140,8 +145,10 @@ int run(int argc, char** argv) {
     for (size_t i = 0; i < files.size(); ++i) {
         const std::string& file = files[i];
         const KnownFrame& k = frames[i];
-        const std::vector<double>& x =
-            aux == "shares" ? k.cost : aux == "golden_packet_work" ? k.packet_work : k.work;
+        const std::vector<double>& x = aux == "shares"               ? k.cost
+                                       : aux == "golden_packet_work" ? k.packet_work
+                                       : aux == "chip_packet_work"   ? k.chip_work
+                                                                     : k.work;
         double truth = 0;
         for (const double c : k.cost) truth += c;
         std::vector<double> errors;

@@ -12,6 +12,7 @@
 
 #include "datapath/chip_formats.h"
 #include "golden/tracer.h"
+#include "intersection_unit/intersection_timing.h"
 #include "rtl_model/stats.h"
 #include "sim/fidelity/analytic/analytic_model.h"
 #include "sim/fidelity/frame_bounds.h"
@@ -49,7 +50,10 @@ struct Frame {
     std::vector<double> tile_work;   ///< the golden model's work per walk position (--sample)
     /// The golden model's lock-step packet work per walk position (GoldenImage::packet_work).
     std::vector<double> tile_packet_work;
-    /// The plan's auxiliary per walk position: tile_packet_work, or a calibrated run's phase-one
+    /// The lock-step work of the chip's own packets per walk position
+    /// (GoldenImage::chip_packet_work).
+    std::vector<double> tile_chip_work;
+    /// The plan's auxiliary per walk position: tile_chip_work, or a calibrated run's phase-one
     /// shares (drawPlan).
     std::vector<double> design_aux;
     CacheWarming warming;            ///< the sample's functional warming
@@ -78,7 +82,8 @@ void warmPlan(Frame& f, const RunRequest& r) {
 }
 
 /// Prepare the frame, render the golden model in the chip's formats and plan the sample (from
-/// the golden model's packet work; a calibrated run draws it again from its phase one).
+/// the lock-step work of the chip's packets, which the golden render measures; a calibrated
+/// run draws it again from its phase one).
 void startFrame(Frame& f, const RunRequest& r) {
     // Only the full cycle model simulates the two-level form (the packet models, sampling and
     // ray recording work on the flattened scene).
@@ -100,6 +105,8 @@ void startFrame(Frame& f, const RunRequest& r) {
     opt.max_depth = r.max_depth;
     opt.test = cfg.intersection.test;
     opt.work = spec.has_value();  // the sample design's auxiliary variable
+    opt.chip_packet_side = spec ? int(rgs::tileSide(cfg.shading.packet_rays)) : 0;
+    opt.chip_test_lanes = int(iu::testsPerBeat(cfg.intersection));
     // The chip's datapath formats, emulated by the golden model too (none: the float path).
     opt.formats = DatapathFormats::chip(cfg.traversal.format, cfg.intersection.format);
     ProgressBar bar("golden " + p.scene.name);
@@ -112,7 +119,8 @@ void startFrame(Frame& f, const RunRequest& r) {
     if (spec) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
         f.tile_packet_work = tileWork(f.golden.packet_work, f.pixel_pos, f.frame_tiles);
-        drawPlan(f, f.tile_packet_work, "golden_packet_work");
+        f.tile_chip_work = tileWork(f.golden.chip_packet_work, f.pixel_pos, f.frame_tiles);
+        drawPlan(f, f.tile_chip_work, "chip_packet_work");
     }
 }
 
@@ -419,6 +427,7 @@ RunResult runCycle(const RunRequest& r) {
         if (f.plan) {
             j["tiles"]["golden_work"] = byScanlineTile(f, f.tile_work, {});
             j["tiles"]["golden_packet_work"] = byScanlineTile(f, f.tile_packet_work, {});
+            j["tiles"]["chip_packet_work"] = byScanlineTile(f, f.tile_chip_work, {});
         }
         // A calibrated plan's auxiliary: the phase one's share of each tile.
         if (f.plan && f.plan->auxiliary == "tlm_share_cycles")
@@ -493,7 +502,8 @@ RunResult runModel(const RunRequest& r) {
                       {"rows", grid.rows},
                       {"share_cycles", byScanlineTile(f, timed.shares->cycles(), f.plan->positions)},
                       {"golden_work", byScanlineTile(f, f.tile_work, {})},
-                      {"golden_packet_work", byScanlineTile(f, f.tile_packet_work, {})}};
+                      {"golden_packet_work", byScanlineTile(f, f.tile_packet_work, {})},
+                      {"chip_packet_work", byScanlineTile(f, f.tile_chip_work, {})}};
     }
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);

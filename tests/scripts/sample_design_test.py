@@ -43,7 +43,7 @@ class SampleDesign(unittest.TestCase):
             self.assertLess(r["rendered"], 0.5)
 
     def test_the_golden_auxiliaries_give_finite_errors_and_intervals(self):
-        for aux in ("golden_packet_work", "golden_work"):
+        for aux in ("golden_packet_work", "chip_packet_work", "golden_work"):
             runs, text = self.design("--aux", aux)
             self.assertEqual(len(runs), 6, text)
             errors = [abs(r["error"]) for r in runs]

@@ -12,8 +12,10 @@
 //
 // Design (planSample). Each block's auxiliary x is a per-tile measure its cost follows: in a
 // calibrated run the tlm model's occupancy share of its tiles in the whole frame (the phase
-// one's, which sees the DRAM and cache behaviour), else the golden model's lock-step packet
-// work of its tiles (GoldenImage::packet_work: each packet's steps, leaves and tests once). The frame's head and tail (the blocks of its first and last packets_in_flight x
+// one's, which sees the DRAM and cache behaviour), else the lock-step work of its tiles'
+// packets of the chip's size (GoldenImage::chip_packet_work: each distinct node a packet of
+// each kind of ray visits once, each triangle test in the intersection unit's beats; the
+// golden render records it). The frame's head and tail (the blocks of its first and last packets_in_flight x
 // pipelines tiles: those in flight while the chip's schedule settles, and while the pipelines
 // drain, whose shares the drain truncates) and every block too expensive for any stratum (x
 // above a stratum's share of the total) are measured with certainty, so the sampled run starts
@@ -129,10 +131,12 @@ struct SamplePlan {
     /// frame instead (positions then holds every tile).
     uint32_t drawn_rendered = 0;
     uint64_t seed = 1;
-    /// What the auxiliary x is: "golden_packet_work" (the golden model's lock-step packet work
-    /// of each tile), "tlm_share_cycles" (the tlm model's occupancy share of each tile in the
-    /// whole frame), or "golden_work" (every ray's own work; studies).
-    std::string auxiliary = "golden_packet_work";
+    /// What the auxiliary x is: "chip_packet_work" (the lock-step work of each tile's packets
+    /// of the chip's size, from the golden render: golden/packet_footprint.h),
+    /// "tlm_share_cycles" (the tlm model's occupancy share of each tile in the whole frame), or
+    /// for studies "golden_packet_work" (the golden model's own 4 x 2 packets' work) and
+    /// "golden_work" (every ray's own work).
+    std::string auxiliary = "chip_packet_work";
     std::vector<uint32_t> positions;     ///< walk positions rendered, ascending
     std::vector<SampleStratum> strata;   ///< the certainty stratum first
     std::vector<SampleBlock> measured;   ///< in walk order

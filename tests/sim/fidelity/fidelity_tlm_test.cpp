@@ -430,7 +430,7 @@ TEST(TlmSampled, EveryTileReproducesTheFrameAndAQuarterEstimatesIt) {
     const test::RunResult r1 = test::runRtsim(common + "--sample 1/1 --out " + all);
     ASSERT_EQ(r1.status, 0) << r1.output;
     const test::RunResult r4 =
-        test::runRtsim(common + "--sample 1/4 --seed 3 --out " + quarter);
+        test::runRtsim(common + "--sample 1/4 --seed 2 --out " + quarter);  // renders 30 of 64
     ASSERT_EQ(r4.status, 0) << r4.output;
     const nlohmann::json f = test::readJsonFile(full + "/stats.json");
     const nlohmann::json a = test::readJsonFile(all + "/stats.json");

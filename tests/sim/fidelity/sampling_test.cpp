@@ -484,9 +484,11 @@ TEST(SampledRun, CalibratedByTheTlmModel) {
     EXPECT_EQ(n["sampling"]["estimator"], "shares");
     EXPECT_TRUE(n["sampling"]["calibration"].is_null());
     // The calibrated plan is drawn from the phase one's tiles' shares, the other from the
-    // golden model's work.
+    // lock-step work of the chip's packets, which the golden render measures; both in stats.
     EXPECT_EQ(sm["auxiliary"], "tlm_share_cycles");
-    EXPECT_EQ(n["sampling"]["auxiliary"], "golden_packet_work");
+    EXPECT_EQ(n["sampling"]["auxiliary"], "chip_packet_work");
+    ASSERT_TRUE(n["tiles"]["chip_packet_work"].is_array());
+    EXPECT_EQ(n["tiles"]["chip_packet_work"].size(), n["tiles"]["share_cycles"].size());
 }
 
 // The calibration's phase one depends on the frame only: a run stores it (phase_one.json), a run
