@@ -335,6 +335,100 @@ TEST(GoldenPackets, PacketWorkCountsEachStepOnceWhateverItsLanes) {
     EXPECT_EQ(packet, sum);
 }
 
+/// Each lane's work as its walk records give it (KdNodeVisit): the inner nodes, leaves and
+/// triangles tested with the lane's bit set; kAloneWork records add their work as steps.
+TraceCounters recordedWork(const std::vector<KdNodeVisit>& visits, int lane) {
+    TraceCounters c;
+    for (const KdNodeVisit& v : visits) {
+        if (!(v.lanes >> lane & 1u)) continue;
+        if (v.node == kAloneWork)
+            c.traversal_steps += v.tests;
+        else if (v.leaf)
+            ++c.leaves_visited, c.intersection_tests += v.tests;
+        else
+            ++c.traversal_steps;
+    }
+    return c;
+}
+
+// Recording the walk (the visits argument; golden/packet_footprint.h reads it) changes no hit
+// and no counter, in both kernels, for packets and single rays, closest and any hit; and the
+// records are each lane's walk: its steps, leaves and (closest hit, where every lane tests a
+// leaf's every triangle) its tests, exactly. Adversarial lanes included (those traced alone
+// record their own walk).
+TEST(GoldenPackets, RecordingTheWalkChangesNothingAndRecordsEachLanesWalk) {
+    LoadOptions lo;
+    lo.tessellation = 0;
+    Scene scene = loadScene(test::sharedScene("nff/teapot.nff"), lo);
+    KdTree tree = buildKdTree(scene.triangles);
+    GoldenTracer tracer(scene, tree, TriangleTestKind::Watertight);
+    std::vector<Ray> rays = quadRays(scene, 32, 24);
+    const std::vector<Ray> adversarial = adversarialRays(scene, tree, 3);
+    rays.insert(rays.end(), adversarial.begin(), adversarial.begin() + 40 * kLanes);
+    for (PacketKernel k : availableKernels()) {
+        const KernelScope scope(k);
+        uint64_t recorded_steps = 0;
+        for (size_t p = 0; p + kLanes <= rays.size(); p += kLanes) {
+            for (uint32_t mask : kSomeMasks) {
+                Hit plain[kLanes], logged[kLanes];
+                TraceCounters plain_c[kLanes], logged_c[kLanes];
+                std::vector<KdNodeVisit> visits;
+                tracer.intersectPacket(&rays[p], mask, plain, plain_c);
+                tracer.intersectPacket(&rays[p], mask, logged, logged_c, nullptr, &visits);
+                for (const KdNodeVisit& v : visits) EXPECT_EQ(v.lanes & ~mask, 0u);
+                for (int l = 0; l < kLanes; ++l) {
+                    if (!(mask >> l & 1u)) continue;
+                    EXPECT_TRUE(sameHit(plain[l], logged[l])) << "packet " << p << " lane " << l;
+                    EXPECT_EQ(plain_c[l], logged_c[l]) << "packet " << p << " lane " << l;
+                    const TraceCounters r = recordedWork(visits, l);
+                    EXPECT_EQ(r.traversal_steps, plain_c[l].traversal_steps) << p << " " << l;
+                    EXPECT_EQ(r.leaves_visited, plain_c[l].leaves_visited) << p << " " << l;
+                    EXPECT_EQ(r.intersection_tests, plain_c[l].intersection_tests) << p << " " << l;
+                    recorded_steps += r.traversal_steps;
+                }
+                bool occ_plain[kLanes] = {}, occ_logged[kLanes] = {};
+                TraceCounters op[kLanes], ol[kLanes];
+                std::vector<KdNodeVisit> shadow_visits;
+                tracer.occludedPacket(&rays[p], mask, occ_plain, op);
+                tracer.occludedPacket(&rays[p], mask, occ_logged, ol, nullptr, &shadow_visits);
+                for (int l = 0; l < kLanes; ++l) {
+                    if (!(mask >> l & 1u)) continue;
+                    EXPECT_EQ(occ_plain[l], occ_logged[l]) << "packet " << p << " lane " << l;
+                    EXPECT_EQ(op[l], ol[l]) << "packet " << p << " lane " << l;
+                    // Any hit: the packet tests on until every lane has hit, so a lane's
+                    // recorded tests are at least its own; its steps and leaves are its own.
+                    const TraceCounters r = recordedWork(shadow_visits, l);
+                    EXPECT_EQ(r.traversal_steps, op[l].traversal_steps) << p << " " << l;
+                    EXPECT_EQ(r.leaves_visited, op[l].leaves_visited) << p << " " << l;
+                    EXPECT_GE(r.intersection_tests, op[l].intersection_tests) << p << " " << l;
+                }
+            }
+            // A single ray: the same through intersect and occluded.
+            for (int l = 0; l < kLanes; ++l) {
+                TraceCounters a, b, c, d;
+                std::vector<KdNodeVisit> v1, v2;
+                EXPECT_TRUE(sameHit(tracer.intersect(rays[p + l], &a),
+                                    tracer.intersect(rays[p + l], &b, &v1)));
+                EXPECT_EQ(a, b);
+                EXPECT_EQ(recordedWork(v1, 0), b);
+                EXPECT_EQ(tracer.occluded(rays[p + l], &c), tracer.occluded(rays[p + l], &d, &v2));
+                EXPECT_EQ(c, d);
+                EXPECT_EQ(recordedWork(v2, 0), d);
+            }
+        }
+        EXPECT_GT(recorded_steps, 0u);
+    }
+    // Emulated formats leave no record of the walk: one record of the ray's work.
+    GoldenTracer fp16(scene, tree, TriangleTestKind::Watertight,
+                      DatapathFormats::both(NumberFormat::fp16()));
+    TraceCounters c;
+    std::vector<KdNodeVisit> v;
+    fp16.intersect(rays[5], &c, &v);
+    ASSERT_EQ(v.size(), 1u);
+    EXPECT_EQ(v[0].node, kAloneWork);
+    EXPECT_EQ(uint64_t(v[0].tests), c.work());
+}
+
 TEST(GoldenPackets, EmulatedFormatsTakeTheSingleRayPath) {
     Scene scene = loadScene("cornell", LoadOptions{});
     KdTree tree = buildKdTree(scene.triangles);
