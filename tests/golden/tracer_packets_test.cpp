@@ -271,16 +271,26 @@ TEST(GoldenPackets, AdversarialLanesAsTheSingleRayQuery) {
     }
 }
 
+/// The teapot (untessellated), its tree and a watertight tracer over them.
+struct Teapot {
+    Scene scene = [] {
+        LoadOptions lo;
+        lo.tessellation = 0;
+        return loadScene(test::sharedScene("nff/teapot.nff"), lo);
+    }();
+    KdTree tree = buildKdTree(scene.triangles);
+    GoldenTracer tracer{scene, tree, TriangleTestKind::Watertight};
+};
+
 // The lock-step packet work (intersectPacket's packet_work): a packet whose lanes are one ray
 // walks as one ray, so it counts that ray's work once; any packet counts at least its dearest
 // lane's work and at most the sum of its lanes', the same in both kernels; rays traced alone
 // (emulated formats) count their own.
 TEST(GoldenPackets, PacketWorkCountsEachStepOnceWhateverItsLanes) {
-    LoadOptions lo;
-    lo.tessellation = 0;
-    Scene scene = loadScene(test::sharedScene("nff/teapot.nff"), lo);
-    KdTree tree = buildKdTree(scene.triangles);
-    GoldenTracer tracer(scene, tree, TriangleTestKind::Watertight);
+    const Teapot t;
+    const Scene& scene = t.scene;
+    const KdTree& tree = t.tree;
+    const GoldenTracer& tracer = t.tracer;
     const std::vector<Ray> primary = quadRays(scene, 48, 36);
     {
         // The frame's dearest ray, eight times.
@@ -357,11 +367,10 @@ TraceCounters recordedWork(const std::vector<KdNodeVisit>& visits, int lane) {
 // leaf's every triangle) its tests, exactly. Adversarial lanes included (those traced alone
 // record their own walk).
 TEST(GoldenPackets, RecordingTheWalkChangesNothingAndRecordsEachLanesWalk) {
-    LoadOptions lo;
-    lo.tessellation = 0;
-    Scene scene = loadScene(test::sharedScene("nff/teapot.nff"), lo);
-    KdTree tree = buildKdTree(scene.triangles);
-    GoldenTracer tracer(scene, tree, TriangleTestKind::Watertight);
+    const Teapot t;
+    const Scene& scene = t.scene;
+    const KdTree& tree = t.tree;
+    const GoldenTracer& tracer = t.tracer;
     std::vector<Ray> rays = quadRays(scene, 32, 24);
     const std::vector<Ray> adversarial = adversarialRays(scene, tree, 3);
     rays.insert(rays.end(), adversarial.begin(), adversarial.begin() + 40 * kLanes);
