@@ -123,6 +123,7 @@ double PacketFootprint::packetWork(const std::vector<Entry>& entries) {
         seen_lanes_[e.node] += e.lanes;  // the golden packets' lanes are disjoint
         seen_tests_[e.node] = std::max(seen_tests_[e.node], e.tests);
     }
+    // The intersection unit's issue rule (iu::issueBeats, which this layer cannot include).
     const uint32_t per_beat = uint32_t(test_lanes_);
     for (const uint32_t leaf : leaves_) {
         const uint32_t beats = (seen_lanes_[leaf] + per_beat - 1) / per_beat;

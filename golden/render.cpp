@@ -78,6 +78,18 @@ struct ThreadTally {
     int pixel_x = 0, pixel_y = 0;
     uint64_t path = PacketFootprint::kPrimaryPath;
 
+    /// With the footprint: the scratch for the next query's visits, cleared (else null).
+    std::vector<KdNodeVisit>* startRecord() {
+        if (!footprint) return nullptr;
+        visits.clear();
+        return &visits;
+    }
+    /// With the footprint: the query's visits, of the rays of `ray_path` and `light`
+    /// (PacketFootprint::add) whose lane l is pixel (x + l % 4, y + l / 4), to it.
+    void endRecord(uint64_t ray_path, uint32_t light, int x, int y) {
+        if (footprint) footprint->add(ray_path, light, x, y, visits);
+    }
+
     RayTimes seconds() const {
         RayTimes t;
         t.primary = primary.estimate();
@@ -149,18 +161,14 @@ glm::vec3 traceRadiance(const FrameContext& ctx, const Ray& ray, int depth, RayK
 /// rays of tally.path and `light`.
 template <bool kAnyHit>
 Hit traceOne(const FrameContext& ctx, const Ray& ray, uint32_t light, ThreadTally& tally) {
-    std::vector<KdNodeVisit>* visits = nullptr;
-    if (tally.footprint) {
-        tally.visits.clear();
-        visits = &tally.visits;
-    }
+    std::vector<KdNodeVisit>* visits = tally.startRecord();
     Hit hit;
     if constexpr (kAnyHit) {
         if (ctx.tracer.occluded(ray, &tally.counters, visits)) hit.prim = 0;  // valid: occluded
     } else {
         hit = ctx.tracer.intersect(ray, &tally.counters, visits);
     }
-    if (visits) tally.footprint->add(tally.path, light, tally.pixel_x, tally.pixel_y, *visits);
+    tally.endRecord(tally.path, light, tally.pixel_x, tally.pixel_y);
     return hit;
 }
 
@@ -285,26 +293,6 @@ glm::vec3 shadeHit(const FrameContext& ctx, const Ray& ray, const Hit& hit, int 
 /// Lanes of the golden tracer's packet queries (a tile's primary rays go in blocks of this many).
 constexpr int kLanes = GoldenTracer::kPacketLanes;
 
-/// Where a packet query's node visits go (GoldenOptions::chip_packet_side): the thread's
-/// footprint of the chip's packets, for the golden packet at pixel (qx, qy); inert when
-/// `footprint` is null.
-struct FootprintSink {
-    PacketFootprint* footprint = nullptr;
-    std::vector<KdNodeVisit>* visits = nullptr;  ///< the thread's scratch
-    int qx = 0, qy = 0;
-    /// The vector for the next query's visits (null when inert).
-    std::vector<KdNodeVisit>* begin() const {
-        if (!footprint) return nullptr;
-        visits->clear();
-        return visits;
-    }
-    /// The query's visits, of the primary rays (light 0) or their shadow rays towards light
-    /// `light` - 1 (PacketFootprint::add), to the footprint.
-    void end(uint32_t light) const {
-        if (footprint) footprint->add(PacketFootprint::kPrimaryPath, light, qx, qy, *visits);
-    }
-};
-
 /// shadeHit of the primary rays of a packet (the lanes `lanes`, with hits `hits`), written to
 /// rgb[l]: each pixel's shadow rays towards one light go as one packet query
 /// (occludedPacket), so a lane's shading and its counts are shadeHit's. Lane l's primary and
@@ -312,10 +300,11 @@ struct FootprintSink {
 /// to tally.counters, and secondary_work[l] gains its work (TraceCounters::work). If
 /// `packet_share` is not null, packet_share[l] gains lane l's share of each shadow packet's
 /// lock-step work (GoldenTracer::occludedPacket's packet_work, split evenly among its lanes).
+/// Lane l is pixel (qx + l % kPacketWidth, qy + l / kPacketWidth) (the thread's footprint's).
 void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hits,
                         uint32_t lanes, ThreadTally& tally, TraceCounters* lane_work,
-                        uint64_t* secondary_work, double* packet_share,
-                        const FootprintSink& footprint, glm::vec3* rgb) {
+                        uint64_t* secondary_work, double* packet_share, int qx, int qy,
+                        glm::vec3* rgb) {
     Surface surf[kLanes];
     glm::vec3 direct[kLanes];
     glm::vec3 shadow_org[kLanes];
@@ -351,12 +340,12 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
                 TraceCounters work[kLanes], packet_work;
                 for (int l = 0; l < kLanes; ++l)
                     if (reach >> l & 1u) shadow[l] = t[l].shadow;
-                std::vector<KdNodeVisit>* visits = footprint.begin();
+                std::vector<KdNodeVisit>* visits = tally.startRecord();
                 timedPacket(tally.rays.shadow, tally.shadow, reach, [&] {
                     ctx.tracer.occludedPacket(shadow, reach, occluded, work,
                                               packet_share ? &packet_work : nullptr, visits);
                 });
-                footprint.end(1 + uint32_t(light_index));
+                tally.endRecord(PacketFootprint::kPrimaryPath, 1 + uint32_t(light_index), qx, qy);
                 if (packet_share) {
                     const double share = double(packet_work.work()) / __builtin_popcount(reach);
                     for (int l = 0; l < kLanes; ++l)
@@ -375,9 +364,9 @@ void shadePrimaryPacket(const FrameContext& ctx, const Ray* rays, const Hit* hit
     for (int l = 0; l < kLanes; ++l) {
         if (!(shaded >> l & 1u)) continue;
         const uint64_t before = tally.counters.work();
-        if (footprint.footprint) {
-            tally.pixel_x = footprint.qx + l % GoldenTracer::kPacketWidth;
-            tally.pixel_y = footprint.qy + l / GoldenTracer::kPacketWidth;
+        if (tally.footprint) {
+            tally.pixel_x = qx + l % GoldenTracer::kPacketWidth;
+            tally.pixel_y = qy + l / GoldenTracer::kPacketWidth;
             tally.path = PacketFootprint::kPrimaryPath;
         }
         rgb[l] = finishRadiance(ctx, surf[l], direct[l], 1, tally);
@@ -445,12 +434,10 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
     auto renderTile = [&](int t, ThreadTally& tally) {
         const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
         const int x1 = std::min(img.width, x0 + tile), y1 = std::min(img.height, y0 + tile);
-        FootprintSink sink;
         if (footprints) {
-            if (!tally.footprint) tally.footprint.emplace(options.chip_packet_side, options.chip_test_lanes);
+            if (!tally.footprint)
+                tally.footprint.emplace(options.chip_packet_side, options.chip_test_lanes);
             tally.footprint->beginTile(x0, y0, x1, y1);
-            sink.footprint = &*tally.footprint;
-            sink.visits = &tally.visits;
         }
         for (int qy = y0; qy < y1; qy += kPh)
             for (int qx = x0; qx < x1; qx += kPw) {
@@ -467,19 +454,17 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
                     lanes |= 1u << l;
                 }
                 TraceCounters packet_work;
-                sink.qx = qx;
-                sink.qy = qy;
-                std::vector<KdNodeVisit>* visits = sink.begin();
+                std::vector<KdNodeVisit>* visits = tally.startRecord();
                 timedPacket(tally.rays.primary, tally.primary, lanes, [&] {
                     ctx.tracer.intersectPacket(rays, lanes, hits, lane_work,
                                                options.work ? &packet_work : nullptr, visits);
                 });
-                sink.end(0);
+                tally.endRecord(PacketFootprint::kPrimaryPath, 0, qx, qy);
                 glm::vec3 rgb[kLanes];
                 uint64_t secondary_work[kLanes] = {};
                 double packet_share[kLanes] = {};
                 shadePrimaryPacket(ctx, rays, hits, lanes, tally, lane_work, secondary_work,
-                                   options.work ? packet_share : nullptr, sink, rgb);
+                                   options.work ? packet_share : nullptr, qx, qy, rgb);
                 const double primary_share =
                     lanes ? double(packet_work.work()) / __builtin_popcount(lanes) : 0.0;
                 for (int l = 0; l < kLanes; ++l) {
