@@ -132,13 +132,32 @@ double PacketFootprint::packetWork(const std::vector<Entry>& entries) {
     return work;
 }
 
-void PacketFootprint::endTile(float* per_pixel, int width) {
+void PacketFootprint::listNodes(const Block& b, std::vector<uint32_t>& out) {
+    if (++tile_stamp_ == 0) {  // wrapped: no stale stamp may match
+        std::fill(tile_seen_.begin(), tile_seen_.end(), 0u);
+        tile_stamp_ = 1;
+    }
+    if (tile_seen_.size() < seen_.size()) tile_seen_.resize(seen_.size(), 0u);  // packetWork grew it
+    out.clear();
+    for (size_t k = 0; k < b.used; ++k)
+        for (const Entry& e : b.packets[k].entries)
+            if (tile_seen_[e.node] != tile_stamp_) {
+                tile_seen_[e.node] = tile_stamp_;
+                out.push_back(e.node);
+            }
+}
+
+void PacketFootprint::endTile(float* per_pixel, int width,
+                              std::vector<std::vector<uint32_t>>* tile_nodes) {
+    const size_t tiles_per_row = size_t((width + side_ - 1) / side_);
     for (size_t i = 0; i < blocks_.size(); ++i) {
         Block& b = blocks_[i];
         double work = b.alone;
         for (size_t k = 0; k < b.used; ++k) work += packetWork(b.packets[k].entries);
         const int bx0 = x0_ + int(i % size_t(cols_)) * side_;
         const int by0 = y0_ + int(i / size_t(cols_)) * side_;
+        if (tile_nodes)
+            listNodes(b, (*tile_nodes)[size_t(by0 / side_) * tiles_per_row + size_t(bx0 / side_)]);
         const int bx1 = std::min(x1_, bx0 + side_), by1 = std::min(y1_, by0 + side_);
         const float share = float(work / double((bx1 - bx0) * (by1 - by0)));
         for (int y = by0; y < by1; ++y)

@@ -55,8 +55,13 @@ public:
     }
 
     /// Add each chip packet's work of the tile, split evenly among its pixels inside the image
-    /// (width `width`), to per_pixel[y * width + x].
-    void endTile(float* per_pixel, int width);
+    /// (width `width`), to per_pixel[y * width + x]. With `tile_nodes` (one entry per chip tile
+    /// of the image, scanline order, ceil(width / side) a row), also each chip tile's distinct
+    /// kd-tree nodes, over all its packets (every kind of ray), in the order first visited, to
+    /// (*tile_nodes)[its index]: the reads its walk makes of the tree, which a cache model turns
+    /// into its misses (sim/fidelity/sampling/footprint_reads.h).
+    void endTile(float* per_pixel, int width,
+                 std::vector<std::vector<uint32_t>>* tile_nodes = nullptr);
 
 private:
     /// One node visit of one golden packet.
@@ -86,6 +91,12 @@ private:
     std::vector<uint32_t> seen_, seen_lanes_, seen_tests_;
     uint32_t stamp_ = 0;
     std::vector<uint32_t> leaves_;  ///< scratch: a packet's distinct leaves
+    /// Per node: the chip tile (a number unique to it, from `tile_stamp_`) that last listed it.
+    std::vector<uint32_t> tile_seen_;
+    uint32_t tile_stamp_ = 0;
+
+    /// The distinct nodes of block `b`'s packets, in the order first visited, to `out`.
+    void listNodes(const Block& b, std::vector<uint32_t>& out);
 
     /// The lock-step work of one chip packet of visits `entries`.
     double packetWork(const std::vector<Entry>& entries);

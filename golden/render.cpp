@@ -404,7 +404,13 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
     if (options.work) {
         img.work.assign(pixels, 0);
         img.packet_work.assign(pixels, 0.0f);
-        if (options.chip_packet_side > 0) img.chip_packet_work.assign(pixels, 0.0f);
+        if (options.chip_packet_side > 0) {
+            img.chip_packet_work.assign(pixels, 0.0f);
+            const size_t side = size_t(options.chip_packet_side);
+            img.chip_tile_nodes.assign(((size_t(img.width) + side - 1) / side) *
+                                           ((size_t(img.height) + side - 1) / side),
+                                       {});
+        }
     }
     const CameraBasis basis = makeCameraBasis(camera);
     const int tile = std::max(1, options.tile_size);
@@ -487,7 +493,8 @@ GoldenImage renderWith(const GoldenTracer& tracer, const Camera& camera, const E
                     }
                 }
             }
-        if (footprints) tally.footprint->endTile(img.chip_packet_work.data(), img.width);
+        if (footprints)
+            tally.footprint->endTile(img.chip_packet_work.data(), img.width, &img.chip_tile_nodes);
     };
 
     auto worker = [&](int w) {

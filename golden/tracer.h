@@ -264,6 +264,11 @@ struct GoldenImage {
     /// the beats of chip_test_lanes), plus its secondary rays' own work; the sample design's
     /// auxiliary.
     std::vector<float> chip_packet_work;
+    /// Per chip tile (GoldenOptions::chip_packet_side; scanline order, ceil(width / side) a
+    /// row): the distinct kd-tree nodes its packets visit, every kind of ray, in the order first
+    /// visited (PacketFootprint::endTile); the sample design's estimate of each tile's DRAM
+    /// reads starts from them (sim/fidelity/sampling/footprint_reads.h).
+    std::vector<std::vector<uint32_t>> chip_tile_nodes;
     RayCounts rays;
     TraceCounters counters;
     RayTimes trace_seconds;           ///< per kind, summed over threads

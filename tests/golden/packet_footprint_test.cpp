@@ -42,7 +42,14 @@ TEST(PacketFootprint, UnionOfTheGoldenPacketsWalksPerKindOfRay) {
     fp.add(reflection, 0, 5, 5, {inner(0, 1), leaf(3, 4, 1)});
     fp.add(primary, 0, 8, 8, {leaf(9, 0)});  // an empty leaf in the fourth chip packet
     std::vector<float> px(16 * 16, 0.0f);
-    fp.endTile(px.data(), 16);
+    std::vector<std::vector<uint32_t>> nodes(4, std::vector<uint32_t>{99});
+    fp.endTile(px.data(), 16, &nodes);
+    // Each chip tile's distinct nodes over its packets, in the order first visited (the
+    // reads footprintReads plays); the second tile has none, and its list is replaced.
+    EXPECT_EQ(nodes[0], (std::vector<uint32_t>{0, 1, 3, 2, 4}));
+    EXPECT_TRUE(nodes[1].empty());
+    EXPECT_TRUE(nodes[2].empty());
+    EXPECT_EQ(nodes[3], (std::vector<uint32_t>{9}));
     // Primary: steps 0, 1, 2; leaf 3: 1 + 5 tests x ceil(12 lanes / 4); leaf 4: 1 + 1 x 1;
     // 7 alone. Shadow: 1. Reflection: step 0, leaf 3: 1 + 4 x ceil(2 / 4).
     EXPECT_FLOAT_EQ(px[0] * 64.0f, 3 + 16 + 2 + 7 + 1 + 1 + 5);
