@@ -15,9 +15,11 @@
 // draws the plan (planSample) and estimates the frame's cycles (estimateFrame, the shares
 // estimator) from a run of the plan's tiles one after another, each costing its share
 // (sequentialRun); the truth is the sum of all the shares. `--aux shares` gives the design the
-// costs themselves as its auxiliary: the error left with a perfect auxiliary.
+// costs themselves as its auxiliary: the error left with a perfect auxiliary. The estimator also
+// fits a slope on tiles.footprint_reads, as a sampled run does, when the sample leaves it the
+// degrees of freedom; `--no-reads` leaves them out.
 //
-//   sample_design STATS.json... [--sample 1/16] [--seeds 20]
+//   sample_design STATS.json... [--sample 1/16] [--seeds 20] [--no-reads]
 //                 [--aux chip_packet_work|golden_packet_work|golden_work|shares]
 //                 [--sample-chunk L] [--sample-warmup W] [--sample-cooldown C] [--json FILE]
 #include <algorithm>
@@ -45,6 +47,7 @@ struct KnownFrame {
     std::vector<double> work;      ///< the golden model's work of each tile
     std::vector<double> packet_work;  ///< and its lock-step packet work
     std::vector<double> chip_work;    ///< and the lock-step work of the chip's packets
+    std::vector<double> reads;        ///< and the DRAM bytes its footprint reads
     std::vector<double> pixels;    ///< each tile's pixels
     uint32_t pipelines = 1, in_flight = 1;
     SampleSpec blocks;             ///< chunk, warm-up and cool-down of the run
@@ -78,15 +81,18 @@ KnownFrame loadFrame(const std::string& file) {
     const auto work = key(j, "tiles.golden_work", f).get<std::vector<double>>();
     const auto packet_work = key(j, "tiles.golden_packet_work", f).get<std::vector<double>>();
     const auto chip_work = key(j, "tiles.chip_packet_work", f).get<std::vector<double>>();
+    const auto reads = key(j, "tiles.footprint_reads", f).get<std::vector<double>>();
     const auto cols = key(j, "tiles.columns", f).get<uint32_t>();
     const auto rows = key(j, "tiles.rows", f).get<uint32_t>();
     const auto side = key(j, "tiles.tile_size", f).get<uint32_t>();
     const auto width = key(j, "camera.width", f).get<uint32_t>();
     const auto height = key(j, "camera.height", f).get<uint32_t>();
     if (share.size() != size_t(cols) * rows || work.size() != share.size() ||
-        packet_work.size() != share.size() || chip_work.size() != share.size())
-        throw std::runtime_error(file + ": tiles.share_cycles, golden_work, golden_packet_work "
-                                        "and chip_packet_work must hold columns x rows tiles");
+        packet_work.size() != share.size() || chip_work.size() != share.size() ||
+        reads.size() != share.size())
+        throw std::runtime_error(file + ": tiles.share_cycles, golden_work, golden_packet_work, "
+                                        "chip_packet_work and footprint_reads must hold columns "
+                                        "x rows tiles");
     const std::string order_name = key(j, "config.packet.tile_order", f).get<std::string>();
     if (order_name != "scanline" && order_name != "morton")
         throw std::runtime_error(file + ": config.packet.tile_order '" + order_name +
@@ -99,6 +105,7 @@ KnownFrame loadFrame(const std::string& file) {
         k.work.push_back(work[t]);
         k.packet_work.push_back(packet_work[t]);
         k.chip_work.push_back(chip_work[t]);
+        k.reads.push_back(reads[t]);
         const uint32_t x = t % cols * side, y = t / cols * side;
         k.pixels.push_back(double(std::min(side, width - x)) * std::min(side, height - y));
     }
@@ -126,6 +133,8 @@ int run(int argc, char** argv) {
     app.add_option("--aux", aux, "the design's auxiliary")
         ->check(CLI::IsMember({"golden_work", "golden_packet_work", "chip_packet_work", "shares"}));
     app.add_option("--json", json_path, "also write every run's figures as JSON");
+    bool no_reads = false;
+    app.add_flag("--no-reads", no_reads, "no slope on the footprint reads (the auxiliary's only)");
     int chunk = 0, warmup = -1, cooldown = -1;
     app.add_option("--sample-chunk", chunk, "tiles per block (default: the run's)")
         ->check(CLI::Range(1, 1 << 20));
@@ -165,7 +174,8 @@ int run(int argc, char** argv) {
                 continue;
             }
             const SequentialRun r = sequentialRun(plan, k.cost, k.pixels, 0.0);
-            const SampleEstimate e = estimateFrame(plan, r.sampledRun(), x, k.pixels);
+            const SampleEstimate e = estimateFrame(plan, r.sampledRun(), x, k.pixels,
+                                                   no_reads ? std::vector<double>{} : k.reads);
             const double err = e.cycles.value / truth - 1.0;
             const double slack = 1e-6 * truth;  // an exact estimate's interval of no width holds it
             const bool in = e.cycles.low - slack <= truth && truth <= e.cycles.high + slack;

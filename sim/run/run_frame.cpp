@@ -18,6 +18,7 @@
 #include "sim/fidelity/frame_bounds.h"
 #include "sim/fidelity/sampling/functional_warming.h"
 #include "sim/fidelity/tlm/tlm_model.h"
+#include "sim/fidelity/sampling/footprint_reads.h"
 #include "sim/run/phase_one.h"
 #include "sim/run/prepared_frame.h"
 #include "sim/run/scene_json.h"
@@ -53,6 +54,10 @@ struct Frame {
     /// The lock-step work of the chip's own packets per walk position
     /// (GoldenImage::chip_packet_work).
     std::vector<double> tile_chip_work;
+    /// The DRAM bytes each tile's footprint reads through the caches, per walk position
+    /// (sim/fidelity/sampling/footprint_reads.h).
+    std::vector<double> tile_reads;
+    double reads_seconds = 0.0;  ///< footprintReads' wall time
     /// The plan's auxiliary per walk position: tile_chip_work, or a calibrated run's phase-one
     /// shares (drawPlan).
     std::vector<double> design_aux;
@@ -120,6 +125,17 @@ void startFrame(Frame& f, const RunRequest& r) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
         f.tile_packet_work = tileWork(f.golden.packet_work, f.pixel_pos, f.frame_tiles);
         f.tile_chip_work = tileWork(f.golden.chip_packet_work, f.pixel_pos, f.frame_tiles);
+        const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
+        const uint32_t columns = (uint32_t(p.camera.width) + side - 1) / side;
+        const uint32_t rows = (uint32_t(p.camera.height) + side - 1) / side;
+        const auto t_reads = std::chrono::steady_clock::now();
+        f.tile_reads = footprintReads(cfg, f.pf.kinds, f.pf.setup.image, f.pf.setup.tree,
+                                      f.golden.chip_tile_nodes,
+                                      rgs::tileOrder(cfg.shading.tile_order, columns, rows));
+        f.reads_seconds = secondsSince(t_reads);
+        // The node lists are the frame's largest golden output (tree.nff under rpu: about
+        // 130 bytes a pixel); the chip does not need them.
+        std::vector<std::vector<uint32_t>>().swap(f.golden.chip_tile_nodes);
         drawPlan(f, f.tile_chip_work, "chip_packet_work");
     }
 }
@@ -137,6 +153,7 @@ nlohmann::json frameHeader(const Frame& f) {
         j["scene"]["form"] = "flattened";
     }
     j["golden"] = goldenJson(f.golden);
+    if (f.plan) j["timing"]["footprint_reads_seconds"] = f.reads_seconds;
     return j;
 }
 
@@ -220,7 +237,7 @@ void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileSh
     const std::vector<double> pixels = tilePixels(f.pixel_pos, f.frame_tiles);
     applyEstimate(j,
                   cal ? estimateCalibrated(*f.plan, run, *cal, f.design_aux, pixels)
-                      : estimateFrame(*f.plan, run, f.design_aux, pixels),
+                      : estimateFrame(*f.plan, run, f.design_aux, pixels, f.tile_reads),
                   *f.plan);
 }
 
@@ -428,6 +445,7 @@ RunResult runCycle(const RunRequest& r) {
             j["tiles"]["golden_work"] = byScanlineTile(f, f.tile_work, {});
             j["tiles"]["golden_packet_work"] = byScanlineTile(f, f.tile_packet_work, {});
             j["tiles"]["chip_packet_work"] = byScanlineTile(f, f.tile_chip_work, {});
+            j["tiles"]["footprint_reads"] = byScanlineTile(f, f.tile_reads, {});
         }
         // A calibrated plan's auxiliary: the phase one's share of each tile.
         if (f.plan && f.plan->auxiliary == "tlm_share_cycles")
@@ -503,7 +521,8 @@ RunResult runModel(const RunRequest& r) {
                       {"share_cycles", byScanlineTile(f, timed.shares->cycles(), f.plan->positions)},
                       {"golden_work", byScanlineTile(f, f.tile_work, {})},
                       {"golden_packet_work", byScanlineTile(f, f.tile_packet_work, {})},
-                      {"chip_packet_work", byScanlineTile(f, f.tile_chip_work, {})}};
+                      {"chip_packet_work", byScanlineTile(f, f.tile_chip_work, {})},
+                      {"footprint_reads", byScanlineTile(f, f.tile_reads, {})}};
     }
     j["simulator"] = nullptr;  // no simulation: fidelity.wall_seconds is the model's time
     j["rays_match_golden"] = raysMatchGolden(j["rays"], f.golden.rays);

@@ -293,26 +293,35 @@ constexpr uint32_t kMinRegressionDof = 8;
 /// The design as the estimator sees it: per measured block its stratum and auxiliaries.
 struct Design {
     const SamplePlan& plan;
-    std::vector<double> x_work, x_pixels;  ///< per measured block
-    std::vector<double> X_work, X_pixels;  ///< per stratum
+    std::vector<double> x_work, x_pixels, x_reads;  ///< per measured block
+    std::vector<double> X_work, X_pixels, X_reads;  ///< per stratum
     uint32_t dof = 0;
+    /// Whether the work's regressions also fit a slope on the footprint reads (given, and
+    /// kMinRegressionDof degrees of freedom left after both slopes).
+    bool two_slopes = false;
 
-    Design(const SamplePlan& p, const std::vector<double>& work, const std::vector<double>& pixels)
-        : plan(p), X_work(p.strata.size(), 0.0), X_pixels(p.strata.size(), 0.0) {
+    Design(const SamplePlan& p, const std::vector<double>& work, const std::vector<double>& pixels,
+           const std::vector<double>& reads)
+        : plan(p), X_work(p.strata.size(), 0.0), X_pixels(p.strata.size(), 0.0),
+          X_reads(p.strata.size(), 0.0) {
         const uint32_t L = p.chunk;
+        const bool with_reads = !reads.empty();
         for (uint32_t t = 0; t < p.frame_tiles; ++t) {
             const uint32_t h = p.block_stratum[t / L];
             X_work[h] += work[t];
             X_pixels[h] += pixels[t];
+            if (with_reads) X_reads[h] += reads[t];
         }
         for (const SampleBlock& b : p.measured) {
-            double w = 0, px = 0;
+            double w = 0, px = 0, r = 0;
             for (uint32_t t = b.first; t < b.first + b.tiles; ++t) {
                 w += work[t];
                 px += pixels[t];
+                if (with_reads) r += reads[t];
             }
             x_work.push_back(w);
             x_pixels.push_back(px);
+            x_reads.push_back(r);
         }
         uint32_t n = 0, h = 0;
         for (size_t k = 1; k < p.strata.size(); ++k)
@@ -321,6 +330,8 @@ struct Design {
                 ++h;
             }
         dof = h == 0 ? 0 : (n > h + 1 ? n - h - 1 : std::max<uint32_t>(1, n - h));
+        two_slopes = with_reads && h > 0 && n >= h + 2 + kMinRegressionDof;
+        if (two_slopes) dof = n - h - 2;
     }
 
     struct Total {
@@ -370,6 +381,7 @@ struct Design {
             x_hat += plan.strata[h].blocks * xbar[h];
         }
         double b = x_hat > 0 ? y_hat / x_hat : 0.0;
+        if (two_slopes && &X == &X_work) return twoSlopes(y, ybar, xbar, n, g, n_hat, y_hat, x_hat);
         if (dof >= kMinRegressionDof) {
             const double xm = x_hat / n_hat, ym = y_hat / n_hat;  // the weighted means
             double sxy = 0, sxx = 0;
@@ -389,6 +401,61 @@ struct Design {
             const uint32_t h = plan.measured[i].stratum;
             if (h == 0 || g[h] == 0) continue;
             const double e = (y[i] - ybar[h]) - b * (x[i] - xbar[h]);
+            out.variance += g[h] * e * e / (n[h] - 1);
+        }
+        return out;
+    }
+    /// The combined regression estimate of the blocks' total of y on the work and the
+    /// footprint reads at once (two slopes, design-weighted least squares across the drawn
+    /// blocks, as the one slope above): the work predicts a tile's cost where its datapaths
+    /// bound it, the reads where the DRAM does, and the sample decides how much of each. The
+    /// strata's means and expansions of y and the work (ybar, xbar, n, g, n_hat, y_hat, x_hat)
+    /// as regression computed them.
+    Total twoSlopes(const std::vector<double>& y, const std::vector<double>& ybar,
+                    const std::vector<double>& xbar, const std::vector<uint32_t>& n,
+                    const std::vector<double>& g, double n_hat, double y_hat, double x_hat) const {
+        const size_t H = plan.strata.size();
+        std::vector<double> zbar(H, 0.0);
+        for (size_t i = 0; i < y.size(); ++i) zbar[plan.measured[i].stratum] += x_reads[i];
+        double z_hat = 0;
+        for (size_t h = 1; h < H; ++h)
+            if (n[h] > 0) {
+                zbar[h] /= n[h];
+                z_hat += plan.strata[h].blocks * zbar[h];
+            }
+        const double xm = x_hat / n_hat, zm = z_hat / n_hat, ym = y_hat / n_hat;
+        double sxx = 0, szz = 0, sxz = 0, sxy = 0, szy = 0;
+        for (size_t i = 0; i < y.size(); ++i) {
+            const uint32_t h = plan.measured[i].stratum;
+            if (h == 0) continue;
+            const double w = double(plan.strata[h].blocks) / n[h];
+            const double dx = x_work[i] - xm, dz = x_reads[i] - zm, dy = y[i] - ym;
+            sxx += w * dx * dx;
+            szz += w * dz * dz;
+            sxz += w * dx * dz;
+            sxy += w * dx * dy;
+            szy += w * dz * dy;
+        }
+        // Collinear (or constant) auxiliaries leave the work's slope alone.
+        const double det = sxx * szz - sxz * sxz;
+        double b1 = sxx > 0 ? sxy / sxx : 0.0, b2 = 0.0;
+        if (det > 1e-9 * sxx * szz) {
+            b1 = (sxy * szz - szy * sxz) / det;
+            b2 = (szy * sxx - sxy * sxz) / det;
+        }
+        Total out;
+        out.value = 0;
+        for (size_t i = 0; i < y.size(); ++i)
+            if (plan.measured[i].stratum == 0) out.value += y[i];  // the certain blocks: their sum
+        for (size_t h = 1; h < H; ++h) {
+            if (n[h] == 0) continue;
+            const double N = plan.strata[h].blocks;
+            out.value += N * (ybar[h] + b1 * (X_work[h] / N - xbar[h]) + b2 * (X_reads[h] / N - zbar[h]));
+        }
+        for (size_t i = 0; i < y.size(); ++i) {
+            const uint32_t h = plan.measured[i].stratum;
+            if (h == 0 || g[h] == 0) continue;
+            const double e = (y[i] - ybar[h]) - b1 * (x_work[i] - xbar[h]) - b2 * (x_reads[i] - zbar[h]);
             out.variance += g[h] * e * e / (n[h] - 1);
         }
         return out;
@@ -476,11 +543,15 @@ void deriveFigures(SampleEstimate& e, double hz) {
 
 SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
                              const std::vector<double>& tile_aux,
-                             const std::vector<double>& tile_pixels) {
+                             const std::vector<double>& tile_pixels,
+                             const std::vector<double>& tile_reads) {
     const std::vector<uint64_t> totals = checkRun(plan, run, "sampled run", tile_aux, tile_pixels);
+    if (!tile_reads.empty() && tile_reads.size() != plan.frame_tiles)
+        throw std::logic_error("sampled run: footprint reads of " + std::to_string(tile_reads.size()) +
+                               " tiles for a frame of " + std::to_string(plan.frame_tiles));
     const traces::TileShares* sh = run.shares;
     const std::vector<uint32_t> index_of = renderedIndex(plan);
-    const Design d(plan, tile_aux, tile_pixels);
+    const Design d(plan, tile_aux, tile_pixels, tile_reads);
     const double t95 = d.dof > 0 ? studentT95(d.dof) : 0.0;
     const size_t kinds = run.cache_names.size();
     const traces::SeriesSnapshot& fin = run.final_snapshot;
@@ -539,6 +610,9 @@ SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
 
     SampleEstimate e;
     e.degrees_of_freedom = d.dof;
+    e.slopes = d.two_slopes ? "auxiliary+footprint_reads"
+               : d.dof >= kMinRegressionDof ? "auxiliary"
+                                            : "ratio";
     e.simulated_cycles = fin.cycle;
     e.drain_cycles = double(fin.cycle) - cyc.rendered / cyc.divisor;
     e.cycles = total(cyc, false);
@@ -569,7 +643,7 @@ SampleEstimate estimateCalibrated(const SamplePlan& plan, const SampledRun& run,
         cal.sample.cache_names != run.cache_names)
         throw std::logic_error("calibration run: its counters are not the sampled run's");
     const std::vector<uint32_t> index_of = renderedIndex(plan);
-    const Design d(plan, tile_aux, tile_pixels);
+    const Design d(plan, tile_aux, tile_pixels, {});
     const double t95 = d.dof > 0 ? studentT95(d.dof) : 0.0;
 
     /// One quantity: the frame's estimate, each measured block's residual against the model
@@ -679,6 +753,7 @@ nlohmann::json SampleEstimate::toJson(const SamplePlan& plan) const {
     j["head_tiles"] = plan.head_tiles;
     j["drawn_rendered_tiles"] = plan.drawn_rendered;
     j["estimator"] = estimator;
+    j["slopes"] = slopes;
     j["auxiliary"] = plan.auxiliary;
     j["calibration"] = calibration;
     j["seed"] = plan.seed;

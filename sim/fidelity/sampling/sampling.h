@@ -33,11 +33,16 @@
 // design-weighted (N_h / n_h) least-squares slope of y on x across the drawn blocks (the strata
 // are cut along x, so within them x hardly varies); below 8 residual degrees of freedom, too
 // few to fit it, the combined ratio b = Y^ / X^ of the strata's expansions, which makes the
-// estimate Y^ X / X^;
-// its variance is
-// sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the residuals e = y - ybar_h - b (x - xbar_h), and
-// its 95% interval uses Student's t with n - H - 1 degrees of freedom (n measured sampled
-// blocks). The sampled run's own total is then corrected: frame = sampled run - the unmeasured
+// estimate Y^ X / X^. With the footprint reads of each tile (a second auxiliary z: the DRAM
+// bytes its footprint reads through the caches, sim/fidelity/sampling/footprint_reads.h) and
+// 8 residual degrees of freedom left after two slopes, the work's quantities fit two slopes,
+// sum_h N_h (ybar_h + b (Xbar_h - xbar_h) + c (Zbar_h - zbar_h)): the work predicts a tile's
+// cost where the datapaths bound it, the reads where the DRAM does, and the sample weighs them
+// (bench/sample_design: the DRAM-bound frames gain, README "Fidelity modes").
+// Its variance is
+// sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the residuals e = y - ybar_h - b (x - xbar_h)
+// (- c (z - zbar_h)), and its 95% interval uses Student's t with n - H - 1 (n - H - 2) degrees
+// of freedom (n measured sampled blocks). The sampled run's own total is then corrected: frame = sampled run - the unmeasured
 // rendered tiles' shares + (estimated blocks' total - the measured blocks' shares), the cycle
 // shares divided by the pipelines. So the drain, the start and the pipelines' imbalance are the
 // sampled run's (measured once at its end, on the frame's own tail). Ratios (hit rates, GB/s)
@@ -196,16 +201,25 @@ struct SampleEstimate {
     double drain_cycles = 0.0;             ///< the sampled run's cycles no tile's share holds
     uint32_t degrees_of_freedom = 0;       ///< of the intervals' t quantile (0: none needed)
     std::string estimator = "shares";      ///< "shares" (estimateFrame) or "ratio" (estimateCalibrated)
+    /// estimateFrame's slope of the work's quantities: "ratio" (the combined ratio, too few
+    /// degrees of freedom to fit one), "auxiliary" (one slope, on the design's auxiliary) or
+    /// "auxiliary+footprint_reads" (two slopes: the auxiliary and the footprint reads);
+    /// estimateCalibrated: "ratio" (the model's).
+    std::string slopes = "ratio";
     nlohmann::json calibration;            ///< estimateCalibrated: the model's figures (else null)
     nlohmann::json toJson(const SamplePlan& plan) const;
 };
 
 /// Extrapolate the frame from a sampled run of `plan`. `tile_aux` and `tile_pixels` are per
-/// walk position of the frame (the design's auxiliary and each tile's pixels). Throws
-/// std::logic_error when the run's shares do not cover the plan's tiles.
+/// walk position of the frame (the design's auxiliary and each tile's pixels); `tile_reads`,
+/// when given (per walk position: sim/fidelity/sampling/footprint_reads.h), is a second
+/// regressor of the work's quantities once the sample leaves enough degrees of freedom for two
+/// slopes. Throws std::logic_error when the run's shares do not cover the plan's tiles or an
+/// auxiliary is not the frame's.
 SampleEstimate estimateFrame(const SamplePlan& plan, const SampledRun& run,
                              const std::vector<double>& tile_aux,
-                             const std::vector<double>& tile_pixels);
+                             const std::vector<double>& tile_pixels,
+                             const std::vector<double>& tile_reads = {});
 
 /// Extrapolate the frame from a sampled run of `plan` and its calibration `cal` (the ratio
 /// estimator of two-phase sampling; see the file comment). `tile_aux` and `tile_pixels` as for

@@ -214,6 +214,50 @@ TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
     EXPECT_THROW(estimateFrame(p, bad, work, work), std::logic_error);
 }
 
+// Costs with a part the work does not explain but a second auxiliary does (a tile's DRAM
+// reads, lumpy in their own way): the one slope on the work misses them; with the footprint
+// reads as a second regressor (estimateFrame's tile_reads) the estimate is exact, and says it
+// fitted two slopes. Too small a sample for two slopes keeps one.
+TEST(SampleEstimate, TwoSlopesWhenTheReadsExplainWhatTheWorkDoesNot) {
+    const std::vector<double> work = lumpyWork(2048, 3);
+    const std::vector<double> reads = lumpyWork(2048, 11);
+    std::vector<double> cost(work.size());
+    for (size_t t = 0; t < work.size(); ++t) cost[t] = 40.0 + 3.0 * work[t] + 0.5 * reads[t];
+    const double truth = std::accumulate(cost.begin(), cost.end(), 0.0);
+    SampleSpec spec = parseSampleSpec("1/16");
+    spec.chunk = 4;
+    double worst_one = 0;
+    for (uint64_t seed = 1; seed <= 5; ++seed) {
+        spec.seed = seed;
+        const SamplePlan p = planSample(work, spec, 1, 16);
+        const SequentialRun r = sequentialRun(p, cost);
+        const SampleEstimate one = estimateSequential(p, r, work);
+        EXPECT_EQ(one.slopes, "auxiliary");
+        worst_one = std::max(worst_one, std::fabs(one.cycles.value / truth - 1.0));
+        const SampleEstimate two =
+            estimateFrame(p, r.sampledRun(), work, framePixels(work.size()), reads);
+        EXPECT_EQ(two.slopes, "auxiliary+footprint_reads");
+        EXPECT_EQ(two.degrees_of_freedom + 1, one.degrees_of_freedom);
+        EXPECT_NEAR(two.cycles.value / truth, 1.0, 1e-6) << "seed " << seed;
+        EXPECT_LT(two.cycles.relativeHalfWidth(), 1e-6);
+        EXPECT_EQ(two.toJson(p)["slopes"], "auxiliary+footprint_reads");
+    }
+    EXPECT_GT(worst_one, 1e-3);  // the work alone does not explain these costs
+    // The default blocks of a small frame: too few degrees of freedom for two slopes.
+    const std::vector<double> small(work.begin(), work.begin() + 1024);
+    const std::vector<double> small_reads(reads.begin(), reads.begin() + 1024);
+    const std::vector<double> small_cost(cost.begin(), cost.begin() + 1024);
+    SampleSpec d = parseSampleSpec("1/16");
+    const SamplePlan p = planSample(small, d, 1, 16);
+    const SequentialRun r = sequentialRun(p, small_cost);
+    const SampleEstimate e = estimateFrame(p, r.sampledRun(), small, framePixels(1024), small_reads);
+    EXPECT_EQ(e.slopes, "ratio");
+    EXPECT_EQ(e.cycles.value, estimateSequential(p, r, small).cycles.value);
+    // Reads of another frame are a logic error.
+    EXPECT_THROW(estimateFrame(p, r.sampledRun(), small, framePixels(1024), reads),
+                 std::logic_error);
+}
+
 // A small sample (the default blocks of a 256x256 frame: 8 drawn blocks in 4 strata, too few
 // degrees of freedom to fit a slope) still uses the auxiliary, by the combined ratio estimate:
 // costs proportional to the work are estimated exactly on every draw, where the stratified
@@ -489,6 +533,18 @@ TEST(SampledRun, CalibratedByTheTlmModel) {
     EXPECT_EQ(n["sampling"]["auxiliary"], "chip_packet_work");
     ASSERT_TRUE(n["tiles"]["chip_packet_work"].is_array());
     EXPECT_EQ(n["tiles"]["chip_packet_work"].size(), n["tiles"]["share_cycles"].size());
+    // The footprint reads, the second auxiliary, beside it: some tile reads, none reads more
+    // than its footprint could, and the frame's reads are of the order of the DRAM's.
+    ASSERT_TRUE(n["tiles"]["footprint_reads"].is_array());
+    ASSERT_EQ(n["tiles"]["footprint_reads"].size(), n["tiles"]["share_cycles"].size());
+    double reads = 0;
+    for (const auto& v : n["tiles"]["footprint_reads"]) {
+        EXPECT_GE(v.get<double>(), 0.0);
+        reads += v.get<double>();
+    }
+    EXPECT_GT(reads, 0.0);
+    EXPECT_LT(reads, 4 * full["dram"]["bytes_read"].get<double>());
+    EXPECT_TRUE(n["sampling"]["slopes"].is_string());
 }
 
 // The calibration's phase one depends on the frame only: a run stores it (phase_one.json), a run
