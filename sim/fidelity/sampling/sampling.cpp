@@ -381,7 +381,7 @@ struct Design {
             x_hat += plan.strata[h].blocks * xbar[h];
         }
         double b = x_hat > 0 ? y_hat / x_hat : 0.0;
-        if (two_slopes && &X == &X_work) return twoSlopes(y, ybar, xbar, n, g, n_hat, y_hat, x_hat);
+        const bool both = two_slopes && &X == &X_work;
         if (dof >= kMinRegressionDof) {
             const double xm = x_hat / n_hat, ym = y_hat / n_hat;  // the weighted means
             double sxy = 0, sxx = 0;
@@ -402,6 +402,13 @@ struct Design {
             if (h == 0 || g[h] == 0) continue;
             const double e = (y[i] - ybar[h]) - b * (x[i] - xbar[h]);
             out.variance += g[h] * e * e / (n[h] - 1);
+        }
+        // Two slopes: their estimate, with the wider of the two fits' variances. The second
+        // slope is chosen by the sample, and the narrower interval alone held the full run less
+        // often in real runs (tlm-sampled under rpu at 512x384: 92 against 99 of 120).
+        if (both) {
+            const Total two = twoSlopes(y, ybar, xbar, n, g, n_hat, y_hat, x_hat);
+            return {two.value, std::max(two.variance, out.variance)};
         }
         return out;
     }

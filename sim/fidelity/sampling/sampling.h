@@ -41,8 +41,10 @@
 // (bench/sample_design: the DRAM-bound frames gain, README "Fidelity modes").
 // Its variance is
 // sum_h N_h^2 (1 - f_h) / n_h s_e,h^2 over the residuals e = y - ybar_h - b (x - xbar_h)
-// (- c (z - zbar_h)), and its 95% interval uses Student's t with n - H - 1 (n - H - 2) degrees
-// of freedom (n measured sampled blocks). The sampled run's own total is then corrected: frame = sampled run - the unmeasured
+// (with two slopes the larger of that and the same over e - c (z - zbar_h), their own b: the
+// second slope is the sample's choice, and its narrower interval alone held less often), and
+// its 95% interval uses Student's t with n - H - 1 (n - H - 2) degrees of freedom (n measured
+// sampled blocks). The sampled run's own total is then corrected: frame = sampled run - the unmeasured
 // rendered tiles' shares + (estimated blocks' total - the measured blocks' shares), the cycle
 // shares divided by the pipelines. So the drain, the start and the pipelines' imbalance are the
 // sampled run's (measured once at its end, on the frame's own tail). Ratios (hit rates, GB/s)

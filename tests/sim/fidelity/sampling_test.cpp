@@ -217,7 +217,8 @@ TEST(SampleEstimate, ExactWhenCostIsAnAffineFunctionOfWork) {
 // Costs with a part the work does not explain but a second auxiliary does (a tile's DRAM
 // reads, lumpy in their own way): the one slope on the work misses them; with the footprint
 // reads as a second regressor (estimateFrame's tile_reads) the estimate is exact, and says it
-// fitted two slopes. Too small a sample for two slopes keeps one.
+// fitted two slopes, its interval the wider of the two fits'. Too small a sample for two
+// slopes keeps the ratio.
 TEST(SampleEstimate, TwoSlopesWhenTheReadsExplainWhatTheWorkDoesNot) {
     const std::vector<double> work = lumpyWork(2048, 3);
     const std::vector<double> reads = lumpyWork(2048, 11);
@@ -239,7 +240,11 @@ TEST(SampleEstimate, TwoSlopesWhenTheReadsExplainWhatTheWorkDoesNot) {
         EXPECT_EQ(two.slopes, "auxiliary+footprint_reads");
         EXPECT_EQ(two.degrees_of_freedom + 1, one.degrees_of_freedom);
         EXPECT_NEAR(two.cycles.value / truth, 1.0, 1e-6) << "seed " << seed;
-        EXPECT_LT(two.cycles.relativeHalfWidth(), 1e-6);
+        // Its interval is the wider of the two fits' (the one slope's here), with one degree
+        // of freedom less: at least as wide as the one slope's, and it holds the truth.
+        EXPECT_GE(two.cycles.high - two.cycles.low, one.cycles.high - one.cycles.low);
+        EXPECT_LE(two.cycles.low, truth);
+        EXPECT_GE(two.cycles.high, truth);
         EXPECT_EQ(two.toJson(p)["slopes"], "auxiliary+footprint_reads");
     }
     EXPECT_GT(worst_one, 1e-3);  // the work alone does not explain these costs
