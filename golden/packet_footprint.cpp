@@ -99,52 +99,40 @@ void PacketFootprint::add(uint64_t path, uint32_t light, int qx, int qy,
     }
 }
 
-double PacketFootprint::packetWork(const std::vector<Entry>& entries) {
+double PacketFootprint::packetWork(const std::vector<Entry>& entries,
+                                   std::vector<uint32_t>* tile_list) {
     if (++stamp_ == 0) {  // wrapped: no stale stamp may match
-        std::fill(seen_.begin(), seen_.end(), 0u);
+        for (NodeSeen& n : seen_) n.packet = 0;
         stamp_ = 1;
     }
     double work = 0.0;
     leaves_.clear();
     for (const Entry& e : entries) {
-        if (e.node >= seen_.size()) {
-            const size_t n = std::max<size_t>(size_t(e.node) + 1, 2 * seen_.size());
-            seen_.resize(n, 0u);
-            seen_lanes_.resize(n, 0u);
-            seen_tests_.resize(n, 0u);
-        }
-        if (seen_[e.node] != stamp_) {  // the packet's first visit of the node
-            seen_[e.node] = stamp_;
-            seen_lanes_[e.node] = 0;
-            seen_tests_[e.node] = 0;
+        if (e.node >= seen_.size())
+            seen_.resize(std::max<size_t>(size_t(e.node) + 1, 2 * seen_.size()));
+        NodeSeen& n = seen_[e.node];
+        if (n.packet != stamp_) {  // the packet's first visit of the node
+            n.packet = stamp_;
+            n.lanes = 0;
+            n.tests = 0;
             work += 1.0;  // a step, or the leaf's visit
             if (e.leaf) leaves_.push_back(e.node);
+            if (tile_list && n.tile != tile_stamp_) {  // and the tile's
+                n.tile = tile_stamp_;
+                tile_list->push_back(e.node);
+            }
         }
-        seen_lanes_[e.node] += e.lanes;  // the golden packets' lanes are disjoint
-        seen_tests_[e.node] = std::max(seen_tests_[e.node], e.tests);
+        n.lanes += e.lanes;  // the golden packets' lanes are disjoint
+        n.tests = std::max(n.tests, e.tests);
     }
     // The intersection unit's issue rule (iu::issueBeats, which this layer cannot include).
     const uint32_t per_beat = uint32_t(test_lanes_);
     for (const uint32_t leaf : leaves_) {
-        const uint32_t beats = (seen_lanes_[leaf] + per_beat - 1) / per_beat;
-        work += double(seen_tests_[leaf]) * double(beats);
+        const NodeSeen& n = seen_[leaf];
+        const uint32_t beats = (n.lanes + per_beat - 1) / per_beat;
+        work += double(n.tests) * double(beats);
     }
     return work;
-}
-
-void PacketFootprint::listNodes(const Block& b, std::vector<uint32_t>& out) {
-    if (++tile_stamp_ == 0) {  // wrapped: no stale stamp may match
-        std::fill(tile_seen_.begin(), tile_seen_.end(), 0u);
-        tile_stamp_ = 1;
-    }
-    if (tile_seen_.size() < seen_.size()) tile_seen_.resize(seen_.size(), 0u);  // packetWork grew it
-    out.clear();
-    for (size_t k = 0; k < b.used; ++k)
-        for (const Entry& e : b.packets[k].entries)
-            if (tile_seen_[e.node] != tile_stamp_) {
-                tile_seen_[e.node] = tile_stamp_;
-                out.push_back(e.node);
-            }
 }
 
 void PacketFootprint::endTile(float* per_pixel, int width,
@@ -152,12 +140,19 @@ void PacketFootprint::endTile(float* per_pixel, int width,
     const size_t tiles_per_row = size_t((width + side_ - 1) / side_);
     for (size_t i = 0; i < blocks_.size(); ++i) {
         Block& b = blocks_[i];
-        double work = b.alone;
-        for (size_t k = 0; k < b.used; ++k) work += packetWork(b.packets[k].entries);
         const int bx0 = x0_ + int(i % size_t(cols_)) * side_;
         const int by0 = y0_ + int(i / size_t(cols_)) * side_;
-        if (tile_nodes)
-            listNodes(b, (*tile_nodes)[size_t(by0 / side_) * tiles_per_row + size_t(bx0 / side_)]);
+        std::vector<uint32_t>* list = nullptr;
+        if (tile_nodes) {
+            if (++tile_stamp_ == 0) {  // wrapped: no stale stamp may match
+                for (NodeSeen& n : seen_) n.tile = 0;
+                tile_stamp_ = 1;
+            }
+            list = &(*tile_nodes)[size_t(by0 / side_) * tiles_per_row + size_t(bx0 / side_)];
+            list->clear();
+        }
+        double work = b.alone;
+        for (size_t k = 0; k < b.used; ++k) work += packetWork(b.packets[k].entries, list);
         const int bx1 = std::min(x1_, bx0 + side_), by1 = std::min(y1_, by0 + side_);
         const float share = float(work / double((bx1 - bx0) * (by1 - by0)));
         for (int y = by0; y < by1; ++y)

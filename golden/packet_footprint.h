@@ -86,20 +86,19 @@ private:
     int side_, test_lanes_;
     int x0_ = 0, y0_ = 0, x1_ = 0, y1_ = 0, cols_ = 0;
     std::vector<Block> blocks_;
-    /// Per node: the packet (a number unique to it, from `stamp_`) that last counted it, and
-    /// that packet's lanes and most tests there.
-    std::vector<uint32_t> seen_, seen_lanes_, seen_tests_;
-    uint32_t stamp_ = 0;
+    /// Per node: the packet (a number unique to it, from `stamp_`) that last counted it, that
+    /// packet's lanes and most tests there, and the chip tile (from `tile_stamp_`) that last
+    /// listed it; one record a node, so that a visit touches one cache line.
+    struct NodeSeen {
+        uint32_t packet = 0, lanes = 0, tests = 0, tile = 0;
+    };
+    std::vector<NodeSeen> seen_;
+    uint32_t stamp_ = 0, tile_stamp_ = 0;
     std::vector<uint32_t> leaves_;  ///< scratch: a packet's distinct leaves
-    /// Per node: the chip tile (a number unique to it, from `tile_stamp_`) that last listed it.
-    std::vector<uint32_t> tile_seen_;
-    uint32_t tile_stamp_ = 0;
 
-    /// The distinct nodes of block `b`'s packets, in the order first visited, to `out`.
-    void listNodes(const Block& b, std::vector<uint32_t>& out);
-
-    /// The lock-step work of one chip packet of visits `entries`.
-    double packetWork(const std::vector<Entry>& entries);
+    /// The lock-step work of one chip packet of visits `entries`; with `tile_list`, the nodes
+    /// its tile (tile_stamp_) has not listed yet are appended to it.
+    double packetWork(const std::vector<Entry>& entries, std::vector<uint32_t>* tile_list);
 };
 
 }  // namespace rtsim
