@@ -305,7 +305,9 @@ struct Design {
         : plan(p), X_work(p.strata.size(), 0.0), X_pixels(p.strata.size(), 0.0),
           X_reads(p.strata.size(), 0.0) {
         const uint32_t L = p.chunk;
-        const bool with_reads = !reads.empty();
+        // Reads that are all zero (the emulated formats' walks leave no node lists) are none.
+        const bool with_reads =
+            std::any_of(reads.begin(), reads.end(), [](double r) { return r != 0.0; });
         for (uint32_t t = 0; t < p.frame_tiles; ++t) {
             const uint32_t h = p.block_stratum[t / L];
             X_work[h] += work[t];

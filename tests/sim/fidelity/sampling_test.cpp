@@ -248,6 +248,16 @@ TEST(SampleEstimate, TwoSlopesWhenTheReadsExplainWhatTheWorkDoesNot) {
         EXPECT_EQ(two.toJson(p)["slopes"], "auxiliary+footprint_reads");
     }
     EXPECT_GT(worst_one, 1e-3);  // the work alone does not explain these costs
+    // Reads that are all zero (a walk that left no node lists) are no second slope.
+    {
+        spec.seed = 1;
+        const SamplePlan p = planSample(work, spec, 1, 16);
+        const SequentialRun r = sequentialRun(p, cost);
+        const SampleEstimate zero = estimateFrame(p, r.sampledRun(), work, framePixels(work.size()),
+                                                  std::vector<double>(work.size(), 0.0));
+        EXPECT_EQ(zero.slopes, "auxiliary");
+        EXPECT_EQ(zero.cycles.value, estimateSequential(p, r, work).cycles.value);
+    }
     // The default blocks of a small frame: too few degrees of freedom for two slopes.
     const std::vector<double> small(work.begin(), work.begin() + 1024);
     const std::vector<double> small_reads(reads.begin(), reads.begin() + 1024);
