@@ -16,9 +16,9 @@
 #include "rtl_model/stats.h"
 #include "sim/fidelity/analytic/analytic_model.h"
 #include "sim/fidelity/frame_bounds.h"
+#include "sim/fidelity/sampling/footprint_reads.h"
 #include "sim/fidelity/sampling/functional_warming.h"
 #include "sim/fidelity/tlm/tlm_model.h"
-#include "sim/fidelity/sampling/footprint_reads.h"
 #include "sim/run/phase_one.h"
 #include "sim/run/prepared_frame.h"
 #include "sim/run/scene_json.h"
@@ -86,6 +86,18 @@ void warmPlan(Frame& f, const RunRequest& r) {
                                   unsigned(r.model_threads));
 }
 
+/// The frame's tile grid (tile side, columns, rows), as the shading units cut it.
+rgs::TileCycles tileGrid(const Frame& f) {
+    const ChipConfig& cfg = f.pf.cc.chip;
+    const Camera& cam = f.pf.setup.prepared.camera;
+    rgs::TileCycles g;
+    g.tile_size = rgs::tileSide(cfg.shading.packet_rays);
+    g.columns = (uint32_t(cam.width) + g.tile_size - 1) / g.tile_size;
+    g.rows = (uint32_t(cam.height) + g.tile_size - 1) / g.tile_size;
+    g.cycles.assign(size_t(g.columns) * g.rows, 0);
+    return g;
+}
+
 /// Prepare the frame, render the golden model in the chip's formats and plan the sample (from
 /// the lock-step work of the chip's packets, which the golden render measures; a calibrated
 /// run draws it again from its phase one).
@@ -125,13 +137,11 @@ void startFrame(Frame& f, const RunRequest& r) {
         f.tile_work = tileWork(f.golden.work, f.pixel_pos, f.frame_tiles);
         f.tile_packet_work = tileWork(f.golden.packet_work, f.pixel_pos, f.frame_tiles);
         f.tile_chip_work = tileWork(f.golden.chip_packet_work, f.pixel_pos, f.frame_tiles);
-        const uint32_t side = rgs::tileSide(cfg.shading.packet_rays);
-        const uint32_t columns = (uint32_t(p.camera.width) + side - 1) / side;
-        const uint32_t rows = (uint32_t(p.camera.height) + side - 1) / side;
+        const rgs::TileCycles grid = tileGrid(f);  // the chip tiles the golden render listed
         const auto t_reads = std::chrono::steady_clock::now();
         f.tile_reads = footprintReads(cfg, f.pf.kinds, f.pf.setup.image, f.pf.setup.tree,
                                       f.golden.chip_tile_nodes,
-                                      rgs::tileOrder(cfg.shading.tile_order, columns, rows));
+                                      rgs::tileOrder(cfg.shading.tile_order, grid.columns, grid.rows));
         f.reads_seconds = secondsSince(t_reads);
         // The node lists are the frame's largest golden output (tree.nff under rpu: about
         // 130 bytes a pixel); the chip does not need them.
@@ -241,17 +251,6 @@ void applySampleEstimate(nlohmann::json& j, const Frame& f, const traces::TileSh
                   *f.plan);
 }
 
-/// The frame's tile grid (tile side, columns, rows), as the shading units cut it.
-rgs::TileCycles tileGrid(const Frame& f) {
-    const ChipConfig& cfg = f.pf.cc.chip;
-    const Camera& cam = f.pf.setup.prepared.camera;
-    rgs::TileCycles g;
-    g.tile_size = rgs::tileSide(cfg.shading.packet_rays);
-    g.columns = (uint32_t(cam.width) + g.tile_size - 1) / g.tile_size;
-    g.rows = (uint32_t(cam.height) + g.tile_size - 1) / g.tile_size;
-    g.cycles.assign(size_t(g.columns) * g.rows, 0);
-    return g;
-}
 
 /// Values by walk position (`values[j]` of position positions[j], or of position j when
 /// `positions` is empty) laid out by scanline tile like TileCycles::cycles (0 elsewhere).

@@ -382,92 +382,69 @@ struct Design {
             y_hat += plan.strata[h].blocks * ybar[h];
             x_hat += plan.strata[h].blocks * xbar[h];
         }
-        double b = x_hat > 0 ? y_hat / x_hat : 0.0;
+        // With two slopes (the work's quantities, two_slopes), the footprint reads z beside x:
+        // their strata's means and expansion.
         const bool both = two_slopes && &X == &X_work;
-        if (dof >= kMinRegressionDof) {
-            const double xm = x_hat / n_hat, ym = y_hat / n_hat;  // the weighted means
-            double sxy = 0, sxx = 0;
+        std::vector<double> zbar(H, 0.0);
+        double z_hat = 0;
+        if (both) {
+            for (size_t i = 0; i < y.size(); ++i) zbar[plan.measured[i].stratum] += x_reads[i];
+            for (size_t h = 1; h < H; ++h)
+                if (n[h] > 0) {
+                    zbar[h] /= n[h];
+                    z_hat += plan.strata[h].blocks * zbar[h];
+                }
+        }
+        // The estimate and its variance for the slopes b on x and c on z.
+        auto estimate = [&](double b, double c) {
+            Total t;
+            t.value = out.value;
+            for (size_t h = 1; h < H; ++h) {
+                if (n[h] == 0) continue;
+                const double N = plan.strata[h].blocks;
+                double v = ybar[h] + b * (X[h] / N - xbar[h]);
+                if (both) v += c * (X_reads[h] / N - zbar[h]);
+                t.value += N * v;
+            }
             for (size_t i = 0; i < y.size(); ++i) {
                 const uint32_t h = plan.measured[i].stratum;
-                if (h == 0) continue;
-                const double w = double(plan.strata[h].blocks) / n[h];
-                sxy += w * (x[i] - xm) * (y[i] - ym);
-                sxx += w * (x[i] - xm) * (x[i] - xm);
+                if (h == 0 || g[h] == 0) continue;
+                double e = (y[i] - ybar[h]) - b * (x[i] - xbar[h]);
+                if (both) e -= c * (x_reads[i] - zbar[h]);
+                t.variance += g[h] * e * e / (n[h] - 1);
             }
-            b = sxx > 0 ? sxy / sxx : 0.0;
-        }
-        for (size_t h = 1; h < H; ++h)
-            if (n[h] > 0)
-                out.value += plan.strata[h].blocks * (ybar[h] + b * (X[h] / plan.strata[h].blocks - xbar[h]));
-        for (size_t i = 0; i < y.size(); ++i) {
-            const uint32_t h = plan.measured[i].stratum;
-            if (h == 0 || g[h] == 0) continue;
-            const double e = (y[i] - ybar[h]) - b * (x[i] - xbar[h]);
-            out.variance += g[h] * e * e / (n[h] - 1);
-        }
-        // Two slopes: their estimate, with the wider of the two fits' variances. The second
-        // slope is chosen by the sample, and the narrower interval alone held the full run less
-        // often in real runs (tlm-sampled under rpu at 512x384: 92 against 99 of 120).
-        if (both) {
-            const Total two = twoSlopes(y, ybar, xbar, n, g, n_hat, y_hat, x_hat);
-            return {two.value, std::max(two.variance, out.variance)};
-        }
-        return out;
-    }
-    /// The combined regression estimate of the blocks' total of y on the work and the
-    /// footprint reads at once (two slopes, design-weighted least squares across the drawn
-    /// blocks, as the one slope above): the work predicts a tile's cost where its datapaths
-    /// bound it, the reads where the DRAM does, and the sample decides how much of each. The
-    /// strata's means and expansions of y and the work (ybar, xbar, n, g, n_hat, y_hat, x_hat)
-    /// as regression computed them.
-    Total twoSlopes(const std::vector<double>& y, const std::vector<double>& ybar,
-                    const std::vector<double>& xbar, const std::vector<uint32_t>& n,
-                    const std::vector<double>& g, double n_hat, double y_hat, double x_hat) const {
-        const size_t H = plan.strata.size();
-        std::vector<double> zbar(H, 0.0);
-        for (size_t i = 0; i < y.size(); ++i) zbar[plan.measured[i].stratum] += x_reads[i];
-        double z_hat = 0;
-        for (size_t h = 1; h < H; ++h)
-            if (n[h] > 0) {
-                zbar[h] /= n[h];
-                z_hat += plan.strata[h].blocks * zbar[h];
-            }
-        const double xm = x_hat / n_hat, zm = z_hat / n_hat, ym = y_hat / n_hat;
-        double sxx = 0, szz = 0, sxz = 0, sxy = 0, szy = 0;
+            return t;
+        };
+        double b = x_hat > 0 ? y_hat / x_hat : 0.0;
+        if (dof < kMinRegressionDof) return estimate(b, 0.0);
+        // The design-weighted moments of the drawn blocks about the weighted means.
+        const double xm = x_hat / n_hat, ym = y_hat / n_hat, zm = z_hat / n_hat;
+        double sxy = 0, sxx = 0, szz = 0, sxz = 0, szy = 0;
         for (size_t i = 0; i < y.size(); ++i) {
             const uint32_t h = plan.measured[i].stratum;
             if (h == 0) continue;
             const double w = double(plan.strata[h].blocks) / n[h];
-            const double dx = x_work[i] - xm, dz = x_reads[i] - zm, dy = y[i] - ym;
-            sxx += w * dx * dx;
+            sxy += w * (x[i] - xm) * (y[i] - ym);
+            sxx += w * (x[i] - xm) * (x[i] - xm);
+            if (!both) continue;
+            const double dz = x_reads[i] - zm;
             szz += w * dz * dz;
-            sxz += w * dx * dz;
-            sxy += w * dx * dy;
-            szy += w * dz * dy;
+            sxz += w * (x[i] - xm) * dz;
+            szy += w * dz * (y[i] - ym);
         }
-        // Collinear (or constant) auxiliaries leave the work's slope alone.
+        b = sxx > 0 ? sxy / sxx : 0.0;
+        const Total one = estimate(b, 0.0);
+        if (!both) return one;
+        // Two slopes, the work predicting a tile's cost where its datapaths bound it and the
+        // reads where the DRAM does, the sample deciding how much of each; collinear (or
+        // constant) auxiliaries leave the work's slope alone. Their estimate, with the wider of
+        // the two fits' variances: the second slope is chosen by the sample, and the narrower
+        // interval alone held the full run less often in real runs (tlm-sampled under rpu at
+        // 512x384: 92 against 99 of 120).
         const double det = sxx * szz - sxz * sxz;
-        double b1 = sxx > 0 ? sxy / sxx : 0.0, b2 = 0.0;
-        if (det > 1e-9 * sxx * szz) {
-            b1 = (sxy * szz - szy * sxz) / det;
-            b2 = (szy * sxx - sxy * sxz) / det;
-        }
-        Total out;
-        out.value = 0;
-        for (size_t i = 0; i < y.size(); ++i)
-            if (plan.measured[i].stratum == 0) out.value += y[i];  // the certain blocks: their sum
-        for (size_t h = 1; h < H; ++h) {
-            if (n[h] == 0) continue;
-            const double N = plan.strata[h].blocks;
-            out.value += N * (ybar[h] + b1 * (X_work[h] / N - xbar[h]) + b2 * (X_reads[h] / N - zbar[h]));
-        }
-        for (size_t i = 0; i < y.size(); ++i) {
-            const uint32_t h = plan.measured[i].stratum;
-            if (h == 0 || g[h] == 0) continue;
-            const double e = (y[i] - ybar[h]) - b1 * (x_work[i] - xbar[h]) - b2 * (x_reads[i] - zbar[h]);
-            out.variance += g[h] * e * e / (n[h] - 1);
-        }
-        return out;
+        if (!(det > 1e-9 * sxx * szz)) return one;
+        const Total two = estimate((sxy * szz - szy * sxz) / det, (szy * sxx - sxy * sxz) / det);
+        return {two.value, std::max(two.variance, one.variance)};
     }
     /// The variance of the stratified expansion of y's total (per measured block; no
     /// auxiliary, so no slope): sum_h N_h^2 (1 - f_h) / n_h s_y,h^2, the certain blocks none.
